@@ -1,0 +1,206 @@
+"""The tether system of a maneuver: mass properties, quadrature, initial state, right-hand side.
+
+This is the friendly layer over the numba kernels in `_dynamics`: it turns a `Maneuver`
+into the flat parameter vector, chooses the Gauss-Legendre rule, builds the initial state
+on the inbound hyperbola, and offers the equations of motion as a plain function for
+scipy's integrators (the reference against which the fast path is checked).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _dynamics as core
+from .kepler import hyperbola_state
+from .params import Maneuver
+
+QUADRATURE_TOLERANCE = 1e-10
+
+
+def gauss_legendre_01(points: int):
+    """Gauss-Legendre nodes and weights on [0, 1]."""
+    x, w = np.polynomial.legendre.leggauss(points)
+    return 0.5 * (x + 1.0), 0.5 * w
+
+
+def quadrature_points_for(rod_length: float, scale_height: float) -> int:
+    """Fewest Gauss-Legendre points that integrate the density along one rod to 1e-10.
+
+    Uses the classical error bound for exp(a t) on [-1, 1], a = half the rod length in scale
+    heights (the density is the steepest factor of the drag integrand).
+    """
+    a = 0.5 * rod_length / scale_height
+    for n in range(3, 33):
+        bound = (2 ** (2 * n + 1) * math.factorial(n) ** 4 / ((2 * n + 1) * math.factorial(2 * n) ** 3)) * a ** (2 * n) * math.exp(a)
+        if bound < QUADRATURE_TOLERANCE:
+            return n
+    return 32
+
+
+@dataclass
+class TetherSystem:
+    """A maneuver turned into numbers the kernels understand."""
+
+    maneuver: Maneuver
+    par: np.ndarray
+    n_rods: int
+    spring_free: int
+    nodes: np.ndarray
+    weights: np.ndarray
+    spring_stiffness_N_m: float
+    spring_damping_N_s_m: float
+
+    @property
+    def n_dof(self) -> int:
+        return self.n_rods + 2 + self.spring_free
+
+    @property
+    def total_mass_kg(self) -> float:
+        m = self.maneuver
+        return m.orbiter_mass_kg + m.probe_mass_kg + m.tether_mass_kg
+
+    @property
+    def reduced_mass_kg(self) -> float:
+        m = self.maneuver
+        return m.orbiter_mass_kg * m.probe_mass_kg / (m.orbiter_mass_kg + m.probe_mass_kg)
+
+    @property
+    def spring_time_constant_s(self) -> float:
+        """sqrt(m_red / K_s): the period scale of the attachment spring (inf when locked)."""
+        if not self.spring_free:
+            return 0.0
+        return math.sqrt(self.reduced_mass_kg / self.spring_stiffness_N_m)
+
+    def derivative(self, t: float, y: np.ndarray) -> np.ndarray:
+        """dy/dt, for scipy.integrate.solve_ivp."""
+        n = self.n_dof
+        out = np.empty(2 * n)
+        core.derivative(
+            np.ascontiguousarray(y, dtype=float), self.par, self.n_rods, self.spring_free, self.nodes, self.weights,
+            np.empty((n, n)), np.empty((self.n_rods, 2)), np.empty((self.n_rods, 2)), np.empty(2), np.empty(2), out,
+        )
+        return out
+
+    def centre_of_mass(self, y: np.ndarray):
+        x, yy, vx, vy = core.centre_of_mass(np.ascontiguousarray(y, dtype=float), self.par, self.n_rods, self.spring_free)
+        return np.array([x, yy]), np.array([vx, vy])
+
+    def energy(self, y: np.ndarray) -> float:
+        """Kinetic plus potential (spring and gravity, with the quadrature of the forces)."""
+        n = self.n_dof
+        m = self.maneuver
+        L = self.par[core.L_ROD]
+        lam = self.par[core.LINEAR_DENSITY]
+        mu = self.par[core.MU]
+        base = y[0:2].astype(float).copy()
+        base_v = y[n : n + 2].astype(float).copy()
+        kinetic = 0.5 * m.probe_mass_kg * base_v @ base_v
+        potential = -mu * m.probe_mass_kg / np.hypot(*base)
+        e = n_vec = thd = None
+        for i in range(self.n_rods):
+            th, thd = y[2 + i], y[n + 2 + i]
+            e = np.array([math.cos(th), math.sin(th)])
+            n_vec = np.array([-math.sin(th), math.cos(th)])
+            sig = self.nodes * L
+            pts = base[None, :] + sig[:, None] * e[None, :]
+            vel = base_v[None, :] + (sig * thd)[:, None] * n_vec[None, :]
+            w = self.weights * L
+            kinetic += 0.5 * lam * np.sum(w * np.sum(vel**2, axis=1))
+            potential += -mu * lam * np.sum(w / np.hypot(pts[:, 0], pts[:, 1]))
+            base = base + L * e
+            base_v = base_v + L * thd * n_vec
+        if self.spring_free:
+            stretch, rate = y[n - 1], y[2 * n - 1]
+            base = base + stretch * e
+            base_v = base_v + rate * e + stretch * thd * n_vec
+            potential += 0.5 * self.spring_stiffness_N_m * stretch**2
+        kinetic += 0.5 * m.orbiter_mass_kg * base_v @ base_v
+        potential += -mu * m.orbiter_mass_kg / np.hypot(*base)
+        return float(kinetic + potential)
+
+    def angular_momentum(self, y: np.ndarray) -> float:
+        """z angular momentum about the planet centre (uniform rods integrated exactly)."""
+        n = self.n_dof
+        m = self.maneuver
+        L = self.par[core.L_ROD]
+        lam = self.par[core.LINEAR_DENSITY]
+        base = y[0:2].astype(float).copy()
+        base_v = y[n : n + 2].astype(float).copy()
+        cross = lambda a, b: a[0] * b[1] - a[1] * b[0]  # noqa: E731
+        total = m.probe_mass_kg * cross(base, base_v)
+        e = n_vec = thd = None
+        for i in range(self.n_rods):
+            th, thd = y[2 + i], y[n + 2 + i]
+            e = np.array([math.cos(th), math.sin(th)])
+            n_vec = np.array([-math.sin(th), math.cos(th)])
+            # int_0^L (b + s e) x (v + s thd n) ds
+            total += lam * (L * cross(base, base_v) + 0.5 * L**2 * (cross(e, base_v) + thd * cross(base, n_vec)) + L**3 / 3 * thd)
+            base = base + L * e
+            base_v = base_v + L * thd * n_vec
+        if self.spring_free:
+            stretch, rate = y[n - 1], y[2 * n - 1]
+            base = base + stretch * e
+            base_v = base_v + rate * e + stretch * thd * n_vec
+        total += m.orbiter_mass_kg * cross(base, base_v)
+        return float(total)
+
+
+def build_system(m: Maneuver, spring_free: bool | None = None, quadrature_points: int | None = None) -> TetherSystem:
+    body = m.body
+    mat = m.material_data
+    atm = body.atmosphere
+    n_rods = m.rods
+    free = (m.spring != "locked") if spring_free is None else spring_free
+    rod_length = m.tether_length_m / n_rods
+    points = quadrature_points or quadrature_points_for(rod_length, atm.scale_height_m)
+    nodes, weights = gauss_legendre_01(points)
+    area = m.tether_area_m2
+    stiffness = mat.tensile_modulus_Pa * area / m.tether_length_m
+    reduced = m.orbiter_mass_kg * m.probe_mass_kg / (m.orbiter_mass_kg + m.probe_mass_kg)
+    damping = 2.0 * math.sqrt(stiffness * reduced) if m.damper else 0.0
+    par = np.zeros(core.N_PAR)
+    par[core.MU] = body.mu_m3_s2
+    par[core.RHO_REF] = atm.density_ref_kg_m3
+    par[core.R_REF] = atm.radius_ref_m
+    par[core.SCALE_HEIGHT] = atm.scale_height_m
+    par[core.M_ORBITER] = m.orbiter_mass_kg
+    par[core.M_PROBE] = m.probe_mass_kg
+    par[core.M_ROD] = m.tether_mass_kg / n_rods
+    par[core.L_ROD] = rod_length
+    par[core.LINEAR_DENSITY] = mat.density_kg_m3 * area
+    par[core.DRAG_ORBITER] = 0.5 * m.drag_coefficient * m.orbiter_area_m2
+    par[core.DRAG_PROBE] = 0.5 * m.drag_coefficient * m.probe_area_m2
+    par[core.DRAG_PER_LENGTH] = 0.5 * m.drag_coefficient * m.tether_diameter_m
+    par[core.K_SPRING] = stiffness
+    par[core.C_SPRING] = damping
+    par[core.R_PLANET] = body.radius_m
+    return TetherSystem(m, par, n_rods, int(free), nodes, weights, stiffness, damping)
+
+
+def initial_state(system: TetherSystem, stretch: float = 0.0) -> np.ndarray:
+    """Straight, aligned rods spinning together, the centre of mass on the inbound hyperbola."""
+    m = system.maneuver
+    mu = system.par[core.MU]
+    r_cm, v_cm = hyperbola_state(mu, m.periapsis_radius_m, m.v_inf, -m.start_before_periapsis_s)
+    radius = np.hypot(*r_cm)
+    phi = math.atan2(r_cm[1], r_cm[0])
+    phi_rate = (r_cm[0] * v_cm[1] - r_cm[1] * v_cm[0]) / radius**2
+    theta = phi + math.radians(m.alpha0_deg)
+    theta_rate = phi_rate - m.spin_rate_rad_s  # retrograde spin relative to the local vertical
+    e = np.array([math.cos(theta), math.sin(theta)])
+    n_vec = np.array([-math.sin(theta), math.cos(theta)])
+    length = m.tether_length_m
+    # distance of the centre of mass from the probe along the straight tether
+    d_cm = (m.tether_mass_kg * 0.5 * length + m.orbiter_mass_kg * (length + stretch)) / system.total_mass_kg
+    n = system.n_dof
+    y = np.zeros(2 * n)
+    y[0:2] = r_cm - d_cm * e
+    y[n : n + 2] = v_cm - d_cm * theta_rate * n_vec
+    y[2 : 2 + system.n_rods] = theta
+    y[n + 2 : n + 2 + system.n_rods] = theta_rate
+    if system.spring_free:
+        y[n - 1] = stretch
+    return y

@@ -1,0 +1,90 @@
+"""Planets, their exponential atmospheres and tether materials, loaded from the data files."""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from dataclasses import dataclass
+from functools import cache
+from importlib import resources
+
+G0 = 9.80665  # standard gravity, m/s^2 (propellant and deceleration in g)
+MU_SUN = 1.32712440018e20  # m^3/s^2, for Hohmann excess speeds
+
+
+@dataclass(frozen=True)
+class Atmosphere:
+    """Exponential, non-rotating atmosphere: rho(r) = density_ref * exp(-(r - radius_ref) / H)."""
+
+    scale_height_m: float
+    density_ref_kg_m3: float
+    radius_ref_m: float
+    source: str  # "calibrated" (SPEC §3.2) or "illustrative"
+
+    def density(self, radius_m):
+        return self.density_ref_kg_m3 * math.exp(-(radius_m - self.radius_ref_m) / self.scale_height_m)
+
+    def radius_at_density(self, density_kg_m3: float) -> float:
+        return self.radius_ref_m - self.scale_height_m * math.log(density_kg_m3 / self.density_ref_kg_m3)
+
+    @property
+    def calibrated(self) -> bool:
+        return self.source == "calibrated"
+
+
+@dataclass(frozen=True)
+class Body:
+    name: str
+    radius_m: float
+    mu_m3_s2: float
+    atmosphere: Atmosphere
+    hohmann_v_inf_m_s: float | None = None
+
+
+@dataclass(frozen=True)
+class Material:
+    name: str
+    ultimate_strength_Pa: float
+    density_kg_m3: float
+    tensile_modulus_Pa: float
+
+
+def _read(name: str) -> dict:
+    return tomllib.loads(resources.files("tetherviz.data").joinpath(name).read_text())
+
+
+@cache
+def bodies() -> dict[str, Body]:
+    out = {}
+    for name, row in _read("bodies.toml").items():
+        atm = dict(row["atmosphere"])
+        radius_ref = atm.pop("radius_ref_m", None)
+        if radius_ref is None:
+            radius_ref = row["radius_m"] + atm.pop("altitude_ref_m")
+        out[name] = Body(
+            name=name,
+            radius_m=row["radius_m"],
+            mu_m3_s2=row["mu_m3_s2"],
+            atmosphere=Atmosphere(radius_ref_m=radius_ref, **atm),
+            hohmann_v_inf_m_s=row.get("hohmann_v_inf_m_s"),
+        )
+    return out
+
+
+@cache
+def materials() -> dict[str, Material]:
+    return {name: Material(name=name, **row) for name, row in _read("materials.toml").items()}
+
+
+def get_body(name: str) -> Body:
+    for key, body in bodies().items():
+        if key.lower() == str(name).lower():
+            return body
+    raise ValueError(f"planet: unknown body {name!r}; allowed: {', '.join(bodies())}")
+
+
+def get_material(name: str) -> Material:
+    try:
+        return materials()[str(name).lower()]
+    except KeyError:
+        raise ValueError(f"material: unknown material {name!r}; allowed: {', '.join(materials())}") from None

@@ -1,0 +1,255 @@
+"""The parameters of one maneuver, their validation, and presets (flat TOML files)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+import tempfile
+import tomllib
+from dataclasses import dataclass, field, fields
+from pathlib import Path
+
+from .environment import bodies, get_body, get_material, materials
+
+SPRING_STATES = ("unstretched", "prestretched", "locked")
+PRESET_DIR = Path(__file__).resolve().parent.parent / "presets"
+
+
+class ParameterError(ValueError):
+    """A parameter is out of range or malformed; the message names the field."""
+
+    def __init__(self, field_name: str, message: str):
+        self.field = field_name
+        super().__init__(f"{field_name}: {message}")
+
+
+def _rng(lo=None, hi=None, lo_open=False, hi_open=False, unit=""):
+    return {"lo": lo, "hi": hi, "lo_open": lo_open, "hi_open": hi_open, "unit": unit}
+
+
+@dataclass(frozen=True)
+class Maneuver:
+    """Everything that defines one aerobraking maneuver. SI units; names carry them."""
+
+    name: str = "custom"
+    description: str = ""
+    planet: str = "Mars"
+    orbiter_mass_kg: float = field(default=1000.0, metadata=_rng(0, 1e6, lo_open=True, unit="kg"))
+    probe_mass_kg: float = field(default=1000.0, metadata=_rng(0, 1e6, lo_open=True, unit="kg"))
+    probe_area_m2: float = field(default=560.0, metadata=_rng(0, 1e5, unit="m^2"))
+    orbiter_area_m2: float = field(default=0.0, metadata=_rng(0, 1e5, unit="m^2"))
+    tether_length_m: float = field(default=19.0e3, metadata=_rng(0, 1e6, lo_open=True, unit="m"))
+    tether_diameter_m: float = field(default=1.52e-3, metadata=_rng(0, 0.1, lo_open=True, unit="m"))
+    auto_size: bool = False  # size the diameter so that F_max = sigma_u A before flying
+    material: str = "graphite"
+    rods: int = field(default=1, metadata=_rng(1, 100))
+    spring: str = "locked"  # one of SPRING_STATES; "locked" with rods = 1 is the rigid model
+    damper: bool = True
+    alpha0_deg: float = field(default=0.0, metadata=_rng(-180, 180, lo_open=True, unit="deg"))
+    spin_rate_rad_s: float = field(default=1.74e-2, metadata=_rng(-1, 1, unit="rad/s"))
+    periapsis_radius_m: float = 3484e3
+    v_inf_m_s: float = field(default=0.0, metadata=_rng(0, 1e5, unit="m/s"))  # 0: Hohmann value
+    start_before_periapsis_s: float = field(default=250.0, metadata=_rng(1, 1e5, unit="s"))
+    target_eccentricity: float = field(default=0.9999, metadata=_rng(0, 1, lo_open=True, hi_open=True))
+    clearance_target_m: float = field(default=12.4e3, metadata=_rng(0, 1e6, unit="m"))
+    drag_coefficient: float = field(default=2.0, metadata=_rng(0, 10, unit=""))
+    output_step_s: float = field(default=1.0, metadata=_rng(0.01, 100, unit="s"))
+    tolerance: float = field(default=1e-9, metadata=_rng(1e-14, 1e-4))
+
+    def __post_init__(self):
+        validate(self)
+
+    # Derived, read-only views ---------------------------------------------------
+    @property
+    def body(self):
+        return get_body(self.planet)
+
+    @property
+    def material_data(self):
+        return get_material(self.material)
+
+    @property
+    def model(self) -> str:
+        return "rigid" if self.rods == 1 and self.spring == "locked" else "flexible"
+
+    @property
+    def v_inf(self) -> float:
+        """Hyperbolic excess speed: the preset's, or the Hohmann value from Earth."""
+        if self.v_inf_m_s > 0:
+            return self.v_inf_m_s
+        return self.body.hohmann_v_inf_m_s or 3000.0
+
+    @property
+    def tether_area_m2(self) -> float:
+        return math.pi * self.tether_diameter_m**2 / 4.0
+
+    @property
+    def tether_mass_kg(self) -> float:
+        return self.material_data.density_kg_m3 * self.tether_area_m2 * self.tether_length_m
+
+    @property
+    def breaking_load_N(self) -> float:
+        return self.material_data.ultimate_strength_Pa * self.tether_area_m2
+
+    def replace(self, **changes) -> "Maneuver":
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)
+
+
+FIELDS = {f.name: f for f in fields(Maneuver)}
+
+
+def _describe_range(meta) -> str:
+    lo = "(" if meta["lo_open"] else "["
+    hi = ")" if meta["hi_open"] else "]"
+    unit = f" {meta['unit']}" if meta["unit"] else ""
+    return f"{lo}{meta['lo']:g}, {meta['hi']:g}{hi}{unit}"
+
+
+def _check_number(name: str, value, meta):
+    lo, hi = meta["lo"], meta["hi"]
+    bad = not math.isfinite(value)
+    bad = bad or value < lo or (meta["lo_open"] and value == lo)
+    bad = bad or value > hi or (meta["hi_open"] and value == hi)
+    if bad:
+        raise ParameterError(name, f"{value!r} is outside the allowed range {_describe_range(meta)}")
+
+
+def validate(m: Maneuver) -> None:
+    """Raise ParameterError naming the first bad field and what is allowed."""
+    for f in fields(m):
+        value = getattr(m, f.name)
+        if f.type in ("float", float):
+            if isinstance(value, bool) or not isinstance(value, (int, float)):
+                raise ParameterError(f.name, f"expected a number, got {value!r}")
+        elif f.type in ("int", int):
+            if isinstance(value, bool) or not isinstance(value, int) and not (isinstance(value, float) and value.is_integer()):
+                raise ParameterError(f.name, f"expected a whole number, got {value!r}")
+            object.__setattr__(m, f.name, int(value))
+        elif f.type in ("bool", bool):
+            if not isinstance(value, bool):
+                raise ParameterError(f.name, f"expected true or false, got {value!r}")
+        elif f.type in ("str", str) and not isinstance(value, str):
+            raise ParameterError(f.name, f"expected text, got {value!r}")
+        if f.metadata:
+            _check_number(f.name, float(getattr(m, f.name)), f.metadata)
+    if m.planet.lower() not in {b.lower() for b in bodies()}:
+        raise ParameterError("planet", f"unknown body {m.planet!r}; allowed: {', '.join(bodies())}")
+    if m.material.lower() not in materials():
+        raise ParameterError("material", f"unknown material {m.material!r}; allowed: {', '.join(materials())}")
+    if m.spring not in SPRING_STATES:
+        raise ParameterError("spring", f"{m.spring!r} is not one of {', '.join(SPRING_STATES)}")
+    body = get_body(m.planet)
+    lo, hi = body.radius_m, 20.0 * body.radius_m
+    if not (math.isfinite(m.periapsis_radius_m) and lo < m.periapsis_radius_m <= hi):
+        raise ParameterError(
+            "periapsis_radius_m",
+            f"{m.periapsis_radius_m!r} m is outside the allowed range ({lo:.0f}, {hi:.0f}] m "
+            f"(above the surface of {body.name}, radius {lo / 1e3:.1f} km)",
+        )
+
+
+# Presets ------------------------------------------------------------------------
+
+
+def _parse_value(text: str):
+    """A --set value: TOML syntax when it parses (numbers, true/false, "text"), else text."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def apply_overrides(m: Maneuver, assignments: list[str]) -> Maneuver:
+    changes = {}
+    for item in assignments:
+        key, sep, text = item.partition("=")
+        key = key.strip()
+        if not sep:
+            raise ParameterError(key or "--set", "expected KEY=VALUE")
+        if key not in FIELDS:
+            raise ParameterError(key, f"unknown parameter; allowed: {', '.join(FIELDS)}")
+        changes[key] = _parse_value(text.strip())
+    return from_dict({**m.to_dict(), **changes})
+
+
+def from_dict(data: dict) -> Maneuver:
+    unknown = [k for k in data if k not in FIELDS]
+    if unknown:
+        raise ParameterError(unknown[0], f"unknown parameter; allowed: {', '.join(FIELDS)}")
+    values = dict(data)
+    for key, value in values.items():
+        # TOML integers where floats are meant (e.g. probe_area_m2 = 560) are fine.
+        if FIELDS[key].type in ("float", float) and isinstance(value, int) and not isinstance(value, bool):
+            values[key] = float(value)
+    return Maneuver(**values)
+
+
+def resolve_preset_path(name_or_path: str | os.PathLike) -> Path:
+    path = Path(name_or_path)
+    if path.is_file():
+        return path
+    for candidate in (PRESET_DIR / f"{name_or_path}.toml", PRESET_DIR / str(name_or_path)):
+        if candidate.is_file():
+            return candidate
+    available = ", ".join(sorted(p.stem for p in PRESET_DIR.glob("*.toml")))
+    raise ParameterError("preset", f"no preset file or name {str(name_or_path)!r}; available: {available}")
+
+
+def load_preset(name_or_path: str | os.PathLike) -> Maneuver:
+    path = resolve_preset_path(name_or_path)
+    try:
+        data = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as exc:
+        raise ParameterError("preset", f"{path} is not valid TOML: {exc}") from None
+    except UnicodeDecodeError:
+        raise ParameterError("preset", f"{path} is not a text file") from None
+    try:
+        return from_dict(data)
+    except ParameterError as exc:
+        raise ParameterError(exc.field, f"{exc.args[0].split(': ', 1)[1]} (in {path})") from None
+    except TypeError as exc:
+        raise ParameterError("preset", f"{path}: {exc}") from None
+
+
+def list_presets() -> list[Maneuver]:
+    return [load_preset(p) for p in sorted(PRESET_DIR.glob("*.toml"))]
+
+
+def _toml_value(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        escaped = value.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
+        return f'"{escaped}"'
+    if isinstance(value, float):
+        return repr(value)
+    return str(value)
+
+
+def to_toml(m: Maneuver) -> str:
+    return "".join(f"{key} = {_toml_value(value)}\n" for key, value in m.to_dict().items())
+
+
+def atomic_write(path: str | os.PathLike, data: bytes | str) -> Path:
+    """Write to a temporary file beside `path`, then rename: never a half-written file."""
+    path = Path(path)
+    payload = data.encode() if isinstance(data, str) else data
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(payload)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def save_preset(m: Maneuver, path: str | os.PathLike) -> Path:
+    return atomic_write(path, to_toml(m))

@@ -1,0 +1,57 @@
+"""Tether sizing (SPEC §1.6): the diameter that makes the tether just strong enough."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from .maneuver import ManeuverResult, simulate
+from .params import Maneuver
+
+
+class SizingError(RuntimeError):
+    """The fixed-point iteration on the diameter did not converge."""
+
+
+@dataclass
+class SizingResult:
+    maneuver: Maneuver  # with the converged diameter
+    result: ManeuverResult  # the maneuver flown with it
+    iterations: int
+    converged: bool
+    diameters_m: list[float] = field(default_factory=list)
+
+    @property
+    def diameter_m(self) -> float:
+        return self.maneuver.tether_diameter_m
+
+
+def size_tether(maneuver: Maneuver, rtol: float = 1e-6, max_iterations: int = 40, simulate_fn=simulate) -> SizingResult:
+    """Iterate A = F_max(A) / sigma_u, with no safety factor.
+
+    The tether's mass, drag and (flexible model) spring constants change with A, which
+    changes F_max; the map is a contraction in every published case (2-4 iterations to 1e-6).
+    Raises SizingError when it diverges or does not settle within `max_iterations`.
+    """
+    strength = maneuver.material_data.ultimate_strength_Pa
+    current = maneuver.replace(auto_size=False)
+    diameters = [current.tether_diameter_m]
+    for iteration in range(1, max_iterations + 1):
+        result = simulate_fn(current)
+        f_max = result.summary.max_tension_N
+        if not (f_max > 0 and math.isfinite(f_max)):
+            raise SizingError(f"tether_diameter_m: F_max = {f_max} N at iteration {iteration}; cannot size")
+        diameter = math.sqrt(4.0 * f_max / (math.pi * strength))
+        if not 0 < diameter <= 0.1:
+            raise SizingError(
+                f"tether_diameter_m: sizing diverged (diameter {diameter * 1e3:.3g} mm at iteration {iteration}, "
+                "allowed range (0, 100] mm)"
+            )
+        diameters.append(diameter)
+        change = abs(diameter - current.tether_diameter_m) / diameter
+        current = current.replace(tether_diameter_m=diameter)
+        if change < rtol:
+            return SizingResult(current, simulate_fn(current), iteration, True, diameters)
+        if iteration >= 3 and abs(diameters[-1] - diameters[-2]) > abs(diameters[-2] - diameters[-3]) * 1.5:
+            raise SizingError(f"tether_diameter_m: sizing diverges (diameters {[f'{d * 1e3:.4f}' for d in diameters]} mm)")
+    raise SizingError(f"tether_diameter_m: sizing did not converge in {max_iterations} iterations")
