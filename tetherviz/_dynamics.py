@@ -425,9 +425,9 @@ def recover_frame(
 ):
     """Kinematics and internal forces at one instant.
 
-    Fills joints (N+1, 2) [probe end of rod 1 .. orbiter end of rod N], ends (7, 2)
+    Fills joints (N+1, 2) [probe end of rod 1 .. orbiter end of rod N], ends (9, 2)
     [orbiter pos, orbiter vel, probe vel, force of tether on orbiter, force on probe,
-    drag on orbiter, drag on probe], the tension along the tether at N*subdivisions+1
+    drag on orbiter, drag on probe, centre-of-mass pos, centre-of-mass vel], the tension along the tether at N*subdivisions+1
     stations, the internal force vector at every hinge (N-1, 2), and q''.
     """
     n = n_dof(n_rods, spring_free)
@@ -533,6 +533,7 @@ def recover_frame(
     rho = par[RHO_REF] * math.exp(-(math.hypot(ox, oy) - par[R_REF]) / par[SCALE_HEIGHT])
     ends[5, 0] = -par[DRAG_ORBITER] * rho * speed * ovx
     ends[5, 1] = -par[DRAG_ORBITER] * rho * speed * ovy
+    ends[7, 0], ends[7, 1], ends[8, 0], ends[8, 1] = centre_of_mass(y, par, N, spring_free)
 
 
 @njit(cache=True)

@@ -74,6 +74,35 @@ class TetherSystem:
             return 0.0
         return math.sqrt(self.reduced_mass_kg / self.spring_stiffness_N_m)
 
+    def state_scale(self) -> np.ndarray:
+        """Floor of the error scale of every state component (the integrator's absolute part)."""
+        n = self.n_dof
+        length = self.maneuver.tether_length_m
+        scale = np.empty(2 * n)
+        scale[:n] = length
+        scale[2 : 2 + self.n_rods] = 1.0
+        scale[n : n + 2] = 1e3
+        scale[n + 2 : n + 2 + self.n_rods] = 1e-2
+        if self.spring_free:
+            scale[n - 1] = 1e-2 * length
+            scale[2 * n - 1] = 1e-4 * length
+        return scale
+
+    def integrate(self, y0: np.ndarray, times: np.ndarray, tolerance: float) -> np.ndarray:
+        """States at `times` (times[0] is the start), with no exit event: for physics checks."""
+        y = np.array(y0, dtype=float)
+        out_times = np.array(times, dtype=float)
+        states = np.empty((len(out_times), len(y)))
+        states[0] = y
+        status, t, _, done = core.integrate(
+            float(out_times[0]), y, 1.0, float(out_times[-1]), out_times, states, 1, self.par, self.n_rods,
+            self.spring_free, self.nodes, self.weights, tolerance, self.state_scale(), math.inf, math.inf,
+            10_000_000, core._A, core._B, core._E,
+        )
+        if status not in (core.RUNNING, core.EXITED) or done < len(out_times):
+            raise RuntimeError(f"integration stopped at t = {t} s with status {status}")
+        return states
+
     def derivative(self, t: float, y: np.ndarray) -> np.ndarray:
         """dy/dt, for scipy.integrate.solve_ivp."""
         n = self.n_dof

@@ -174,21 +174,6 @@ def _wrap_deg(angle_rad):
     return 180.0 - np.mod(180.0 - deg, 360.0)  # (-180, 180]
 
 
-def _state_scale(system: TetherSystem) -> np.ndarray:
-    """Floor of the error scale of every state component (the integrator's absolute part)."""
-    n = system.n_dof
-    length = system.maneuver.tether_length_m
-    scale = np.empty(2 * n)
-    scale[:n] = length
-    scale[2 : 2 + system.n_rods] = 1.0
-    scale[n : n + 2] = 1e3
-    scale[n + 2 : n + 2 + system.n_rods] = 1e-2
-    if system.spring_free:
-        scale[n - 1] = 1e-2 * length
-        scale[2 * n - 1] = 1e-4 * length
-    return scale
-
-
 class _Recovery:
     """Turns integrator states into history columns, chunk by chunk."""
 
@@ -204,7 +189,7 @@ class _Recovery:
         frames = len(times)
         n_rods = s.n_rods
         joints = np.empty((frames, n_rods + 1, 2))
-        ends = np.empty((frames, 7, 2))
+        ends = np.empty((frames, 9, 2))
         profile = np.empty((frames, n_rods * self.subdivisions + 1))
         hinge = np.empty((frames, n_rods - 1, 2))
         qdd = np.empty((frames, s.n_dof))
@@ -212,8 +197,7 @@ class _Recovery:
             states, s.par, n_rods, s.spring_free, s.nodes, s.weights, self.sub_nodes, self.sub_weights,
             self.subdivisions, joints, ends, profile, hinge, qdd,
         )
-        cm = np.array([core.centre_of_mass(st, s.par, n_rods, s.spring_free) for st in states]).reshape(frames, 4)
-        cm_pos, cm_vel = cm[:, :2], cm[:, 2:]
+        cm_pos, cm_vel = ends[:, 7], ends[:, 8]
         phi = np.arctan2(cm_pos[:, 1], cm_pos[:, 0])
         n = s.n_dof
         probe = states[:, 0:2]
@@ -437,11 +421,12 @@ def simulate(
     out_states[0] = y
     cm_pos, _ = system.centre_of_mass(y)
     exit_radius = float(np.hypot(*cm_pos))
-    scale = _state_scale(system)
+    scale = system.state_scale()
     tol = tolerance or maneuver.tolerance
     recovery = _Recovery(system)
     recovery.add(out_times[:1].copy(), out_states[:1])
-    done, t, h = 1, 0.0, min(1.0, step)
+    done = recovered = 1
+    t, h = 0.0, min(1.0, step)
     status = core.RUNNING
     while status == core.RUNNING and t < t_limit:
         if cancel is not None and cancel():
@@ -453,13 +438,15 @@ def simulate(
         )
         if status == core.STEP_FAILURE:
             raise SimulationError(f"integration failed at t = {t:.3f} s (step size collapsed or state not finite)")
-        if new_done > done:
-            recovery.add(out_times[done:new_done].copy(), out_states[done:new_done].copy())
-            done = new_done
-        if on_frames is not None:
+        if on_frames is not None:  # streaming: recover the new frames now, else all at the end
+            recovery.add(out_times[recovered:new_done].copy(), out_states[recovered:new_done].copy())
+            recovered = new_done
             on_frames(recovery.history(), min(1.0, t / (2.0 * t_before)) if status == core.RUNNING else 1.0)
+        done = new_done
     if status == core.RUNNING:
         status = core.TIME_LIMIT
+    if recovered < done:
+        recovery.add(out_times[recovered:done].copy(), out_states[recovered:done].copy())
     hist = recovery.history()
     summary, orbit = summarise(system, hist, status, time.perf_counter() - started)
     return ManeuverResult(maneuver=maneuver, history=hist, summary=summary, final_orbit=orbit, extras={"initial_stretch_m": stretch})

@@ -1,0 +1,131 @@
+"""Whole maneuvers: the published rigid optima (SPEC §3.3), outcomes, streaming, export."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from tetherviz import SimulationCancelled, simulate
+from tetherviz.maneuver import propellant_comparison
+
+# case: (tabulated diameter m, tabulated alpha_min deg)
+PUBLISHED = {
+    "mars-matched": (1.52e-3, 49.2),
+    "mars-unmatched": (1.49e-3, 48.3),
+    "jupiter-matched": (0.605e-3, -0.23),
+    "jupiter-unmatched": (0.587e-3, 3.30),
+}
+
+
+@pytest.mark.parametrize("case", PUBLISHED)
+def test_published_rigid_rows(published, case):
+    diameter, alpha_min = PUBLISHED[case]
+    m = published[case]
+    assert m.tether_diameter_m == diameter
+    s = simulate(m).summary
+    breaking = m.material_data.ultimate_strength_Pa * math.pi * diameter**2 / 4
+    assert s.max_tension_N == pytest.approx(breaking, rel=0.08)
+    assert s.alpha_min_deg == pytest.approx(alpha_min, abs=3.0)
+    assert s.e_final == pytest.approx(0.9999, abs=1e-6)
+    assert s.clearance_m == pytest.approx(m.tether_length_m * math.cos(math.radians(s.alpha_min_deg)), abs=500.0)
+    assert s.outcome == "captured" and s.min_tension_N > 0
+
+
+def test_published_kinds_of_maneuver(published):
+    """Mars optima are inclined, Jupiter optima vertical dumbbells."""
+    assert simulate(published["mars-matched"]).summary.alpha_min_deg > 40
+    assert abs(simulate(published["jupiter-matched"]).summary.alpha_min_deg) < 10
+
+
+def test_propellant_comparison_matches_spec():
+    from tetherviz import Maneuver
+
+    jupiter = Maneuver(planet="Jupiter", periapsis_radius_m=71877e3, v_inf_m_s=5643.0)
+    dv, mass = propellant_comparison(jupiter)
+    assert dv == pytest.approx(270, abs=5) and mass == pytest.approx(96, abs=1.5)
+    mars = Maneuver(planet="Mars", periapsis_radius_m=3484e3, v_inf_m_s=2649.0)
+    dv, mass = propellant_comparison(mars)
+    assert dv == pytest.approx(670 / 1.01, rel=0.01) and mass == pytest.approx(256 / 1.01, rel=0.015)
+
+
+def test_history_is_complete_and_consistent(published):
+    m = published["jupiter-unmatched"].replace(rods=3, spring="unstretched")
+    result = simulate(m)
+    h = result.history
+    frames = h.frames
+    assert np.all(np.diff(h.time_s) > 0) and np.allclose(np.diff(h.time_s[:-1]), m.output_step_s)
+    assert h.joint_positions_m.shape == (frames, 4, 2)
+    assert h.hinge_tension_N.shape == (frames, 2) and h.rod_angles_deg.shape == (frames, 3)
+    assert np.allclose(h.joint_positions_m[:, 0], h.probe_position_m)
+    # orbiter = end of rod N plus the spring stretch along rod N
+    gap = np.linalg.norm(h.orbiter_position_m - h.joint_positions_m[:, -1], axis=1)
+    assert gap == pytest.approx(np.abs(h.spring_stretch_m), abs=1e-6)
+    rod_lengths = np.linalg.norm(np.diff(h.joint_positions_m, axis=1), axis=2)
+    assert rod_lengths == pytest.approx(m.tether_length_m / 3, rel=1e-12)
+    assert np.all((h.rod_angles_deg > -180) & (h.rod_angles_deg <= 180))
+    assert h.density_at_probe_kg_m3.max() > 1e3 * h.density_at_probe_kg_m3[0]
+    assert result.summary.max_tension_N >= h.tension_at_orbiter_N.max() - 1e-9
+    # the end is outside the atmosphere again, on the start radius
+    r_cm = np.linalg.norm(h.cm_position_m, axis=1)
+    assert r_cm[-1] == pytest.approx(r_cm[0], abs=1e-3)
+
+
+def test_surface_impact_ends_cleanly(published):
+    m = published["mars-matched"]
+    low = m.replace(periapsis_radius_m=m.body.radius_m + 5e3)
+    result = simulate(low)
+    assert result.outcome == "surface impact"
+    assert not result.summary.captured
+    h = result.history
+    points = np.vstack([h.joint_positions_m[-1], h.orbiter_position_m[-1:]])
+    assert np.linalg.norm(points, axis=1).min() <= m.body.radius_m < np.linalg.norm(h.joint_positions_m[0], axis=1).min()
+    assert "impact" in result.summary.message
+
+
+def test_escape_is_reported(published):
+    result = simulate(published["mars-matched"].replace(alpha0_deg=0.0))
+    assert result.outcome == "escape" and result.summary.e_final > 1.0
+    assert result.summary.apoapsis_radius_m is None
+
+
+def test_compression_is_reported(published):
+    result = simulate(published["mars-matched"].replace(alpha0_deg=150.0))
+    assert result.outcome == "compression" and result.summary.min_tension_N < 0
+
+
+def test_streaming_delivers_growing_history_and_can_cancel(published):
+    m = published["mars-matched"].replace(rods=3, spring="unstretched")
+    seen = []
+    result = simulate(m, on_frames=lambda hist, fraction: seen.append((hist.frames, fraction)))
+    frames = [f for f, _ in seen]
+    assert len(seen) > 5 and frames == sorted(frames) and frames[-1] == result.history.frames
+    assert seen[-1][1] == 1.0
+    calls = []
+    with pytest.raises(SimulationCancelled):
+        simulate(m, on_frames=lambda hist, fraction: calls.append(fraction), cancel=lambda: len(calls) >= 2)
+    assert len(calls) == 2
+
+
+def test_prestretched_start_carries_the_spin_tension(published):
+    m = published["mars-matched"].replace(rods=3)
+    unstretched = simulate(m.replace(spring="unstretched"))
+    prestretched = simulate(m.replace(spring="prestretched"))
+    assert unstretched.history.tension_at_orbiter_N[0] == pytest.approx(0.0, abs=1e-6)
+    spin = prestretched.history.tension_at_orbiter_N
+    assert spin[0] == pytest.approx(unstretched.summary.spin_tension_before_N, rel=0.02)
+    assert prestretched.summary.spring_start == "prestretched"
+    assert prestretched.summary.e_final != pytest.approx(unstretched.summary.e_final, abs=1e-4)
+
+
+def test_exports(published, tmp_path):
+    result = simulate(published["jupiter-matched"].replace(rods=2, spring="unstretched"))
+    rows = result.to_csv().splitlines()
+    header = rows[0].split(",")
+    assert len(rows) == result.history.frames + 1
+    for column in ("time_s", "tension_at_orbiter_N", "normal_at_probe_N", "hinge_tension_N_1", "rod_angles_deg_2"):
+        assert column in header
+    summary = json.loads(result.summary_json())
+    assert summary["outcome"] == result.outcome and summary["rods"] == 2
