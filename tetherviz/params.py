@@ -55,7 +55,7 @@ class Maneuver:
     clearance_target_m: float = field(default=12.4e3, metadata=_rng(0, 1e6, unit="m"))
     drag_coefficient: float = field(default=2.0, metadata=_rng(0, 10, unit=""))
     output_step_s: float = field(default=1.0, metadata=_rng(0.01, 100, unit="s"))
-    tolerance: float = field(default=1e-9, metadata=_rng(1e-14, 1e-4))
+    tolerance: float = field(default=1e-8, metadata=_rng(1e-14, 1e-4))
 
     def __post_init__(self):
         validate(self)
