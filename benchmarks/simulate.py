@@ -54,7 +54,7 @@ def rigid_baseline(maneuver, tight, fast_error: float, repeats: int):
             np.abs(ref.tension_at_probe_N[:frames] - tight.history.tension_at_probe_N[:frames]).max(),
         ) / scale
         if error <= max(fast_error, 1e-9):
-            seconds = median_seconds(lambda: fly_rigid_reference(maneuver, rtol=rtol), repeats)
+            seconds = median_seconds(lambda rtol=rtol: fly_rigid_reference(maneuver, rtol=rtol), repeats)
             return rtol, error, seconds, ref.evaluations
     raise RuntimeError("solve_ivp did not reach the fast path's accuracy")
 
@@ -72,7 +72,7 @@ def main():
     all_ok = True
     for rods in (1, 3, 20):
         m = base if rods == 1 else base.replace(rods=rods, spring="unstretched")
-        seconds = median_seconds(lambda: simulate(m), args.repeats)
+        seconds = median_seconds(lambda m=m: simulate(m), args.repeats)
         run = simulate(m)
         tight = simulate(m, tolerance=1e-13)
         f_err = force_error(run.history, tight.history)

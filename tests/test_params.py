@@ -29,6 +29,8 @@ REQUIRED_KEYS = (
         ({"damper": "yes"}, "damper", "true or false"),
         ({"target_eccentricity": 1.0}, "target_eccentricity", "(0, 1)"),
         ({"tether_diameter_m": float("nan")}, "tether_diameter_m", "outside"),
+        ({"planet": "Earth", "periapsis_radius_m": 6478e3}, "v_inf_m_s", "no Hohmann excess speed"),
+        ({"start_before_periapsis_s": 1e5, "output_step_s": 0.01}, "output_step_s", "use at least 2 s"),
     ],
 )
 def test_bad_values_name_field_and_range(changes, field, words):

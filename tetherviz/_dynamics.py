@@ -365,7 +365,7 @@ def integrate(
             norm += (err[i] / sc) ** 2
         norm = math.sqrt(norm / m)
         steps += 1
-        if steps > max_steps or not (norm == norm):
+        if steps > max_steps or math.isnan(norm):
             return STEP_FAILURE, t, h, i_out
         if norm > 1.0:
             h = h_try * max(0.2, 0.9 * norm ** -0.2)

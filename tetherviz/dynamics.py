@@ -158,23 +158,26 @@ class TetherSystem:
         lam = self.par[core.LINEAR_DENSITY]
         base = y[0:2].astype(float).copy()
         base_v = y[n : n + 2].astype(float).copy()
-        cross = lambda a, b: a[0] * b[1] - a[1] * b[0]  # noqa: E731
-        total = m.probe_mass_kg * cross(base, base_v)
+        total = m.probe_mass_kg * _cross(base, base_v)
         e = n_vec = thd = None
         for i in range(self.n_rods):
             th, thd = y[2 + i], y[n + 2 + i]
             e = np.array([math.cos(th), math.sin(th)])
             n_vec = np.array([-math.sin(th), math.cos(th)])
             # int_0^L (b + s e) x (v + s thd n) ds
-            total += lam * (L * cross(base, base_v) + 0.5 * L**2 * (cross(e, base_v) + thd * cross(base, n_vec)) + L**3 / 3 * thd)
+            total += lam * (L * _cross(base, base_v) + 0.5 * L**2 * (_cross(e, base_v) + thd * _cross(base, n_vec)) + L**3 / 3 * thd)
             base = base + L * e
             base_v = base_v + L * thd * n_vec
         if self.spring_free:
             stretch, rate = y[n - 1], y[2 * n - 1]
             base = base + stretch * e
             base_v = base_v + rate * e + stretch * thd * n_vec
-        total += m.orbiter_mass_kg * cross(base, base_v)
+        total += m.orbiter_mass_kg * _cross(base, base_v)
         return float(total)
+
+
+def _cross(a, b) -> float:
+    return a[0] * b[1] - a[1] * b[0]
 
 
 def build_system(m: Maneuver, spring_free: bool | None = None, quadrature_points: int | None = None) -> TetherSystem:

@@ -11,8 +11,8 @@ import io
 import json
 import math
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
-from typing import Callable
 
 import numpy as np
 
@@ -169,6 +169,11 @@ def propellant_comparison(maneuver: Maneuver) -> tuple[float, float]:
     return delta_v, maneuver.orbiter_mass_kg * (math.exp(delta_v / (G0 * ISP_S)) - 1)
 
 
+def _turned(directions):
+    """Unit vectors turned +90 degrees: the positive normal direction."""
+    return np.stack([-directions[:, 1], directions[:, 0]], axis=-1)
+
+
 def _wrap_deg(angle_rad):
     deg = np.degrees(angle_rad)
     return 180.0 - np.mod(180.0 - deg, 360.0)  # (-180, 180]
@@ -204,7 +209,6 @@ class _Recovery:
         orbiter = ends[:, 0]
         rod_dirs = np.stack([np.cos(states[:, 2 : 2 + n_rods]), np.sin(states[:, 2 : 2 + n_rods])], axis=-1)
         first, last = rod_dirs[:, 0], rod_dirs[:, -1]
-        normal = lambda d: np.stack([-d[:, 1], d[:, 0]], axis=-1)  # noqa: E731
         force_orbiter, force_probe = ends[:, 3], ends[:, 4]
         if n_rods > 1:
             bisector = rod_dirs[:, :-1] + rod_dirs[:, 1:]
@@ -235,9 +239,9 @@ class _Recovery:
             orbiter_position_m=orbiter,
             joint_positions_m=joints,
             tension_at_orbiter_N=-np.sum(force_orbiter * last, axis=1),
-            normal_at_orbiter_N=np.sum(force_orbiter * normal(last), axis=1),
+            normal_at_orbiter_N=np.sum(force_orbiter * _turned(last), axis=1),
             tension_at_probe_N=np.sum(force_probe * first, axis=1),
-            normal_at_probe_N=np.sum(force_probe * normal(first), axis=1),
+            normal_at_probe_N=np.sum(force_probe * _turned(first), axis=1),
             hinge_tension_N=hinge_tension,
             hinge_normal_N=hinge_normal,
             tension_profile_N=profile,

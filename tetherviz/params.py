@@ -13,6 +13,7 @@ from pathlib import Path
 from .environment import bodies, get_body, get_material, materials
 
 SPRING_STATES = ("unstretched", "prestretched", "locked")
+MAX_FRAMES = 200_000  # time-history rows; beyond this a run is a memory hazard, not a maneuver
 PRESET_DIR = Path(__file__).resolve().parent.parent / "presets"
 
 
@@ -76,9 +77,7 @@ class Maneuver:
     @property
     def v_inf(self) -> float:
         """Hyperbolic excess speed: the preset's, or the Hohmann value from Earth."""
-        if self.v_inf_m_s > 0:
-            return self.v_inf_m_s
-        return self.body.hohmann_v_inf_m_s or 3000.0
+        return self.v_inf_m_s if self.v_inf_m_s > 0 else self.body.hohmann_v_inf_m_s
 
     @property
     def tether_area_m2(self) -> float:
@@ -92,7 +91,7 @@ class Maneuver:
     def breaking_load_N(self) -> float:
         return self.material_data.ultimate_strength_Pa * self.tether_area_m2
 
-    def replace(self, **changes) -> "Maneuver":
+    def replace(self, **changes) -> Maneuver:
         return dataclasses.replace(self, **changes)
 
     def to_dict(self) -> dict:
@@ -143,6 +142,15 @@ def validate(m: Maneuver) -> None:
     if m.spring not in SPRING_STATES:
         raise ParameterError("spring", f"{m.spring!r} is not one of {', '.join(SPRING_STATES)}")
     body = get_body(m.planet)
+    if m.v_inf_m_s == 0 and body.hohmann_v_inf_m_s is None:
+        raise ParameterError("v_inf_m_s", f"{body.name} has no Hohmann excess speed from Earth: set v_inf_m_s in (0, 1e5] m/s")
+    frames = 4.0 * m.start_before_periapsis_s / m.output_step_s
+    if frames > MAX_FRAMES:
+        shortest = 4.0 * m.start_before_periapsis_s / MAX_FRAMES
+        raise ParameterError(
+            "output_step_s",
+            f"{m.output_step_s:g} s gives up to {frames:.0f} frames (at most {MAX_FRAMES}); use at least {shortest:.3g} s",
+        )
     lo, hi = body.radius_m, 20.0 * body.radius_m
     if not (math.isfinite(m.periapsis_radius_m) and lo < m.periapsis_radius_m <= hi):
         raise ParameterError(

@@ -69,7 +69,7 @@ class RigidDumbbell:
 
     def derivative(self, t, state):
         self.evaluations += 1
-        offsets, pos, vel, e, n = self._points(state)
+        offsets, pos, vel, _, n = self._points(state)
         mass = np.concatenate([[self.m_p], self.bar_mass, [self.m_o]])
         drag = np.concatenate([[self.drag_p], self.bar_drag, [self.drag_o]])
         loads = self._loads(pos, vel, mass, drag)
