@@ -88,3 +88,13 @@ def test_derived_quantities():
     assert m.model == "rigid" and m.replace(rods=3).model == "flexible"
     assert m.tether_mass_kg == pytest.approx(62.2, abs=0.2)  # the published mass
     assert m.breaking_load_N == pytest.approx(3.6e9 * 3.14159265 * 1.52e-3**2 / 4)
+
+
+def test_saved_files_are_readable_like_any_other(tmp_path):
+    import os
+    import stat
+
+    path = save_preset(Maneuver(), tmp_path / "shared.toml")
+    mask = os.umask(0)
+    os.umask(mask)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~mask
