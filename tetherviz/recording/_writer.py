@@ -1,0 +1,375 @@
+"""Write a `ManeuverResult` as a rerun recording: columnar logs on the simulation-time timeline.
+
+Each `_log_*` function logs one thing. Nothing here recomputes physics: everything shown is read
+from the result (the display frame and colours are only geometry and styling).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import uuid
+from pathlib import Path
+
+import numpy as np
+import rerun as rr
+
+from ..cli import format_summary
+from ..maneuver import ManeuverResult
+from ..params import atomic_write, to_toml
+from . import _schema as schema
+from ._blueprint import build_blueprint
+
+KM = 1e-3
+CIRCLE_POINTS = 6_000  # chord error < 10 m on Jupiter: under a pixel in the close-up view
+ATMOSPHERE_LEVELS = range(-1, 5)  # shells at r_ref + k H: density e^-k times the reference density
+ORBITER_COLOR = (90, 200, 255)
+PROBE_COLOR = (255, 170, 60)
+SLACK_COLOR = (220, 60, 220)
+
+
+class LocalFrame:
+    """The display frame of the tether: origin on the centre of mass, +y up the local vertical.
+
+    Positions near a planet are millions of metres; relative to the centre of mass they stay
+    precise in float32, and with the local vertical up the tether angle alpha reads directly.
+    """
+
+    def __init__(self, cm_position_m: np.ndarray):
+        self.centre_m = cm_position_m
+        self.rotation_rad = np.arctan2(cm_position_m[:, 1], cm_position_m[:, 0]) - math.pi / 2
+        cos, sin = np.cos(self.rotation_rad), np.sin(self.rotation_rad)
+        self.to_world = np.stack([np.stack([cos, -sin], -1), np.stack([sin, cos], -1)], -2)  # (F, 2, 2)
+
+    def vectors_km(self, vectors: np.ndarray) -> np.ndarray:
+        """World vectors (F, 2) or (F, K, 2) in metres or newtons -> local (.., 3), scaled to km."""
+        local = np.einsum("fji,f...j->f...i", self.to_world, vectors)
+        return _planar_to_3d(local * KM)
+
+    def points_km(self, points_m: np.ndarray) -> np.ndarray:
+        offset = points_m - (self.centre_m[:, None] if points_m.ndim == 3 else self.centre_m)
+        return self.vectors_km(offset)
+
+    def quaternions_xyzw(self) -> np.ndarray:
+        half = 0.5 * self.rotation_rad
+        zeros = np.zeros_like(half)
+        return np.stack([zeros, zeros, np.sin(half), np.cos(half)], -1)
+
+
+def _planar_to_3d(xy: np.ndarray) -> np.ndarray:
+    return np.concatenate([xy, np.zeros(xy.shape[:-1] + (1,))], axis=-1).astype(np.float32)
+
+
+def tension_colors(tension_N: np.ndarray, breaking_load_N: float) -> np.ndarray:
+    """Blue when unloaded, through yellow, to red at the breaking load; magenta when in compression."""
+    level = np.clip(tension_N / breaking_load_N, 0.0, 1.0)[..., None]
+    cold, warm, hot = np.array([40, 110, 255]), np.array([255, 225, 40]), np.array([255, 40, 30])
+    rgb = np.where(level < 0.5, cold + (warm - cold) * 2 * level, warm + (hot - warm) * (2 * level - 1))
+    rgb = np.where(tension_N[..., None] < 0.0, SLACK_COLOR, rgb)
+    return rgb.astype(np.uint8)
+
+
+def _along_tether_colors(count: int) -> list[tuple[int, int, int]]:
+    """One colour per rod or hinge, from the probe's colour to the orbiter's."""
+    if count == 1:
+        return [PROBE_COLOR]
+    mix = np.linspace(0.0, 1.0, count)[:, None]
+    return [tuple(int(c) for c in row) for row in (np.array(PROBE_COLOR) * (1 - mix) + np.array(ORBITER_COLOR) * mix)]
+
+
+def _circle_km(radius_m: float) -> np.ndarray:
+    angle = np.linspace(0.0, 2 * math.pi, CIRCLE_POINTS + 1)
+    return _planar_to_3d(radius_m * KM * np.stack([np.cos(angle), np.sin(angle)], -1))
+
+
+def _json_default(value):
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    raise TypeError(f"cannot store {type(value).__name__} in a recording")
+
+
+# Documents -------------------------------------------------------------------------------------
+
+
+def result_document(result: ManeuverResult) -> str:
+    """Everything `load_recording` needs beside the per-frame columns, as JSON.
+
+    Python's JSON keeps inf and nan (a tension margin can be infinite), so values round-trip.
+    """
+    history = result.history
+    return json.dumps(
+        {
+            "format": schema.FORMAT_NAME,
+            "format_version": schema.FORMAT_VERSION,
+            "software_version": result.software_version,
+            "maneuver": result.maneuver.to_dict(),
+            "summary": result.summary.as_dict(),
+            "final_orbit": vars(result.final_orbit),
+            "extras": result.extras,
+            "history_shapes": {name: getattr(history, name).shape for name in schema.PER_FRAME_FIELDS},
+            "history_static": {name: getattr(history, name) for name in schema.STATIC_FIELDS},
+        },
+        default=_json_default,
+        indent=1,
+    )
+
+
+def overview_markdown(result: ManeuverResult) -> str:
+    m = result.maneuver
+    atmosphere = m.body.atmosphere
+    scales = ", ".join(f"{group} {scale:.3g} m per N" for group, scale in arrow_scales_m_per_N(result).items())
+    rows = "\n".join(f"| `{key}` | {value!r} |" for key, value in m.to_dict().items())
+    return (
+        f"# {m.name}\n\n{m.description}\n\n"
+        f"## Outcome: {result.summary.outcome}\n\n```\n{format_summary(result)}\n```\n\n"
+        f"## Parameters\n\n| parameter | value |\n|---|---|\n{rows}\n\n"
+        f"Recorded by tetherviz {result.software_version} with rerun {rr.__version__}. "
+        "The tether close-up follows the centre of mass with the local vertical up (km); "
+        "rods are coloured by tension (blue 0, red at the breaking load, magenta in compression). "
+        f"Atmosphere shells every scale height H = {atmosphere.scale_height_m * KM:g} km, from "
+        f"ρ = {atmosphere.density_ref_kg_m3 * math.exp(-ATMOSPHERE_LEVELS[0]):.2e} down to "
+        f"{atmosphere.density_ref_kg_m3 * math.exp(-ATMOSPHERE_LEVELS[-1]):.2e} kg/m³. "
+        f"Force arrows, length per force: {scales}.\n"
+    )
+
+
+def _log_documents(rec: rr.RecordingStream, result: ManeuverResult) -> None:
+    rec.log(schema.OVERVIEW_ENTITY, rr.TextDocument(overview_markdown(result), media_type=rr.MediaType.MARKDOWN), static=True)
+    rec.log(schema.PARAMETERS_ENTITY, rr.TextDocument(to_toml(result.maneuver), media_type=rr.MediaType.TEXT), static=True)
+    rec.log(schema.RESULT_ENTITY, rr.TextDocument(result_document(result), media_type=rr.MediaType.TEXT), static=True)
+
+
+# Static scene ----------------------------------------------------------------------------------
+
+
+def _log_planet(rec: rr.RecordingStream, result: ManeuverResult) -> None:
+    body = result.maneuver.body
+    radius_km = body.radius_m * KM
+    rec.log(
+        schema.PLANET_ENTITY,
+        rr.Ellipsoids3D(half_sizes=[[radius_km] * 3], colors=[(190, 120, 80)], fill_mode="solid", labels=[body.name]),
+        static=True,
+    )
+
+
+def _log_atmosphere(rec: rr.RecordingStream, result: ManeuverResult) -> None:
+    atmosphere = result.maneuver.body.atmosphere
+    radii = [atmosphere.radius_ref_m + k * atmosphere.scale_height_m for k in ATMOSPHERE_LEVELS]
+    alphas = np.linspace(200, 60, len(radii)).astype(int)
+    rec.log(
+        schema.ATMOSPHERE_ENTITY,
+        rr.LineStrips3D([_circle_km(r) for r in radii], colors=[(120, 180, 255, a) for a in alphas],
+                        radii=rr.Radius.ui_points(1.0)),
+        static=True,
+    )
+
+
+def _log_trajectory(rec: rr.RecordingStream, result: ManeuverResult) -> None:
+    track = _planar_to_3d(result.history.cm_position_m * KM)
+    rec.log(schema.TRAJECTORY_ENTITY, rr.LineStrips3D([track], colors=[(200, 200, 200)], radii=rr.Radius.ui_points(1.0)), static=True)
+
+
+def _log_series_styles(rec: rr.RecordingStream, result: ManeuverResult) -> None:
+    """Names and colours of the plotted lines (one per end, hinge and rod)."""
+    rods = result.maneuver.rods
+    hinges = [f"hinge {i}" for i in range(1, rods)]
+    ends = {"orbiter": ORBITER_COLOR, "probe": PROBE_COLOR, "centre_of_mass": (200, 200, 200), "tether": (255, 255, 255)}
+    for entity in schema.PLOTTED_FIELDS.values():
+        leaf = entity.rsplit("/", 1)[1]
+        if leaf == "hinges":
+            names, colors = hinges, _along_tether_colors(len(hinges)) if hinges else []
+        elif leaf == "rods":
+            names, colors = [f"rod {i}" for i in range(1, rods + 1)], _along_tether_colors(rods)
+        else:
+            names, colors = [leaf.replace("_", " ")], [ends[leaf]]
+        if names:
+            rec.log(entity, rr.SeriesLines(names=names, colors=colors, widths=1.5), static=True)
+
+
+# Time-varying scene ----------------------------------------------------------------------------
+
+
+def _log_local_frame(rec: rr.RecordingStream, time_column: rr.TimeColumn, frame: LocalFrame) -> None:
+    rec.send_columns(
+        schema.LOCAL_FRAME,
+        indexes=[time_column],
+        columns=rr.Transform3D.columns(translation=_planar_to_3d(frame.centre_m * KM), quaternion=frame.quaternions_xyzw()),
+    )
+
+
+def _rod_tensions(result: ManeuverResult) -> np.ndarray:
+    """Mean tension of every rod (frames, rods), from the tension profile along the tether."""
+    profile = result.history.tension_profile_N
+    rods = result.maneuver.rods
+    per_rod = (profile.shape[1] - 1) // rods
+    return np.stack([profile[:, i * per_rod : (i + 1) * per_rod + 1].mean(axis=1) for i in range(rods)], axis=1)
+
+
+def _log_tether(rec: rr.RecordingStream, time_column: rr.TimeColumn, frame: LocalFrame, result: ManeuverResult) -> None:
+    """The tether as a polyline through every joint, one segment per rod coloured by its tension."""
+    joints = frame.points_km(result.history.joint_positions_m)  # (F, rods + 1, 3)
+    frames, rods = joints.shape[0], joints.shape[1] - 1
+    segments = np.stack([joints[:, :-1], joints[:, 1:]], axis=2).reshape(frames * rods, 2, 3)
+    colors = tension_colors(_rod_tensions(result), result.maneuver.breaking_load_N).reshape(frames * rods, 3)
+    rec.send_columns(
+        schema.TETHER_ENTITY,
+        indexes=[time_column],
+        columns=rr.LineStrips3D.columns(strips=segments, colors=colors).partition([rods] * frames),
+    )
+    rec.log(schema.TETHER_ENTITY, rr.LineStrips3D.from_fields(radii=rr.Radius.ui_points(3.0)), static=True)
+    rec.send_columns(
+        schema.JOINTS_ENTITY,
+        indexes=[time_column],
+        columns=rr.Points3D.columns(positions=joints.reshape(-1, 3)).partition([rods + 1] * frames),
+    )
+    rec.log(schema.JOINTS_ENTITY, rr.Points3D.from_fields(radii=rr.Radius.ui_points(3.0), colors=[(230, 230, 230)]), static=True)
+
+
+def _log_spring(rec: rr.RecordingStream, time_column: rr.TimeColumn, frame: LocalFrame, result: ManeuverResult) -> None:
+    """The attachment spring: from the end of the last rod, along it, to the orbiter."""
+    h = result.history
+    if not np.any(h.spring_stretch_m):
+        return  # locked attachment: the orbiter sits on the last joint
+    ends = np.stack([frame.points_km(h.joint_positions_m[:, -1]), frame.points_km(h.orbiter_position_m)], axis=1)
+    rec.send_columns(schema.SPRING_ENTITY, indexes=[time_column], columns=rr.LineStrips3D.columns(strips=ends))
+    rec.log(schema.SPRING_ENTITY, rr.LineStrips3D.from_fields(radii=rr.Radius.ui_points(1.5), colors=[(200, 200, 200)]), static=True)
+
+
+def _log_end_masses(rec: rr.RecordingStream, time_column: rr.TimeColumn, frame: LocalFrame, result: ManeuverResult) -> None:
+    h = result.history
+    for entity, positions_m, label, color in (
+        (schema.ORBITER_ENTITY, h.orbiter_position_m, "orbiter", ORBITER_COLOR),
+        (schema.PROBE_ENTITY, h.probe_position_m, "probe", PROBE_COLOR),
+    ):
+        rec.send_columns(entity, indexes=[time_column], columns=rr.Points3D.columns(positions=frame.points_km(positions_m)))
+        rec.log(entity, rr.Points3D.from_fields(radii=rr.Radius.ui_points(8.0), colors=[color], labels=[label]), static=True)
+
+
+def _across(unit: np.ndarray) -> np.ndarray:
+    """The planar unit vectors a quarter turn counter-clockwise from `unit`: the normal direction."""
+    return np.stack([-unit[:, 1], unit[:, 0]], -1)
+
+
+def force_arrows(result: ManeuverResult) -> dict[str, tuple[str, np.ndarray]]:
+    """Force vectors (N, world frame) by name, with the end mass each acts on."""
+    h = result.history
+    joints = h.joint_positions_m
+    along_probe = joints[:, 1] - joints[:, 0]
+    along_orbiter = joints[:, -1] - joints[:, -2]
+    along_probe /= np.linalg.norm(along_probe, axis=1, keepdims=True)
+    along_orbiter /= np.linalg.norm(along_orbiter, axis=1, keepdims=True)
+    return {
+        "tension_on_orbiter": ("orbiter", -h.tension_at_orbiter_N[:, None] * along_orbiter),
+        "normal_on_orbiter": ("orbiter", h.normal_at_orbiter_N[:, None] * _across(along_orbiter)),
+        "tension_on_probe": ("probe", h.tension_at_probe_N[:, None] * along_probe),
+        "normal_on_probe": ("probe", h.normal_at_probe_N[:, None] * _across(along_probe)),
+        "drag_on_probe": ("probe", h.drag_on_probe_N),
+        "drag_on_orbiter": ("orbiter", h.drag_on_orbiter_N),
+    }
+
+
+ARROW_COLORS = {"tension": (255, 90, 80), "normal": (80, 255, 120), "drag": (200, 140, 255)}
+# Normal forces are thousands of times smaller than tension and drag: they get a scale of their own.
+ARROW_SCALE_GROUP = {"tension": "tension and drag", "drag": "tension and drag", "normal": "normal"}
+LONGEST_ARROW = {"tension and drag": 1 / 3, "normal": 1 / 6}  # of the tether length
+
+
+def arrow_scales_m_per_N(result: ManeuverResult) -> dict[str, float]:
+    """Metres of arrow per newton for each scale group: the group's largest force gets its longest arrow."""
+    largest = dict.fromkeys(LONGEST_ARROW, 0.0)
+    for name, (_, force) in force_arrows(result).items():
+        group = ARROW_SCALE_GROUP[name.split("_", 1)[0]]
+        largest[group] = max(largest[group], float(np.max(np.linalg.norm(force, axis=1))))
+    length = result.maneuver.tether_length_m
+    return {group: LONGEST_ARROW[group] * length / f if f > 0 else 0.0 for group, f in largest.items()}
+
+
+def _log_force_arrows(rec: rr.RecordingStream, time_column: rr.TimeColumn, frame: LocalFrame, result: ManeuverResult) -> None:
+    """Tension, normal and drag forces on both end masses, drawn from the mass they act on."""
+    h = result.history
+    scales = arrow_scales_m_per_N(result)
+    origins = {"orbiter": frame.points_km(h.orbiter_position_m), "probe": frame.points_km(h.probe_position_m)}
+    for name, (end, force) in force_arrows(result).items():
+        if not np.any(force):
+            continue  # e.g. no orbiter drag when its area is zero
+        kind = name.split("_", 1)[0]
+        entity = f"{schema.FORCES}/{name}"
+        rec.send_columns(
+            entity,
+            indexes=[time_column],
+            columns=rr.Arrows3D.columns(vectors=frame.vectors_km(force * scales[ARROW_SCALE_GROUP[kind]]), origins=origins[end]),
+        )
+        rec.log(entity, rr.Arrows3D.from_fields(colors=[ARROW_COLORS[kind]], radii=rr.Radius.ui_points(2.0)), static=True)
+
+
+def _log_history(rec: rr.RecordingStream, time_column: rr.TimeColumn, result: ManeuverResult) -> None:
+    """Every per-frame column of the history, float64, so the recording replays exactly."""
+    history = result.history
+    frames = history.frames
+    for name in schema.PER_FRAME_FIELDS:
+        values = getattr(history, name).reshape(frames, -1)
+        if values.shape[1] == 0:
+            continue  # no hinges in a one-rod tether; the shape is in the result document
+        rec.send_columns(
+            schema.history_entity(name),
+            indexes=[time_column],
+            columns=rr.Scalars.columns(scalars=values.ravel()).partition([values.shape[1]] * frames),
+        )
+
+
+# Assembly --------------------------------------------------------------------------------------
+
+
+def _log_maneuver(rec: rr.RecordingStream, result: ManeuverResult) -> None:
+    time_column = rr.TimeColumn(schema.TIMELINE, duration=result.history.time_s)
+    frame = LocalFrame(result.history.cm_position_m)
+    rec.send_recording_name(f"{result.maneuver.name} ({result.summary.model}, {result.maneuver.rods} rods)")
+    _log_documents(rec, result)
+    _log_planet(rec, result)
+    _log_atmosphere(rec, result)
+    _log_trajectory(rec, result)
+    _log_series_styles(rec, result)
+    _log_local_frame(rec, time_column, frame)
+    _log_tether(rec, time_column, frame, result)
+    _log_spring(rec, time_column, frame, result)
+    _log_end_masses(rec, time_column, frame, result)
+    _log_force_arrows(rec, time_column, frame, result)
+    _log_history(rec, time_column, result)
+
+
+def recording_bytes(result: ManeuverResult) -> bytes:
+    """The whole maneuver as the bytes of an .rrd file (for a browser download or a file)."""
+    rec = rr.RecordingStream(schema.APPLICATION_ID, recording_id=uuid.uuid4())
+    memory = rec.memory_recording()
+    _log_maneuver(rec, result)
+    rec.send_blueprint(build_blueprint(result), make_active=True, make_default=True)
+    rec.flush()
+    return memory.drain_as_bytes()
+
+
+def check_target(path: str | os.PathLike, force: bool = False) -> Path:
+    """Fail early, with a clear message, if a recording cannot be written to `path`."""
+    path = Path(path)
+    if path.is_dir():
+        raise schema.RecordingError(f"cannot write {path}: it is a directory")
+    if path.exists() and not force:
+        raise schema.RecordingError(f"{path} already exists (use --force to replace it)")
+    parent = path.parent
+    if not parent.is_dir():
+        raise schema.RecordingError(f"cannot write {path}: directory {parent} does not exist")
+    if not os.access(parent, os.W_OK):
+        raise schema.RecordingError(f"cannot write {path}: directory {parent} is not writable")
+    return path
+
+
+def write_recording(result: ManeuverResult, path: str | os.PathLike, force: bool = False) -> Path:
+    """Record the maneuver to `path` atomically: a failed or interrupted write leaves no file there."""
+    path = check_target(path, force)
+    data = recording_bytes(result)
+    try:
+        return atomic_write(path, data)
+    except OSError as exc:
+        raise schema.RecordingError(f"cannot write {path}: {exc.strerror or exc}") from None
