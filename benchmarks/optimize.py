@@ -1,0 +1,96 @@
+"""Benchmark of the minimum-mass optimiser (issue 3): median wall time of one rigid and one
+3-rod flexible optimisation, evaluations per second, and where the time goes.
+
+    python benchmarks/optimize.py [--repeats 3]
+
+Targets on the 2-core CI machine: rigid <= 60 s, 3-rod flexible <= 5 min. The rigid run starts
+away from the Mars matched optimum (issue 3's start); the flexible one from the published
+Jupiter unmatched rigid optimum (the hardest flexible case: the rigid design bends).
+
+Trim and sizing are not separate loops in the optimiser: each point solves both at once
+(Broyden on alpha0 and the diameter); full trim scans run only to find the starts. The
+breakdown below is of cumulative times, so the nested lines overlap their parents.
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import os
+import pstats
+import statistics
+import time
+
+from tetherviz import load_preset, simulate
+from tetherviz.optimize import model_maneuver, optimize
+from tetherviz.reproduce import away_from_optimum
+
+CASES = {  # title: (start maneuver, model, target seconds)
+    "rigid (Mars matched, from -15 % l, +15 % spin, +5 km R_p)":
+        (lambda: away_from_optimum(load_preset("mars-matched")), "rigid", 60.0),
+    "flexible 3 rods (Jupiter unmatched, from the rigid optimum)":
+        (lambda: load_preset("jupiter-unmatched"), "flexible", 300.0),
+}
+
+# Where the time goes: cumulative time of these functions in one profiled run.
+BREAKDOWN = {
+    "simulate (all maneuvers)": ("maneuver.py", "simulate"),
+    "  integrator (numba)": ("_dynamics.py", "integrate"),
+    "  force recovery, history (numba + numpy)": ("maneuver.py", "add"),
+    "  summary (F_max, T_min, e_f ...)": ("maneuver.py", "summarise"),
+    "restoration: trim scans for the starts": ("optimize.py", "_restore"),
+    "points: trim + sizing together (Broyden)": ("optimize.py", "solve"),
+    "start points: trim, then size (nested)": ("optimize.py", "solve_nested"),
+    "seed Jacobians (2 extra maneuvers)": ("optimize.py", "jacobian"),
+}
+
+
+def _profile_breakdown(make, model) -> dict[str, float]:
+    profiler = cProfile.Profile()
+    profiler.enable()
+    optimize(make(), model=model, rods=3)
+    profiler.disable()
+    stats = pstats.Stats(profiler).stats
+
+    def cumulative(filename, function):
+        return sum(v[3] for (f, _, name), v in stats.items() if f.endswith(filename) and name == function)
+
+    out = {label: cumulative(*where) for label, where in BREAKDOWN.items()}
+    total = cumulative("optimize.py", "optimize")
+    out["optimiser (COBYLA) and bookkeeping"] = total - out["simulate (all maneuvers)"]
+    return {"total (profiled)": total, **out}
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args()
+    print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f} at start")
+    for make, model, _ in CASES.values():  # compile and cache the numba kernels outside the timings
+        simulate(model_maneuver(make(), model, rods=3))
+    for title, (make, model, target) in CASES.items():
+        times, evals, flights, masses = [], [], [], []
+        for _ in range(args.repeats):
+            started = time.perf_counter()
+            opt = optimize(make(), model=model, rods=3)
+            times.append(time.perf_counter() - started)
+            evals.append(opt.evaluations)
+            flights.append(opt.simulations)
+            masses.append(opt.result.summary.tether_mass_kg)
+        median = statistics.median(times)
+        print(f"\n{title}")
+        print(f"  median {median:.1f} s over {args.repeats} (min {min(times):.1f}, max {max(times):.1f}); "
+              f"target <= {target:.0f} s: {'met' if median <= target else 'MISSED'} ({median / target:.2f} of it)")
+        points_per_s = statistics.median(e / t for e, t in zip(evals, times, strict=True))
+        flights_per_s = statistics.median(f / t for f, t in zip(flights, times, strict=True))
+        print(f"  {statistics.median(evals):.0f} points, {statistics.median(flights):.0f} maneuvers: "
+              f"{points_per_s:.1f} points/s, {flights_per_s:.0f} maneuvers/s; mass {masses[0]:.2f} kg, {opt.message}")
+        breakdown = _profile_breakdown(make, model)
+        total = breakdown.pop("total (profiled)")
+        print(f"  where the time goes (one profiled run, {total:.1f} s under cProfile):")
+        for label, seconds in breakdown.items():
+            print(f"    {label:42s} {seconds:7.2f} s  {100 * seconds / total:5.1f} %")
+
+
+if __name__ == "__main__":
+    main()

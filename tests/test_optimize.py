@@ -1,0 +1,116 @@
+"""The minimum-mass optimiser (issue 3): the four published rigid optima reproduced from a
+start away from them, stopping (cancel, Ctrl-C) with the best point so far, and infeasible
+problems that say why."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from tetherviz import load_preset, simulate
+from tetherviz.cli import main
+from tetherviz.optimize import OptimizationInterrupted, optimize
+
+PUBLISHED_MASS_KG = {"mars-matched": 62.2, "mars-unmatched": 58.4, "jupiter-matched": 18.9, "jupiter-unmatched": 18.7}
+
+
+def away_from_optimum(m):
+    """Issue 3's start: length -15 %, spin +15 %, periapsis +5 km (alpha0 is trimmed by optimize)."""
+    return m.replace(tether_length_m=0.85 * m.tether_length_m, spin_rate_rad_s=1.15 * m.spin_rate_rad_s,
+                     periapsis_radius_m=m.periapsis_radius_m + 5e3)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", list(PUBLISHED_MASS_KG))
+def test_rigid_optimum_reproduces_published(name, published, tmp_path):
+    opt = optimize(away_from_optimum(published[name]), model="rigid")
+    s, m = opt.result.summary, opt.maneuver
+    assert opt.converged, opt.message
+    assert len(opt.runs) >= 2  # multi-start over alpha0 roots
+    assert abs(s.tether_mass_kg / PUBLISHED_MASS_KG[name] - 1) <= 0.10
+    if name.startswith("mars"):
+        assert 40.0 <= s.alpha_min_deg <= 60.0 and opt.kind == "inclined"
+    else:
+        assert abs(s.alpha_min_deg) < 10.0 and opt.kind == "vertical dumbbell"
+    assert abs(s.e_final - m.target_eccentricity) <= 1e-5
+    assert s.clearance_m >= m.clearance_target_m - 50.0
+    assert s.min_tension_N >= 0.0
+    assert abs(s.max_tension_N / s.breaking_load_N - 1) < 1e-6  # sized: just strong enough
+    # the optimum is a preset that `simulate` flies unchanged
+    path = tmp_path / "optimum.toml"
+    from tetherviz import save_preset
+
+    save_preset(m, path)
+    again = simulate(load_preset(path)).summary
+    assert again.tether_mass_kg == pytest.approx(s.tether_mass_kg, rel=1e-12)
+    assert again.e_final == pytest.approx(s.e_final, abs=1e-12)
+
+
+@pytest.mark.slow
+def test_flexible_optimum_is_a_feasible_flexible_preset(published):
+    opt = optimize(published["jupiter-unmatched"], model="flexible", rods=3, max_starts=1)
+    s, m = opt.result.summary, opt.maneuver
+    assert opt.converged, opt.message
+    assert (m.rods, m.spring, s.model) == (3, "unstretched", "flexible")
+    assert abs(s.e_final - m.target_eccentricity) <= 1e-5
+    assert s.clearance_m >= m.clearance_target_m - 50.0 and s.min_tension_N >= 0.0
+    assert s.tether_mass_kg > published["jupiter-unmatched"].tether_mass_kg  # flexibility costs mass
+    assert s.tether_mass_kg < s.propellant_mass_kg
+
+
+def test_cancel_returns_best_point_so_far(published):
+    seen = []
+
+    def progress(info):
+        seen.append(info)
+
+    opt = optimize(published["jupiter-matched"], progress=progress, cancel=lambda: len(seen) >= 12)
+    assert opt.message.startswith("interrupted")
+    assert not opt.converged
+    assert 12 <= opt.evaluations <= 13
+    feasible_masses = [p.best_mass_kg for p in seen if p.best_mass_kg is not None]
+    if feasible_masses:
+        assert opt.result.summary.tether_mass_kg == pytest.approx(min(feasible_masses))
+    assert abs(opt.result.summary.e_final - opt.maneuver.target_eccentricity) < 1e-6
+
+
+def test_ctrl_c_returns_best_point_so_far(published):
+    evaluations = []
+
+    def fly_until_ctrl_c(maneuver):
+        if len(evaluations) >= 8:
+            raise KeyboardInterrupt
+        return simulate(maneuver)
+
+    opt = optimize(published["mars-matched"], progress=evaluations.append, simulate_fn=fly_until_ctrl_c)
+    assert opt.message.startswith("interrupted")
+    assert opt.evaluations == 8
+    assert opt.result.summary.outcome == "captured"
+
+
+def test_interrupt_before_any_point_raises(published):
+    with pytest.raises(OptimizationInterrupted):
+        optimize(published["mars-matched"], cancel=lambda: True)
+
+
+def test_infeasible_problem_says_why(published):
+    unreachable = published["mars-matched"].replace(clearance_target_m=200e3)  # 10x the tether length
+    opt = optimize(unreachable, max_evaluations=10, max_starts=1)
+    assert opt.message.startswith("infeasible")
+    assert "clearance" in opt.message
+    assert not opt.converged
+    assert opt.result.summary.clearance_m < 200e3
+
+
+def test_optimize_command_json_and_preset(tmp_path, capsys):
+    out = tmp_path / "best.toml"
+    code = main(["optimize", "jupiter-unmatched", "--max-evaluations", "6", "--json", "-o", str(out)])
+    assert code == 0
+    data = json.loads(capsys.readouterr().out)
+    for key in ("tether_mass_kg", "tether_length_m", "diameter_m", "spin_rate_rad_s", "periapsis_radius_m",
+                "alpha0_deg", "alpha_min_deg", "e_final", "clearance_m", "min_tension_N", "max_tension_N",
+                "evaluations", "converged"):
+        assert key in data
+    assert "COBYLA" in data["method"]
+    assert load_preset(out).tether_mass_kg == pytest.approx(data["tether_mass_kg"])
