@@ -17,9 +17,9 @@ OPTIMUM_KEYS = (
 class _TerminalProgress:
     """One status line, rewritten in place on a terminal, every 10th evaluation otherwise."""
 
-    def __init__(self, stream=sys.stderr):
-        self.stream = stream
-        self.live = stream.isatty()
+    def __init__(self, stream=None):
+        self.stream = stream or sys.stderr  # looked up per run: sys.stderr may be replaced after import
+        self.live = self.stream.isatty()
 
     def __call__(self, info):
         if not self.live and info.evaluations % 10:
