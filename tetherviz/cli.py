@@ -181,6 +181,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_size)
 
     # Feature commands register themselves here, one line each.
+    from .recording.commands import register as _record; _record(sub)  # noqa: E702
+    from .explorer.commands import register as _serve; _serve(sub)  # noqa: E702
+    from .optimize_cli import register as _optimize; _optimize(sub)  # noqa: E702  optimize, reproduce
     return parser
 
 

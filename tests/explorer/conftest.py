@@ -1,0 +1,36 @@
+"""An in-process explorer on a free port, shared by the module's browser tests."""
+
+from __future__ import annotations
+
+import pytest
+from explorer_page import free_port
+
+
+@pytest.fixture(scope="module")
+def explorer():
+    from tetherviz.explorer import Explorer
+
+    app = Explorer(preset="mars-matched", port=free_port())
+    assert app.wait_until_idle(120), "the first maneuver did not finish"
+    yield app
+    app.stop()
+
+
+@pytest.fixture
+def fresh(explorer):
+    """The explorer back on the default preset, follow view, paused.
+
+    Paused because headless Chromium renders WebGL in software: a scene repainted twenty
+    times a second leaves its page little time for anything else.
+    """
+    explorer.load_preset("mars-matched")
+    explorer.set_view("follow")
+    explorer.set_exaggeration(1.0)
+    explorer.controls.view.value = "follow"
+    explorer.controls.exaggeration.value = "1"
+    if explorer.playing:
+        explorer.toggle_playing()
+    assert explorer.wait_until_idle(30)
+    return explorer
+
+

@@ -1,0 +1,79 @@
+"""Helpers to drive the explorer's viser page from playwright (controls are found by label)."""
+
+from __future__ import annotations
+
+import contextlib
+import socket
+import time
+
+from playwright.sync_api import Error as PlaywrightError
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def open_explorer(page, app):
+    """Load the page and wait until it shows the explorer's latest complete run."""
+    page.goto(app.url)
+    wait_for_run(page, app.run_number)
+    page.wait_for_function("() => document.querySelectorAll('.uplot').length >= 4", timeout=60_000)
+    dismiss_notifications(page)
+
+
+def dismiss_notifications(page):
+    """The 'software WebGL' notice of headless Chromium covers part of the scene."""
+    for button in page.locator(".mantine-Notification-closeButton").all():
+        with contextlib.suppress(PlaywrightError):  # already gone
+            button.click(timeout=1_000)
+
+
+def status_text(page) -> str:
+    return page.locator("text=/Run \\d+:/").first.inner_text()
+
+
+def wait_for_run(page, number: int, timeout: float = 60_000):
+    page.wait_for_selector(f"text=/Run {number}: complete/", timeout=timeout)
+
+
+def readouts_text(page) -> str:
+    return page.locator("text=/Outcome/").first.locator("xpath=ancestor::div[1]").inner_text()
+
+
+def control(page, label: str, inner: str = "input"):
+    """The element `inner` (an XPath step) in the GUI row whose label reads `label`."""
+    return page.locator(f"xpath=//label[normalize-space(.)='{label}']/ancestor::p/../..//{inner}").first
+
+
+def nudge_slider(page, label: str, steps: int = 1, key: str = "ArrowRight"):
+    thumb = control(page, label, "*[@role='slider']")
+    thumb.focus()
+    for _ in range(steps):
+        thumb.press(key)
+
+
+def choose(page, label: str, option: str):
+    control(page, label).click()
+    page.get_by_role("option", name=option, exact=True).click()
+
+
+def fill(page, label: str, value: str, submit: bool = True):
+    field = control(page, label)
+    field.fill(value)
+    if submit:
+        field.press("Enter")
+
+
+def settle(page, app, done, timeout_s: float = 20.0):
+    """Wait until `done(app)` holds and the worker is idle, then until the page shows that run."""
+    deadline = time.monotonic() + timeout_s
+    while not (done(app) and not app.worker.busy):
+        assert time.monotonic() < deadline, "the explorer did not settle"
+        page.wait_for_timeout(50)
+    wait_for_run(page, app.run_number)
+
+
+def scene_pixels(page) -> bytes:
+    return page.locator("canvas").first.screenshot()

@@ -1,0 +1,95 @@
+"""The browser explorer in headless Chromium: connect, slide, switch, fail, share."""
+
+from __future__ import annotations
+
+import pytest
+from explorer_page import (
+    choose,
+    control,
+    fill,
+    nudge_slider,
+    open_explorer,
+    readouts_text,
+    scene_pixels,
+    settle,
+    wait_for_run,
+)
+
+pytestmark = pytest.mark.browser
+
+
+def test_page_connects_and_shows_a_complete_maneuver(fresh, page):
+    fresh.toggle_playing()  # the explorer opens playing
+    open_explorer(page, fresh)
+    page.get_by_role("button", name="Pause").click()
+    assert len(fresh.server.get_clients()) >= 1
+    text = readouts_text(page)
+    assert "captured" in text and "e_f" in text and "breaking" in text and "propellant" in text
+    assert page.locator("canvas").count() >= 1
+    assert page.locator(".uplot").count() == 4
+    assert page.get_by_text("Tether tension").count() == 1  # the colour legend
+
+
+def test_moving_a_slider_updates_readouts_and_scene(fresh, page):
+    open_explorer(page, fresh)
+    before_text, before_pixels = readouts_text(page), scene_pixels(page)
+    expected = fresh.maneuver.spin_rate_rad_s + 10 * 1e-5  # ten steps of 0.01 mrad/s
+    nudge_slider(page, "Spin (mrad/s)", steps=10)
+    settle(page, fresh, lambda app: app.maneuver.spin_rate_rad_s == pytest.approx(expected))
+    assert readouts_text(page) != before_text
+    assert scene_pixels(page) != before_pixels
+
+
+def test_switching_presets(fresh, page):
+    open_explorer(page, fresh)
+    choose(page, "Preset", "jupiter-unmatched")
+    page.wait_for_selector("text=Jupiter, unmatched probe", timeout=20_000)
+    wait_for_run(page, fresh.run_number)
+    assert fresh.maneuver.planet == "Jupiter"
+    assert page.locator("text=/apoapsis/").count() >= 1
+    assert control(page, "Planet").input_value() == "Jupiter"
+
+
+def test_flexible_model_with_rods(fresh, page):
+    open_explorer(page, fresh)
+    choose(page, "Model", "flexible")
+    settle(page, fresh, lambda app: app.maneuver.rods == 3)
+    page.wait_for_selector("text=/flexible, 3 rods, spring unstretched/", timeout=20_000)
+    assert fresh.result.summary.rods == 3
+
+
+def test_invalid_value_shows_error_and_keeps_last_good(fresh, page):
+    open_explorer(page, fresh)
+    good = fresh.result
+    fill(page, "Diameter (mm)", "0")
+    page.wait_for_selector("text=/tether_diameter_m: 0.0 is outside the allowed range/", timeout=10_000)
+    assert fresh.result is good  # nothing re-simulated, last good maneuver still on screen
+    assert "captured" in readouts_text(page)
+    fill(page, "Set field", "rods=500", submit=False)
+    settle(page, fresh, lambda app: app.controls.override.value == "rods=500")
+    page.get_by_role("button", name="Apply").click()
+    page.wait_for_selector("text=/rods: 500(\\.0)? is outside the allowed range/", timeout=10_000)
+    assert fresh.result is good
+
+
+def test_two_tabs_see_the_same_state(fresh, browser):
+    pages = [browser.new_context(viewport={"width": 1400, "height": 900}).new_page() for _ in range(2)]
+    try:
+        for pg in pages:
+            open_explorer(pg, fresh)
+        assert len(fresh.server.get_clients()) >= 2
+        nudge_slider(pages[0], "Length (km)", steps=5)
+        settle(pages[0], fresh, lambda app: app.maneuver.tether_length_m == pytest.approx(19_500.0))
+        wait_for_run(pages[1], fresh.run_number)
+        assert readouts_text(pages[0]) == readouts_text(pages[1])
+        assert control(pages[1], "Length (km)").input_value() == "19.5"
+    finally:
+        for pg in pages:
+            pg.context.close()
+
+
+def test_trim_action_reports_its_root(fresh, page):
+    open_explorer(page, fresh)
+    page.get_by_role("button", name="Trim alpha0").click()
+    page.wait_for_selector("text=/trimmed alpha0 = /", timeout=30_000)
+    assert abs(fresh.result.summary.e_final - 0.9999) < 1e-6

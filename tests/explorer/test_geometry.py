@@ -1,0 +1,59 @@
+"""The scene's geometry at planetary scale: no float32 cancellation, bending magnified only across the chord."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from tetherviz import get_body, load_preset, simulate
+from tetherviz.explorer._plots import with_cursor
+from tetherviz.explorer._scene import (
+    ViewFrame,
+    arc_relative_to_surface,
+    exaggerate_bending,
+    tension_colours,
+    tether_polyline,
+)
+
+
+def test_view_frame_keeps_metres_at_jupiter():
+    r = get_body("Jupiter").radius_m + 400e3
+    cm = np.array([r * np.cos(1.234), r * np.sin(1.234)])
+    frame = ViewFrame.local_vertical(cm, 10.0 / 38.3e3)
+    above = cm + 1.0 * cm / np.hypot(*cm)  # one metre up the local vertical
+    scene = frame.to_scene(np.stack([cm, above]))
+    assert scene.dtype == np.float32
+    np.testing.assert_allclose(scene[1] - scene[0], [0.0, 10.0 / 38.3e3, 0.0], atol=1e-9)
+
+
+def test_limb_arc_is_exact_near_the_origin():
+    radius = get_body("Jupiter").radius_m
+    arc = arc_relative_to_surface(radius + 19.2e3, radius, half_angle=1e-3, samples=3)
+    assert arc[1, 0] == 0.0 and abs(arc[1, 1] - 19.2e3) < 1e-6  # straight above: one scale height
+    sagitta = (radius + 19.2e3) * (1 - np.cos(1e-3))  # about 36 km over 72 km of limb
+    assert abs(arc[0, 1] - (19.2e3 - sagitta)) < 1e-3
+
+
+def test_bending_exaggeration_moves_points_only_across_the_chord():
+    start, end = np.array([0.0, 0.0]), np.array([0.0, 10.0])
+    points = np.array([[0.0, 0.0], [0.1, 5.0], [0.0, 10.0]])
+    out = exaggerate_bending(points, start, end, 10.0)
+    np.testing.assert_allclose(out, [[0.0, 0.0], [1.0, 5.0], [0.0, 10.0]])
+
+
+def test_tether_polyline_follows_joints_and_tension_profile():
+    result = simulate(load_preset("mars-matched").replace(rods=3, spring="unstretched"))
+    h = result.history
+    points, tension = tether_polyline(h, 100)
+    np.testing.assert_allclose(points[0], h.joint_positions_m[100, 0])
+    np.testing.assert_allclose(points[-1], h.joint_positions_m[100, -1])
+    assert tension.min() >= h.tension_profile_N[100].min() - 1e-9
+    colours = tension_colours(np.array([-1.0, 0.0, 1.0, 2.0]), 1.0)
+    assert colours.dtype == np.uint8 and tuple(colours[3]) == (255, 0, 255)
+
+
+def test_plot_cursor_is_a_vertical_line_without_gaps():
+    t = np.arange(5.0)
+    x, y, cursor = with_cursor(t, [t**2], 2)
+    assert np.all(np.diff(x) >= 0) and np.all(np.isfinite(cursor))
+    assert list(x[2:5]) == [2.0, 2.0, 2.0] and list(cursor[2:5]) == [0.0, 1.0, 0.0]
+    assert list(y[2:5]) == [4.0, 4.0, 4.0]

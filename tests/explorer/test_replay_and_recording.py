@@ -1,0 +1,33 @@
+"""Recordings in the explorer: `serve --replay FILE.rrd` and the Save recording button."""
+
+from __future__ import annotations
+
+import pytest
+from explorer_page import free_port, open_explorer, readouts_text
+
+from tetherviz import load_preset, simulate
+
+pytestmark = pytest.mark.browser
+
+
+def test_replay_shows_the_recorded_maneuver_without_simulating(tmp_path, page):
+    from tetherviz.explorer import Explorer
+    from tetherviz.recording import write_recording
+
+    result = simulate(load_preset("mars-unmatched"))
+    path = write_recording(result, tmp_path / "flyby.rrd")
+    app = Explorer(port=free_port(), replay=path)
+    try:
+        assert app.wait_until_idle(30)
+        assert app.run_number == 1 and not app.worker.busy  # nothing was re-simulated
+        open_explorer(page, app)
+        page.wait_for_selector("text=/Replaying/")
+        text = readouts_text(page)
+        assert f"{result.summary.e_final:.6f}" in text
+        assert page.locator(".uplot").count() == 4
+        assert page.get_by_role("button", name="Trim alpha0").count() == 0  # design controls hidden
+        with page.expect_download() as download:
+            page.get_by_role("button", name="Save recording (.rrd)").click()
+        assert download.value.suggested_filename.endswith(".rrd")
+    finally:
+        app.stop()

@@ -1,0 +1,39 @@
+"""Screenshots of the explorer for the README, taken in the browser: docs/screenshots/*.png."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from explorer_page import dismiss_notifications, open_explorer, wait_for_run
+
+SCREENSHOTS = Path(__file__).resolve().parents[2] / "docs" / "screenshots"
+
+pytestmark = pytest.mark.browser
+
+SHOTS = [
+    # file name, preset, view, bending exaggeration, seconds after closest approach
+    ("explorer-mars-follow.png", "mars-matched", "follow", 1.0, 0.0),
+    ("explorer-jupiter-bending.png", "teach-jupiter-bending", "follow", 10.0, 0.0),
+    ("explorer-orbit-view.png", "mars-unmatched", "orbit", 1.0, 60.0),
+]
+
+
+@pytest.mark.parametrize("filename, preset, view, exaggeration, after_closest_s", SHOTS)
+def test_screenshot(explorer, page, filename, preset, view, exaggeration, after_closest_s):
+    if explorer.playing:
+        explorer.toggle_playing()
+    explorer.load_preset(preset)
+    assert explorer.wait_until_idle(60)
+    explorer.controls.view.value = view
+    explorer.controls.exaggeration.value = f"{exaggeration:g}"
+    explorer.set_view(view)
+    explorer.set_exaggeration(exaggeration)
+    open_explorer(page, explorer)
+    explorer.seek(explorer.result.summary.time_of_closest_approach_s + after_closest_s)
+    wait_for_run(page, explorer.run_number)
+    page.wait_for_timeout(5000)  # software WebGL: let the last frame paint
+    dismiss_notifications(page)
+    SCREENSHOTS.mkdir(parents=True, exist_ok=True)
+    page.screenshot(path=str(SCREENSHOTS / filename))
+    assert (SCREENSHOTS / filename).stat().st_size > 10_000

@@ -1,0 +1,17 @@
+"""The browser explorer (SPEC §4.1): a viser app over the simulation core.
+
+The explorer only reads `ManeuverResult`s; it never computes physics of its own.
+viser is imported on first use, so the rest of the command line stays quick to start.
+"""
+
+DEFAULT_PRESET = "mars-matched"
+
+__all__ = ["DEFAULT_PRESET", "Explorer", "serve"]
+
+
+def __getattr__(name):
+    if name in ("Explorer", "serve"):
+        from . import _app
+
+        return getattr(_app, name)
+    raise AttributeError(name)

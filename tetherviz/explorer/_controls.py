@@ -1,0 +1,140 @@
+"""The control panel: preset, design parameters, actions and playback.
+
+Widgets only *show* the maneuver held by the app; a user's change is turned into a field
+change (`app.change(field=value)`) and the app decides what happens. Updates the app makes
+itself arrive with `event.client is None` and are ignored, so syncing never loops.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..environment import bodies, get_body
+from ..params import PRESET_DIR
+from ._scene import VIEWS
+
+SPEEDS = ("1x", "5x", "10x", "20x", "50x", "100x")
+EXAGGERATIONS = ("1", "3", "10", "30", "100")
+SPRING_STARTS = ("unstretched", "prestretched")
+
+
+def preset_names() -> list[str]:
+    return sorted(p.stem for p in PRESET_DIR.glob("*.toml"))
+
+
+def periapsis_range_km(planet: str) -> tuple[float, float]:
+    """A slider range about the atmosphere's reference radius, above the surface."""
+    body = get_body(planet)
+    atm = body.atmosphere
+    lo = max(body.radius_m + 1e3, atm.radius_ref_m - 15 * atm.scale_height_m)
+    hi = atm.radius_ref_m + 25 * atm.scale_height_m
+    return math.floor(lo / 1e3), math.ceil(hi / 1e3)
+
+
+def _user(callback):
+    """Run `callback(value)` only for changes a person made in a browser."""
+
+    def handler(event):
+        if event.client is not None:
+            callback(event.target.value)
+
+    return handler
+
+
+class Controls:
+    def __init__(self, gui, app, replay: bool):
+        self.gui = gui
+        with gui.add_folder("Playback"):
+            self.play = gui.add_button("Pause")
+            self.play.on_click(lambda event: app.toggle_playing())
+            self.speed = gui.add_dropdown("Speed", SPEEDS, initial_value="20x")
+            self.speed.on_update(_user(lambda v: app.set_speed(float(v.rstrip("x")))))
+            self.time = gui.add_slider("Time (s)", min=0.0, max=1.0, step=1.0, initial_value=0.0)
+            self.time.on_update(_user(app.seek))
+            self.view = gui.add_dropdown("View", VIEWS, initial_value="follow",
+                                         hint="follow: local-vertical frame of the CM; orbit: the whole flythrough")
+            self.view.on_update(_user(app.set_view))
+            self.exaggeration = gui.add_dropdown("Bending x", EXAGGERATIONS, initial_value="1",
+                                                 hint="magnify the rods' departure from the straight chord")
+            self.exaggeration.on_update(_user(lambda v: app.set_exaggeration(float(v))))
+            self.forces = gui.add_checkbox("Force arrows", True)
+            self.forces.on_update(_user(app.set_show_forces))
+            self.reset_camera = gui.add_button("Reset camera")
+            self.reset_camera.on_click(lambda event: app.reset_camera(event.client))
+
+        self.design = gui.add_folder("Maneuver", visible=not replay)
+        with self.design:
+            names = preset_names()
+            self.preset = gui.add_dropdown("Preset", names, initial_value=names[0])
+            self.preset.on_update(_user(app.load_preset))
+            self.description = gui.add_markdown("")
+            self.planet = gui.add_dropdown("Planet", tuple(bodies()), initial_value="Mars")
+            self.planet.on_update(_user(app.change_planet))
+            self.model = gui.add_dropdown("Model", ("rigid", "flexible"), initial_value="rigid")
+            self.model.on_update(_user(lambda v: app.change_model(model=v)))
+            self.rods = gui.add_slider("Rods", min=1, max=50, step=1, initial_value=3)
+            self.rods.on_update(_user(lambda v: app.change_model(rods=int(v))))
+            self.spring = gui.add_dropdown("Spring start", SPRING_STARTS, initial_value="unstretched")
+            self.spring.on_update(_user(lambda v: app.change_model(spring=v)))
+            self.spin = gui.add_slider("Spin (mrad/s)", min=0.0, max=40.0, step=0.01, initial_value=17.4)
+            self.spin.on_update(_user(lambda v: app.change(spin_rate_rad_s=v / 1e3)))
+            lo, hi = periapsis_range_km("Mars")
+            self.periapsis = gui.add_slider("Periapsis (km)", min=lo, max=hi, step=0.1, initial_value=3484.0)
+            self.periapsis.on_update(_user(lambda v: app.change(periapsis_radius_m=v * 1e3)))
+            self.length = gui.add_slider("Length (km)", min=1.0, max=100.0, step=0.1, initial_value=19.0)
+            self.length.on_update(_user(lambda v: app.change(tether_length_m=v * 1e3)))
+            self.alpha0 = gui.add_slider("alpha0 (deg)", min=-180.0, max=180.0, step=0.01, initial_value=0.0)
+            self.alpha0.on_update(_user(lambda v: app.change(alpha0_deg=v)))
+            self.area = gui.add_slider("Probe area (m²)", min=0.0, max=3000.0, step=1.0, initial_value=560.0)
+            self.area.on_update(_user(lambda v: app.change(probe_area_m2=v)))
+            self.diameter = gui.add_number("Diameter (mm)", 1.52, step=0.001,
+                                           hint="tether diameter; ignored when auto-size is on")
+            self.diameter.on_update(_user(lambda v: app.change(tether_diameter_m=v / 1e3)))
+            self.auto_size = gui.add_checkbox("Auto-size", False, hint="size the diameter so that F_max = breaking load")
+            self.auto_size.on_update(_user(lambda v: app.change(auto_size=v)))
+            self.damper = gui.add_checkbox("Damper", True, hint="the spring-damper's damping (flexible model)")
+            self.damper.on_update(_user(lambda v: app.change(damper=v)))
+            self.override = gui.add_text("Set field", "", hint="any preset field: KEY=VALUE, e.g. v_inf_m_s=3000")
+            self.apply_override = gui.add_button("Apply")
+            self.apply_override.on_click(lambda event: app.apply_override(self.override.value))
+
+        self.actions = gui.add_folder("Actions")
+        with self.actions:
+            self.trim = gui.add_button("Trim alpha0", hint="find alpha0 so that e_f = target", visible=not replay)
+            self.trim.on_click(lambda event: app.trim())
+            self.optimise = gui.add_button("Optimise", hint="minimum-mass maneuver (SPEC §2)", visible=not replay)
+            self.optimise.on_click(lambda event: app.optimise())
+            self.cancel = gui.add_button("Cancel", disabled=True)
+            self.cancel.on_click(lambda event: app.cancel())
+            self.save = gui.add_button("Save recording (.rrd)")
+            self.save.on_click(lambda event: app.save_recording(event.client))
+
+    def sync(self, maneuver, preset_name: str | None = None) -> None:
+        """Show `maneuver` in the widgets (callbacks ignore these programmatic updates)."""
+        if preset_name is not None and preset_name in self.preset.options:
+            self.preset.value = preset_name
+        self.description.content = f"**{maneuver.name}**: {maneuver.description}" if maneuver.description else ""
+        self.planet.value = maneuver.body.name
+        self.model.value = maneuver.model
+        self.rods.value = maneuver.rods if maneuver.model == "flexible" else max(self.rods.value, 1)
+        self.rods.disabled = maneuver.model == "rigid"
+        if maneuver.spring in SPRING_STARTS:
+            self.spring.value = maneuver.spring
+        self.spring.disabled = maneuver.model == "rigid"
+        self.spin.value = _clamped(self.spin, maneuver.spin_rate_rad_s * 1e3)
+        lo, hi = periapsis_range_km(maneuver.planet)
+        self.periapsis.min, self.periapsis.max = lo, hi
+        self.periapsis.value = _clamped(self.periapsis, maneuver.periapsis_radius_m / 1e3)
+        self.length.value = _clamped(self.length, maneuver.tether_length_m / 1e3)
+        self.alpha0.value = _clamped(self.alpha0, maneuver.alpha0_deg)
+        self.area.value = _clamped(self.area, maneuver.probe_area_m2)
+        self.diameter.value = round(maneuver.tether_diameter_m * 1e3, 6)
+        self.auto_size.value = maneuver.auto_size
+        self.damper.value = maneuver.damper
+
+    def set_busy(self, busy: bool) -> None:
+        self.cancel.disabled = not busy
+
+
+def _clamped(slider, value: float) -> float:
+    return min(max(value, slider.min), slider.max)

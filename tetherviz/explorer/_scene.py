@@ -1,0 +1,368 @@
+"""The 3-D scene: planet, atmosphere shells, trajectory, tether, end masses and force arrows.
+
+Motion is planar, so the scene is drawn in the z = 0 plane and watched from +z. Planets are
+huge next to a tether (Jupiter: 71,492 km against 38 km), so nothing is ever sent in planet-
+centred coordinates: every vertex is computed in float64, relative to a view origin near
+the tether, scaled to about ten scene units, and only then cast to float32.
+
+Two views:
+- "follow": the local-vertical frame of the centre of mass (CM at the origin, local vertical
+  up, direction of flight to the right): the tether stands upright with the limb below.
+- "orbit": a fixed frame centred on the CM's closest approach, framing the whole flythrough.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+VIEWS = ("follow", "orbit")
+TETHER_UNITS = 10.0  # the tether's length in scene units in the follow view
+ORBIT_UNITS = 10.0  # the flythrough's half-extent in scene units in the orbit view
+FOLLOW_HALF_WIDTH = 40.0  # how far, in scene units, the limb and shells are drawn either side
+TETHER_SAMPLES = 96  # points along the drawn tether (tension colours, bending)
+ARC_SAMPLES = 361
+MAX_SHELLS = 24
+TOP_SHELL = 12  # shells drawn up to r_ref + 12 H, where the density is 6e-6 of the reference
+LABEL_X = 4.0  # scene x of the shells' altitude labels: inside any reasonable window
+
+# z layers keep coplanar things apart (no z-fighting): planet < shells < trajectory < tether < arrows
+Z_PLANET, Z_SHELL, Z_TRAJECTORY, Z_TETHER, Z_ARROW = -0.06, -0.04, -0.02, 0.0, 0.03
+
+# Tension colour map: fraction of the breaking load -> colour (compression is drawn grey).
+TENSION_STOPS = np.array([0.0, 0.25, 0.5, 0.75, 1.0])
+TENSION_COLOURS = np.array([[40, 80, 255], [0, 200, 230], [60, 210, 90], [250, 210, 0], [240, 30, 30]], float)
+OVERLOAD_COLOUR = np.array([255, 0, 255], float)
+COMPRESSION_COLOUR = np.array([150, 150, 150], float)
+
+SHELL_STYLE = {"thickness": 1.5, "thickness_units": "screen"}
+TRAJECTORY_STYLE = {"thickness": 2.0, "thickness_units": "screen"}
+TETHER_STYLE = {"thickness": 5.0, "thickness_units": "screen"}
+ARROW_STYLE = {"shaft_radius": 0.04, "head_radius": 0.12, "head_length": 0.3}
+
+ORBITER_COLOUR = (255, 200, 40)
+PROBE_COLOUR = (255, 110, 60)
+TENSION_ARROW_COLOUR = (255, 255, 255)
+NORMAL_ARROW_COLOUR = (200, 80, 255)
+DRAG_ARROW_COLOUR = (255, 60, 60)
+TRAJECTORY_AHEAD = (120, 190, 120)
+TRAJECTORY_DONE = (200, 255, 170)
+
+
+def tension_colours(tension_N: np.ndarray, breaking_load_N: float) -> np.ndarray:
+    """RGB (uint8) for each tension: blue (slack-free, low) to red (breaking load)."""
+    frac = np.asarray(tension_N, float) / breaking_load_N
+    rgb = np.stack([np.interp(frac, TENSION_STOPS, TENSION_COLOURS[:, c]) for c in range(3)], axis=-1)
+    rgb[frac > 1.0] = OVERLOAD_COLOUR
+    rgb[frac < 0.0] = COMPRESSION_COLOUR
+    return rgb.astype(np.uint8)
+
+
+def legend_html(breaking_load_N: float, normal_gain: float, exaggeration: float) -> str:
+    stops = ", ".join(f"rgb({r:.0f},{g:.0f},{b:.0f}) {100 * f:.0f}%" for f, (r, g, b) in zip(TENSION_STOPS, TENSION_COLOURS))
+    def swatch(rgb):
+        r, g, b = (int(c) for c in rgb)
+        return f"<span style='display:inline-block;width:10px;height:10px;background:rgb({r},{g},{b});margin:0 4px'></span>"
+    return (
+        "<div style='font-size:0.8em;line-height:1.5'>"
+        "<b>Tether tension</b> (fraction of the breaking load)"
+        f"<div style='height:12px;border-radius:3px;background:linear-gradient(to right, {stops})'></div>"
+        "<div style='display:flex;justify-content:space-between'>"
+        f"<span>0</span><span>{breaking_load_N / 2e3:.2f} kN</span><span>{breaking_load_N / 1e3:.2f} kN</span></div>"
+        f"{swatch(OVERLOAD_COLOUR)}above breaking load"
+        f"{swatch(COMPRESSION_COLOUR)}compression<br>"
+        f"<b>Arrows</b>: {swatch(TENSION_ARROW_COLOUR)}tension "
+        f"{swatch(NORMAL_ARROW_COLOUR)}normal (drawn &times;{normal_gain:g}) "
+        f"{swatch(DRAG_ARROW_COLOUR)}drag on probe<br>"
+        f"{swatch(ORBITER_COLOUR)}orbiter {swatch(PROBE_COLOUR)}probe; "
+        "atmosphere shells one scale height apart"
+        + (f"; bending drawn &times;{exaggeration:g}" if exaggeration != 1 else "")
+        + "</div>"
+    )
+
+
+@dataclass(frozen=True)
+class ViewFrame:
+    """scene = scale * basis @ (p - origin): a planar, float64 map from metres to scene units."""
+
+    origin: np.ndarray  # (2,) metres, planet-centred inertial
+    basis: np.ndarray  # (2, 2): rows are the scene's x (flight direction) and y (local up)
+    scale: float  # scene units per metre
+
+    @staticmethod
+    def local_vertical(point_m: np.ndarray, scale: float) -> ViewFrame:
+        up = point_m / np.hypot(*point_m)
+        flight = np.array([-up[1], up[0]])  # counter-clockwise orbit: z x r
+        return ViewFrame(np.asarray(point_m, float), np.stack([flight, up]), scale)
+
+    def to_scene(self, points_m: np.ndarray, z: float = 0.0) -> np.ndarray:
+        planar = (np.asarray(points_m, float) - self.origin) @ self.basis.T * self.scale
+        out = np.empty(planar.shape[:-1] + (3,), np.float32)
+        out[..., :2] = planar
+        out[..., 2] = z
+        return out
+
+    def vectors_to_scene(self, vectors: np.ndarray) -> np.ndarray:
+        """Directions (no origin shift), still in metres."""
+        return np.asarray(vectors, float) @ self.basis.T
+
+
+def exaggerate_bending(points_m: np.ndarray, start_m: np.ndarray, end_m: np.ndarray, factor: float) -> np.ndarray:
+    """Magnify each point's departure from the straight chord start -> end by `factor`."""
+    if factor == 1.0:
+        return points_m
+    chord = end_m - start_m
+    length = np.hypot(*chord)
+    if length == 0.0:
+        return points_m
+    unit = chord / length
+    rel = points_m - start_m
+    along = rel @ unit
+    foot = start_m + along[..., None] * unit
+    return foot + factor * (points_m - foot)
+
+
+def arc_relative_to_surface(radius_m: float, body_radius_m: float, half_angle: float, samples: int = ARC_SAMPLES) -> np.ndarray:
+    """Points of a circle about the planet centre, relative to the sub-origin surface point.
+
+    Angles are measured from the local vertical toward the direction of flight; written with
+    sin^2 so that a 40 km arc of a 71,000 km circle keeps its metres (no cancellation).
+    """
+    phi = np.linspace(-half_angle, half_angle, samples)
+    x = radius_m * np.sin(phi)
+    y = (radius_m - body_radius_m) - 2.0 * radius_m * np.sin(phi / 2.0) ** 2
+    return np.stack([x, y], axis=-1)
+
+
+def polyline_segments(points: np.ndarray) -> np.ndarray:
+    return np.stack([points[:-1], points[1:]], axis=1)
+
+
+def _atmosphere_shells(body) -> list[tuple[float, int]]:
+    """(radius, k) of the shells r_ref + k H from the surface up to TOP_SHELL."""
+    atm = body.atmosphere
+    k_lo = math.ceil((body.radius_m - atm.radius_ref_m) / atm.scale_height_m)
+    ks = list(range(k_lo, TOP_SHELL + 1))
+    if len(ks) > MAX_SHELLS:  # thin out evenly, keep the reference shell
+        step = math.ceil(len(ks) / MAX_SHELLS)
+        ks = [k for k in ks if k % step == 0]
+    return [(atm.radius_ref_m + k * atm.scale_height_m, k) for k in ks]
+
+
+def shell_colour(k: int) -> tuple[int, int, int]:
+    """Denser shells (lower k, below the reference radius) are brighter blue."""
+    t = float(np.clip((k + 8) / (TOP_SHELL + 8), 0.0, 1.0))
+    return (int(110 - 70 * t), int(170 - 100 * t), int(255 - 105 * t))
+
+
+@dataclass
+class Backdrop:
+    """The static part of a view: limb and shells, drawn relative to the sub-origin surface point."""
+
+    planet_vertices: np.ndarray
+    planet_faces: np.ndarray
+    shell_segments: np.ndarray
+    shell_colours: np.ndarray
+    labels: list[tuple[str, np.ndarray]]
+
+
+def build_backdrop(body, scale: float, half_width_units: float) -> Backdrop:
+    half_angle = min(math.pi, half_width_units / (scale * body.radius_m))
+    surface = arc_relative_to_surface(body.radius_m, body.radius_m, half_angle)
+    depth = min(body.radius_m, 3.0 * half_width_units / scale)
+    floor = arc_relative_to_surface(body.radius_m - depth, body.radius_m, half_angle)
+    vertices = np.concatenate([surface, floor]) * scale
+    n = len(surface)
+    i = np.arange(n - 1)
+    faces = np.concatenate([np.stack([i, i + n, i + 1], 1), np.stack([i + 1, i + n, i + n + 1], 1)]).astype(np.uint32)
+    planet_vertices = np.concatenate([vertices, np.full((2 * n, 1), Z_PLANET)], axis=1).astype(np.float32)
+
+    segments, colours, labels = [], [], []
+    for radius, k in _atmosphere_shells(body):
+        arc = arc_relative_to_surface(radius, body.radius_m, min(math.pi, half_width_units / (scale * radius)), 181) * scale
+        arc3 = np.concatenate([arc, np.full((len(arc), 1), Z_SHELL)], axis=1)
+        segments.append(polyline_segments(arc3))
+        colours.append(np.broadcast_to(np.array(shell_colour(k), np.uint8), (len(arc) - 1, 2, 3)))
+        label_at = arc[np.argmin(np.abs(arc[:, 0] - LABEL_X))]
+        labels.append((f"{(radius - body.radius_m) / 1e3:.0f} km", np.array([label_at[0], label_at[1], Z_SHELL])))
+    if segments:
+        shell_segments = np.concatenate(segments).astype(np.float32)
+        shell_colours = np.concatenate(colours).astype(np.uint8)
+    else:
+        shell_segments = np.zeros((1, 2, 3), np.float32)
+        shell_colours = np.zeros((1, 2, 3), np.uint8)
+    return Backdrop(planet_vertices, faces, shell_segments, shell_colours, labels)
+
+
+def tether_polyline(history, frame: int, samples: int = TETHER_SAMPLES) -> tuple[np.ndarray, np.ndarray]:
+    """Points along the tether (probe -> orbiter end of rod N), metres, and the tension there."""
+    joints = history.joint_positions_m[frame]
+    rods = len(joints) - 1
+    arclength = history.station_arclength_m
+    length = arclength[-1] if len(arclength) and arclength[-1] > 0 else 1.0
+    s = np.linspace(0.0, length, max(samples, 2 * rods + 1))
+    u = s / length * rods  # rod index + fraction
+    i = np.minimum(u.astype(int), rods - 1)
+    f = (u - i)[:, None]
+    points = joints[i] * (1.0 - f) + joints[i + 1] * f
+    tension = np.interp(s, arclength, history.tension_profile_N[frame])
+    return points, tension
+
+
+def split_along(force: np.ndarray, direction: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A force split into its parts along and across a direction (tension, normal)."""
+    unit = direction / np.hypot(*direction)
+    along = (force @ unit) * unit
+    return along, force - along
+
+
+class SceneView:
+    """Owns the scene nodes; `show(history, frame)` moves everything to one output time."""
+
+    def __init__(self, scene):
+        self._scene = scene
+        self.view = "follow"
+        self.exaggeration = 1.0
+        self.show_forces = True
+        self._backdrop_key = None
+        self._labels = []
+        self._force_scale_N = 1.0
+        self.normal_gain = 1.0
+        scene.set_up_direction("+y")
+        scene.configure_default_lights(cast_shadow=False)  # a flat, top-down scene needs no shadows
+        self._backdrop = scene.add_frame("/backdrop", show_axes=False)
+        self._planet = None
+        self._nodes = {}
+        self._orbiter = scene.add_icosphere("/orbiter", radius=0.25, color=ORBITER_COLOUR, subdivisions=3)
+        self._probe = scene.add_icosphere("/probe", radius=0.25, color=PROBE_COLOUR, subdivisions=3)
+
+    def _set_segments(self, name: str, points: np.ndarray, colours: np.ndarray, arrows: bool = False, **style) -> None:
+        """Update a line-segments or arrows node in place; re-create it when the number of
+        segments changes, so that points and colours never disagree in length."""
+        points = np.asarray(points, np.float32)
+        colours = np.asarray(colours, np.uint8)
+        node = self._nodes.get(name)
+        if node is not None and node.points.shape == points.shape:
+            node.points = points
+            node.colors = colours
+            return
+        if node is not None:
+            node.remove()
+        add = self._scene.add_arrows if arrows else self._scene.add_line_segments
+        self._nodes[name] = add(name, points, colours, **style)
+
+    # Per maneuver ------------------------------------------------------------------
+    def set_result(self, maneuver, history, max_tension_N: float, breaking_load_N: float, max_normal_N: float) -> None:
+        """Scales that stay fixed through one maneuver (arrow lengths, colour range)."""
+        self._maneuver = maneuver
+        self._breaking_load_N = breaking_load_N
+        peak_drag = float(np.max(np.hypot(*history.drag_on_probe_N.T))) if history.frames else 0.0
+        self._force_scale_N = max(max_tension_N, peak_drag, 1e-9)
+        # Normal forces are tiny beside tension: draw them magnified by a round power of ten.
+        ratio = 0.5 * self._force_scale_N / max(max_normal_N, 1e-9)
+        self.normal_gain = float(10 ** max(0, math.floor(math.log10(ratio)))) if ratio > 1 else 1.0
+
+    def _frame_for(self, history, frame: int) -> ViewFrame:
+        m = self._maneuver
+        if self.view == "follow":
+            return ViewFrame.local_vertical(history.cm_position_m[frame], TETHER_UNITS / m.tether_length_m)
+        radii = np.hypot(*history.cm_position_m.T)
+        closest = history.cm_position_m[int(np.argmin(radii))]
+        frame_at_closest = ViewFrame.local_vertical(closest, 1.0)
+        planar = frame_at_closest.to_scene(history.cm_position_m)[:, :2].astype(float)
+        extent = max(float(np.max(np.abs(planar))), 2.0 * m.tether_length_m)
+        return ViewFrame.local_vertical(closest, ORBIT_UNITS / extent)
+
+    def _update_backdrop(self, frame: ViewFrame) -> None:
+        body = self._maneuver.body
+        origin_radius = float(np.hypot(*frame.origin))
+        half_width = FOLLOW_HALF_WIDTH if self.view == "follow" else 2.5 * ORBIT_UNITS
+        # Drawn relative to the sub-origin surface point, the backdrop only changes with the
+        # view, planet and scale; from frame to frame it just slides vertically.
+        key = (self.view, body.name, frame.scale)
+        if key != self._backdrop_key:
+            self._backdrop_key = key
+            backdrop = build_backdrop(body, frame.scale, half_width)
+            if self._planet is not None:
+                self._planet.remove()
+            self._planet = self._scene.add_mesh_simple(
+                "/backdrop/planet", backdrop.planet_vertices, backdrop.planet_faces, color=(150, 95, 60),
+                side="double", flat_shading=True, receive_shadow=False, cast_shadow=False,
+            )
+            self._set_segments("/backdrop/atmosphere", backdrop.shell_segments, backdrop.shell_colours, **SHELL_STYLE)
+            for label in self._labels:
+                label.remove()
+            self._labels = [] if self.view != "follow" else [  # orbit view: shells too close to label
+                self._scene.add_label(f"/backdrop/labels/{i}", text, position=tuple(float(c) for c in pos),
+                                      font_screen_scale=0.7, anchor="bottom-left")
+                for i, (text, pos) in enumerate(backdrop.labels)
+            ]
+        self._backdrop.position = (0.0, (body.radius_m - origin_radius) * frame.scale, 0.0)
+
+    # Per frame ---------------------------------------------------------------------
+    def show(self, history, frame: int) -> None:
+        if history is None or history.frames == 0:
+            return
+        frame = int(np.clip(frame, 0, history.frames - 1))
+        view = self._frame_for(history, frame)
+        self._update_backdrop(view)
+        self._show_trajectory(history, frame, view)
+        self._show_tether(history, frame, view)
+
+    def _show_trajectory(self, history, frame: int, view: ViewFrame) -> None:
+        points = view.to_scene(history.cm_position_m, Z_TRAJECTORY)
+        if len(points) < 2:
+            points = np.concatenate([points, points])
+        segments = polyline_segments(points)
+        colours = np.empty(segments.shape, np.uint8)
+        colours[:] = TRAJECTORY_AHEAD
+        colours[:frame] = TRAJECTORY_DONE
+        self._set_segments("/trajectory", segments, colours, **TRAJECTORY_STYLE)
+
+    def _show_tether(self, history, frame: int, view: ViewFrame) -> None:
+        points_m, tension = tether_polyline(history, frame)
+        probe_m = history.probe_position_m[frame]
+        orbiter_m = history.orbiter_position_m[frame]
+        joints = history.joint_positions_m[frame]
+        factor = self.exaggeration
+        points_m = exaggerate_bending(points_m, probe_m, orbiter_m, factor)
+        orbiter_drawn = exaggerate_bending(orbiter_m[None], probe_m, orbiter_m, factor)[0]
+        line = view.to_scene(np.concatenate([points_m, orbiter_drawn[None]]), Z_TETHER)
+        segment_tension = np.append(0.5 * (tension[1:] + tension[:-1]), tension[-1])
+        colours = tension_colours(segment_tension, self._breaking_load_N)
+        self._set_segments("/tether", polyline_segments(line), np.repeat(colours[:, None, :], 2, axis=1), **TETHER_STYLE)
+        probe_scene, orbiter_scene = line[0], line[-1]
+        self._probe.position = tuple(float(c) for c in probe_scene)
+        self._orbiter.position = tuple(float(c) for c in orbiter_scene)
+        self._show_forces(history, frame, view, joints, probe_scene, orbiter_scene)
+
+    def _show_forces(self, history, frame, view, joints, probe_scene, orbiter_scene) -> None:
+        if not (self.show_forces and self.view == "follow"):
+            if "/forces" in self._nodes:
+                self._nodes.pop("/forces").remove()
+            return
+        length_per_N = 0.35 * TETHER_UNITS / self._force_scale_N
+        arrows, colours = [], []
+
+        def add(at_scene, force_N, colour, gain=1.0):
+            vec = view.vectors_to_scene(force_N) * length_per_N * gain
+            if np.hypot(*vec) < 1e-3:
+                return
+            arrows.append([at_scene, at_scene + np.array([vec[0], vec[1], 0.0], np.float32)])
+            colours.append(colour)
+
+        orbiter_rod = joints[-1] - joints[-2]
+        probe_rod = joints[1] - joints[0]
+        for at, force, rod in ((orbiter_scene, history.force_on_orbiter_N[frame], orbiter_rod),
+                               (probe_scene, history.force_on_probe_N[frame], probe_rod)):
+            tension, normal = split_along(force, rod)
+            add(at, tension, TENSION_ARROW_COLOUR)
+            add(at, normal, NORMAL_ARROW_COLOUR, self.normal_gain)
+        add(probe_scene, history.drag_on_probe_N[frame], DRAG_ARROW_COLOUR)
+        if not arrows:
+            arrows, colours = [[probe_scene, probe_scene]], [TENSION_ARROW_COLOUR]
+        points = np.array(arrows, np.float32)
+        points[..., 2] = Z_ARROW
+        self._set_segments("/forces", points, colours, arrows=True, **ARROW_STYLE)
