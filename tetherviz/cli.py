@@ -1,4 +1,4 @@
-"""The `tetherviz` command line: simulate, trim, size (and the explorer, recorder, optimiser).
+"""The `tetherviz` command line: simulate, trim, size, optimize, reproduce, record, serve.
 
 Every command takes a PRESET (a path or a name under presets/) and reports bad input as a
 one-line error naming the field and the allowed range, with exit status 2.
@@ -180,11 +180,19 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("-o", "--output", metavar="OUT.toml", help="write the sized maneuver as a preset")
     p.set_defaults(func=cmd_size)
 
-    # Feature commands register themselves here, one line each.
-    from .recording.commands import register as _record; _record(sub)  # noqa: E702
-    from .explorer.commands import register as _serve; _serve(sub)  # noqa: E702
-    from .optimize_cli import register as _optimize; _optimize(sub)  # noqa: E702  optimize, reproduce
+    # Feature commands live beside their feature and register themselves here.
+    for register in _feature_registrations():
+        register(sub)
     return parser
+
+
+def _feature_registrations():
+    # imported late: these modules import this one for its helpers
+    from .explorer.commands import register as register_serve
+    from .optimize_cli import register as register_optimize
+    from .recording.commands import register as register_record
+
+    return register_record, register_serve, register_optimize
 
 
 def main(argv=None) -> int:
