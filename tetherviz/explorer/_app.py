@@ -165,9 +165,9 @@ class Explorer:
             self._simulate()
 
     # Background jobs -----------------------------------------------------------------
-    def _submit(self, kind: str, run) -> Job:
+    def _submit(self, kind: str, run, keeps_best_on_cancel: bool = False) -> Job:
         self._idle.clear()
-        job = self.worker.submit(Job(kind, run))
+        job = self.worker.submit(Job(kind, run, keeps_best_on_cancel=keeps_best_on_cancel))
         self.run_number = job.generation
         self.controls.set_busy(True)
         self._clear_error()
@@ -216,7 +216,6 @@ class Explorer:
 
             def run(job):
                 def progress(info):
-                    job.check()
                     best = f"{info.best_mass_kg:.2f} kg" if info.best_mass_kg is not None else "none feasible yet"
                     self._set_status(f"Run {job.generation}: optimising, start {info.start}/{info.starts}, "
                                      f"{info.evaluations} evaluations, best {best} ({info.elapsed_s:.0f} s)", None)
@@ -226,7 +225,7 @@ class Explorer:
                 return Outcome(optimum.result, optimum.maneuver,
                                f"optimiser ({optimum.method}): {optimum.message}, {optimum.evaluations} evaluations")
 
-            job = self._submit("optimise", run)
+            job = self._submit("optimise", run, keeps_best_on_cancel=True)
             self._set_status(f"Run {job.generation}: optimising…", None)
 
     def cancel(self) -> None:

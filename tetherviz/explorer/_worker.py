@@ -18,6 +18,7 @@ class Job:
     kind: str  # "simulate", "trim", "optimise": what the interface says is running
     run: Callable[[Job], object]
     generation: int = 0
+    keeps_best_on_cancel: bool = False  # a cancelled optimisation still returns its best point
     _cancelled: threading.Event = field(default_factory=threading.Event, repr=False)
 
     def cancel(self) -> None:
@@ -76,7 +77,7 @@ class Worker:
             return self._pending is not None or self._current is not None
 
     def is_latest(self, job: Job) -> bool:
-        return job.generation == self._generation and not job.cancelled
+        return job.generation == self._generation and (job.keeps_best_on_cancel or not job.cancelled)
 
     def stop(self) -> None:
         with self._lock:
@@ -99,7 +100,8 @@ class Worker:
             try:
                 job.check()
                 value = job.run(job)
-                job.check()
+                if not (job.keeps_best_on_cancel and job.generation == self._generation):
+                    job.check()
             except JobCancelled:
                 self._on_cancelled(job)
             except Exception as exc:  # noqa: BLE001  any failure of a run is shown in the interface

@@ -1,0 +1,51 @@
+"""Background jobs of the explorer, without a browser: cancelling keeps what should be kept."""
+
+from __future__ import annotations
+
+import time
+
+from explorer_page import free_port
+
+
+def _wait_for(condition, timeout_s: float) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if condition():
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def test_cancelled_optimisation_keeps_its_best_point():
+    from tetherviz.explorer import Explorer
+
+    app = Explorer(preset="jupiter-matched", port=free_port())
+    try:
+        assert app.wait_until_idle(120)
+        start = app.maneuver
+        app.optimise()
+        assert _wait_for(lambda: "best" in app.status.content and "none feasible" not in app.status.content, 120)
+        app.cancel()
+        assert app.wait_until_idle(60)
+        assert "interrupted" in app.status.content
+        shown = app.result.maneuver.replace(name=app.maneuver.name, description=app.maneuver.description)
+        assert app.maneuver != start and shown == app.maneuver
+        assert app.result.summary.outcome == "captured"
+    finally:
+        app.stop()
+
+
+def test_a_newer_change_supersedes_a_running_trim():
+    from tetherviz.explorer import Explorer
+
+    app = Explorer(preset="mars-matched", port=free_port())
+    try:
+        assert app.wait_until_idle(120)
+        app.trim()
+        trim_run = app.run_number
+        app.load_preset("jupiter-matched")
+        assert app.run_number == trim_run + 1
+        assert app.wait_until_idle(60)
+        assert app.maneuver.planet == "Jupiter" and app.result.maneuver.planet == "Jupiter"
+    finally:
+        app.stop()
