@@ -62,6 +62,21 @@ def n_dof(n_rods, spring_free):
     return n_rods + 2 + spring_free
 
 
+@njit(cache=True, inline="always")
+def along_rod(bx, by, bvx, bvy, c, s, thd, length):
+    """Position and velocity of the point `length` along a rod from (bx, by), (bvx, bvy)."""
+    return bx + length * c, by + length * s, bvx - length * thd * s, bvy + length * thd * c
+
+
+@njit(cache=True, inline="always")
+def along_spring(y, n, bx, by, bvx, bvy, c, s, thd):
+    """Orbiter position and velocity from the end of rod N: stretch s along rod N."""
+    st = y[n - 1]
+    sd = y[2 * n - 1]
+    px, py, pvx, pvy = along_rod(bx, by, bvx, bvy, c, s, thd, st)
+    return px, py, pvx + sd * c, pvy + sd * s
+
+
 @njit(cache=True)
 def rod_loads(y, par, n_rods, spring_free, nodes, weights, force, moment, orbiter_load, probe_load):
     """Total external force on every rod and its first moment about the rod's probe end,
@@ -95,17 +110,9 @@ def rod_loads(y, par, n_rods, spring_free, nodes, weights, force, moment, orbite
         force[i, 1] = fys
         moment[i, 0] = mxs
         moment[i, 1] = mys
-        bx += L * c
-        by += L * s
-        bvx -= L * thd * s
-        bvy += L * thd * c
+        bx, by, bvx, bvy = along_rod(bx, by, bvx, bvy, c, s, thd, L)
     if spring_free:
-        st = y[n - 1]
-        sd = y[2 * n - 1]
-        bx += st * c
-        by += st * s
-        bvx += sd * c - st * thd * s
-        bvy += sd * s + st * thd * c
+        bx, by, bvx, bvy = along_spring(y, n, bx, by, bvx, bvy, c, s, thd)
     fx, fy = point_load(bx, by, bvx, bvy, par[M_ORBITER], par[DRAG_ORBITER], par)
     orbiter_load[0] = fx
     orbiter_load[1] = fy
@@ -267,17 +274,9 @@ def centre_of_mass(y, par, n_rods, spring_free):
         sy += mr * (by + 0.5 * L * s)
         svx += mr * (bvx - 0.5 * L * thd * s)
         svy += mr * (bvy + 0.5 * L * thd * c)
-        bx += L * c
-        by += L * s
-        bvx -= L * thd * s
-        bvy += L * thd * c
+        bx, by, bvx, bvy = along_rod(bx, by, bvx, bvy, c, s, thd, L)
     if spring_free:
-        st = y[n - 1]
-        sd = y[2 * n - 1]
-        bx += st * c
-        by += st * s
-        bvx += sd * c - st * thd * s
-        bvy += sd * s + st * thd * c
+        bx, by, bvx, bvy = along_spring(y, n, bx, by, bvx, bvy, c, s, thd)
     sx += par[M_ORBITER] * bx
     sy += par[M_ORBITER] * by
     svx += par[M_ORBITER] * bvx
@@ -504,10 +503,7 @@ def recover_frame(
                 tension_profile[station] = nx * c + ny * s
         ax += L * ux
         ay += L * uy
-        bx += L * c
-        by += L * s
-        bvx -= L * thd * s
-        bvy += L * thd * c
+        bx, by, bvx, bvy = along_rod(bx, by, bvx, bvy, c, s, thd, L)
         joints[i + 1, 0] = bx
         joints[i + 1, 1] = by
     # Orbiter kinematics.
@@ -515,10 +511,7 @@ def recover_frame(
         st = y[n - 1]
         sd = y[2 * n - 1]
         sdd = qdd_out[n - 1]
-        ox = bx + st * c
-        oy = by + st * s
-        ovx = bvx + sd * c - st * thd * s
-        ovy = bvy + sd * s + st * thd * c
+        ox, oy, ovx, ovy = along_spring(y, n, bx, by, bvx, bvy, c, s, thd)
         aox = ax + sdd * c + 2.0 * sd * thd * (-s) + st * (-thdd * s - thd * thd * c)
         aoy = ay + sdd * s + 2.0 * sd * thd * c + st * (thdd * c - thd * thd * s)
     else:

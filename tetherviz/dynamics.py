@@ -117,62 +117,54 @@ class TetherSystem:
         x, yy, vx, vy = core.centre_of_mass(np.ascontiguousarray(y, dtype=float), self.par, self.n_rods, self.spring_free)
         return np.array([x, yy]), np.array([vx, vy])
 
+    def _chain(self, y: np.ndarray):
+        """Every rod's start point, its velocity, direction, normal and rate; then the orbiter's
+        position and velocity (plain numpy, for the conserved quantities)."""
+        n = self.n_dof
+        L = self.par[core.L_ROD]
+        base, base_v = np.array(y[0:2], float), np.array(y[n : n + 2], float)
+        rods = []
+        for i in range(self.n_rods):
+            th, thd = y[2 + i], y[n + 2 + i]
+            e, n_vec = np.array([math.cos(th), math.sin(th)]), np.array([-math.sin(th), math.cos(th)])
+            rods.append((base, base_v, e, n_vec, thd))
+            base, base_v = base + L * e, base_v + L * thd * n_vec
+        if self.spring_free:
+            stretch, rate = y[n - 1], y[2 * n - 1]
+            base, base_v = base + stretch * e, base_v + rate * e + stretch * thd * n_vec
+        return rods, base, base_v
+
     def energy(self, y: np.ndarray) -> float:
         """Kinetic plus potential (spring and gravity, with the quadrature of the forces)."""
-        n = self.n_dof
         m = self.maneuver
         L = self.par[core.L_ROD]
         lam = self.par[core.LINEAR_DENSITY]
         mu = self.par[core.MU]
-        base = y[0:2].astype(float).copy()
-        base_v = y[n : n + 2].astype(float).copy()
-        kinetic = 0.5 * m.probe_mass_kg * base_v @ base_v
-        potential = -mu * m.probe_mass_kg / np.hypot(*base)
-        e = n_vec = thd = None
-        for i in range(self.n_rods):
-            th, thd = y[2 + i], y[n + 2 + i]
-            e = np.array([math.cos(th), math.sin(th)])
-            n_vec = np.array([-math.sin(th), math.cos(th)])
-            sig = self.nodes * L
+        n = self.n_dof
+        rods, orbiter, orbiter_v = self._chain(y)
+        probe, probe_v = rods[0][0], rods[0][1]
+        kinetic = 0.5 * (m.probe_mass_kg * probe_v @ probe_v + m.orbiter_mass_kg * orbiter_v @ orbiter_v)
+        potential = -mu * (m.probe_mass_kg / np.hypot(*probe) + m.orbiter_mass_kg / np.hypot(*orbiter))
+        sig, w = self.nodes * L, self.weights * L
+        for base, base_v, e, n_vec, thd in rods:
             pts = base[None, :] + sig[:, None] * e[None, :]
             vel = base_v[None, :] + (sig * thd)[:, None] * n_vec[None, :]
-            w = self.weights * L
             kinetic += 0.5 * lam * np.sum(w * np.sum(vel**2, axis=1))
             potential += -mu * lam * np.sum(w / np.hypot(pts[:, 0], pts[:, 1]))
-            base = base + L * e
-            base_v = base_v + L * thd * n_vec
         if self.spring_free:
-            stretch, rate = y[n - 1], y[2 * n - 1]
-            base = base + stretch * e
-            base_v = base_v + rate * e + stretch * thd * n_vec
-            potential += 0.5 * self.spring_stiffness_N_m * stretch**2
-        kinetic += 0.5 * m.orbiter_mass_kg * base_v @ base_v
-        potential += -mu * m.orbiter_mass_kg / np.hypot(*base)
+            potential += 0.5 * self.spring_stiffness_N_m * y[n - 1] ** 2
         return float(kinetic + potential)
 
     def angular_momentum(self, y: np.ndarray) -> float:
         """z angular momentum about the planet centre (uniform rods integrated exactly)."""
-        n = self.n_dof
         m = self.maneuver
         L = self.par[core.L_ROD]
         lam = self.par[core.LINEAR_DENSITY]
-        base = y[0:2].astype(float).copy()
-        base_v = y[n : n + 2].astype(float).copy()
-        total = m.probe_mass_kg * _cross(base, base_v)
-        e = n_vec = thd = None
-        for i in range(self.n_rods):
-            th, thd = y[2 + i], y[n + 2 + i]
-            e = np.array([math.cos(th), math.sin(th)])
-            n_vec = np.array([-math.sin(th), math.cos(th)])
+        rods, orbiter, orbiter_v = self._chain(y)
+        total = m.probe_mass_kg * _cross(rods[0][0], rods[0][1]) + m.orbiter_mass_kg * _cross(orbiter, orbiter_v)
+        for base, base_v, e, n_vec, thd in rods:
             # int_0^L (b + s e) x (v + s thd n) ds
             total += lam * (L * _cross(base, base_v) + 0.5 * L**2 * (_cross(e, base_v) + thd * _cross(base, n_vec)) + L**3 / 3 * thd)
-            base = base + L * e
-            base_v = base_v + L * thd * n_vec
-        if self.spring_free:
-            stretch, rate = y[n - 1], y[2 * n - 1]
-            base = base + stretch * e
-            base_v = base_v + rate * e + stretch * thd * n_vec
-        total += m.orbiter_mass_kg * _cross(base, base_v)
         return float(total)
 
 
