@@ -21,7 +21,7 @@ from ._version import __version__
 from .dynamics import TetherSystem, build_system, gauss_legendre_01, initial_state
 from .environment import G0
 from .kepler import OrbitElements, orbit_elements
-from .params import Maneuver
+from .params import Maneuver, wrap_deg
 
 ISP_S = 300.0
 CHUNK_S = 40.0  # simulated seconds between progress reports (and streamed frames)
@@ -174,11 +174,6 @@ def _turned(directions):
     return np.stack([-directions[:, 1], directions[:, 0]], axis=-1)
 
 
-def _wrap_deg(angle_rad):
-    deg = np.degrees(angle_rad)
-    return 180.0 - np.mod(180.0 - deg, 360.0)  # (-180, 180]
-
-
 class _Recovery:
     """Turns integrator states into history columns, chunk by chunk."""
 
@@ -249,8 +244,8 @@ class _Recovery:
             force_on_probe_N=force_probe,
             drag_on_orbiter_N=ends[:, 5],
             drag_on_probe_N=ends[:, 6],
-            rod_angles_deg=_wrap_deg(states[:, 2 : 2 + n_rods] - phi[:, None]),
-            tether_angle_deg=_wrap_deg(np.arctan2(chord[:, 1], chord[:, 0]) - phi),
+            rod_angles_deg=wrap_deg(np.degrees(states[:, 2 : 2 + n_rods] - phi[:, None])),
+            tether_angle_deg=wrap_deg(np.degrees(np.arctan2(chord[:, 1], chord[:, 0]) - phi)),
             altitude_orbiter_m=r_orbiter - body.radius_m,
             altitude_probe_m=r_probe - body.radius_m,
             altitude_cm_m=r_cm - body.radius_m,
@@ -300,7 +295,7 @@ def summarise(system: TetherSystem, hist: History, status: int, compute_time: fl
     i_ca = int(np.argmin(hist.altitude_probe_m))
     t_ca, min_alt = _peak(t, hist.altitude_probe_m, i_ca)
     alpha_unwrapped = np.degrees(np.unwrap(np.radians(hist.tether_angle_deg)))
-    alpha_min = float(_wrap_deg(np.radians(_interp_quadratic(t, alpha_unwrapped, i_ca, t_ca))))
+    alpha_min = float(wrap_deg(_interp_quadratic(t, alpha_unwrapped, i_ca, t_ca)))
     clearance = _interp_quadratic(t, hist.altitude_orbiter_m - hist.altitude_probe_m, i_ca, t_ca)
 
     profile = hist.tension_profile_N

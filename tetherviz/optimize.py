@@ -33,7 +33,7 @@ import numpy as np
 from scipy.optimize import brentq, minimize
 
 from .maneuver import ManeuverResult, SimulationError, simulate
-from .params import Maneuver, ParameterError
+from .params import Maneuver, ParameterError, wrap_deg
 from .trim import TrimError, trim_alpha0
 
 METHOD = ("COBYLA (scipy) on trimmed and sized maneuvers (alpha0 and diameter by Broyden root tracking), "
@@ -155,10 +155,6 @@ def model_maneuver(maneuver: Maneuver, model: str, rods: int) -> Maneuver:
     return maneuver.replace(rods=rods, spring=spring, auto_size=False)
 
 
-def _wrap(angle: float) -> float:
-    return 180.0 - (180.0 - angle) % 360.0
-
-
 class _Problem:
     """The start's maneuver in scaled variables: flies, trims and sizes it, and counts the flights."""
 
@@ -197,7 +193,7 @@ class _Problem:
             spin_rate_rad_s=float(spin * self.spin0),
             periapsis_radius_m=float(self.rp0 + rp * self.scale_height),
             tether_length_m=float(length * self.length0),
-            alpha0_deg=_wrap(float(alpha0_deg)),
+            alpha0_deg=wrap_deg(float(alpha0_deg)),
             tether_diameter_m=float(diameter_m),
         )
 
@@ -215,7 +211,7 @@ class _Problem:
     def jacobian(self, maneuver: Maneuver, result: ManeuverResult) -> np.ndarray:
         """d residual / d (alpha0 deg, ln d) by forward differences (2 extra maneuvers)."""
         base = self.residual(result)
-        by_alpha = self.residual(self.fly(maneuver.replace(alpha0_deg=_wrap(maneuver.alpha0_deg + 1e-3))))
+        by_alpha = self.residual(self.fly(maneuver.replace(alpha0_deg=wrap_deg(maneuver.alpha0_deg + 1e-3))))
         by_diameter = self.residual(self.fly(maneuver.replace(tether_diameter_m=maneuver.tether_diameter_m * 1.001)))
         return np.column_stack([(by_alpha - base) / 1e-3, (by_diameter - base) / math.log(1.001)])
 

@@ -10,11 +10,19 @@ import tomllib
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 
+import numpy as np
+
 from .environment import bodies, get_body, get_material, materials
 
 SPRING_STATES = ("unstretched", "prestretched", "locked")
 MAX_FRAMES = 200_000  # time-history rows; beyond this a run is a memory hazard, not a maneuver
 PRESET_DIR = Path(__file__).resolve().parent.parent / "presets"
+
+
+def wrap_deg(angle_deg):
+    """Angles (float or array) wrapped to (-180, 180] deg, the convention of every alpha."""
+    wrapped = 180.0 - np.mod(180.0 - angle_deg, 360.0)
+    return float(wrapped) if np.ndim(wrapped) == 0 else wrapped  # plain floats stay plain (TOML, JSON)
 
 
 class ParameterError(ValueError):

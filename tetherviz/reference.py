@@ -15,7 +15,7 @@ from scipy.integrate import solve_ivp
 
 from .dynamics import build_system, gauss_legendre_01, initial_state
 from .kepler import orbit_elements
-from .params import Maneuver
+from .params import Maneuver, wrap_deg
 
 
 @dataclass
@@ -123,7 +123,7 @@ def fly_rigid_reference(m: Maneuver, rtol: float = 1e-10, method: str = "DOP853"
         time_s=t_all,
         tension_at_orbiter_N=tensions[:, 0],
         tension_at_probe_N=tensions[:, 1],
-        tether_angle_deg=180.0 - np.mod(180.0 - alpha, 360.0),
+        tether_angle_deg=wrap_deg(alpha),
         e_final=orbit_elements(model.mu, final[:2], final[3:5]).eccentricity,
         evaluations=model.evaluations,
     )

@@ -20,7 +20,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from .maneuver import ManeuverResult, simulate
-from .params import Maneuver
+from .params import Maneuver, wrap_deg
 
 
 class TrimError(RuntimeError):
@@ -51,10 +51,6 @@ class TrimResult:
         return self.maneuver.alpha0_deg
 
 
-def _wrap(angle: float) -> float:
-    return 180.0 - (180.0 - angle) % 360.0
-
-
 def trim_alpha0(
     maneuver: Maneuver,
     alpha_min_deg: float | None = None,
@@ -69,7 +65,7 @@ def trim_alpha0(
 
     def fly(alpha0: float) -> ManeuverResult:
         nonlocal evaluations
-        key = _wrap(alpha0)
+        key = wrap_deg(alpha0)
         if key not in cache:
             evaluations += 1
             cache[key] = simulate_fn(maneuver.replace(alpha0_deg=key))
@@ -91,7 +87,7 @@ def trim_alpha0(
         if not (math.isfinite(v0) and math.isfinite(v1)) or v0 * v1 > 0:
             continue
         root = brentq(miss, a0, a1, xtol=xtol_deg, rtol=1e-12, maxiter=100)
-        roots.append(TrimRoot(_wrap(root), fly(root)))
+        roots.append(TrimRoot(wrap_deg(root), fly(root)))
     if not roots:
         closest = grid[int(np.argmin(np.abs(values)))]
         raise TrimError(
@@ -100,7 +96,7 @@ def trim_alpha0(
             "Change spin_rate_rad_s, periapsis_radius_m or tether_length_m."
         )
     if alpha_min_deg is not None:
-        chosen = min(roots, key=lambda r: abs(_wrap(r.result.summary.alpha_min_deg - alpha_min_deg)))
+        chosen = min(roots, key=lambda r: abs(wrap_deg(r.result.summary.alpha_min_deg - alpha_min_deg)))
         rule = f"nearest alpha_min to {alpha_min_deg:g} deg"
     else:
         acceptable = [r for r in roots if r.acceptable]
