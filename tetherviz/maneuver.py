@@ -305,6 +305,7 @@ def summarise(system: TetherSystem, hist: History, status: int, compute_time: fl
     f_max = max(f_max, float(frame_max[i_max]))
     skip = 5.0 * system.spring_time_constant_s
     after = t >= t[0] + skip
+    settled = after if after.any() else np.ones_like(after)  # a run shorter than the transient: use it all
     frame_min = profile.min(axis=1)
     if after.any():
         idx = np.flatnonzero(after)
@@ -354,8 +355,8 @@ def summarise(system: TetherSystem, hist: History, status: int, compute_time: fl
         peak_dynamic_pressure_Pa=q_peak,
         peak_deceleration_probe_g=float(hist.deceleration_probe_g.max()),
         peak_deceleration_orbiter_g=float(hist.deceleration_orbiter_g.max()),
-        max_normal_at_orbiter_N=float(np.abs(hist.normal_at_orbiter_N[after] if after.any() else hist.normal_at_orbiter_N).max()),
-        max_normal_at_probe_N=float(np.abs(hist.normal_at_probe_N[after] if after.any() else hist.normal_at_probe_N).max()),
+        max_normal_at_orbiter_N=float(np.abs(hist.normal_at_orbiter_N[settled]).max()),
+        max_normal_at_probe_N=float(np.abs(hist.normal_at_probe_N[settled]).max()),
         max_rod_angle_spread_deg=float(angle_spread.max()),
         tether_mass_kg=m.tether_mass_kg,
         diameter_m=m.tether_diameter_m,
