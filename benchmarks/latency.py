@@ -1,18 +1,30 @@
 """Explorer latency in a real browser: slider change -> first new frame shown -> complete maneuver shown.
 
-    python benchmarks/latency.py [--trials 15]
+    python benchmarks/latency.py [--trials 15] [--preset mars-matched]
 
-Starts the explorer in-process, opens it in headless Debian Chromium, nudges the alpha0
-slider with the keyboard and times, in the page, from the key press to the next painted
-frame after (a) the first streamed frame of the new run and (b) its complete maneuver
-appear. The status line is updated in the same message batch as the scene, so its
-appearance marks the scene's update. Playback is paused: headless Chromium renders WebGL
-in software, and a repainting scene would measure swiftshader rather than the explorer.
+Starts the explorer in its own process (as `tetherviz serve` would run), opens it in
+headless Debian Chromium, clicks the alpha0 slider's track a few pixels either side of its
+thumb and times, in the page, from the pointer press to the next painted frame after (a)
+the first new frame of the run and (b) its complete maneuver appear. The status line is
+updated in the same message batch as the scene, so its appearance marks the scene's update.
+
+- The pointer, not the arrow keys: viser's camera controls also listen to arrow keys on the
+  slider thumb and would turn the camera, adding frames that are not the explorer's.
+- Playback plays for a few seconds first, so that viser's adaptive resolution (which steps
+  down while software WebGL is slow) has settled, and is then paused: a repainting scene
+  would measure swiftshader rather than the explorer.
+- The page is polled every 50 ms, never per animation frame, so that the measuring does not
+  add frames of its own.
+- Two paces: "isolated" changes (the next one 0.6 s after the last was shown, a person
+  nudging a slider) and "back-to-back" (the next one as soon as the last was shown). viser
+  keeps rendering for 250 ms after every scene update; in software WebGL those frames are
+  slow, and a change arriving among them waits for them.
 """
 
 from __future__ import annotations
 
 import argparse
+import multiprocessing
 import shutil
 import socket
 import statistics
@@ -21,16 +33,17 @@ import time
 
 from playwright.sync_api import sync_playwright
 
-from tetherviz.explorer import Explorer
-
+PIXELS_PER_CHANGE = 3.0  # about 4 degrees of alpha0
+PACES = {"isolated": 0.6, "back-to-back": 0.0}  # seconds from one change shown to the next change
+SETTLE_S = 8.0  # playback before measuring: viser's adaptive resolution decides every 2.5 s of frames
 CHROMIUM_ARGS = ["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--no-first-run",
                  "--disable-background-networking", "--disable-component-update"]
 
-# Records, per run number, when the key went down and when each status first got painted.
+# Records, per run number, when the pointer went down and when each status first got painted.
 OBSERVER_JS = """
 () => {
-  window.__marks = {first: {}, complete: {}, key: []};
-  document.addEventListener('keydown', () => window.__marks.key.push(performance.now()), true);
+  window.__marks = {first: {}, complete: {}, press: []};
+  document.addEventListener('pointerdown', () => window.__marks.press.push(performance.now()), true);
   const seen = (kind, n) => {
     if (window.__marks[kind][n] !== undefined) return;
     window.__marks[kind][n] = -1;
@@ -52,20 +65,12 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
-def wait_idle(app, page, run: int) -> None:
-    deadline = time.monotonic() + 60
-    while app.worker.busy or page.evaluate(f"() => (window.__marks.complete[{run}] || -1) < 0"):
-        if time.monotonic() > deadline:
-            raise TimeoutError(f"run {run} did not complete in the page")
-        page.wait_for_timeout(10)
-
-
 class ServerClock:
-    """Server-side timestamps of the latest change, its first streamed frame and its result."""
+    """Server-side timestamps of the latest change, its first painted frame and its result."""
 
     def __init__(self, app):
         self.marks = {}
-        for name, key in (("change", "change"), ("_on_frames", "first"), ("_show_result", "complete")):
+        for name, key in (("change", "change"), ("_paint", "first"), ("_show_result", "complete")):
             setattr(app, name, self._wrap(getattr(app, name), key))
 
     def _wrap(self, method, key):
@@ -83,28 +88,69 @@ class ServerClock:
         return 1e3 * (self.marks[key] - self.marks["change"]) if key in self.marks else float("nan")
 
 
-def measure(app, page, clock: ServerClock, label: str, trials: int) -> dict[str, list[float]]:
+def serve(connection, preset: str, port: int) -> None:
+    """The explorer's process: answers the benchmark's few commands over a pipe."""
+    from tetherviz.explorer import Explorer
+
+    app = Explorer(preset=preset, port=port)
+    app.wait_until_idle(120)
+    clock = ServerClock(app)
+    connection.send(app.url)
+    while True:
+        command, *args = connection.recv()
+        if command == "stop":
+            app.stop()
+            connection.send(None)
+            return
+        if command == "model":
+            app.change_model(model=args[0], rods=3)
+            app.wait_until_idle(60)
+        elif command == "pause" and app.playing:
+            app.toggle_playing()
+        connection.send({"run": app.run_number, "busy": app.worker.busy,
+                         "server first": clock.since_change_ms("first"),
+                         "server complete": clock.since_change_ms("complete")})
+
+
+class Server:
+    def __init__(self, preset: str):
+        self._connection, child = multiprocessing.Pipe()
+        self._process = multiprocessing.get_context("spawn").Process(
+            target=serve, args=(child, preset, free_port()), daemon=True)
+        self._process.start()
+        self.url = self._connection.recv()
+
+    def ask(self, *command):
+        self._connection.send(command)
+        return self._connection.recv()
+
+    def stop(self) -> None:
+        self.ask("stop")
+        self._process.join(timeout=10)
+
+
+def measure(server: Server, page, label: str, trials: int, gap_s: float) -> dict[str, list[float]]:
     thumb = page.locator("xpath=//label[normalize-space(.)='alpha0 (deg)']/ancestor::p/../..//*[@role='slider']").first
-    thumb.focus()
+    box = thumb.bounding_box()
+    x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
     times = {"first": [], "complete": [], "server first": [], "server complete": []}
     for i in range(trials + 1):  # the first trial warms up
-        before = app.run_number
-        keys = page.evaluate("() => window.__marks.key.length")
-        thumb.press("ArrowRight" if i % 2 == 0 else "ArrowLeft")
-        deadline = time.monotonic() + 30
-        while app.run_number == before:
-            if time.monotonic() > deadline:
-                raise TimeoutError("the slider change never reached the server")
-            page.wait_for_timeout(5)
-        run = app.run_number
-        wait_idle(app, page, run)
-        key, first, complete = page.evaluate(
-            f"() => [window.__marks.key[{keys}], window.__marks.first[{run}], window.__marks.complete[{run}]]")
+        before = server.ask("state")["run"]
+        presses = page.evaluate("() => window.__marks.press.length")
+        page.mouse.click(x + (PIXELS_PER_CHANGE if i % 2 == 0 else 0.0), y)
+        run = before + 1
+        page.wait_for_function(f"() => (window.__marks.complete[{run}] || -1) > 0", polling=50, timeout=60_000)
+        state = server.ask("state")
+        if state["run"] != run or state["busy"]:
+            raise RuntimeError(f"expected run {run} to be the last and finished, the explorer says {state}")
+        press, first, complete = page.evaluate(
+            f"() => [window.__marks.press[{presses}], window.__marks.first[{run}], window.__marks.complete[{run}]]")
+        page.wait_for_timeout(1e3 * gap_s)
         if i > 0:
-            times["first"].append(first - key)
-            times["complete"].append(complete - key)
-            times["server first"].append(clock.since_change_ms("first"))
-            times["server complete"].append(clock.since_change_ms("complete"))
+            times["first"].append(first - press)
+            times["complete"].append(complete - press)
+            times["server first"].append(state["server first"])
+            times["server complete"].append(state["server complete"])
     print(f"  {label}: {trials} trials done", file=sys.stderr)
     return times
 
@@ -118,33 +164,33 @@ def main(argv=None) -> int:
     if chromium is None:
         print("latency: chromium is not installed (apt-get install -y chromium)", file=sys.stderr)
         return 2
-    app = Explorer(preset=args.preset, port=free_port())
-    app.wait_until_idle(120)
-    if app.playing:
-        app.toggle_playing()
-    clock = ServerClock(app)
+    server = Server(args.preset)
     rows = []
     try:
         with sync_playwright() as p:
             browser = p.chromium.launch(executable_path=chromium, headless=True, args=CHROMIUM_ARGS)
             page = browser.new_page(viewport={"width": 1400, "height": 900})
-            page.goto(app.url)
-            page.wait_for_selector(f"text=/Run {app.run_number}: complete/", timeout=60_000)
-            page.wait_for_timeout(3000)  # let the first software-rendered frames settle
+            page.goto(server.url)
+            run = server.ask("state")["run"]
+            page.wait_for_selector(f"text=/Run {run}: complete/", timeout=60_000)
+            page.wait_for_timeout(1e3 * SETTLE_S)
+            server.ask("pause")
+            page.wait_for_timeout(1500)
             page.evaluate(OBSERVER_JS)
             for label, model in (("rigid", "rigid"), ("3 rods", "flexible")):
-                app.change_model(model=model, rods=3)
-                app.wait_until_idle(60)
-                times = measure(app, page, clock, label, args.trials)
-                rows.append((label, *(statistics.median(times[k]) for k in times), max(times["complete"])))
+                server.ask("model", model)
+                for pace, gap_s in PACES.items():
+                    page.wait_for_timeout(1500)
+                    times = measure(server, page, f"{label}, {pace}", args.trials, gap_s)
+                    rows.append((label, pace, *(statistics.median(times[k]) for k in times), max(times["complete"])))
             browser.close()
     finally:
-        app.stop()
+        server.stop()
     print(f"\nexplorer latency, preset {args.preset}, {args.trials} slider changes each (medians, ms)")
-    print(f"{'model':<8} {'first frame':>12} {'complete':>10} {'worst complete':>15} {'server first':>13} {'server complete':>16}")
-    for label, first, complete, server_first, server_complete, worst in rows:
-        print(f"{label:<8} {first:>12.0f} {complete:>10.0f} {worst:>15.0f} {server_first:>13.1f} {server_complete:>16.1f}")
-    print("browser columns: key press -> painted; server columns: change received -> frame / result queued")
+    print(f"{'model':<8} {'pace':<13} {'first frame':>12} {'complete':>10} {'worst complete':>15} {'server first':>13} {'server complete':>16}")
+    for label, pace, first, complete, server_first, server_complete, worst in rows:
+        print(f"{label:<8} {pace:<13} {first:>12.0f} {complete:>10.0f} {worst:>15.0f} {server_first:>13.1f} {server_complete:>16.1f}")
+    print("browser columns: pointer press -> painted; server columns: change received -> frame painted / result queued")
     print("targets: first frame <= 200 ms, complete <= 500 ms with 3 rods")
     return 0
 

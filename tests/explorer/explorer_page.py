@@ -19,8 +19,23 @@ def open_explorer(page, app):
     """Load the page and wait until it shows the explorer's latest complete run."""
     page.goto(app.url)
     wait_for_run(page, app.run_number)
-    page.wait_for_function("() => document.querySelectorAll('.uplot').length >= 4", timeout=60_000)
+    page.wait_for_function("() => document.querySelectorAll('.uplot').length >= 1", timeout=60_000)
     dismiss_notifications(page)
+
+
+PLOT_TABS = ("Tension", "Normal force", "Rod angles", "Altitude")
+
+
+def plot_titles(page) -> list[str]:
+    """Open each plot tab in turn; the title of the chart it shows."""
+    titles = []
+    for tab in PLOT_TABS:
+        page.get_by_role("tab", name=tab, exact=True).click()
+        chart = page.locator(".uplot .u-title").filter(has_text=tab.split()[0]).first
+        chart.wait_for(state="visible", timeout=10_000)
+        titles.append(chart.inner_text())
+    page.get_by_role("tab", name=PLOT_TABS[0], exact=True).click()
+    return titles
 
 
 def dismiss_notifications(page):
@@ -28,6 +43,8 @@ def dismiss_notifications(page):
     for button in page.locator(".mantine-Notification-closeButton").all():
         with contextlib.suppress(PlaywrightError):  # already gone
             button.click(timeout=1_000)
+    with contextlib.suppress(PlaywrightError):  # let the notice fade out before any screenshot
+        page.locator(".mantine-Notification-root").first.wait_for(state="detached", timeout=5_000)
 
 
 def status_text(page) -> str:

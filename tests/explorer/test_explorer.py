@@ -9,6 +9,7 @@ from explorer_page import (
     fill,
     nudge_slider,
     open_explorer,
+    plot_titles,
     readouts_text,
     scene_pixels,
     settle,
@@ -26,7 +27,7 @@ def test_page_connects_and_shows_a_complete_maneuver(fresh, page):
     text = readouts_text(page)
     assert "captured" in text and "e_f" in text and "breaking" in text and "propellant" in text
     assert page.locator("canvas").count() >= 1
-    assert page.locator(".uplot").count() == 4
+    assert plot_titles(page) == ["Tension (kN)", "Normal force (N)", "Rod angles alpha (deg)", "Altitude (km)"]
     assert page.get_by_text("Tether tension").count() == 1  # the colour legend
 
 

@@ -7,11 +7,17 @@ import numpy as np
 from tetherviz import get_body, load_preset, simulate
 from tetherviz.explorer._plots import with_cursor
 from tetherviz.explorer._scene import (
+    ARC_MAX_SAMPLES,
+    TRAJECTORY_AHEAD,
+    TRAJECTORY_CAPACITY,
+    TRAJECTORY_DONE,
     ViewFrame,
     arc_relative_to_surface,
+    arc_samples,
     exaggerate_bending,
     tension_colours,
     tether_polyline,
+    trajectory_segments,
 )
 
 
@@ -57,3 +63,29 @@ def test_plot_cursor_is_a_vertical_line_without_gaps():
     assert np.all(np.diff(x) >= 0) and np.all(np.isfinite(cursor))
     assert list(x[2:5]) == [2.0, 2.0, 2.0] and list(cursor[2:5]) == [0.0, 1.0, 0.0]
     assert list(y[2:5]) == [4.0, 4.0, 4.0]
+
+
+def test_arcs_get_few_chords_when_nearly_straight_and_stay_on_the_circle():
+    radius = get_body("Mars").radius_m
+    follow_half_angle = 40.0 / (1e-3 * radius)  # 40 scene units either side at 10 units per 10 km
+    assert arc_samples(follow_half_angle) < 20 and arc_samples(np.pi) == ARC_MAX_SAMPLES
+    arc = arc_relative_to_surface(radius, radius, follow_half_angle)
+    midpoints = 0.5 * (arc[1:] + arc[:-1]) + [0.0, radius]  # back to planet-centred
+    assert np.max(radius - np.hypot(*midpoints.T)) < 1e-5 * radius  # the chords' sagitta
+
+
+def test_trajectory_is_always_the_same_number_of_segments():
+    t = np.linspace(-200.0, 200.0, 4001)
+    points = np.stack([t, 0.0 * t, 0.0 * t], axis=1).astype(np.float32)
+    whole, colours = trajectory_segments(points, frame=2000)
+    windowed, _ = trajectory_segments(points, frame=2000, window=80.0)
+    start, _ = trajectory_segments(points[:1], frame=0, window=80.0)
+    assert whole.shape == windowed.shape == start.shape == (TRAJECTORY_CAPACITY, 2, 3)
+    assert whole[0, 0, 0] == -200.0 and whole[-1, 1, 0] == 200.0  # thinned, ends kept
+    assert windowed[:, :, 0].min() >= -80.2 and windowed[:, :, 0].max() <= 80.2  # off-screen dropped
+    lengths = np.hypot(*(windowed[:, 1, :2] - windowed[:, 0, :2]).T)
+    assert lengths.min() > 0.0  # no zero-length padding: software GL rasterises it as big quads
+    flown = np.all(colours == TRAJECTORY_DONE, axis=(1, 2))
+    ahead = np.all(colours == TRAJECTORY_AHEAD, axis=(1, 2))
+    assert np.all(flown | ahead) and flown[0] and ahead[-1]
+    assert np.all(whole[flown][:, 0, 0] < 0.0) and np.all(whole[ahead][:, 0, 0] >= 0.0)

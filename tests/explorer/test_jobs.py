@@ -49,3 +49,36 @@ def test_a_newer_change_supersedes_a_running_trim():
         assert app.maneuver.planet == "Jupiter" and app.result.maneuver.planet == "Jupiter"
     finally:
         app.stop()
+
+
+def test_long_runs_stream_in_and_short_ones_appear_whole():
+    from tetherviz.explorer import Explorer
+
+    app = Explorer(preset="mars-matched", port=free_port())
+    try:
+        assert app.wait_until_idle(120)
+        painted, statuses = [], []
+        paint, set_status = app._paint, app._set_status
+
+        def recording_paint(maneuver, history, frame, complete):
+            painted.append((history.frames, complete))
+            paint(maneuver, history, frame, complete)
+
+        def recording_status(text, percent):
+            statuses.append((text, percent))
+            set_status(text, percent)
+
+        app._paint, app._set_status = recording_paint, recording_status
+        app.change(alpha0_deg=app.maneuver.alpha0_deg + 1.0)  # rigid: done in a few ms
+        assert app.wait_until_idle(60)
+        assert painted == [(app.result.history.frames, True)]
+        painted.clear()
+        app.change(rods=40, spring="unstretched")  # about half a second
+        assert app.wait_until_idle(120)
+        partial = [frames for frames, complete in painted if not complete]
+        assert partial and partial == sorted(partial) and partial[-1] < app.result.history.frames
+        assert painted[-1] == (app.result.history.frames, True)
+        progress = [percent for text, percent in statuses if "streaming" in text]
+        assert progress and all(0.0 < p < 100.0 for p in progress)
+    finally:
+        app.stop()

@@ -27,7 +27,8 @@ from ._worker import Job, Worker
 
 PLAYBACK_HZ = 20.0
 PLOT_CURSOR_HZ = 5.0
-STREAM_INTERVAL_S = 0.05  # at most this often does a streaming run repaint (the first chunk always)
+STREAM_AFTER_S = 0.1  # a run done sooner appears whole: one browser frame, not a partial one and then the rest
+STREAM_INTERVAL_S = 0.05  # at most this often does a streaming run repaint
 CAMERA = {"position": (0.0, 0.0, 1.6 * TETHER_UNITS), "look_at": (0.0, 0.0, 0.0), "up": (0.0, 1.0, 0.0)}
 
 
@@ -177,7 +178,8 @@ class Explorer:
         maneuver = self.maneuver
 
         def run(job):
-            result = simulate(maneuver, on_frames=lambda history, fraction: self._on_frames(job, maneuver, history, fraction),
+            started = time.perf_counter()
+            result = simulate(maneuver, on_frames=lambda history, fraction: self._on_frames(job, maneuver, history, fraction, started),
                               cancel=lambda: job.cancelled)
             return Outcome(result)
 
@@ -231,19 +233,21 @@ class Explorer:
     def cancel(self) -> None:
         self.worker.cancel()
 
-    def _on_frames(self, job: Job, maneuver, history, fraction: float) -> None:
+    def _on_frames(self, job: Job, maneuver, history, fraction: float, started: float) -> None:
         now = time.perf_counter()
+        if fraction >= 1.0 or now - started < STREAM_AFTER_S:  # the complete result is painted next, or soon
+            return
         with self._lock:
             if not self.worker.is_latest(job) or job.kind != "simulate":
                 return
-            first = not self.streaming
-            if not first and now - self._last_paint < STREAM_INTERVAL_S and fraction < 1.0:
+            if self.streaming and now - self._last_paint < STREAM_INTERVAL_S:
                 return
             self.streaming = True
             self._last_paint = now
             with self.server.atomic():
                 self._paint(maneuver, history, history.frames - 1, complete=False)
                 self._set_status(f"Run {job.generation}: streaming {100 * fraction:.0f} %", 100.0 * fraction)
+            self.server.flush()
 
     def _on_done(self, job: Job, outcome: Outcome) -> None:
         with self._lock:
@@ -294,6 +298,7 @@ class Explorer:
             self.plots.set_history(history, result.summary.breaking_load_N, self._frame_index())
             self.controls.diameter.value = round(result.maneuver.tether_diameter_m * 1e3, 6)
             self._set_status(status, 100.0)
+        self.server.flush()  # send now, not at the end of viser's 1/60 s message window
         self._finish_job()
 
     def _paint(self, maneuver, history, frame: int, complete: bool) -> None:

@@ -1,4 +1,8 @@
-"""Time plots (viser's uPlot) with a vertical cursor at the playback time."""
+"""Time plots (viser's uPlot) with a vertical cursor at the playback time, one tab each.
+
+One chart on screen at a time: software-rendered browsers pay about 50 ms a frame for every
+chart drawn, and a chart in a hidden tab is not drawn.
+"""
 
 from __future__ import annotations
 
@@ -18,23 +22,23 @@ def _series(label, colour, dash=None):
 
 
 def plot_definitions(history, breaking_load_N: float):
-    """(title, y-unit label, [(series label, colour, values)]) for every plot."""
+    """(tab, title with the y unit, [(series label, colour, values, dash)]) for every plot."""
     rods = history.rod_angles_deg.shape[1]
     shown = np.unique(np.linspace(0, rods - 1, min(rods, MAX_ROD_SERIES)).round().astype(int))
     angle_series = [("chord", "#ffffff", history.tether_angle_deg, [4, 4])]
     angle_series += [(f"rod {i + 1}", PALETTE[n % len(PALETTE)], history.rod_angles_deg[:, i], None) for n, i in enumerate(shown)]
     return [
-        ("Tension (kN)", [
+        ("Tension", "Tension (kN)", [
             ("orbiter", PALETTE[0], history.tension_at_orbiter_N / 1e3, None),
             ("probe", PALETTE[1], history.tension_at_probe_N / 1e3, None),
             ("breaking load", "#ff3030", np.full(history.frames, breaking_load_N / 1e3), [6, 4]),
         ]),
-        ("Normal force (N)", [
+        ("Normal force", "Normal force (N)", [
             ("orbiter", PALETTE[0], history.normal_at_orbiter_N, None),
             ("probe", PALETTE[1], history.normal_at_probe_N, None),
         ]),
-        ("Rod angles alpha (deg)", angle_series),
-        ("Altitude (km)", [
+        ("Rod angles", "Rod angles alpha (deg)", angle_series),
+        ("Altitude", "Altitude (km)", [
             ("orbiter", PALETTE[0], history.altitude_orbiter_m / 1e3, None),
             ("probe", PALETTE[1], history.altitude_probe_m / 1e3, None),
             ("CM", "#cccccc", history.altitude_cm_m / 1e3, [4, 4]),
@@ -59,12 +63,14 @@ def with_cursor(time_s: np.ndarray, columns: list[np.ndarray], index: int) -> tu
 
 
 class Plots:
-    """Four uPlot charts in a GUI container, redrawn when the maneuver or the cursor moves."""
+    """Four uPlot charts in tabs, redrawn when the maneuver or the cursor moves."""
 
     def __init__(self, gui):
         """Build inside the GUI container the plots belong in; later charts are added to it."""
         self._gui = gui
-        self._container = gui.add_folder("Time plots (red line: now)")
+        gui.add_markdown("**Time plots** (red line: now)")
+        self._tab_group = gui.add_tab_group()
+        self._tabs = {}
         self._handles = []
         self._signature = None
         self._history = None
@@ -75,24 +81,27 @@ class Plots:
         self._history = history
         self._stride = max(1, int(np.ceil(history.frames / MAX_POINTS)))
         definitions = plot_definitions(history, breaking_load_N)
-        signature = tuple((title, tuple(s[0] for s in series)) for title, series in definitions)
-        self._columns = [[np.asarray(s[2], float)[:: self._stride] for s in series] for _, series in definitions]
+        signature = tuple((title, tuple(s[0] for s in series)) for _, title, series in definitions)
+        self._columns = [[np.asarray(s[2], float)[:: self._stride] for s in series] for _, _, series in definitions]
         if signature != self._signature:
             for handle in self._handles:
                 handle.remove()
             self._handles = []
             self._signature = signature
-            with self._container:
-                self._add_charts(definitions)
+            self._add_charts(definitions)
         self.set_cursor(cursor_frame)
 
     def _add_charts(self, definitions) -> None:
-        for (title, series), columns in zip(definitions, self._columns):
+        for (tab, title, series), columns in zip(definitions, self._columns):
+            if tab not in self._tabs:
+                self._tabs[tab] = self._tab_group.add_tab(tab)
             config = [{"label": "t (s)"}] + [_series(label, colour, dash) for label, colour, _, dash in series] + [CURSOR]
-            self._handles.append(self._gui.add_uplot(
-                data=with_cursor(self._time(), columns, 0), series=tuple(config), title=title,
-                scales={"x": {"time": False}, "cursor": {"range": [0.0, 1.0]}}, aspect=1.8,
-            ))
+            with self._tabs[tab]:
+                self._handles.append(self._gui.add_uplot(
+                    data=with_cursor(self._time(), columns, 0), series=tuple(config), title=title,
+                    scales={"x": {"time": False}, "cursor": {"range": [0.0, 1.0]}}, aspect=1.5,
+                    padding=(12, 24, 0, 0),  # room above the top tick label
+                ))
 
     def _time(self) -> np.ndarray:
         return np.asarray(self._history.time_s, float)[:: self._stride]

@@ -23,7 +23,9 @@ TETHER_UNITS = 10.0  # the tether's length in scene units in the follow view
 ORBIT_UNITS = 10.0  # the flythrough's half-extent in scene units in the orbit view
 FOLLOW_HALF_WIDTH = 40.0  # how far, in scene units, the limb and shells are drawn either side
 TETHER_SAMPLES = 96  # points along the drawn tether (tension colours, bending)
-ARC_SAMPLES = 361
+ARC_STEP_RAD = math.radians(0.5)  # chord angle: the sagitta stays below 1e-5 of the radius
+ARC_MAX_SAMPLES = 181  # a whole circle in 2-degree chords (orbit view: sagitta 1.5e-4 of the radius)
+TRAJECTORY_CAPACITY = 256  # segments of the drawn trajectory, always: a re-created node costs the browser a frame
 MAX_SHELLS = 24
 TOP_SHELL = 12  # shells drawn up to r_ref + 12 H, where the density is 6e-6 of the reference
 LABEL_X = 4.0  # scene x of the shells' altitude labels: inside any reasonable window
@@ -124,13 +126,18 @@ def exaggerate_bending(points_m: np.ndarray, start_m: np.ndarray, end_m: np.ndar
     return foot + factor * (points_m - foot)
 
 
-def arc_relative_to_surface(radius_m: float, body_radius_m: float, half_angle: float, samples: int = ARC_SAMPLES) -> np.ndarray:
+def arc_samples(half_angle: float, minimum: int = 9) -> int:
+    """Points for an arc of 2 * half_angle: few in the follow view, where arcs are nearly straight."""
+    return min(ARC_MAX_SAMPLES, max(minimum, math.ceil(2.0 * half_angle / ARC_STEP_RAD) + 1))
+
+
+def arc_relative_to_surface(radius_m: float, body_radius_m: float, half_angle: float, samples: int | None = None) -> np.ndarray:
     """Points of a circle about the planet centre, relative to the sub-origin surface point.
 
     Angles are measured from the local vertical toward the direction of flight; written with
     sin^2 so that a 40 km arc of a 71,000 km circle keeps its metres (no cancellation).
     """
-    phi = np.linspace(-half_angle, half_angle, samples)
+    phi = np.linspace(-half_angle, half_angle, samples or arc_samples(half_angle))
     x = radius_m * np.sin(phi)
     y = (radius_m - body_radius_m) - 2.0 * radius_m * np.sin(phi / 2.0) ** 2
     return np.stack([x, y], axis=-1)
@@ -138,6 +145,34 @@ def arc_relative_to_surface(radius_m: float, body_radius_m: float, half_angle: f
 
 def polyline_segments(points: np.ndarray) -> np.ndarray:
     return np.stack([points[:-1], points[1:]], axis=1)
+
+
+def trajectory_segments(points: np.ndarray, frame: int, window: float | None = None,
+                        capacity: int = TRAJECTORY_CAPACITY) -> tuple[np.ndarray, np.ndarray]:
+    """Exactly `capacity` segments of the polyline `points` (scene units), coloured flown / ahead of `frame`.
+
+    With a `window`, only segments touching the square |x|, |y| <= window are kept (software
+    renderers pay for every segment, even off screen); a longer line is thinned evenly. Unused
+    slots repeat the last segment (zero-length ones would make software renderers rasterise
+    degenerate quads).
+    """
+    index = np.arange(len(points))
+    if window is not None:
+        inside = np.all(np.abs(points[:, :2]) <= window, axis=1)
+        keep = inside[:-1] | inside[1:]
+        starts = index[:-1][keep]
+        index = np.unique(np.concatenate([starts, starts + 1])) if len(starts) else index[frame:frame + 1]
+    stride = max(1, math.ceil((len(index) - 1) / capacity))
+    index = np.unique(np.append(index[::stride], index[-1]))
+    if len(index) < 2:
+        index = np.repeat(index, 2)
+    segments = polyline_segments(points[index])
+    colours = np.empty(segments.shape, np.uint8)
+    colours[:] = TRAJECTORY_AHEAD
+    colours[index[:-1] < frame] = TRAJECTORY_DONE
+    extra = capacity - len(segments)
+    return (np.concatenate([segments, np.broadcast_to(segments[-1], (extra, 2, 3))]),
+            np.concatenate([colours, np.broadcast_to(colours[-1], (extra, 2, 3))]))
 
 
 def _atmosphere_shells(body) -> list[tuple[float, int]]:
@@ -170,9 +205,10 @@ class Backdrop:
 
 def build_backdrop(body, scale: float, half_width_units: float) -> Backdrop:
     half_angle = min(math.pi, half_width_units / (scale * body.radius_m))
-    surface = arc_relative_to_surface(body.radius_m, body.radius_m, half_angle)
+    samples = arc_samples(half_angle, minimum=33)
+    surface = arc_relative_to_surface(body.radius_m, body.radius_m, half_angle, samples)
     depth = min(body.radius_m, 3.0 * half_width_units / scale)
-    floor = arc_relative_to_surface(body.radius_m - depth, body.radius_m, half_angle)
+    floor = arc_relative_to_surface(body.radius_m - depth, body.radius_m, half_angle, samples)
     vertices = np.concatenate([surface, floor]) * scale
     n = len(surface)
     i = np.arange(n - 1)
@@ -181,7 +217,7 @@ def build_backdrop(body, scale: float, half_width_units: float) -> Backdrop:
 
     segments, colours, labels = [], [], []
     for radius, k in _atmosphere_shells(body):
-        arc = arc_relative_to_surface(radius, body.radius_m, min(math.pi, half_width_units / (scale * radius)), 181) * scale
+        arc = arc_relative_to_surface(radius, body.radius_m, min(math.pi, half_width_units / (scale * radius))) * scale
         arc3 = np.concatenate([arc, np.full((len(arc), 1), Z_SHELL)], axis=1)
         segments.append(polyline_segments(arc3))
         colours.append(np.broadcast_to(np.array(shell_colour(k), np.uint8), (len(arc) - 1, 2, 3)))
@@ -313,13 +349,8 @@ class SceneView:
 
     def _show_trajectory(self, history, frame: int, view: ViewFrame) -> None:
         points = view.to_scene(history.cm_position_m, Z_TRAJECTORY)
-        if len(points) < 2:
-            points = np.concatenate([points, points])
-        segments = polyline_segments(points)
-        colours = np.empty(segments.shape, np.uint8)
-        colours[:] = TRAJECTORY_AHEAD
-        colours[:frame] = TRAJECTORY_DONE
-        self._set_segments("/trajectory", segments, colours, **TRAJECTORY_STYLE)
+        window = 2.0 * FOLLOW_HALF_WIDTH if self.view == "follow" else None
+        self._set_segments("/trajectory", *trajectory_segments(points, frame, window), **TRAJECTORY_STYLE)
 
     def _show_tether(self, history, frame: int, view: ViewFrame) -> None:
         points_m, tension = tether_polyline(history, frame)
@@ -339,30 +370,26 @@ class SceneView:
         self._show_forces(history, frame, view, joints, probe_scene, orbiter_scene)
 
     def _show_forces(self, history, frame, view, joints, probe_scene, orbiter_scene) -> None:
-        if not (self.show_forces and self.view == "follow"):
-            if "/forces" in self._nodes:
-                self._nodes.pop("/forces").remove()
-            return
+        """One arrow node per force, hidden rather than removed: the browser keeps its shaders."""
+        shown = self.show_forces and self.view == "follow"
         length_per_N = 0.35 * TETHER_UNITS / self._force_scale_N
-        arrows, colours = [], []
-
-        def add(at_scene, force_N, colour, gain=1.0):
-            vec = view.vectors_to_scene(force_N) * length_per_N * gain
-            if np.hypot(*vec) < 1e-3:
-                return
-            arrows.append([at_scene, at_scene + np.array([vec[0], vec[1], 0.0], np.float32)])
-            colours.append(colour)
-
         orbiter_rod = joints[-1] - joints[-2]
         probe_rod = joints[1] - joints[0]
-        for at, force, rod in ((orbiter_scene, history.force_on_orbiter_N[frame], orbiter_rod),
-                               (probe_scene, history.force_on_probe_N[frame], probe_rod)):
-            tension, normal = split_along(force, rod)
-            add(at, tension, TENSION_ARROW_COLOUR)
-            add(at, normal, NORMAL_ARROW_COLOUR, self.normal_gain)
-        add(probe_scene, history.drag_on_probe_N[frame], DRAG_ARROW_COLOUR)
-        if not arrows:
-            arrows, colours = [[probe_scene, probe_scene]], [TENSION_ARROW_COLOUR]
-        points = np.array(arrows, np.float32)
-        points[..., 2] = Z_ARROW
-        self._set_segments("/forces", points, colours, arrows=True, **ARROW_STYLE)
+        tension_on_orbiter, normal_on_orbiter = split_along(history.force_on_orbiter_N[frame], orbiter_rod)
+        tension_on_probe, normal_on_probe = split_along(history.force_on_probe_N[frame], probe_rod)
+        forces = (
+            ("tension_on_orbiter", orbiter_scene, tension_on_orbiter, TENSION_ARROW_COLOUR, 1.0),
+            ("normal_on_orbiter", orbiter_scene, normal_on_orbiter, NORMAL_ARROW_COLOUR, self.normal_gain),
+            ("tension_on_probe", probe_scene, tension_on_probe, TENSION_ARROW_COLOUR, 1.0),
+            ("normal_on_probe", probe_scene, normal_on_probe, NORMAL_ARROW_COLOUR, self.normal_gain),
+            ("drag_on_probe", probe_scene, history.drag_on_probe_N[frame], DRAG_ARROW_COLOUR, 1.0),
+        )
+        for name, at_scene, force_N, colour, gain in forces:
+            vec = view.vectors_to_scene(force_N) * length_per_N * gain
+            visible = shown and bool(np.hypot(*vec) >= 1e-3)
+            path = f"/forces/{name}"
+            if visible:  # viser skips assignments that change nothing
+                points = np.array([[[at_scene[0], at_scene[1], Z_ARROW], [at_scene[0] + vec[0], at_scene[1] + vec[1], Z_ARROW]]])
+                self._set_segments(path, points, np.array([colour]), arrows=True, **ARROW_STYLE)
+            if path in self._nodes:
+                self._nodes[path].visible = visible
