@@ -1,6 +1,6 @@
 """Explorer latency in a real browser: slider change -> first new frame shown -> complete maneuver shown.
 
-    python benchmarks/latency.py [--trials 15] [--preset mars-matched]
+    python benchmarks/latency.py [--trials 15] [--preset mars-matched] [--playing]
 
 Starts the explorer in its own process (as `tetherviz serve` would run), opens it in
 headless Debian Chromium, clicks the alpha0 slider's track a few pixels either side of its
@@ -12,7 +12,8 @@ updated in the same message batch as the scene, so its appearance marks the scen
   slider thumb and would turn the camera, adding frames that are not the explorer's.
 - Playback plays for a few seconds first, so that viser's adaptive resolution (which steps
   down while software WebGL is slow) has settled, and is then paused: a repainting scene
-  would measure swiftshader rather than the explorer.
+  would measure swiftshader rather than the explorer (`--playing` keeps it playing, to show
+  how much).
 - The page is polled every 50 ms, never per animation frame, so that the measuring does not
   add frames of its own.
 - Two paces: "isolated" changes (the next one 0.6 s after the last was shown, a person
@@ -159,6 +160,7 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=15)
     parser.add_argument("--preset", default="mars-matched")
+    parser.add_argument("--playing", action="store_true", help="measure with playback running")
     args = parser.parse_args(argv)
     chromium = shutil.which("chromium") or shutil.which("chromium-browser")
     if chromium is None:
@@ -174,7 +176,8 @@ def main(argv=None) -> int:
             run = server.ask("state")["run"]
             page.wait_for_selector(f"text=/Run {run}: complete/", timeout=60_000)
             page.wait_for_timeout(1e3 * SETTLE_S)
-            server.ask("pause")
+            if not args.playing:
+                server.ask("pause")
             page.wait_for_timeout(1500)
             page.evaluate(OBSERVER_JS)
             for label, model in (("rigid", "rigid"), ("3 rods", "flexible")):
@@ -186,7 +189,8 @@ def main(argv=None) -> int:
             browser.close()
     finally:
         server.stop()
-    print(f"\nexplorer latency, preset {args.preset}, {args.trials} slider changes each (medians, ms)")
+    playback = "playing" if args.playing else "paused"
+    print(f"\nexplorer latency, preset {args.preset}, playback {playback}, {args.trials} slider changes each (medians, ms)")
     print(f"{'model':<8} {'pace':<13} {'first frame':>12} {'complete':>10} {'worst complete':>15} {'server first':>13} {'server complete':>16}")
     for label, pace, first, complete, server_first, server_complete, worst in rows:
         print(f"{label:<8} {pace:<13} {first:>12.0f} {complete:>10.0f} {worst:>15.0f} {server_first:>13.1f} {server_complete:>16.1f}")
