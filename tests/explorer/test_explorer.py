@@ -59,6 +59,30 @@ def test_flexible_model_with_rods(fresh, page):
     assert fresh.result.summary.rods == 3
 
 
+STATUS_LOG_JS = """() => {
+  window.__statuses = [];
+  new MutationObserver(() => {
+    const status = document.body.innerText.match(/Run \\d+: [^\\n]*/);
+    const log = window.__statuses;
+    if (status && log[log.length - 1] !== status[0]) log.push(status[0]);
+  }).observe(document.body, {subtree: true, childList: true, characterData: true});
+}"""
+
+
+def test_a_long_run_streams_into_the_page(fresh, page):
+    open_explorer(page, fresh)
+    page.evaluate(STATUS_LOG_JS)
+    fill(page, "Set field", "rods=50", submit=False)
+    settle(page, fresh, lambda app: app.controls.override.value == "rods=50")
+    page.get_by_role("button", name="Apply").click()
+    settle(page, fresh, lambda app: app.result.summary.rods == 50)
+    statuses = page.evaluate("() => window.__statuses")
+    run = f"Run {fresh.run_number}: "
+    streamed = [i for i, s in enumerate(statuses) if s.startswith(run + "streaming")]
+    completed = [i for i, s in enumerate(statuses) if s.startswith(run + "complete")]
+    assert streamed and completed and streamed[0] < completed[0], statuses  # partial maneuvers shown first
+
+
 def test_invalid_value_shows_error_and_keeps_last_good(fresh, page):
     open_explorer(page, fresh)
     good = fresh.result
