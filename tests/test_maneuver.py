@@ -109,6 +109,16 @@ def test_streaming_delivers_growing_history_and_can_cancel(published):
     assert len(calls) == 2
 
 
+def test_streaming_starts_only_after_stream_after_s(published):
+    m = published["mars-matched"].replace(rods=3, spring="unstretched")
+    whole = simulate(m)
+    calls = []
+    late = simulate(m, on_frames=lambda hist, fraction: calls.append(fraction), stream_after_s=60.0)
+    assert calls == []  # done long before a minute: never streamed
+    np.testing.assert_array_equal(late.history.tension_profile_N, whole.history.tension_profile_N)
+    assert late.summary.e_final == whole.summary.e_final
+
+
 def test_prestretched_start_carries_the_spin_tension(published):
     m = published["mars-matched"].replace(rods=3)
     unstretched = simulate(m.replace(spring="unstretched"))

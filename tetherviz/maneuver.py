@@ -396,11 +396,13 @@ def simulate(
     cancel: Callable[[], bool] | None = None,
     quadrature_points: int | None = None,
     tolerance: float | None = None,
+    stream_after_s: float = 0.0,
 ) -> ManeuverResult:
     """Fly the maneuver from its start on the inbound hyperbola until the centre of mass is
     back at the start radius (or the surface is hit, or the time limit passes).
 
-    `on_frames(history_so_far, fraction_done)` is called as frames are computed (streaming);
+    `on_frames(history_so_far, fraction_done)` is called as frames are computed (streaming),
+    once the run has lasted `stream_after_s` (a run done sooner skips the per-chunk recovery);
     `cancel()` returning True raises SimulationCancelled at the next chunk.
     """
     started = time.perf_counter()
@@ -438,7 +440,7 @@ def simulate(
         )
         if status == core.STEP_FAILURE:
             raise SimulationError(f"integration failed at t = {t:.3f} s (step size collapsed or state not finite)")
-        if on_frames is not None:  # streaming: recover the new frames now, else all at the end
+        if on_frames is not None and time.perf_counter() - started >= stream_after_s:  # recover now, else at the end
             recovery.add(out_times[recovered:new_done].copy(), out_states[recovered:new_done].copy())
             recovered = new_done
             on_frames(recovery.history(), min(1.0, t / (2.0 * t_before)) if status == core.RUNNING else 1.0)

@@ -178,9 +178,8 @@ class Explorer:
         maneuver = self.maneuver
 
         def run(job):
-            started = time.perf_counter()
-            result = simulate(maneuver, on_frames=lambda history, fraction: self._on_frames(job, maneuver, history, fraction, started),
-                              cancel=lambda: job.cancelled)
+            result = simulate(maneuver, on_frames=lambda history, fraction: self._on_frames(job, maneuver, history, fraction),
+                              cancel=lambda: job.cancelled, stream_after_s=STREAM_AFTER_S)
             return Outcome(result)
 
         job = self._submit("simulate", run)
@@ -233,9 +232,9 @@ class Explorer:
     def cancel(self) -> None:
         self.worker.cancel()
 
-    def _on_frames(self, job: Job, maneuver, history, fraction: float, started: float) -> None:
+    def _on_frames(self, job: Job, maneuver, history, fraction: float) -> None:
         now = time.perf_counter()
-        if fraction >= 1.0 or now - started < STREAM_AFTER_S:  # the complete result is painted next, or soon
+        if fraction >= 1.0:  # the complete result is painted next
             return
         with self._lock:
             if not self.worker.is_latest(job) or job.kind != "simulate":
