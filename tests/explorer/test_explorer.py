@@ -118,3 +118,21 @@ def test_trim_action_reports_its_root(fresh, page):
     page.get_by_role("button", name="Trim alpha0").click()
     page.wait_for_selector("text=/trimmed alpha0 = /", timeout=30_000)
     assert abs(fresh.result.summary.e_final - 0.9999) < 1e-6
+
+
+def test_the_maneuver_on_screen_downloads_as_preset_and_time_history(fresh, page, tmp_path):
+    from tetherviz import load_preset
+
+    open_explorer(page, fresh)
+    nudge_slider(page, "Length (km)", steps=3)  # a design that is in no preset file
+    settle(page, fresh, lambda app: app.maneuver.tether_length_m == pytest.approx(19_300.0))
+    with page.expect_download() as preset_download:
+        page.get_by_role("button", name="Save preset (.toml)").click()
+    assert preset_download.value.suggested_filename == "Mars-matched-probe-published-rigid-optimum.toml"
+    preset_download.value.save_as(tmp_path / "design.toml")
+    assert load_preset(tmp_path / "design.toml") == fresh.result.maneuver  # reopens as the same maneuver
+    with page.expect_download() as history_download:
+        page.get_by_role("button", name="Save time history (.csv)").click()
+    history_download.value.save_as(tmp_path / "history.csv")
+    rows = (tmp_path / "history.csv").read_text().splitlines()
+    assert rows[0].startswith("time_s,") and len(rows) == fresh.result.history.frames + 1

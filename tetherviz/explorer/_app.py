@@ -7,6 +7,7 @@ scene are the server's broadcast ones, so every connected tab shows the same sta
 
 from __future__ import annotations
 
+import re
 import threading
 import time
 from dataclasses import dataclass
@@ -16,7 +17,7 @@ import viser
 
 from ..environment import get_body
 from ..maneuver import simulate
-from ..params import ParameterError, apply_overrides
+from ..params import ParameterError, apply_overrides, to_toml
 from ..params import load_preset as read_preset
 from . import DEFAULT_PRESET
 from ._controls import Controls
@@ -403,18 +404,26 @@ class Explorer:
         client.camera.up_direction = CAMERA["up"]
         client.camera.position, client.camera.look_at = CAMERA["position"], CAMERA["look_at"]
 
-    def save_recording(self, client) -> None:
-        try:
-            from ..recording import recording_bytes
-        except ImportError:
-            self._show_error("recordings unavailable (tetherviz.recording is not installed in this build)")
-            return
+    def download(self, client, kind: str) -> None:
+        """Send the maneuver on screen to one browser: a recording ("rrd"), its preset ("toml")
+        or its time history ("csv"), named after the maneuver."""
         with self._lock:
             result = self.result
         if result is None or client is None:
             return
-        stem = "".join(c if c.isalnum() or c in "-_" else "-" for c in result.maneuver.name).strip("-") or "maneuver"
-        client.send_file_download(f"{stem}.rrd", recording_bytes(result), save_immediately=True)
+        if kind == "rrd":
+            try:
+                from ..recording import recording_bytes
+            except ImportError:
+                self._show_error("recordings unavailable (tetherviz.recording is not installed in this build)")
+                return
+            data = recording_bytes(result)
+        elif kind == "toml":
+            data = to_toml(result.maneuver).encode()
+        else:
+            data = result.to_csv().encode()
+        stem = re.sub(r"[^A-Za-z0-9_]+", "-", result.maneuver.name).strip("-") or "maneuver"
+        client.send_file_download(f"{stem}.{kind}", data, save_immediately=True)
 
 
 def serve(preset: str = DEFAULT_PRESET, host: str = "127.0.0.1", port: int = 8080, replay=None) -> None:

@@ -106,8 +106,12 @@ class Controls:
             self.optimise.on_click(lambda event: app.optimise())
             self.cancel = gui.add_button("Cancel", disabled=True)
             self.cancel.on_click(lambda event: app.cancel())
-            self.save = gui.add_button("Save recording (.rrd)")
-            self.save.on_click(lambda event: app.save_recording(event.client))
+            self.save = gui.add_button("Save recording (.rrd)", hint="replay offline: rerun FILE.rrd")
+            self.save.on_click(lambda event: app.download(event.client, "rrd"))
+            self.save_preset = gui.add_button("Save preset (.toml)", hint="the maneuver on screen: tetherviz serve --preset FILE.toml")
+            self.save_preset.on_click(lambda event: app.download(event.client, "toml"))
+            self.save_history = gui.add_button("Save time history (.csv)", hint="every output time, every force")
+            self.save_history.on_click(lambda event: app.download(event.client, "csv"))
 
     def sync(self, maneuver, preset_name: str | None = None) -> None:
         """Show `maneuver` in the widgets (callbacks ignore these programmatic updates)."""
