@@ -82,3 +82,32 @@ def test_long_runs_stream_in_and_short_ones_appear_whole():
         assert progress and all(0.0 < p < 100.0 for p in progress)
     finally:
         app.stop()
+
+
+def test_design_changes_update_scene_nodes_in_place():
+    """Re-created nodes cost the browser a frame (and a shader link): changes only update them."""
+    from tetherviz.explorer import Explorer
+
+    app = Explorer(preset="mars-matched", port=free_port())
+    try:
+        assert app.wait_until_idle(120)
+        app.toggle_playing()
+        app.seek(app.result.summary.time_of_closest_approach_s)  # every arrow drawn once (drag is zero far out)
+        added = []
+        for method in ("add_line_segments", "add_arrows", "add_mesh_simple", "add_label"):
+            original = getattr(app.server.scene, method)
+
+            def recording(name, *args, _original=original, **kwargs):
+                added.append(name)
+                return _original(name, *args, **kwargs)
+
+            setattr(app.server.scene, method, recording)
+        for step in (1.0, -2.0, 1.0):
+            app.change(alpha0_deg=app.maneuver.alpha0_deg + step)
+            assert app.wait_until_idle(60)
+        app.set_show_forces(False)
+        app.set_show_forces(True)
+        app.seek(0.0)
+        assert added == []
+    finally:
+        app.stop()
