@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from tetherviz import get_body, load_preset, simulate
 from tetherviz.explorer._plots import with_cursor
 from tetherviz.explorer._scene import (
     ARC_MAX_SAMPLES,
+    ORBIT_UNITS,
     TRAJECTORY_AHEAD,
     TRAJECTORY_CAPACITY,
     TRAJECTORY_DONE,
@@ -15,6 +17,7 @@ from tetherviz.explorer._scene import (
     arc_relative_to_surface,
     arc_samples,
     exaggerate_bending,
+    orbit_frame,
     tension_colours,
     tether_polyline,
     trajectory_segments,
@@ -89,3 +92,12 @@ def test_trajectory_is_always_the_same_number_of_segments():
     ahead = np.all(colours == TRAJECTORY_AHEAD, axis=(1, 2))
     assert np.all(flown | ahead) and flown[0] and ahead[-1]
     assert np.all(whole[flown][:, 0, 0] < 0.0) and np.all(whole[ahead][:, 0, 0] >= 0.0)
+
+
+def test_orbit_view_centres_closest_approach_and_frames_the_flythrough():
+    h = simulate(load_preset("mars-matched")).history
+    view = orbit_frame(h.cm_position_m, 19e3)
+    scene = view.to_scene(h.cm_position_m)
+    closest = int(np.argmin(np.hypot(*h.cm_position_m.T)))
+    np.testing.assert_allclose(scene[closest], 0.0, atol=1e-6)
+    assert np.max(np.abs(scene[:, :2])) == pytest.approx(ORBIT_UNITS, rel=1e-6)

@@ -2,9 +2,23 @@
 
 from __future__ import annotations
 
+import contextlib
 import time
 
 from explorer_page import free_port
+
+
+@contextlib.contextmanager
+def idle_explorer(preset: str):
+    """An explorer on its own port, its first maneuver done; stopped afterwards."""
+    from tetherviz.explorer import Explorer
+
+    app = Explorer(preset=preset, port=free_port())
+    try:
+        assert app.wait_until_idle(120)
+        yield app
+    finally:
+        app.stop()
 
 
 def _wait_for(condition, timeout_s: float) -> bool:
@@ -17,11 +31,7 @@ def _wait_for(condition, timeout_s: float) -> bool:
 
 
 def test_cancelled_optimisation_keeps_its_best_point():
-    from tetherviz.explorer import Explorer
-
-    app = Explorer(preset="jupiter-matched", port=free_port())
-    try:
-        assert app.wait_until_idle(120)
+    with idle_explorer("jupiter-matched") as app:
         start = app.maneuver
         app.optimise()
         assert _wait_for(lambda: "best" in app.status.content and "none feasible" not in app.status.content, 120)
@@ -31,32 +41,20 @@ def test_cancelled_optimisation_keeps_its_best_point():
         shown = app.result.maneuver.replace(name=app.maneuver.name, description=app.maneuver.description)
         assert app.maneuver != start and shown == app.maneuver
         assert app.result.summary.outcome == "captured"
-    finally:
-        app.stop()
 
 
 def test_a_newer_change_supersedes_a_running_trim():
-    from tetherviz.explorer import Explorer
-
-    app = Explorer(preset="mars-matched", port=free_port())
-    try:
-        assert app.wait_until_idle(120)
+    with idle_explorer("mars-matched") as app:
         app.trim()
         trim_run = app.run_number
         app.load_preset("jupiter-matched")
         assert app.run_number == trim_run + 1
         assert app.wait_until_idle(60)
         assert app.maneuver.planet == "Jupiter" and app.result.maneuver.planet == "Jupiter"
-    finally:
-        app.stop()
 
 
 def test_long_runs_stream_in_and_short_ones_appear_whole():
-    from tetherviz.explorer import Explorer
-
-    app = Explorer(preset="mars-matched", port=free_port())
-    try:
-        assert app.wait_until_idle(120)
+    with idle_explorer("mars-matched") as app:
         painted, statuses = [], []
         paint, set_status = app._paint, app._set_status
 
@@ -80,17 +78,11 @@ def test_long_runs_stream_in_and_short_ones_appear_whole():
         assert painted[-1] == (app.result.history.frames, True)
         progress = [percent for text, percent in statuses if "streaming" in text]
         assert progress and all(0.0 < p < 100.0 for p in progress)
-    finally:
-        app.stop()
 
 
 def test_design_changes_update_scene_nodes_in_place():
     """Re-created nodes cost the browser a frame (and a shader link): changes only update them."""
-    from tetherviz.explorer import Explorer
-
-    app = Explorer(preset="mars-matched", port=free_port())
-    try:
-        assert app.wait_until_idle(120)
+    with idle_explorer("mars-matched") as app:
         app.toggle_playing()
         app.seek(app.result.summary.time_of_closest_approach_s)  # every arrow drawn once (drag is zero far out)
         added = []
@@ -109,5 +101,3 @@ def test_design_changes_update_scene_nodes_in_place():
         app.set_show_forces(True)
         app.seek(0.0)
         assert added == []
-    finally:
-        app.stop()

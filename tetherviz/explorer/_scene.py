@@ -247,6 +247,14 @@ def tether_polyline(history, frame: int, samples: int = TETHER_SAMPLES) -> tuple
     return points, tension
 
 
+def orbit_frame(cm_position_m: np.ndarray, tether_length_m: float) -> ViewFrame:
+    """The orbit view: centred on the CM's closest approach, framing the whole flythrough."""
+    closest = cm_position_m[int(np.argmin(np.hypot(*cm_position_m.T)))]
+    planar = ViewFrame.local_vertical(closest, 1.0).to_scene(cm_position_m)[:, :2].astype(float)
+    extent = max(float(np.max(np.abs(planar))), 2.0 * tether_length_m)
+    return ViewFrame.local_vertical(closest, ORBIT_UNITS / extent)
+
+
 def split_along(force: np.ndarray, direction: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """A force split into its parts along and across a direction (tension, normal)."""
     unit = direction / np.hypot(*direction)
@@ -265,6 +273,7 @@ class SceneView:
         self._backdrop_key = None
         self._labels = []
         self._force_scale_N = 1.0
+        self._orbit_frame = None
         self.normal_gain = 1.0
         scene.set_up_direction("+y")
         scene.configure_default_lights(cast_shadow=False)  # a flat, top-down scene needs no shadows
@@ -299,17 +308,15 @@ class SceneView:
         # Normal forces are tiny beside tension: draw them magnified by a round power of ten.
         ratio = 0.5 * self._force_scale_N / max(max_normal_N, 1e-9)
         self.normal_gain = float(10 ** max(0, math.floor(math.log10(ratio)))) if ratio > 1 else 1.0
+        self._orbit_frame = None
 
     def _frame_for(self, history, frame: int) -> ViewFrame:
-        m = self._maneuver
+        length_m = self._maneuver.tether_length_m
         if self.view == "follow":
-            return ViewFrame.local_vertical(history.cm_position_m[frame], TETHER_UNITS / m.tether_length_m)
-        radii = np.hypot(*history.cm_position_m.T)
-        closest = history.cm_position_m[int(np.argmin(radii))]
-        frame_at_closest = ViewFrame.local_vertical(closest, 1.0)
-        planar = frame_at_closest.to_scene(history.cm_position_m)[:, :2].astype(float)
-        extent = max(float(np.max(np.abs(planar))), 2.0 * m.tether_length_m)
-        return ViewFrame.local_vertical(closest, ORBIT_UNITS / extent)
+            return ViewFrame.local_vertical(history.cm_position_m[frame], TETHER_UNITS / length_m)
+        if self._orbit_frame is None:  # fixed for the whole maneuver: not recomputed every playback frame
+            self._orbit_frame = orbit_frame(history.cm_position_m, length_m)
+        return self._orbit_frame
 
     def _update_backdrop(self, frame: ViewFrame) -> None:
         body = self._maneuver.body

@@ -58,18 +58,19 @@ class Worker:
         with self._lock:
             self._generation += 1
             job.generation = self._generation
-            for older in (self._pending, self._current):
-                if older is not None:
-                    older.cancel()
+            self._cancel_locked()
             self._pending = job
             self._wake.notify()
         return job
 
     def cancel(self) -> None:
         with self._lock:
-            for job in (self._pending, self._current):
-                if job is not None:
-                    job.cancel()
+            self._cancel_locked()
+
+    def _cancel_locked(self) -> None:
+        for job in (self._pending, self._current):
+            if job is not None:
+                job.cancel()
 
     @property
     def busy(self) -> bool:
@@ -82,9 +83,7 @@ class Worker:
     def stop(self) -> None:
         with self._lock:
             self._stopped = True
-            for job in (self._pending, self._current):
-                if job is not None:
-                    job.cancel()
+            self._cancel_locked()
             self._wake.notify()
         self._thread.join(timeout=5)
 
