@@ -26,35 +26,31 @@ TARGET_MS = {1: 20.0, 3: 60.0, 20: 600.0}
 FORCE_COLUMNS = ("tension_at_orbiter_N", "tension_at_probe_N", "normal_at_orbiter_N", "normal_at_probe_N")
 
 
-def median_seconds(run, repeats: int) -> float:
-    run()  # warm-up: loads the cached numba kernels
+def median_seconds(run, repeats: int):
+    """The median wall time of `run()` over `repeats` calls after a warm-up, and its last result."""
+    result = run()  # warm-up: loads the cached numba kernels
     samples = []
     for _ in range(repeats):
         started = time.perf_counter()
-        run()
+        result = run()
         samples.append(time.perf_counter() - started)
-    return statistics.median(samples)
+    return statistics.median(samples), result
 
 
-def force_error(history, reference_history) -> float:
+def force_error(history, reference_history, columns=FORCE_COLUMNS) -> float:
     """Largest force difference over the common output grid, relative to the largest tension."""
-    frames = min(history.frames, reference_history.frames) - 1  # the exit frames differ slightly
+    frames = min(len(history.time_s), len(reference_history.time_s)) - 1  # the exit frames differ slightly
     scale = np.abs(reference_history.tension_at_orbiter_N).max()
-    return max(np.abs(getattr(history, c)[:frames] - getattr(reference_history, c)[:frames]).max() / scale for c in FORCE_COLUMNS)
+    return max(np.abs(getattr(history, c)[:frames] - getattr(reference_history, c)[:frames]).max() / scale for c in columns)
 
 
 def rigid_baseline(maneuver, tight, fast_error: float, repeats: int):
     """The loosest solve_ivp tolerance whose orbiter tension is as accurate as the fast path's."""
-    scale = np.abs(tight.history.tension_at_orbiter_N).max()
     for rtol in (1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12):
         ref = fly_rigid_reference(maneuver, rtol=rtol)
-        frames = min(len(ref.time_s), tight.history.frames) - 1
-        error = max(
-            np.abs(ref.tension_at_orbiter_N[:frames] - tight.history.tension_at_orbiter_N[:frames]).max(),
-            np.abs(ref.tension_at_probe_N[:frames] - tight.history.tension_at_probe_N[:frames]).max(),
-        ) / scale
+        error = force_error(ref, tight.history, ("tension_at_orbiter_N", "tension_at_probe_N"))
         if error <= max(fast_error, 1e-9):
-            seconds = median_seconds(lambda rtol=rtol: fly_rigid_reference(maneuver, rtol=rtol), repeats)
+            seconds, _ = median_seconds(lambda rtol=rtol: fly_rigid_reference(maneuver, rtol=rtol), repeats)
             return rtol, error, seconds, ref.evaluations
     raise RuntimeError("solve_ivp did not reach the fast path's accuracy")
 
@@ -72,8 +68,7 @@ def main():
     all_ok = True
     for rods in (1, 3, 20):
         m = base if rods == 1 else base.replace(rods=rods, spring="unstretched")
-        seconds = median_seconds(lambda m=m: simulate(m), args.repeats)
-        run = simulate(m)
+        seconds, run = median_seconds(lambda m=m: simulate(m), args.repeats)
         tight = simulate(m, tolerance=1e-13)
         f_err = force_error(run.history, tight.history)
         e_err = abs(run.summary.e_final - tight.summary.e_final)

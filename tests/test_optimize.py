@@ -11,14 +11,9 @@ import pytest
 from tetherviz import load_preset, simulate
 from tetherviz.cli import main
 from tetherviz.optimize import OptimizationInterrupted, optimize
+from tetherviz.reproduce import PUBLISHED_RIGID, away_from_optimum
 
-PUBLISHED_MASS_KG = {"mars-matched": 62.2, "mars-unmatched": 58.4, "jupiter-matched": 18.9, "jupiter-unmatched": 18.7}
-
-
-def away_from_optimum(m):
-    """Issue 3's start: length -15 %, spin +15 %, periapsis +5 km (alpha0 is trimmed by optimize)."""
-    return m.replace(tether_length_m=0.85 * m.tether_length_m, spin_rate_rad_s=1.15 * m.spin_rate_rad_s,
-                     periapsis_radius_m=m.periapsis_radius_m + 5e3)
+PUBLISHED_MASS_KG = {name: row.mass_kg for name, row in PUBLISHED_RIGID.items()}
 
 
 @pytest.mark.slow

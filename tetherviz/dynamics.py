@@ -2,8 +2,8 @@
 
 This is the friendly layer over the numba kernels in `_dynamics`: it turns a `Maneuver`
 into the flat parameter vector, chooses the Gauss-Legendre rule, builds the initial state
-on the inbound hyperbola, and offers the equations of motion as a plain function for
-scipy's integrators (the reference against which the fast path is checked).
+on the inbound hyperbola, and integrates and measures it (energy, angular momentum). The
+independent check of the fast path is `tetherviz.reference`, a rigid model on solve_ivp.
 """
 
 from __future__ import annotations
@@ -102,16 +102,6 @@ class TetherSystem:
         if status not in (core.RUNNING, core.EXITED) or done < len(out_times):
             raise RuntimeError(f"integration stopped at t = {t} s with status {status}")
         return states
-
-    def derivative(self, t: float, y: np.ndarray) -> np.ndarray:
-        """dy/dt, for scipy.integrate.solve_ivp."""
-        n = self.n_dof
-        out = np.empty(2 * n)
-        core.derivative(
-            np.ascontiguousarray(y, dtype=float), self.par, self.n_rods, self.spring_free, self.nodes, self.weights,
-            np.empty((n, n)), np.empty((self.n_rods, 2)), np.empty((self.n_rods, 2)), np.empty(2), np.empty(2), out,
-        )
-        return out
 
     def centre_of_mass(self, y: np.ndarray):
         x, yy, vx, vy = core.centre_of_mass(np.ascontiguousarray(y, dtype=float), self.par, self.n_rods, self.spring_free)

@@ -21,11 +21,10 @@ from ._version import __version__
 from .dynamics import TetherSystem, build_system, gauss_legendre_01, initial_state
 from .environment import G0
 from .kepler import OrbitElements, orbit_elements
-from .params import Maneuver, wrap_deg
+from .params import TIME_LIMIT_FACTOR, Maneuver, wrap_deg
 
 ISP_S = 300.0
 CHUNK_S = 40.0  # simulated seconds between progress reports (and streamed frames)
-TIME_LIMIT_FACTOR = 4.0  # stop at this many times the start-to-periapsis time at the latest
 PROFILE_STATIONS = 16  # tension is evaluated at >= this many stations along the tether
 OUTCOMES = ("captured", "escape", "surface impact", "compression")
 
@@ -76,6 +75,10 @@ class History:
     @property
     def frames(self) -> int:
         return len(self.time_s)
+
+    def rod_angle_spread_deg(self) -> np.ndarray:
+        """Per frame, the spread of the rod angles (deg): how far the tether is from straight."""
+        return np.ptp(np.degrees(np.unwrap(np.radians(self.rod_angles_deg), axis=1)), axis=1)
 
     def series(self) -> dict[str, np.ndarray]:
         """Every per-frame quantity as named 1-D columns (for plots and CSV)."""
@@ -172,6 +175,13 @@ def propellant_comparison(maneuver: Maneuver) -> tuple[float, float]:
 def _turned(directions):
     """Unit vectors turned +90 degrees: the positive normal direction."""
     return np.stack([-directions[:, 1], directions[:, 0]], axis=-1)
+
+
+def split_along(force: np.ndarray, direction: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Planar forces (..., 2) split into their parts along and across `direction` (tension, normal)."""
+    unit = direction / np.linalg.norm(direction, axis=-1, keepdims=True)
+    along = np.sum(force * unit, axis=-1, keepdims=True) * unit
+    return along, force - along
 
 
 class _Recovery:
@@ -335,7 +345,7 @@ def summarise(system: TetherSystem, hist: History, status: int, compute_time: fl
     }
     breaking = m.breaking_load_N
     _, q_peak = _peak(t, hist.dynamic_pressure_at_probe_Pa, int(np.argmax(hist.dynamic_pressure_at_probe_Pa)))
-    angle_spread = np.ptp(np.degrees(np.unwrap(np.radians(hist.rod_angles_deg), axis=1)), axis=1)
+    angle_spread = hist.rod_angle_spread_deg()
     summary = Summary(
         outcome=outcome,
         captured=captured,

@@ -128,7 +128,6 @@ class OptimizationResult:
     evaluations: int  # trimmed-and-sized points evaluated
     simulations: int  # maneuvers flown in all
     start: Maneuver  # where the optimisation started (as given, before restoration)
-    restored_start: Maneuver  # the start after restoration, at the first alpha0 root
     elapsed_s: float
     method: str = METHOD
     model: str = "rigid"
@@ -343,7 +342,7 @@ class _Branch:
             x0, previous_mass = np.array(best.point), best.mass_kg
 
 
-def _restore(maneuver: Maneuver, problem: _Problem, trim_fn) -> list:
+def _restore(maneuver: Maneuver, problem: _Problem) -> list:
     """Trim roots near the start: move R_p until some alpha0 reaches e_t, then keep stepping
     for `RESTORATION_LEVELS` more levels, since the first roots found (at the fold where
     e_t just becomes reachable) are often extreme ones; stop early at a level with an
@@ -355,7 +354,7 @@ def _restore(maneuver: Maneuver, problem: _Problem, trim_fn) -> list:
     levels_with_roots = 0
     for _ in range(RESTORATION_STEPS):
         try:
-            level_roots = trim_fn(current, simulate_fn=problem.fly).roots
+            level_roots = trim_alpha0(current, simulate_fn=problem.fly).roots
             roots += level_roots
             levels_with_roots += 1
             if any(_acceptable(r.result) for r in level_roots):
@@ -413,7 +412,6 @@ def optimize(
     max_starts: int = MAX_STARTS,
     time_budget_s: float | None = None,
     simulate_fn=simulate,
-    trim_fn=trim_alpha0,
 ) -> OptimizationResult:
     """Minimise tether mass over [alpha0, spin, R_p, l] (SPEC §2); see the module docstring.
 
@@ -428,7 +426,6 @@ def optimize(
     started = time.perf_counter()
     base = model_maneuver(maneuver, model, rods)
     problem = _Problem(base, simulate_fn, cancel)
-    evaluations = 0
     all_evaluations: list[Evaluation] = []
     runs: list[StartRun] = []
     stop_reason = ""
@@ -441,7 +438,7 @@ def optimize(
         return min(solved, key=lambda e: _violation_score(e), default=None)
 
     try:
-        roots = _restore(base, problem, trim_fn)
+        roots = _restore(base, problem)
     except KeyboardInterrupt:
         raise OptimizationInterrupted("interrupted while looking for a start point") from None
     restoration_s = time.perf_counter() - started
@@ -450,13 +447,11 @@ def optimize(
         raise TrimError("alpha0_deg: every alpha0 root at the start hits the surface")
 
     def record(ev: Evaluation, start: int):
-        nonlocal evaluations
-        evaluations += 1
         all_evaluations.append(ev)
         if progress is not None:
             best = best_so_far()
             progress(Progress(
-                evaluations, problem.simulations, best.mass_kg if best is not None and best.feasible else None,
+                len(all_evaluations), problem.simulations, best.mass_kg if best is not None and best.feasible else None,
                 ev.violations(), time.perf_counter() - started, start, len(starts),
             ))
         if time_budget_s is not None and time.perf_counter() - started > time_budget_s:
@@ -503,10 +498,9 @@ def optimize(
         result=best.result,
         converged=message == "converged",
         message=message,
-        evaluations=evaluations,
+        evaluations=len(all_evaluations),
         simulations=problem.simulations,
         start=maneuver,
-        restored_start=starts[0].result.maneuver,
         elapsed_s=elapsed,
         model=base.model,
         runs=runs,

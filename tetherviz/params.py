@@ -16,6 +16,7 @@ from .environment import bodies, get_body, get_material, materials
 
 SPRING_STATES = ("unstretched", "prestretched", "locked")
 MAX_FRAMES = 200_000  # time-history rows; beyond this a run is a memory hazard, not a maneuver
+TIME_LIMIT_FACTOR = 4.0  # a run stops at this many times the start-to-periapsis time at the latest
 PRESET_DIR = Path(__file__).resolve().parent.parent / "presets"
 
 
@@ -152,9 +153,9 @@ def validate(m: Maneuver) -> None:
     body = get_body(m.planet)
     if m.v_inf_m_s == 0 and body.hohmann_v_inf_m_s is None:
         raise ParameterError("v_inf_m_s", f"{body.name} has no Hohmann excess speed from Earth: set v_inf_m_s in (0, 1e5] m/s")
-    frames = 4.0 * m.start_before_periapsis_s / m.output_step_s
+    frames = TIME_LIMIT_FACTOR * m.start_before_periapsis_s / m.output_step_s
     if frames > MAX_FRAMES:
-        shortest = 4.0 * m.start_before_periapsis_s / MAX_FRAMES
+        shortest = TIME_LIMIT_FACTOR * m.start_before_periapsis_s / MAX_FRAMES
         raise ParameterError(
             "output_step_s",
             f"{m.output_step_s:g} s gives up to {frames:.0f} frames (at most {MAX_FRAMES}); use at least {shortest:.3g} s",

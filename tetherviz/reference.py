@@ -15,7 +15,7 @@ from scipy.integrate import solve_ivp
 
 from .dynamics import build_system, gauss_legendre_01, initial_state
 from .kepler import orbit_elements
-from .params import Maneuver, wrap_deg
+from .params import TIME_LIMIT_FACTOR, Maneuver, wrap_deg
 
 
 @dataclass
@@ -42,11 +42,13 @@ class RigidDumbbell:
         self.d_o = (self.m_p * self.length + 0.5 * self.m_t * self.length) / self.m_total
         self.d_p = self.length - self.d_o
         nodes, weights = gauss_legendre_01(quadrature_points)
-        self.offsets = -self.d_p + nodes * self.length  # bar points relative to the centre of mass
-        self.bar_mass = weights * self.m_t
-        self.bar_drag = weights * self.length * 0.5 * m.drag_coefficient * m.tether_diameter_m
         self.drag_p = 0.5 * m.drag_coefficient * m.probe_area_m2
         self.drag_o = 0.5 * m.drag_coefficient * m.orbiter_area_m2
+        # probe, the bar's quadrature points, orbiter: offsets from the centre of mass along the tether
+        self.offsets = np.concatenate([[-self.d_p], -self.d_p + nodes * self.length, [self.d_o]])
+        self.mass = np.concatenate([[self.m_p], weights * self.m_t, [self.m_o]])
+        self.drag = np.concatenate([[self.drag_p], weights * self.length * 0.5 * m.drag_coefficient * m.tether_diameter_m,
+                                    [self.drag_o]])
         # inertia about the centre of mass: end masses plus the bar
         bar_centre = 0.5 * self.length - self.d_p
         self.inertia = self.m_o * self.d_o**2 + self.m_p * self.d_p**2 + self.m_t * (self.length**2 / 12 + bar_centre**2)
@@ -62,26 +64,27 @@ class RigidDumbbell:
         x, y, th, vx, vy, w = state
         e = np.array([math.cos(th), math.sin(th)])
         n = np.array([-math.sin(th), math.cos(th)])
-        offsets = np.concatenate([[-self.d_p], self.offsets, [self.d_o]])
-        pos = np.array([x, y]) + offsets[:, None] * e
-        vel = np.array([vx, vy]) + (offsets * w)[:, None] * n
-        return offsets, pos, vel, e, n
+        pos = np.array([x, y]) + self.offsets[:, None] * e
+        vel = np.array([vx, vy]) + (self.offsets * w)[:, None] * n
+        return pos, vel, e, n
+
+    def _rates(self, state, points):
+        pos, vel, _, n = points
+        loads = self._loads(pos, vel, self.mass, self.drag)
+        force = loads.sum(axis=0)
+        torque = np.sum(self.offsets * (loads @ n))  # r x F with r = offset * e
+        return np.array([state[3], state[4], state[5], force[0] / self.m_total, force[1] / self.m_total, torque / self.inertia])
 
     def derivative(self, t, state):
         self.evaluations += 1
-        offsets, pos, vel, _, n = self._points(state)
-        mass = np.concatenate([[self.m_p], self.bar_mass, [self.m_o]])
-        drag = np.concatenate([[self.drag_p], self.bar_drag, [self.drag_o]])
-        loads = self._loads(pos, vel, mass, drag)
-        force = loads.sum(axis=0)
-        torque = np.sum(offsets * (loads @ n))  # r x F with r = offset * e
-        return np.array([state[3], state[4], state[5], force[0] / self.m_total, force[1] / self.m_total, torque / self.inertia])
+        return self._rates(state, self._points(state))
 
     def end_tensions(self, state):
         """Tension of the bar on each end mass, from the end mass's own equation of motion."""
-        offsets, pos, vel, e, n = self._points(state)
-        d = self.derivative(0.0, state)
-        self.evaluations -= 1
+        points = self._points(state)
+        pos, vel, e, n = points
+        d = self._rates(state, points)
+        offsets = self.offsets
         w, w_dot = state[5], d[5]
         mass = np.array([self.m_p, self.m_o])
         drag = np.array([self.drag_p, self.drag_o])
@@ -106,7 +109,7 @@ def fly_rigid_reference(m: Maneuver, rtol: float = 1e-10, method: str = "DOP853"
         return math.hypot(s[0], s[1]) - exit_radius if t > m.start_before_periapsis_s else -1.0
 
     leaves.terminal, leaves.direction = True, 1.0
-    t_end = 4.0 * m.start_before_periapsis_s
+    t_end = TIME_LIMIT_FACTOR * m.start_before_periapsis_s
     times = np.arange(0.0, t_end, m.output_step_s)
     scale = np.array([m.tether_length_m, m.tether_length_m, 1.0, 1e3, 1e3, 1e-2])
     sol = solve_ivp(

@@ -15,6 +15,7 @@ from datetime import UTC, datetime
 import numpy as np
 
 from ._version import __version__
+from .dynamics import build_system
 from .maneuver import ManeuverResult, simulate
 from .optimize import METHOD, OptimizationInterrupted, maneuver_kind, optimize
 from .params import Maneuver, load_preset
@@ -71,7 +72,7 @@ def away_from_optimum(m: Maneuver) -> Maneuver:
 def bending(result: ManeuverResult) -> dict:
     """Largest spread of the rod angles (deg) during the pass and after it, and the pass window."""
     h = result.history
-    spread = np.ptp(np.degrees(np.unwrap(np.radians(h.rod_angles_deg), axis=1)), axis=1)
+    spread = h.rod_angle_spread_deg()
     q = h.dynamic_pressure_at_probe_Pa
     in_pass = np.flatnonzero(q >= PASS_FRACTION * q.max())
     first, last = in_pass[0], in_pass[-1]
@@ -135,8 +136,8 @@ def _settings(published: dict[str, Maneuver]) -> list[str]:
                      f"{atm.scale_height_m / 1e3:.1f}", f"{atm.density_ref_kg_m3:.3g}",
                      f"{atm.radius_ref_m / 1e3:,.1f}",
                      f"{m.v_inf / 1e3:.3f}", f"{m.probe_area_m2:g}", f"{m.clearance_target_m / 1e3:.1f}"])
-    s = simulate(_flexible(published["mars-matched"], 3)).summary
     mars = published["mars-matched"]
+    flexible = build_system(_flexible(mars, 3))  # the settings of a flexible run, without flying it
     return [
         "Constants of SPEC §3.1-3.2 (atmospheres calibrated to the published rigid optima):", "",
         *_table(["case", "body", "R (km)", "mu (km^3/s^2)", "H (km)", "rho_ref (kg/m^3)", "r_ref (km)",
@@ -146,10 +147,10 @@ def _settings(published: dict[str, Maneuver]) -> list[str]:
         f"e_t = {mars.target_eccentricity}; start {mars.start_before_periapsis_s:g} s "
         "before periapsis; non-rotating atmosphere.",
         f"- integrator tolerance {mars.tolerance:g}, output step "
-        f"{mars.output_step_s:g} s, {s.quadrature_points} Gauss-Legendre points per rod.",
+        f"{mars.output_step_s:g} s, {len(flexible.nodes)} Gauss-Legendre points per rod.",
         "- rigid model: 1 rod, spring locked. Flexible model: N hinged rods, axial spring-damper at the orbiter "
         "(K_s = EA/l, critical damping of the end masses); spring start **unstretched** (as published) unless a "
-        f"row says prestretched; T_min ignores the first 5 sqrt(m_red/K_s) = {s.min_tension_ignores_first_s:.2f} s "
+        f"row says prestretched; T_min ignores the first 5 sqrt(m_red/K_s) = {5.0 * flexible.spring_time_constant_s:.2f} s "
         "(SPEC §1.5).",
         f"- optimiser: {METHOD}. Every point is trimmed (e_f = e_t to 1e-9) and sized (F_max = sigma_u A to 1e-9).",
     ]

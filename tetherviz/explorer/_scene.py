@@ -18,6 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..maneuver import split_along
+
 VIEWS = ("follow", "orbit")
 TETHER_UNITS = 10.0  # the tether's length in scene units in the follow view
 ORBIT_UNITS = 10.0  # the flythrough's half-extent in scene units in the orbit view
@@ -253,13 +255,6 @@ def orbit_frame(cm_position_m: np.ndarray, tether_length_m: float) -> ViewFrame:
     planar = ViewFrame.local_vertical(closest, 1.0).to_scene(cm_position_m)[:, :2].astype(float)
     extent = max(float(np.max(np.abs(planar))), 2.0 * tether_length_m)
     return ViewFrame.local_vertical(closest, ORBIT_UNITS / extent)
-
-
-def split_along(force: np.ndarray, direction: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """A force split into its parts along and across a direction (tension, normal)."""
-    unit = direction / np.hypot(*direction)
-    along = (force @ unit) * unit
-    return along, force - along
 
 
 class SceneView:

@@ -16,7 +16,7 @@ import numpy as np
 import rerun as rr
 
 from ..cli import format_summary
-from ..maneuver import ManeuverResult
+from ..maneuver import ManeuverResult, split_along
 from ..params import atomic_write, to_toml
 from . import _schema as schema
 from ._blueprint import build_blueprint
@@ -71,9 +71,7 @@ def tension_colors(tension_N: np.ndarray, breaking_load_N: float) -> np.ndarray:
 
 
 def _along_tether_colors(count: int) -> list[tuple[int, int, int]]:
-    """One colour per rod or hinge, from the probe's colour to the orbiter's."""
-    if count == 1:
-        return [PROBE_COLOR]
+    """One colour per rod or hinge, from the probe's colour to the orbiter's (the probe's alone for one)."""
     mix = np.linspace(0.0, 1.0, count)[:, None]
     return [tuple(int(c) for c in row) for row in (np.array(PROBE_COLOR) * (1 - mix) + np.array(ORBITER_COLOR) * mix)]
 
@@ -180,7 +178,7 @@ def _log_series_styles(rec: rr.RecordingStream, result: ManeuverResult) -> None:
     for entity in schema.PLOTTED_FIELDS.values():
         leaf = entity.rsplit("/", 1)[1]
         if leaf == "hinges":
-            names, colors = hinges, _along_tether_colors(len(hinges)) if hinges else []
+            names, colors = hinges, _along_tether_colors(len(hinges))
         elif leaf == "rods":
             names, colors = [f"rod {i}" for i in range(1, rods + 1)], _along_tether_colors(rods)
         else:
@@ -248,24 +246,17 @@ def _log_end_masses(rec: rr.RecordingStream, time_column: rr.TimeColumn, frame: 
         rec.log(entity, rr.Points3D.from_fields(radii=rr.Radius.ui_points(8.0), colors=[color], labels=[label]), static=True)
 
 
-def _across(unit: np.ndarray) -> np.ndarray:
-    """The planar unit vectors a quarter turn counter-clockwise from `unit`: the normal direction."""
-    return np.stack([-unit[:, 1], unit[:, 0]], -1)
-
-
 def force_arrows(result: ManeuverResult) -> dict[str, tuple[str, np.ndarray]]:
     """Force vectors (N, world frame) by name, with the end mass each acts on."""
     h = result.history
     joints = h.joint_positions_m
-    along_probe = joints[:, 1] - joints[:, 0]
-    along_orbiter = joints[:, -1] - joints[:, -2]
-    along_probe /= np.linalg.norm(along_probe, axis=1, keepdims=True)
-    along_orbiter /= np.linalg.norm(along_orbiter, axis=1, keepdims=True)
+    tension_on_orbiter, normal_on_orbiter = split_along(h.force_on_orbiter_N, joints[:, -1] - joints[:, -2])
+    tension_on_probe, normal_on_probe = split_along(h.force_on_probe_N, joints[:, 1] - joints[:, 0])
     return {
-        "tension_on_orbiter": ("orbiter", -h.tension_at_orbiter_N[:, None] * along_orbiter),
-        "normal_on_orbiter": ("orbiter", h.normal_at_orbiter_N[:, None] * _across(along_orbiter)),
-        "tension_on_probe": ("probe", h.tension_at_probe_N[:, None] * along_probe),
-        "normal_on_probe": ("probe", h.normal_at_probe_N[:, None] * _across(along_probe)),
+        "tension_on_orbiter": ("orbiter", tension_on_orbiter),
+        "normal_on_orbiter": ("orbiter", normal_on_orbiter),
+        "tension_on_probe": ("probe", tension_on_probe),
+        "normal_on_probe": ("probe", normal_on_probe),
         "drag_on_probe": ("probe", h.drag_on_probe_N),
         "drag_on_orbiter": ("orbiter", h.drag_on_orbiter_N),
     }
