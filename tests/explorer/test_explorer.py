@@ -31,6 +31,17 @@ def test_page_connects_and_shows_a_complete_maneuver(fresh, page):
     assert page.get_by_text("Tether tension").count() == 1  # the colour legend
 
 
+AXIS_LABELS_JS = """() => Object.values(window.__viserTestpoints.uplots).map(
+    tp => tp.chart.axes.map(axis => (axis._values || []).length))"""  # uPlot's tick labels, per axis
+
+
+def test_plots_keep_their_axes_while_playing(fresh, page):
+    fresh.toggle_playing()  # the cursor moves while the charts are first drawn
+    open_explorer(page, fresh)
+    page.wait_for_timeout(3000)
+    assert all(labels > 0 for chart in page.evaluate(AXIS_LABELS_JS) for labels in chart)
+
+
 def test_moving_a_slider_updates_readouts_and_scene(fresh, page):
     open_explorer(page, fresh)
     before_text, before_pixels = readouts_text(page), scene_pixels(page)

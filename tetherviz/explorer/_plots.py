@@ -100,7 +100,6 @@ class Plots:
                 self._handles.append(self._gui.add_uplot(
                     data=with_cursor(self._time(), columns, 0), series=tuple(config), title=title,
                     scales={"x": {"time": False}, "cursor": {"range": [0.0, 1.0]}}, aspect=1.5,
-                    padding=(12, 24, 0, 0),  # room above the top tick label
                 ))
 
     def _time(self) -> np.ndarray:
