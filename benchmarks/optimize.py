@@ -22,8 +22,8 @@ import statistics
 import time
 
 from tetherviz import load_preset, simulate
-from tetherviz.optimize import model_maneuver, optimize
-from tetherviz.reproduce import away_from_optimum
+from tetherviz.design import optimize, with_model
+from tetherviz.study.reproduce import away_from_optimum
 
 CASES = {  # title: (start maneuver, model, target seconds)
     "rigid (Mars matched, from -15 % l, +15 % spin, +5 km R_p)":
@@ -67,7 +67,7 @@ def main():
     args = parser.parse_args()
     print(f"machine: {os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f} at start")
     for make, model, _ in CASES.values():  # compile and cache the numba kernels outside the timings
-        simulate(model_maneuver(make(), model, rods=3))
+        simulate(with_model(make(), model, rods=3))
     for title, (make, model, target) in CASES.items():
         times, evals, flights, masses = [], [], [], []
         for _ in range(args.repeats):

@@ -5,7 +5,7 @@
 For the full Mars matched maneuver (start to exit, whole time history at 1 s output) it
 times the numba core with a rigid, a 3-rod and a 20-rod tether (medians of several runs,
 after one warm-up run that loads the compiled kernels), times the independent rigid model of
-`tetherviz.reference` on scipy's solve_ivp (DOP853) at the loosest tolerance that is at
+`tetherviz.core.reference` on scipy's solve_ivp (DOP853) at the loosest tolerance that is at
 least as accurate as the fast path, prints the ratio, and checks the fast path against a
 tight-tolerance run of itself: forces within 1e-5 relative, e_f within 1e-7.
 Targets (2-core machine): rigid <= 20 ms, 3 rods <= 60 ms, 20 rods <= 600 ms.
@@ -20,7 +20,7 @@ import time
 import numpy as np
 
 from tetherviz import load_preset, simulate
-from tetherviz.reference import fly_rigid_reference
+from tetherviz.core.reference import fly_rigid_reference
 
 TARGET_MS = {1: 20.0, 3: 60.0, 20: 600.0}
 FORCE_COLUMNS = ("tension_at_orbiter_N", "tension_at_probe_N", "normal_at_orbiter_N", "normal_at_probe_N")

@@ -6,8 +6,8 @@ equals the breaking load, and trims again with the new diameter.
 """
 
 from tetherviz import load_preset
-from tetherviz.sizing import size_tether
-from tetherviz.trim import trim_alpha0
+from tetherviz.design.sizing import size_tether
+from tetherviz.design.trim import trim_alpha0
 
 maneuver = load_preset("jupiter-matched")
 maneuver = maneuver.replace(tether_length_m=1.1 * maneuver.tether_length_m)

@@ -9,11 +9,11 @@ import math
 import numpy as np
 import pytest
 
-from tetherviz import _dynamics as core
+from tetherviz.core import _kernels as core
 from tetherviz import simulate
-from tetherviz.dynamics import build_system, initial_state
-from tetherviz.kepler import hyperbola_state
-from tetherviz.reference import fly_rigid_reference
+from tetherviz.core.dynamics import build_system, initial_state
+from tetherviz.core.kepler import hyperbola_state
+from tetherviz.core.reference import fly_rigid_reference
 
 
 def _vacuum(system):
@@ -119,7 +119,7 @@ def test_single_locked_rod_is_the_rigid_model(published, case):
 
 def test_stiff_spring_tends_to_the_locked_attachment(mars, monkeypatch):
     """With a hundredfold stiffer material the free spring barely stretches: rigid answers."""
-    from tetherviz.environment import materials
+    from tetherviz.core.environment import materials
 
     graphite = materials()["graphite"]
     stiff = dataclasses.replace(graphite, name="stiff", tensile_modulus_Pa=100 * graphite.tensile_modulus_Pa)

@@ -7,7 +7,7 @@ import math
 import pytest
 
 from tetherviz import get_body, get_material
-from tetherviz.environment import MU_SUN, bodies
+from tetherviz.core.environment import MU_SUN, bodies
 
 
 def test_bodies_of_the_spec():

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from tetherviz.kepler import hyperbola_state, orbit_elements
+from tetherviz.core.kepler import hyperbola_state, orbit_elements
 
 
 def test_hyperbola_state_is_on_the_conic():

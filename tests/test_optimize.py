@@ -10,8 +10,8 @@ import pytest
 
 from tetherviz import load_preset, simulate
 from tetherviz.cli import main
-from tetherviz.optimize import OptimizationInterrupted, optimize
-from tetherviz.reproduce import PUBLISHED_RIGID, away_from_optimum
+from tetherviz.design.optimize import OptimizationInterrupted, optimize
+from tetherviz.study.reproduce import PUBLISHED_RIGID, away_from_optimum
 
 PUBLISHED_MASS_KG = {name: row.mass_kg for name, row in PUBLISHED_RIGID.items()}
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 import pytest
 
 from tetherviz import Maneuver, ParameterError, load_preset, save_preset
-from tetherviz.params import PRESET_DIR, apply_overrides, list_presets, to_toml
+from tetherviz.core.params import apply_overrides
+from tetherviz.core.presets import PRESET_DIR, list_presets, to_toml
 
 REQUIRED_KEYS = (
     "name description planet orbiter_mass_kg probe_mass_kg probe_area_m2 orbiter_area_m2 tether_length_m "

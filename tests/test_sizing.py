@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from tetherviz.sizing import SizingError, size_tether
+from tetherviz.design.sizing import SizingError, size_tether
 
 
 @pytest.mark.parametrize("case", ["mars-matched", "jupiter-unmatched"])

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from tetherviz.trim import TrimError, trim_alpha0
+from tetherviz.design.trim import TrimError, trim_alpha0
 
 
 def test_trim_finds_the_published_root_from_anywhere(published):

@@ -1,11 +1,34 @@
-"""tetherviz: flexible tethers in aerobraking maneuvers, simulated, sized, explored, recorded."""
+"""tetherviz: flexible tethers in aerobraking maneuvers, simulated, sized, explored, recorded.
+
+Layers, each importing only those below it: `core` (physics) -> `design` (sizing, trim,
+optimisation) -> `study` (many maneuvers, the published study) -> front ends (`explorer`,
+`recording`, shared `display`) -> `cli`.
+"""
 
 from ._version import __version__
-from .environment import Atmosphere, Body, Material, get_body, get_material
-from .maneuver import History, ManeuverResult, SimulationCancelled, SimulationError, Summary, simulate
-from .params import Maneuver, ParameterError, load_preset, save_preset
+from .core import (
+    OUTCOMES,
+    Atmosphere,
+    Body,
+    History,
+    Maneuver,
+    ManeuverResult,
+    Material,
+    ParameterError,
+    SimulationCancelled,
+    SimulationError,
+    Summary,
+    TetherVizError,
+    get_body,
+    get_material,
+    load_preset,
+    save_preset,
+    simulate,
+)
+from .design import fly, optimize, size_tether, trim_alpha0
 
 __all__ = [
+    "OUTCOMES",
     "Atmosphere",
     "Body",
     "History",
@@ -16,10 +39,15 @@ __all__ = [
     "SimulationCancelled",
     "SimulationError",
     "Summary",
+    "TetherVizError",
     "__version__",
+    "fly",
     "get_body",
     "get_material",
     "load_preset",
-    "save_preset",
+    "optimize",
     "simulate",
+    "save_preset",
+    "size_tether",
+    "trim_alpha0",
 ]

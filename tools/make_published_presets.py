@@ -1,5 +1,5 @@
 from tetherviz import Maneuver, save_preset
-from tetherviz.trim import trim_alpha0
+from tetherviz.design.trim import trim_alpha0
 rows = {
  "mars-matched": ("Mars, matched probe (published rigid optimum)", "Published rigid-model optimum at Mars with a probe of 560 m^2, so large that probe and tether have equal ballistic coefficients. An inclined maneuver: the tether leans about 49 deg from the vertical at closest approach. alpha0 found by trim.",
    dict(planet="Mars", v_inf_m_s=2649.0, probe_area_m2=560.0, tether_length_m=19.0e3, tether_diameter_m=1.52e-3, spin_rate_rad_s=1.74e-2, periapsis_radius_m=3484e3, clearance_target_m=12.4e3)),

@@ -4,7 +4,7 @@ Each is a published rigid optimum, flown as is or with the flexible model, with 
 description that says what to watch in the explorer.
 """
 
-from tetherviz.params import PRESET_DIR, load_preset, save_preset
+from tetherviz.core.presets import PRESET_DIR, load_preset, save_preset
 
 FLEXIBLE = {"spring": "unstretched"}
 

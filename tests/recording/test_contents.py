@@ -11,7 +11,7 @@ from rerun.chunk import RrdReader
 from rrd_contents import read_rrd, static, temporal
 
 from tetherviz import __version__
-from tetherviz.params import from_dict
+from tetherviz.core.params import from_dict
 
 FLOAT32_EPS = float(np.finfo(np.float32).eps)
 
@@ -135,13 +135,13 @@ def test_spring_joins_the_last_joint_to_the_orbiter(entities, flexible_result):
 
 
 def test_tension_arrow_on_the_probe_points_up_the_tether_in_proportion(entities, flexible_result):
-    from tetherviz.recording._writer import arrow_scales_m_per_N
+    from tetherviz.display import arrow_scales_m_per_N
 
     _, vectors = temporal(entities["/world/tether_frame/forces/tension_on_probe"], "Arrows3D:vectors")
     _, origins = temporal(entities["/world/tether_frame/forces/tension_on_probe"], "Arrows3D:origins")
     _, probe = temporal(entities["/world/tether_frame/probe"], "Points3D:positions")
     np.testing.assert_array_equal(np.array(origins), np.array(probe))
-    length_N = np.linalg.norm(np.array(vectors)[:, 0], axis=1) * 1e3 / arrow_scales_m_per_N(flexible_result)["tension and drag"]
+    length_N = np.linalg.norm(np.array(vectors)[:, 0], axis=1) * 1e3 / arrow_scales_m_per_N(flexible_result.history, flexible_result.maneuver.tether_length_m)["tension and drag"]
     np.testing.assert_allclose(length_N, np.abs(flexible_result.history.tension_at_probe_N), rtol=1e-5, atol=1e-3)
 
 

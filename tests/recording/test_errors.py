@@ -8,7 +8,7 @@ import re
 import pytest
 import rerun as rr
 
-from tetherviz import cli
+from tetherviz import TetherVizError, cli
 from tetherviz.recording import RecordingError, _writer, load_recording, write_recording
 
 
@@ -118,7 +118,7 @@ def _existing_file(directory):
     ids=["unwritable", "exists"],
 )
 def test_record_command_reports_bad_targets_in_one_line_before_simulating(tmp_path, capsys, monkeypatch, make_target, message):
-    monkeypatch.setattr("tetherviz.maneuver.simulate", _interrupt)  # it must fail before flying anything
+    monkeypatch.setattr("tetherviz.core.maneuver.simulate", _interrupt)  # it must fail before flying anything
     assert cli.main(["record", "mars-matched", "-o", str(make_target(tmp_path))]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("tetherviz record: error: ")
@@ -130,4 +130,4 @@ def test_replaying_a_file_that_is_not_a_tetherviz_recording_is_one_line(tmp_path
     path.write_text("not a recording\n")
     with pytest.raises(RecordingError) as caught:
         load_recording(path)
-    assert isinstance(caught.value, cli.CommandError)  # so `tetherviz serve --replay` reports it like `record` does
+    assert isinstance(caught.value, TetherVizError)  # so `tetherviz serve --replay` reports it like `record` does

@@ -15,10 +15,12 @@ from dataclasses import dataclass
 import numpy as np
 import viser
 
-from ..environment import get_body
-from ..maneuver import simulate
-from ..params import ParameterError, apply_overrides, to_toml
-from ..params import load_preset as read_preset
+from ..core.environment import get_body
+from ..core.errors import ParameterError
+from ..core.params import apply_overrides
+from ..core.presets import load_preset as read_preset
+from ..core.presets import to_toml
+from ..design import fly, optimize, trim_alpha0, with_model
 from . import DEFAULT_PRESET
 from ._controls import Controls
 from ._plots import Plots
@@ -140,10 +142,11 @@ class Explorer:
     def change_model(self, model=None, rods=None, spring=None) -> None:
         model = model or self.controls.model.value
         if model == "rigid":
-            self.change(rods=1, spring="locked")
+            self.change(**_design_fields(with_model(self.maneuver, "rigid")))
         else:
             spring = spring or self.controls.spring.value
-            self.change(rods=int(rods or self.controls.rods.value), spring=spring)
+            flexible = with_model(self.maneuver.replace(spring=spring), "flexible", int(rods or self.controls.rods.value))
+            self.change(**_design_fields(flexible))
         with self._lock:
             self.controls.sync(self.maneuver)
 
@@ -179,28 +182,26 @@ class Explorer:
         maneuver = self.maneuver
 
         def run(job):
-            result = simulate(maneuver, on_frames=lambda history, fraction: self._on_frames(job, maneuver, history, fraction),
-                              cancel=lambda: job.cancelled, stream_after_s=STREAM_AFTER_S)
+            result = fly(maneuver, on_frames=lambda history, fraction: self._on_frames(job, maneuver, history, fraction),
+                         cancel=lambda: job.cancelled, stream_after_s=STREAM_AFTER_S)
             return Outcome(result)
 
         job = self._submit("simulate", run)
         self._set_status(f"Run {job.generation}: computing…", 0.0)
 
     def trim(self) -> None:
-        from ..trim import trim_alpha0
-
         with self._lock:
             maneuver = self.maneuver
 
             def run(job):
-                def fly(m):
-                    return simulate(m, cancel=lambda: job.cancelled)
+                def fly_cancellable(m):
+                    return fly(m, cancel=lambda: job.cancelled)
 
                 def progress(done, total):
                     job.check()
                     self._set_status(f"Run {job.generation}: trimming alpha0, scan {done}/{total}", 100.0 * done / total)
 
-                trimmed = trim_alpha0(maneuver, simulate_fn=fly, progress=progress)
+                trimmed = trim_alpha0(maneuver, simulate_fn=fly_cancellable, progress=progress)
                 return Outcome(trimmed.result, trimmed.maneuver,
                                f"trimmed alpha0 = {trimmed.alpha0_deg:.4f}° ({trimmed.rule}; {len(trimmed.roots)} roots)")
 
@@ -208,11 +209,6 @@ class Explorer:
             self._set_status(f"Run {job.generation}: trimming alpha0…", 0.0)
 
     def optimise(self) -> None:
-        try:
-            from ..optimize import optimize
-        except ImportError:
-            self._show_error("optimiser unavailable (tetherviz.optimize is not installed in this build)")
-            return
         with self._lock:
             maneuver = self.maneuver
 
@@ -245,7 +241,7 @@ class Explorer:
             self.streaming = True
             self._last_paint = now
             with self.server.atomic():
-                self._paint(maneuver, history, history.frames - 1, complete=False)
+                self._paint(maneuver, history, history.frames - 1)
                 self._set_status(f"Run {job.generation}: streaming {100 * fraction:.0f} %", 100.0 * fraction)
             self.server.flush()
 
@@ -269,7 +265,7 @@ class Explorer:
             self._show_error(f"{type(exc).__name__}: {exc}{kept}")
             self._set_status(f"Run {job.generation}: failed", 0.0)
             if self.result is not None:
-                self._paint(self.result.maneuver, self.result.history, self._frame_index(), complete=True)
+                self._paint(self.result.maneuver, self.result.history, self._frame_index())
             self._finish_job()
 
     def _on_cancelled(self, job: Job) -> None:
@@ -278,7 +274,7 @@ class Explorer:
                 self.streaming = False
                 self._set_status(f"Run {job.generation}: cancelled", 0.0)
                 if self.result is not None:
-                    self._paint(self.result.maneuver, self.result.history, self._frame_index(), complete=True)
+                    self._paint(self.result.maneuver, self.result.history, self._frame_index())
                 self._finish_job()
 
     def _finish_job(self) -> None:
@@ -294,24 +290,18 @@ class Explorer:
         self.controls.time.max = float(np.floor(history.time_s[-1]))
         with self.server.atomic():
             self.readouts.content = readouts_markdown(result)
-            self._paint(result.maneuver, history, self._frame_index(), complete=True)
+            self._paint(result.maneuver, history, self._frame_index())
             self.plots.set_history(history, result.summary.breaking_load_N, self._frame_index())
             self.controls.diameter.value = round(result.maneuver.tether_diameter_m * 1e3, 6)
             self._set_status(status, 100.0)
         self.server.flush()  # send now, not at the end of viser's 1/60 s message window
         self._finish_job()
 
-    def _paint(self, maneuver, history, frame: int, complete: bool) -> None:
-        """Put one frame of `history` on screen (scales from the whole maneuver once complete)."""
+    def _paint(self, maneuver, history, frame: int) -> None:
+        """Put one frame of `history` on screen (scales from as much of the maneuver as there is)."""
         breaking = maneuver.breaking_load_N
-        if complete and self.result is not None and history is self.result.history:
-            s = self.result.summary
-            max_tension, max_normal = s.max_tension_N, max(s.max_normal_at_orbiter_N, s.max_normal_at_probe_N)
-        else:
-            max_tension = float(np.max(history.tension_profile_N)) if history.frames else breaking
-            max_normal = float(np.max(np.abs(np.concatenate([history.normal_at_orbiter_N, history.normal_at_probe_N]))))
         self.history = history
-        self.scene.set_result(maneuver, history, max(max_tension, breaking), breaking, max_normal)
+        self.scene.set_result(maneuver, history)
         legend = legend_html(breaking, self.scene.normal_gain, self.scene.exaggeration)
         if legend != self.legend.content:
             self.legend.content = legend
@@ -395,7 +385,7 @@ class Explorer:
 
     def _repaint(self) -> None:
         if self.result is not None and not self.streaming:
-            self._paint(self.result.maneuver, self.result.history, self._frame_index(), complete=True)
+            self._paint(self.result.maneuver, self.result.history, self._frame_index())
 
     def reset_camera(self, client) -> None:
         """Look down on the orbit plane from +z, flight direction to the right."""
@@ -438,3 +428,8 @@ def serve(preset: str = DEFAULT_PRESET, host: str = "127.0.0.1", port: int = 808
         pass
     finally:
         explorer.stop()
+
+
+def _design_fields(maneuver) -> dict:
+    """The model fields of a maneuver, as `change` takes them."""
+    return {"rods": maneuver.rods, "spring": maneuver.spring}

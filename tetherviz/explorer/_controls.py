@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import math
 
-from ..environment import bodies, get_body
-from ..params import PRESET_DIR
+from ..core.environment import bodies, get_body
+from ..core.presets import PRESET_DIR
 from ._scene import VIEWS
 
 SPEEDS = ("1x", "5x", "10x", "20x", "50x", "100x")

@@ -8,10 +8,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..display import BREAKING_LOAD_COLOUR, PLOTS, hex_colour, series_colours
+
 MAX_POINTS = 400  # plot samples per series: enough for the eye, light on the websocket
 MAX_ROD_SERIES = 10
 CURSOR = {"label": "now", "stroke": "#ff4040", "width": 1.5, "scale": "cursor", "points": {"show": False}}
-PALETTE = ("#f2c12e", "#ff6e3c", "#4fc3f7", "#81c784", "#ba68c8", "#e57373", "#90a4ae", "#ffd54f", "#4db6ac", "#f06292")
+EXPLORER_GROUPS = ("tension", "normal", "angles", "altitude")  # of display.PLOTS; hinges are left to recordings
 
 
 def _series(label, colour, dash=None):
@@ -23,27 +25,25 @@ def _series(label, colour, dash=None):
 
 def plot_definitions(history, breaking_load_N: float):
     """(tab, title with the y unit, [(series label, colour, values, dash)]) for every plot."""
-    rods = history.rod_angles_deg.shape[1]
-    shown = np.unique(np.linspace(0, rods - 1, min(rods, MAX_ROD_SERIES)).round().astype(int))
-    angle_series = [("chord", "#ffffff", history.tether_angle_deg, [4, 4])]
-    angle_series += [(f"rod {i + 1}", PALETTE[n % len(PALETTE)], history.rod_angles_deg[:, i], None) for n, i in enumerate(shown)]
-    return [
-        ("Tension", "Tension (kN)", [
-            ("orbiter", PALETTE[0], history.tension_at_orbiter_N / 1e3, None),
-            ("probe", PALETTE[1], history.tension_at_probe_N / 1e3, None),
-            ("breaking load", "#ff3030", np.full(history.frames, breaking_load_N / 1e3), [6, 4]),
-        ]),
-        ("Normal force", "Normal force (N)", [
-            ("orbiter", PALETTE[0], history.normal_at_orbiter_N, None),
-            ("probe", PALETTE[1], history.normal_at_probe_N, None),
-        ]),
-        ("Rod angles", "Rod angles alpha (deg)", angle_series),
-        ("Altitude", "Altitude (km)", [
-            ("orbiter", PALETTE[0], history.altitude_orbiter_m / 1e3, None),
-            ("probe", PALETTE[1], history.altitude_probe_m / 1e3, None),
-            ("CM", "#cccccc", history.altitude_cm_m / 1e3, [4, 4]),
-        ]),
-    ]
+    definitions = []
+    for group in PLOTS:
+        if group.key not in EXPLORER_GROUPS:
+            continue
+        series = []
+        for s in group.series:
+            values = getattr(history, s.field) * group.unit_scale
+            if s.colour is not None:
+                series.append((s.label, hex_colour(s.colour), values, [4, 4] if s.field == "altitude_cm_m" else None))
+            elif s.field == "rod_angles_deg":  # a spread of at most MAX_ROD_SERIES rods
+                rods = values.shape[1]
+                shown = np.unique(np.linspace(0, rods - 1, min(rods, MAX_ROD_SERIES)).round().astype(int))
+                colours = series_colours(len(shown))
+                series += [(f"{s.label} {i + 1}", hex_colour(c), values[:, i], None) for i, c in zip(shown, colours)]
+        if group.key == "tension":
+            series.append(("breaking load", hex_colour(BREAKING_LOAD_COLOUR),
+                           np.full(history.frames, breaking_load_N * group.unit_scale), [6, 4]))
+        definitions.append((group.tab, group.title, series))
+    return definitions
 
 
 def with_cursor(time_s: np.ndarray, columns: list[np.ndarray], index: int) -> tuple[np.ndarray, ...]:

@@ -18,7 +18,23 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..maneuver import split_along
+from ..display import (
+    ARROW_COLOURS,
+    COMPRESSION_COLOUR,
+    OVERLOAD_COLOUR,
+    PROBE_COLOUR,
+    ORBITER_COLOUR,
+    TENSION_COLOURS,
+    TENSION_STOPS,
+    ARROW_SCALE_GROUP,
+    arrow_kind,
+    arrow_scales_m_per_N,
+    atmosphere_shells,
+    end_forces,
+    local_vertical_basis,
+    shell_colour,
+    tension_colours,
+)
 
 VIEWS = ("follow", "orbit")
 TETHER_UNITS = 10.0  # the tether's length in scene units in the follow view
@@ -35,33 +51,13 @@ LABEL_X = 4.0  # scene x of the shells' altitude labels: inside any reasonable w
 # z layers keep coplanar things apart (no z-fighting): planet < shells < trajectory < tether < arrows
 Z_PLANET, Z_SHELL, Z_TRAJECTORY, Z_TETHER, Z_ARROW = -0.06, -0.04, -0.02, 0.0, 0.03
 
-# Tension colour map: fraction of the breaking load -> colour (compression is drawn grey).
-TENSION_STOPS = np.array([0.0, 0.25, 0.5, 0.75, 1.0])
-TENSION_COLOURS = np.array([[40, 80, 255], [0, 200, 230], [60, 210, 90], [250, 210, 0], [240, 30, 30]], float)
-OVERLOAD_COLOUR = np.array([255, 0, 255], float)
-COMPRESSION_COLOUR = np.array([150, 150, 150], float)
-
 SHELL_STYLE = {"thickness": 1.5, "thickness_units": "screen"}
 TRAJECTORY_STYLE = {"thickness": 2.0, "thickness_units": "screen"}
 TETHER_STYLE = {"thickness": 5.0, "thickness_units": "screen"}
 ARROW_STYLE = {"shaft_radius": 0.04, "head_radius": 0.12, "head_length": 0.3}
 
-ORBITER_COLOUR = (255, 200, 40)
-PROBE_COLOUR = (255, 110, 60)
-TENSION_ARROW_COLOUR = (255, 255, 255)
-NORMAL_ARROW_COLOUR = (200, 80, 255)
-DRAG_ARROW_COLOUR = (255, 60, 60)
 TRAJECTORY_AHEAD = (120, 190, 120)
 TRAJECTORY_DONE = (200, 255, 170)
-
-
-def tension_colours(tension_N: np.ndarray, breaking_load_N: float) -> np.ndarray:
-    """RGB (uint8) for each tension: blue (slack-free, low) to red (breaking load)."""
-    frac = np.asarray(tension_N, float) / breaking_load_N
-    rgb = np.stack([np.interp(frac, TENSION_STOPS, TENSION_COLOURS[:, c]) for c in range(3)], axis=-1)
-    rgb[frac > 1.0] = OVERLOAD_COLOUR
-    rgb[frac < 0.0] = COMPRESSION_COLOUR
-    return rgb.astype(np.uint8)
 
 
 def legend_html(breaking_load_N: float, normal_gain: float, exaggeration: float) -> str:
@@ -77,9 +73,9 @@ def legend_html(breaking_load_N: float, normal_gain: float, exaggeration: float)
         f"<span>0</span><span>{breaking_load_N / 2e3:.2f} kN</span><span>{breaking_load_N / 1e3:.2f} kN</span></div>"
         f"{swatch(OVERLOAD_COLOUR)}above breaking load"
         f"{swatch(COMPRESSION_COLOUR)}compression<br>"
-        f"<b>Arrows</b>: {swatch(TENSION_ARROW_COLOUR)}tension "
-        f"{swatch(NORMAL_ARROW_COLOUR)}normal (drawn &times;{normal_gain:g}) "
-        f"{swatch(DRAG_ARROW_COLOUR)}drag on probe<br>"
+        f"<b>Arrows</b>: {swatch(ARROW_COLOURS['tension'])}tension "
+        f"{swatch(ARROW_COLOURS['normal'])}normal (drawn &times;{normal_gain:g}) "
+        f"{swatch(ARROW_COLOURS['drag'])}drag on probe<br>"
         f"{swatch(ORBITER_COLOUR)}orbiter {swatch(PROBE_COLOUR)}probe; "
         "atmosphere shells one scale height apart"
         + (f"; bending drawn &times;{exaggeration:g}" if exaggeration != 1 else "")
@@ -97,9 +93,7 @@ class ViewFrame:
 
     @staticmethod
     def local_vertical(point_m: np.ndarray, scale: float) -> ViewFrame:
-        up = point_m / np.hypot(*point_m)
-        flight = np.array([-up[1], up[0]])  # counter-clockwise orbit: z x r
-        return ViewFrame(np.asarray(point_m, float), np.stack([flight, up]), scale)
+        return ViewFrame(np.asarray(point_m, float), local_vertical_basis(point_m), scale)
 
     def to_scene(self, points_m: np.ndarray, z: float = 0.0) -> np.ndarray:
         planar = (np.asarray(points_m, float) - self.origin) @ self.basis.T * self.scale
@@ -177,23 +171,6 @@ def trajectory_segments(points: np.ndarray, frame: int, window: float | None = N
             np.concatenate([colours, np.broadcast_to(colours[-1], (extra, 2, 3))]))
 
 
-def _atmosphere_shells(body) -> list[tuple[float, int]]:
-    """(radius, k) of the shells r_ref + k H from the surface up to TOP_SHELL."""
-    atm = body.atmosphere
-    k_lo = math.ceil((body.radius_m - atm.radius_ref_m) / atm.scale_height_m)
-    ks = list(range(k_lo, TOP_SHELL + 1))
-    if len(ks) > MAX_SHELLS:  # thin out evenly, keep the reference shell
-        step = math.ceil(len(ks) / MAX_SHELLS)
-        ks = [k for k in ks if k % step == 0]
-    return [(atm.radius_ref_m + k * atm.scale_height_m, k) for k in ks]
-
-
-def shell_colour(k: int) -> tuple[int, int, int]:
-    """Denser shells (lower k, below the reference radius) are brighter blue."""
-    t = float(np.clip((k + 8) / (TOP_SHELL + 8), 0.0, 1.0))
-    return (int(110 - 70 * t), int(170 - 100 * t), int(255 - 105 * t))
-
-
 @dataclass
 class Backdrop:
     """The static part of a view: limb and shells, drawn relative to the sub-origin surface point."""
@@ -205,7 +182,7 @@ class Backdrop:
     labels: list[tuple[str, np.ndarray]]
 
 
-def build_backdrop(body, scale: float, half_width_units: float) -> Backdrop:
+def build_backdrop(body, atmosphere, scale: float, half_width_units: float) -> Backdrop:
     half_angle = min(math.pi, half_width_units / (scale * body.radius_m))
     samples = arc_samples(half_angle, minimum=33)
     surface = arc_relative_to_surface(body.radius_m, body.radius_m, half_angle, samples)
@@ -218,7 +195,7 @@ def build_backdrop(body, scale: float, half_width_units: float) -> Backdrop:
     planet_vertices = np.concatenate([vertices, np.full((2 * n, 1), Z_PLANET)], axis=1).astype(np.float32)
 
     segments, colours, labels = [], [], []
-    for radius, k in _atmosphere_shells(body):
+    for radius, k in atmosphere_shells(atmosphere, body.radius_m):
         arc = arc_relative_to_surface(radius, body.radius_m, min(math.pi, half_width_units / (scale * radius))) * scale
         arc3 = np.concatenate([arc, np.full((len(arc), 1), Z_SHELL)], axis=1)
         segments.append(polyline_segments(arc3))
@@ -267,7 +244,7 @@ class SceneView:
         self.show_forces = True
         self._backdrop_key = None
         self._labels = []
-        self._force_scale_N = 1.0
+        self._arrow_m_per_N = {"tension and drag": 0.0, "normal": 0.0}
         self._orbit_frame = None
         self.normal_gain = 1.0
         scene.set_up_direction("+y")
@@ -294,15 +271,14 @@ class SceneView:
         self._nodes[name] = add(name, points, colours, **style)
 
     # Per maneuver ------------------------------------------------------------------
-    def set_result(self, maneuver, history, max_tension_N: float, breaking_load_N: float, max_normal_N: float) -> None:
-        """Scales that stay fixed through one maneuver (arrow lengths, colour range)."""
+    def set_result(self, maneuver, history) -> None:
+        """Scales that stay fixed through one maneuver (arrow lengths, colour range); `history`
+        is the whole maneuver's, or the part of a run streamed in so far."""
         self._maneuver = maneuver
-        self._breaking_load_N = breaking_load_N
-        peak_drag = float(np.max(np.hypot(*history.drag_on_probe_N.T))) if history.frames else 0.0
-        self._force_scale_N = max(max_tension_N, peak_drag, 1e-9)
-        # Normal forces are tiny beside tension: draw them magnified by a round power of ten.
-        ratio = 0.5 * self._force_scale_N / max(max_normal_N, 1e-9)
-        self.normal_gain = float(10 ** max(0, math.floor(math.log10(ratio)))) if ratio > 1 else 1.0
+        self._breaking_load_N = maneuver.breaking_load_N
+        self._arrow_m_per_N = arrow_scales_m_per_N(history, maneuver.tether_length_m)
+        main = self._arrow_m_per_N["tension and drag"]
+        self.normal_gain = self._arrow_m_per_N["normal"] / main if main > 0 else 1.0
         self._orbit_frame = None
 
     def _frame_for(self, history, frame: int) -> ViewFrame:
@@ -319,10 +295,10 @@ class SceneView:
         half_width = FOLLOW_HALF_WIDTH if self.view == "follow" else 2.5 * ORBIT_UNITS
         # Drawn relative to the sub-origin surface point, the backdrop only changes with the
         # view, planet and scale; from frame to frame it just slides vertically.
-        key = (self.view, body.name, frame.scale)
+        key = (self.view, body.name, self._maneuver.atmosphere, frame.scale)
         if key != self._backdrop_key:
             self._backdrop_key = key
-            backdrop = build_backdrop(body, frame.scale, half_width)
+            backdrop = build_backdrop(body, self._maneuver.atmosphere, frame.scale, half_width)
             if self._planet is not None:
                 self._planet.remove()
             self._planet = self._scene.add_mesh_simple(
@@ -358,7 +334,6 @@ class SceneView:
         points_m, tension = tether_polyline(history, frame)
         probe_m = history.probe_position_m[frame]
         orbiter_m = history.orbiter_position_m[frame]
-        joints = history.joint_positions_m[frame]
         factor = self.exaggeration
         points_m = exaggerate_bending(points_m, probe_m, orbiter_m, factor)
         orbiter_drawn = exaggerate_bending(orbiter_m[None], probe_m, orbiter_m, factor)[0]
@@ -369,25 +344,17 @@ class SceneView:
         probe_scene, orbiter_scene = line[0], line[-1]
         self._probe.position = tuple(float(c) for c in probe_scene)
         self._orbiter.position = tuple(float(c) for c in orbiter_scene)
-        self._show_forces(history, frame, view, joints, probe_scene, orbiter_scene)
+        self._show_forces(history, frame, view, probe_scene, orbiter_scene)
 
-    def _show_forces(self, history, frame, view, joints, probe_scene, orbiter_scene) -> None:
+    def _show_forces(self, history, frame, view, probe_scene, orbiter_scene) -> None:
         """One arrow node per force, hidden rather than removed: the browser keeps its shaders."""
         shown = self.show_forces and self.view == "follow"
-        length_per_N = 0.35 * TETHER_UNITS / self._force_scale_N
-        orbiter_rod = joints[-1] - joints[-2]
-        probe_rod = joints[1] - joints[0]
-        tension_on_orbiter, normal_on_orbiter = split_along(history.force_on_orbiter_N[frame], orbiter_rod)
-        tension_on_probe, normal_on_probe = split_along(history.force_on_probe_N[frame], probe_rod)
-        forces = (
-            ("tension_on_orbiter", orbiter_scene, tension_on_orbiter, TENSION_ARROW_COLOUR, 1.0),
-            ("normal_on_orbiter", orbiter_scene, normal_on_orbiter, NORMAL_ARROW_COLOUR, self.normal_gain),
-            ("tension_on_probe", probe_scene, tension_on_probe, TENSION_ARROW_COLOUR, 1.0),
-            ("normal_on_probe", probe_scene, normal_on_probe, NORMAL_ARROW_COLOUR, self.normal_gain),
-            ("drag_on_probe", probe_scene, history.drag_on_probe_N[frame], DRAG_ARROW_COLOUR, 1.0),
-        )
-        for name, at_scene, force_N, colour, gain in forces:
-            vec = view.vectors_to_scene(force_N) * length_per_N * gain
+        at = {"orbiter": orbiter_scene, "probe": probe_scene}
+        forces = [(name, at[end], force, kind) for name, (end, force) in end_forces(history, frame).items()
+                  if (kind := arrow_kind(name)) != "drag" or end == "probe"]
+        for name, at_scene, force_N, kind in forces:
+            vec = view.vectors_to_scene(force_N) * self._arrow_m_per_N[ARROW_SCALE_GROUP[kind]] * view.scale
+            colour = ARROW_COLOURS[kind]
             visible = shown and bool(np.hypot(*vec) >= 1e-3)
             path = f"/forces/{name}"
             if visible:  # viser skips assignments that change nothing

@@ -13,11 +13,11 @@ from ._schema import RecordingError
 
 if TYPE_CHECKING:
     from ._reader import load_recording
-    from ._writer import recording_bytes, write_recording
+    from ._writer import check_target, recording_bytes, write_recording
 
-__all__ = ["RecordingError", "load_recording", "recording_bytes", "write_recording"]
+__all__ = ["RecordingError", "check_target", "load_recording", "recording_bytes", "write_recording"]
 
-_LAZY = {"write_recording": "_writer", "recording_bytes": "_writer", "load_recording": "_reader"}
+_LAZY = {"write_recording": "_writer", "recording_bytes": "_writer", "check_target": "_writer", "load_recording": "_reader"}
 
 
 def __getattr__(name: str):

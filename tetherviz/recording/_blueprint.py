@@ -5,7 +5,7 @@ from __future__ import annotations
 import rerun as rr
 import rerun.blueprint as rrb
 
-from ..maneuver import ManeuverResult
+from ..core.result import ManeuverResult
 from . import _schema as schema
 
 PLAYBACK_S = 30.0
@@ -46,7 +46,7 @@ def plot(name: str, group: str, result: ManeuverResult) -> rrb.TimeSeriesView:
     whole_maneuver = rrb.TimeRange(start=rrb.TimeRangeBoundary.infinite(), end=rrb.TimeRangeBoundary.infinite())
     return rrb.TimeSeriesView(
         name=name,
-        origin=f"{schema.PLOTS}/{group}",
+        origin=f"{schema.PLOTS_ENTITY}/{group}",
         axis_x=rrb.TimeAxis(view_range=whole_maneuver),
         plot_legend=rrb.PlotLegend(rrb.Corner2D.RightTop, visible=result.maneuver.rods <= LEGEND_MAX_RODS),
     )
@@ -62,7 +62,7 @@ def build_blueprint(result: ManeuverResult) -> rrb.Blueprint:
         rrb.Horizontal(
             rrb.Vertical(tether_view(result), planet_view(result), row_shares=[3, 2]),
             rrb.Vertical(
-                plot("Tension (N): orbiter blue, probe orange, hinges between", "tension", result),
+                plot("Tension (N)", "tension", result),
                 plot("Normal force (N)", "normal", result),
                 plot("Rod angles α from the local vertical (deg)", "angles", result),
             ),

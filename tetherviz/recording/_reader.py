@@ -13,9 +13,10 @@ import pyarrow as pa
 import pyarrow.compute as pc
 from rerun.chunk import RrdReader
 
-from ..kepler import OrbitElements
-from ..maneuver import History, ManeuverResult, Summary
-from ..params import ParameterError, from_dict
+from ..core.kepler import OrbitElements
+from ..core.result import History, ManeuverResult, Summary
+from ..core.errors import ParameterError
+from ..core.params import from_dict
 from . import _schema as schema
 
 SCALARS = "Scalars:scalars"

@@ -9,8 +9,9 @@ from __future__ import annotations
 
 from dataclasses import fields
 
-from ..cli import CommandError
-from ..maneuver import History
+from ..core.errors import TetherVizError
+from ..core.result import History
+from ..display import PLOTS
 
 APPLICATION_ID = "tetherviz"
 FORMAT_NAME = "tetherviz-recording"
@@ -33,29 +34,16 @@ ORBITER_ENTITY = f"{LOCAL_FRAME}/orbiter"
 PROBE_ENTITY = f"{LOCAL_FRAME}/probe"
 FORCES = f"{LOCAL_FRAME}/forces"
 
-PLOTS = "plots"
-PLOTTED_FIELDS = {
-    "tension_at_orbiter_N": "plots/tension/orbiter",
-    "tension_at_probe_N": "plots/tension/probe",
-    "hinge_tension_N": "plots/tension/hinges",
-    "normal_at_orbiter_N": "plots/normal/orbiter",
-    "normal_at_probe_N": "plots/normal/probe",
-    "hinge_normal_N": "plots/normal/hinges",
-    "rod_angles_deg": "plots/angles/rods",
-    "tether_angle_deg": "plots/angles/tether",
-    "altitude_orbiter_m": "plots/altitude/orbiter",
-    "altitude_probe_m": "plots/altitude/probe",
-    "altitude_cm_m": "plots/altitude/centre_of_mass",
-    "density_at_probe_kg_m3": "plots/density/probe",
-}
+PLOTS_ENTITY = "plots"
+PLOTTED_FIELDS = {series.field: f"{PLOTS_ENTITY}/{group.key}/{series.key}" for group in PLOTS for series in group.series}
 STATIC_FIELDS = ("station_arclength_m",)  # not per frame: kept in the result document
 PER_FRAME_FIELDS = tuple(f.name for f in fields(History) if f.name not in STATIC_FIELDS)
 
 
-class RecordingError(CommandError):
+class RecordingError(TetherVizError):
     """A recording cannot be written or read; the message names the file and the problem.
 
-    A CommandError, so that every command (record, serve --replay) prints it as one line, exit 2.
+    A TetherVizError, so that every command (record, serve --replay) prints it as one line, exit 2.
     """
 
 

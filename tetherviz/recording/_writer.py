@@ -15,18 +15,32 @@ from pathlib import Path
 import numpy as np
 import rerun as rr
 
-from ..cli import format_summary
-from ..maneuver import ManeuverResult, split_along
-from ..params import atomic_write, to_toml
+from ..core.files import atomic_write
+from ..core.presets import to_toml
+from ..core.result import ManeuverResult, format_summary
+from ..display import (
+    ARROW_COLOURS,
+    ORBITER_COLOUR,
+    PROBE_COLOUR,
+    ARROW_SCALE_GROUP,
+    CENTRE_OF_MASS_COLOUR,
+    PLOTS,
+    TENSION_MEANING,
+    arrow_kind,
+    arrow_scales_m_per_N,
+    atmosphere_shells,
+    end_forces,
+    local_vertical_basis,
+    series_colours,
+    shell_colour,
+    tension_colours,
+)
 from . import _schema as schema
 from ._blueprint import build_blueprint
 
 KM = 1e-3
 CIRCLE_POINTS = 6_000  # chord error < 10 m on Jupiter: under a pixel in the close-up view
-ATMOSPHERE_LEVELS = range(-1, 5)  # shells at r_ref + k H: density e^-k times the reference density
-ORBITER_COLOR = (90, 200, 255)
-PROBE_COLOR = (255, 170, 60)
-SLACK_COLOR = (220, 60, 220)
+LOWEST_SHELL = -1  # shells from r_ref - H up: a whole planet's worth would hide it
 
 
 class LocalFrame:
@@ -38,13 +52,14 @@ class LocalFrame:
 
     def __init__(self, cm_position_m: np.ndarray):
         self.centre_m = cm_position_m
-        self.rotation_rad = np.arctan2(cm_position_m[:, 1], cm_position_m[:, 0]) - math.pi / 2
-        cos, sin = np.cos(self.rotation_rad), np.sin(self.rotation_rad)
-        self.to_world = np.stack([np.stack([cos, -sin], -1), np.stack([sin, cos], -1)], -2)  # (F, 2, 2)
+        # rerun's transforms are rotations: up the local vertical is +y, so flight runs to -x
+        flight, up = np.moveaxis(local_vertical_basis(cm_position_m), -2, 0)
+        self.to_local = np.stack([-flight, up], axis=-2)  # (F, 2, 2)
+        self.rotation_rad = np.arctan2(up[:, 1], up[:, 0]) - math.pi / 2
 
     def vectors_km(self, vectors: np.ndarray) -> np.ndarray:
         """World vectors (F, 2) or (F, K, 2) in metres or newtons -> local (.., 3), scaled to km."""
-        local = np.einsum("fji,f...j->f...i", self.to_world, vectors)
+        local = np.einsum("fij,f...j->f...i", self.to_local, vectors)
         return _planar_to_3d(local * KM)
 
     def points_km(self, points_m: np.ndarray) -> np.ndarray:
@@ -59,21 +74,6 @@ class LocalFrame:
 
 def _planar_to_3d(xy: np.ndarray) -> np.ndarray:
     return np.concatenate([xy, np.zeros(xy.shape[:-1] + (1,))], axis=-1).astype(np.float32)
-
-
-def tension_colors(tension_N: np.ndarray, breaking_load_N: float) -> np.ndarray:
-    """Blue when unloaded, through yellow, to red at the breaking load; magenta when in compression."""
-    level = np.clip(tension_N / breaking_load_N, 0.0, 1.0)[..., None]
-    cold, warm, hot = np.array([40, 110, 255]), np.array([255, 225, 40]), np.array([255, 40, 30])
-    rgb = np.where(level < 0.5, cold + (warm - cold) * 2 * level, warm + (hot - warm) * (2 * level - 1))
-    rgb = np.where(tension_N[..., None] < 0.0, SLACK_COLOR, rgb)
-    return rgb.astype(np.uint8)
-
-
-def _along_tether_colors(count: int) -> list[tuple[int, int, int]]:
-    """One colour per rod or hinge, from the probe's colour to the orbiter's (the probe's alone for one)."""
-    mix = np.linspace(0.0, 1.0, count)[:, None]
-    return [tuple(int(c) for c in row) for row in (np.array(PROBE_COLOR) * (1 - mix) + np.array(ORBITER_COLOR) * mix)]
 
 
 def _circle_km(radius_m: float) -> np.ndarray:
@@ -117,8 +117,9 @@ def result_document(result: ManeuverResult) -> str:
 
 def overview_markdown(result: ManeuverResult) -> str:
     m = result.maneuver
-    atmosphere = m.body.atmosphere
-    scales = ", ".join(f"{group} {scale:.3g} m per N" for group, scale in arrow_scales_m_per_N(result).items())
+    atmosphere = m.atmosphere
+    shells = _shells(result)
+    scales = ", ".join(f"{group} {scale:.3g} m per N" for group, scale in arrow_scales_m_per_N(result.history, m.tether_length_m).items())
     rows = "\n".join(f"| `{key}` | {value!r} |" for key, value in m.to_dict().items())
     return (
         f"# {m.name}\n\n{m.description}\n\n"
@@ -126,10 +127,9 @@ def overview_markdown(result: ManeuverResult) -> str:
         f"## Parameters\n\n| parameter | value |\n|---|---|\n{rows}\n\n"
         f"Recorded by tetherviz {result.software_version} with rerun {rr.__version__}. "
         "The tether close-up follows the centre of mass with the local vertical up (km); "
-        "rods are coloured by tension (blue 0, red at the breaking load, magenta in compression). "
+        f"rods are coloured by tension ({TENSION_MEANING}). "
         f"Atmosphere shells every scale height H = {atmosphere.scale_height_m * KM:g} km, from "
-        f"ρ = {atmosphere.density_ref_kg_m3 * math.exp(-ATMOSPHERE_LEVELS[0]):.2e} down to "
-        f"{atmosphere.density_ref_kg_m3 * math.exp(-ATMOSPHERE_LEVELS[-1]):.2e} kg/m³. "
+        f"ρ = {atmosphere.density(shells[0][0]):.2e} down to {atmosphere.density(shells[-1][0]):.2e} kg/m³. "
         f"Force arrows, length per force: {scales}.\n"
     )
 
@@ -153,13 +153,16 @@ def _log_planet(rec: rr.RecordingStream, result: ManeuverResult) -> None:
     )
 
 
+def _shells(result: ManeuverResult) -> list[tuple[float, int]]:
+    m = result.maneuver
+    return [(r, k) for r, k in atmosphere_shells(m.atmosphere, m.body.radius_m, lowest=LOWEST_SHELL) if k <= 4]
+
+
 def _log_atmosphere(rec: rr.RecordingStream, result: ManeuverResult) -> None:
-    atmosphere = result.maneuver.body.atmosphere
-    radii = [atmosphere.radius_ref_m + k * atmosphere.scale_height_m for k in ATMOSPHERE_LEVELS]
-    alphas = np.linspace(200, 60, len(radii)).astype(int)
+    shells = _shells(result)
     rec.log(
         schema.ATMOSPHERE_ENTITY,
-        rr.LineStrips3D([_circle_km(r) for r in radii], colors=[(120, 180, 255, a) for a in alphas],
+        rr.LineStrips3D([_circle_km(r) for r, _ in shells], colors=[shell_colour(k) for _, k in shells],
                         radii=rr.Radius.ui_points(1.0)),
         static=True,
     )
@@ -167,24 +170,22 @@ def _log_atmosphere(rec: rr.RecordingStream, result: ManeuverResult) -> None:
 
 def _log_trajectory(rec: rr.RecordingStream, result: ManeuverResult) -> None:
     track = _planar_to_3d(result.history.cm_position_m * KM)
-    rec.log(schema.TRAJECTORY_ENTITY, rr.LineStrips3D([track], colors=[(200, 200, 200)], radii=rr.Radius.ui_points(1.0)), static=True)
+    rec.log(schema.TRAJECTORY_ENTITY, rr.LineStrips3D([track], colors=[CENTRE_OF_MASS_COLOUR], radii=rr.Radius.ui_points(1.0)), static=True)
 
 
 def _log_series_styles(rec: rr.RecordingStream, result: ManeuverResult) -> None:
-    """Names and colours of the plotted lines (one per end, hinge and rod)."""
-    rods = result.maneuver.rods
-    hinges = [f"hinge {i}" for i in range(1, rods)]
-    ends = {"orbiter": ORBITER_COLOR, "probe": PROBE_COLOR, "centre_of_mass": (200, 200, 200), "tether": (255, 255, 255)}
-    for entity in schema.PLOTTED_FIELDS.values():
-        leaf = entity.rsplit("/", 1)[1]
-        if leaf == "hinges":
-            names, colors = hinges, _along_tether_colors(len(hinges))
-        elif leaf == "rods":
-            names, colors = [f"rod {i}" for i in range(1, rods + 1)], _along_tether_colors(rods)
-        else:
-            names, colors = [leaf.replace("_", " ")], [ends[leaf]]
-        if names:
-            rec.log(entity, rr.SeriesLines(names=names, colors=colors, widths=1.5), static=True)
+    """Names and colours of the plotted lines (one per end, hinge and rod), as in the explorer."""
+    history = result.history
+    for group in PLOTS:
+        for series in group.series:
+            columns = getattr(history, series.field).reshape(history.frames, -1).shape[1]
+            if columns == 0:
+                continue  # no hinges in a one-rod tether
+            if series.colour is None:
+                names, colors = [f"{series.label} {i}" for i in range(1, columns + 1)], series_colours(columns)
+            else:
+                names, colors = [series.label], [series.colour]
+            rec.log(schema.PLOTTED_FIELDS[series.field], rr.SeriesLines(names=names, colors=colors, widths=1.5), static=True)
 
 
 # Time-varying scene ----------------------------------------------------------------------------
@@ -211,7 +212,7 @@ def _log_tether(rec: rr.RecordingStream, time_column: rr.TimeColumn, frame: Loca
     joints = frame.points_km(result.history.joint_positions_m)  # (F, rods + 1, 3)
     frames, rods = joints.shape[0], joints.shape[1] - 1
     segments = np.stack([joints[:, :-1], joints[:, 1:]], axis=2).reshape(frames * rods, 2, 3)
-    colors = tension_colors(_rod_tensions(result), result.maneuver.breaking_load_N).reshape(frames * rods, 3)
+    colors = tension_colours(_rod_tensions(result), result.maneuver.breaking_load_N).reshape(frames * rods, 3)
     rec.send_columns(
         schema.TETHER_ENTITY,
         indexes=[time_column],
@@ -239,61 +240,29 @@ def _log_spring(rec: rr.RecordingStream, time_column: rr.TimeColumn, frame: Loca
 def _log_end_masses(rec: rr.RecordingStream, time_column: rr.TimeColumn, frame: LocalFrame, result: ManeuverResult) -> None:
     h = result.history
     for entity, positions_m, label, color in (
-        (schema.ORBITER_ENTITY, h.orbiter_position_m, "orbiter", ORBITER_COLOR),
-        (schema.PROBE_ENTITY, h.probe_position_m, "probe", PROBE_COLOR),
+        (schema.ORBITER_ENTITY, h.orbiter_position_m, "orbiter", ORBITER_COLOUR),
+        (schema.PROBE_ENTITY, h.probe_position_m, "probe", PROBE_COLOUR),
     ):
         rec.send_columns(entity, indexes=[time_column], columns=rr.Points3D.columns(positions=frame.points_km(positions_m)))
         rec.log(entity, rr.Points3D.from_fields(radii=rr.Radius.ui_points(8.0), colors=[color], labels=[label]), static=True)
 
 
-def force_arrows(result: ManeuverResult) -> dict[str, tuple[str, np.ndarray]]:
-    """Force vectors (N, world frame) by name, with the end mass each acts on."""
-    h = result.history
-    joints = h.joint_positions_m
-    tension_on_orbiter, normal_on_orbiter = split_along(h.force_on_orbiter_N, joints[:, -1] - joints[:, -2])
-    tension_on_probe, normal_on_probe = split_along(h.force_on_probe_N, joints[:, 1] - joints[:, 0])
-    return {
-        "tension_on_orbiter": ("orbiter", tension_on_orbiter),
-        "normal_on_orbiter": ("orbiter", normal_on_orbiter),
-        "tension_on_probe": ("probe", tension_on_probe),
-        "normal_on_probe": ("probe", normal_on_probe),
-        "drag_on_probe": ("probe", h.drag_on_probe_N),
-        "drag_on_orbiter": ("orbiter", h.drag_on_orbiter_N),
-    }
-
-
-ARROW_COLORS = {"tension": (255, 90, 80), "normal": (80, 255, 120), "drag": (200, 140, 255)}
-# Normal forces are thousands of times smaller than tension and drag: they get a scale of their own.
-ARROW_SCALE_GROUP = {"tension": "tension and drag", "drag": "tension and drag", "normal": "normal"}
-LONGEST_ARROW = {"tension and drag": 1 / 3, "normal": 1 / 6}  # of the tether length
-
-
-def arrow_scales_m_per_N(result: ManeuverResult) -> dict[str, float]:
-    """Metres of arrow per newton for each scale group: the group's largest force gets its longest arrow."""
-    largest = dict.fromkeys(LONGEST_ARROW, 0.0)
-    for name, (_, force) in force_arrows(result).items():
-        group = ARROW_SCALE_GROUP[name.split("_", 1)[0]]
-        largest[group] = max(largest[group], float(np.max(np.linalg.norm(force, axis=1))))
-    length = result.maneuver.tether_length_m
-    return {group: LONGEST_ARROW[group] * length / f if f > 0 else 0.0 for group, f in largest.items()}
-
-
 def _log_force_arrows(rec: rr.RecordingStream, time_column: rr.TimeColumn, frame: LocalFrame, result: ManeuverResult) -> None:
     """Tension, normal and drag forces on both end masses, drawn from the mass they act on."""
     h = result.history
-    scales = arrow_scales_m_per_N(result)
+    scales = arrow_scales_m_per_N(h, result.maneuver.tether_length_m)
     origins = {"orbiter": frame.points_km(h.orbiter_position_m), "probe": frame.points_km(h.probe_position_m)}
-    for name, (end, force) in force_arrows(result).items():
+    for name, (end, force) in end_forces(h).items():
         if not np.any(force):
             continue  # e.g. no orbiter drag when its area is zero
-        kind = name.split("_", 1)[0]
+        kind = arrow_kind(name)
         entity = f"{schema.FORCES}/{name}"
         rec.send_columns(
             entity,
             indexes=[time_column],
             columns=rr.Arrows3D.columns(vectors=frame.vectors_km(force * scales[ARROW_SCALE_GROUP[kind]]), origins=origins[end]),
         )
-        rec.log(entity, rr.Arrows3D.from_fields(colors=[ARROW_COLORS[kind]], radii=rr.Radius.ui_points(2.0)), static=True)
+        rec.log(entity, rr.Arrows3D.from_fields(colors=[ARROW_COLOURS[kind]], radii=rr.Radius.ui_points(2.0)), static=True)
 
 
 def _log_history(rec: rr.RecordingStream, time_column: rr.TimeColumn, result: ManeuverResult) -> None:

@@ -4,28 +4,27 @@ from __future__ import annotations
 
 import argparse
 
+from ..core.result import format_summary
+from ..design import fly
+from ._common import add_maneuver_arguments, maneuver_from_args, print_json, summary_dict
+
 
 def cmd_record(args: argparse.Namespace) -> None:
-    from ..cli import _maneuver_from_args, _print_json, format_summary, summary_dict
-    from ..maneuver import simulate
-    from . import write_recording
-    from ._writer import check_target
+    from ..recording import check_target, write_recording  # rerun loads on first use
 
     check_target(args.output, force=args.force)  # before the simulation, not after it
-    result = simulate(_maneuver_from_args(args))
+    result = fly(maneuver_from_args(args))
     path = write_recording(result, args.output, force=args.force)
     if args.json:
-        _print_json({**summary_dict(result), "recording": str(path)})
+        print_json({**summary_dict(result), "recording": str(path)})
     else:
         print(format_summary(result))
         print(f"  recording written to {path} ({path.stat().st_size / 1e6:.1f} MB); replay it with: rerun {path}")
 
 
 def register(sub) -> None:
-    from ..cli import _add_common
-
     p = sub.add_parser("record", help="fly one maneuver and record it as a rerun .rrd (replay: rerun OUT.rrd)")
-    _add_common(p)
+    add_maneuver_arguments(p)
     p.add_argument("-o", "--output", metavar="OUT.rrd", required=True, help="recording to write")
     p.add_argument("--force", action="store_true", help="replace OUT.rrd if it exists")
     p.set_defaults(func=cmd_record)

@@ -4,34 +4,23 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
-import tempfile
 import tomllib
 from dataclasses import dataclass, field, fields
-from pathlib import Path
 
 import numpy as np
 
 from .environment import bodies, get_body, get_material, materials
+from .errors import ParameterError
 
 SPRING_STATES = ("unstretched", "prestretched", "locked")
 MAX_FRAMES = 200_000  # time-history rows; beyond this a run is a memory hazard, not a maneuver
 TIME_LIMIT_FACTOR = 4.0  # a run stops at this many times the start-to-periapsis time at the latest
-PRESET_DIR = Path(__file__).resolve().parent.parent / "presets"
 
 
 def wrap_deg(angle_deg):
     """Angles (float or array) wrapped to (-180, 180] deg, the convention of every alpha."""
     wrapped = 180.0 - np.mod(180.0 - angle_deg, 360.0)
     return float(wrapped) if np.ndim(wrapped) == 0 else wrapped  # plain floats stay plain (TOML, JSON)
-
-
-class ParameterError(ValueError):
-    """A parameter is out of range or malformed; the message names the field."""
-
-    def __init__(self, field_name: str, message: str):
-        self.field = field_name
-        super().__init__(f"{field_name}: {message}")
 
 
 def _rng(lo=None, hi=None, lo_open=False, hi_open=False, unit=""):
@@ -66,6 +55,11 @@ class Maneuver:
     drag_coefficient: float = field(default=2.0, metadata=_rng(0, 10, unit=""))
     output_step_s: float = field(default=1.0, metadata=_rng(0.01, 100, unit="s"))
     tolerance: float = field(default=1e-8, metadata=_rng(1e-14, 1e-4))
+    # What a dispersion study varies; 1 everywhere is the nominal model.
+    density_factor: float = field(default=1.0, metadata=_rng(0.01, 100, unit=""))  # multiplies rho everywhere
+    scale_height_factor: float = field(default=1.0, metadata=_rng(0.1, 10, unit=""))  # multiplies H
+    strength_factor: float = field(default=1.0, metadata=_rng(0.01, 10, unit=""))  # actual / nominal sigma_u
+    safety_factor: float = field(default=1.0, metadata=_rng(1, 10, unit=""))  # sizing: F_max = sigma_u A / k
 
     def __post_init__(self):
         validate(self)
@@ -98,7 +92,20 @@ class Maneuver:
 
     @property
     def breaking_load_N(self) -> float:
-        return self.material_data.ultimate_strength_Pa * self.tether_area_m2
+        """sigma_u A with the material's actual strength (nominal times `strength_factor`)."""
+        return self.strength_factor * self.material_data.ultimate_strength_Pa * self.tether_area_m2
+
+    @property
+    def atmosphere(self):
+        """The body's atmosphere with this maneuver's density and scale-height factors applied."""
+        nominal = self.body.atmosphere
+        if self.density_factor == 1.0 and self.scale_height_factor == 1.0:
+            return nominal
+        return dataclasses.replace(
+            nominal,
+            density_ref_kg_m3=self.density_factor * nominal.density_ref_kg_m3,
+            scale_height_m=self.scale_height_factor * nominal.scale_height_m,
+        )
 
     def replace(self, **changes) -> Maneuver:
         return dataclasses.replace(self, **changes)
@@ -169,9 +176,6 @@ def validate(m: Maneuver) -> None:
         )
 
 
-# Presets ------------------------------------------------------------------------
-
-
 def _parse_value(text: str):
     """A --set value: TOML syntax when it parses (numbers, true/false, "text"), else text."""
     try:
@@ -203,80 +207,3 @@ def from_dict(data: dict) -> Maneuver:
         if FIELDS[key].type in ("float", float) and isinstance(value, int) and not isinstance(value, bool):
             values[key] = float(value)
     return Maneuver(**values)
-
-
-def resolve_preset_path(name_or_path: str | os.PathLike) -> Path:
-    path = Path(name_or_path)
-    if path.is_file():
-        return path
-    for candidate in (PRESET_DIR / f"{name_or_path}.toml", PRESET_DIR / str(name_or_path)):
-        if candidate.is_file():
-            return candidate
-    available = ", ".join(sorted(p.stem for p in PRESET_DIR.glob("*.toml")))
-    raise ParameterError("preset", f"no preset file or name {str(name_or_path)!r}; available: {available}")
-
-
-def load_preset(name_or_path: str | os.PathLike) -> Maneuver:
-    path = resolve_preset_path(name_or_path)
-    try:
-        data = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as exc:
-        raise ParameterError("preset", f"{path} is not valid TOML: {exc}") from None
-    except UnicodeDecodeError:
-        raise ParameterError("preset", f"{path} is not a text file") from None
-    try:
-        return from_dict(data)
-    except ParameterError as exc:
-        raise ParameterError(exc.field, f"{exc.args[0].split(': ', 1)[1]} (in {path})") from None
-    except TypeError as exc:
-        raise ParameterError("preset", f"{path}: {exc}") from None
-
-
-def list_presets() -> list[Maneuver]:
-    return [load_preset(p) for p in sorted(PRESET_DIR.glob("*.toml"))]
-
-
-def _toml_value(value) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, str):
-        escaped = value.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
-        return f'"{escaped}"'
-    if isinstance(value, float):
-        return repr(value)
-    return str(value)
-
-
-def to_toml(m: Maneuver) -> str:
-    return "".join(f"{key} = {_toml_value(value)}\n" for key, value in m.to_dict().items())
-
-
-def _read_umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-_UMASK = _read_umask()  # read once: os.umask is process-wide, not safe to flip from threads
-
-
-def atomic_write(path: str | os.PathLike, data: bytes | str) -> Path:
-    """Write to a temporary file beside `path`, then rename: never a half-written file."""
-    path = Path(path)
-    payload = data.encode() if isinstance(data, str) else data
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; a saved file should read like any other
-        with os.fdopen(fd, "wb") as handle:
-            handle.write(payload)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
-
-
-def save_preset(m: Maneuver, path: str | os.PathLike) -> Path:
-    return atomic_write(path, to_toml(m))

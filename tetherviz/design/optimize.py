@@ -1,4 +1,4 @@
-"""Minimum-mass optimisation of a maneuver (SPEC §2).
+"""Minimum-mass optimisation of a maneuver (docs/model.md, optimisation).
 
 Method:
 
@@ -32,15 +32,19 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq, minimize
 
-from .maneuver import ManeuverResult, SimulationError, simulate
-from .params import Maneuver, ParameterError, wrap_deg
+from ..core.errors import ParameterError, SimulationError, TetherVizError
+from ..core.maneuver import simulate
+from ..core.params import Maneuver, wrap_deg
+from ..core.result import ManeuverResult
+from .acceptance import CLEARANCE_SLACK_M, acceptable, shortfalls
+from .model import with_model
+from .sizing import sized_diameter
 from .trim import TrimError, trim_alpha0
 
 METHOD = ("COBYLA (scipy) on trimmed and sized maneuvers (alpha0 and diameter by Broyden root tracking), "
           "multi-start over alpha0 roots")
 E_TOLERANCE = 1e-9  # inner solve: |e_f - e_t|
 DIAMETER_RTOL = 1e-9  # inner solve: relative change of the diameter
-CLEARANCE_SLACK_M = 10.0  # a point counts as feasible this close below the clearance target
 MAX_ALPHA_STEP_DEG = 8.0  # largest Newton step: beyond it the tracked root is probably another branch
 INNER_ITERATIONS = 14
 NESTED_ATTEMPTS = 5  # points per start that may fall back to the nested solve before one is solved
@@ -51,7 +55,7 @@ RESTART_GAIN = 2e-3  # COBYLA stops early in the curved valley: restart while it
 RESTORATION_LEVELS = 8  # quarter scale heights searched for roots beyond the first level with any
 
 
-class OptimizationInterrupted(Exception):
+class OptimizationInterrupted(TetherVizError):
     """cancel() said stop: unwinds COBYLA from inside the objective; reaches the caller only
     when no point had been trimmed and sized yet."""
 
@@ -88,23 +92,11 @@ class Evaluation:
         return self.maneuver.tether_mass_kg if self.ok else math.inf
 
     def violations(self) -> dict:
-        if not self.ok:
-            return {"failed": self.error}
-        s, m = self.result.summary, self.maneuver
-        return {
-            "clearance_m": max(0.0, m.clearance_target_m - s.clearance_m),
-            "compression_N": max(0.0, -s.min_tension_N),
-            "e_miss": abs(s.e_final - m.target_eccentricity),
-            "impact": s.outcome == "surface impact",
-        }
+        return shortfalls(self.result) if self.ok else {"failed": self.error}
 
     @property
     def feasible(self) -> bool:
-        if not self.ok:
-            return False
-        v = self.violations()
-        return (v["clearance_m"] <= CLEARANCE_SLACK_M and v["compression_N"] == 0 and v["e_miss"] <= 1e-6
-                and not v["impact"])
+        return self.ok and acceptable(self.result, trimmed=True)
 
 
 @dataclass
@@ -144,16 +136,6 @@ def maneuver_kind(alpha_min_deg: float) -> str:
     return "vertical dumbbell" if abs(alpha_min_deg) < 20.0 else "inclined"
 
 
-def model_maneuver(maneuver: Maneuver, model: str, rods: int) -> Maneuver:
-    """The maneuver set up for the rigid model or the flexible one with `rods` rods."""
-    if model == "rigid":
-        return maneuver.replace(rods=1, spring="locked", auto_size=False)
-    if model != "flexible":
-        raise ParameterError("model", f"{model!r} is not one of rigid, flexible")
-    spring = maneuver.spring if maneuver.spring != "locked" else "unstretched"
-    return maneuver.replace(rods=rods, spring=spring, auto_size=False)
-
-
 class _Problem:
     """The start's maneuver in scaled variables: flies, trims and sizes it, and counts the flights."""
 
@@ -164,8 +146,7 @@ class _Problem:
         self.spin0 = base.spin_rate_rad_s
         self.length0 = base.tether_length_m
         self.rp0 = base.periapsis_radius_m
-        self.scale_height = base.body.atmosphere.scale_height_m
-        self.strength = base.material_data.ultimate_strength_Pa
+        self.scale_height = base.atmosphere.scale_height_m
         self.simulations = 0
         self.simulate_s = 0.0
 
@@ -196,8 +177,9 @@ class _Problem:
             tether_diameter_m=float(diameter_m),
         )
 
-    def sized_diameter(self, result: ManeuverResult) -> float:
-        return math.sqrt(4.0 * result.summary.max_tension_N / (math.pi * self.strength))
+    @staticmethod
+    def sized_diameter(result: ManeuverResult) -> float:
+        return sized_diameter(result.maneuver, result.summary.max_tension_N)
 
     def residual(self, result: ManeuverResult) -> np.ndarray:
         """(e_f - e_t, ln d_sized - ln d): both zero at a trimmed and sized maneuver."""
@@ -357,7 +339,7 @@ def _restore(maneuver: Maneuver, problem: _Problem) -> list:
             level_roots = trim_alpha0(current, simulate_fn=problem.fly).roots
             roots += level_roots
             levels_with_roots += 1
-            if any(_acceptable(r.result) for r in level_roots):
+            if any(acceptable(r.result) for r in level_roots):
                 break
         except TrimError:
             if levels_with_roots:
@@ -374,12 +356,6 @@ def _restore(maneuver: Maneuver, problem: _Problem) -> list:
     if not roots:
         raise TrimError("periapsis_radius_m: no alpha0 reaches e_t within 10 scale heights of the start")
     return roots
-
-
-def _acceptable(result: ManeuverResult) -> bool:
-    s, m = result.summary, result.maneuver
-    return (s.outcome == "captured" and s.min_tension_N >= 0
-            and s.clearance_m >= m.clearance_target_m - CLEARANCE_SLACK_M)
 
 
 def _start_roots(roots: list, max_starts: int) -> list:
@@ -402,65 +378,45 @@ def _start_roots(roots: list, max_starts: int) -> list:
     return (firsts + others)[:max_starts]
 
 
-def optimize(
-    maneuver: Maneuver,
-    model: str = "rigid",
-    rods: int = 3,
-    progress: Callable[[Progress], None] | None = None,
-    cancel: Callable[[], bool] | None = None,
-    max_evaluations: int = 200,
-    max_starts: int = MAX_STARTS,
-    time_budget_s: float | None = None,
-    simulate_fn=simulate,
-) -> OptimizationResult:
-    """Minimise tether mass over [alpha0, spin, R_p, l] (SPEC §2); see the module docstring.
+class _Log:
+    """Every evaluation of one optimize() call, the progress reports and the time budget."""
 
-    `max_evaluations` bounds each start's COBYLA run, `max_starts` the number of starts,
-    `time_budget_s` the whole call.
-    Returns the lightest feasible point found, or when none is feasible the least violating
-    one, with `message` saying why it stopped: "converged", "infeasible: ...",
-    "not converged", "budget exhausted" or "interrupted" (cancel() or Ctrl-C). Raises
-    OptimizationInterrupted when stopped before any point was trimmed and sized, and
-    TrimError when no start point reaches e_t.
-    """
-    started = time.perf_counter()
-    base = model_maneuver(maneuver, model, rods)
-    problem = _Problem(base, simulate_fn, cancel)
-    all_evaluations: list[Evaluation] = []
-    runs: list[StartRun] = []
-    stop_reason = ""
+    def __init__(self, problem: _Problem, progress, time_budget_s: float | None):
+        self.problem, self.progress, self.time_budget_s = problem, progress, time_budget_s
+        self.started = time.perf_counter()
+        self.evaluations: list[Evaluation] = []
 
-    def best_so_far() -> Evaluation | None:
-        feasible = [e for e in all_evaluations if e.feasible]
+    def elapsed_s(self) -> float:
+        return time.perf_counter() - self.started
+
+    def best(self) -> Evaluation | None:
+        """The lightest feasible point, or when none is feasible the least violating one."""
+        feasible = [e for e in self.evaluations if e.feasible]
         if feasible:
             return min(feasible, key=lambda e: e.mass_kg)
-        solved = [e for e in all_evaluations if e.ok]
-        return min(solved, key=lambda e: _violation_score(e), default=None)
+        return min((e for e in self.evaluations if e.ok), key=_violation_score, default=None)
 
-    try:
-        roots = _restore(base, problem)
-    except KeyboardInterrupt:
-        raise OptimizationInterrupted("interrupted while looking for a start point") from None
-    restoration_s = time.perf_counter() - started
-    starts = _start_roots(roots, max_starts)
-    if not starts:
-        raise TrimError("alpha0_deg: every alpha0 root at the start hits the surface")
-
-    def record(ev: Evaluation, start: int):
-        all_evaluations.append(ev)
-        if progress is not None:
-            best = best_so_far()
-            progress(Progress(
-                len(all_evaluations), problem.simulations, best.mass_kg if best is not None and best.feasible else None,
-                ev.violations(), time.perf_counter() - started, start, len(starts),
+    def record(self, ev: Evaluation, start: int, starts: int):
+        self.evaluations.append(ev)
+        if self.progress is not None:
+            best = self.best()
+            self.progress(Progress(
+                len(self.evaluations), self.problem.simulations,
+                best.mass_kg if best is not None and best.feasible else None,
+                ev.violations(), self.elapsed_s(), start, starts,
             ))
-        if time_budget_s is not None and time.perf_counter() - started > time_budget_s:
+        if self.time_budget_s is not None and self.elapsed_s() > self.time_budget_s:
             raise _TimeBudgetExhausted
 
+
+def _run_starts(problem: _Problem, starts: list, max_evaluations: int, log: _Log) -> tuple[list[StartRun], str]:
+    """One COBYLA run per start root; returns the runs and why the whole call stopped early ("" if it did not)."""
+    runs: list[StartRun] = []
     for index, root in enumerate(starts, 1):
         seed = Evaluation(problem.point_of(root.result.maneuver), root.result.maneuver, root.result, np.eye(2))
-        branch = _Branch(problem, seed, max_evaluations, functools.partial(record, start=index))
-        message = "budget exhausted"
+        branch = _Branch(problem, seed, max_evaluations,
+                         functools.partial(log.record, start=index, starts=len(starts)))
+        message, stop_reason = "budget exhausted", ""
         try:
             message = branch.minimise()
         except _StartBudgetExhausted:
@@ -473,32 +429,74 @@ def optimize(
         runs.append(StartRun(root.alpha0_deg, s.alpha_min_deg, maneuver_kind(s.alpha_min_deg), branch.best(),
                              len(branch.points), message))
         if stop_reason:
-            break
+            return runs, stop_reason
+    return runs, ""
 
-    best = best_so_far()
+
+def _conclusion(best: Evaluation, runs: list[StartRun], stop_reason: str) -> str:
+    if stop_reason:
+        return stop_reason + ("" if best.feasible else "; no feasible point yet")
+    if not best.feasible:
+        return "infeasible: " + _why_infeasible(best)
+    winner = next((r for r in runs if r.best is best), None)
+    return winner.message if winner else "converged"
+
+
+def _as_preset(best: Evaluation, base: Maneuver, start: Maneuver) -> Maneuver:
+    """The optimum named and described as a preset that says where it came from."""
+    model_label = f"flexible, {base.rods} rods" if base.model == "flexible" else "rigid"
+    return best.maneuver.replace(
+        name=f"{base.name.split(' (optimised')[0]} (optimised, {model_label})",
+        description=f"Minimum-mass maneuver found by tetherviz optimize: {METHOD}. Started from: {start.name}.",
+    )
+
+
+def optimize(
+    maneuver: Maneuver,
+    model: str = "rigid",
+    rods: int = 3,
+    progress: Callable[[Progress], None] | None = None,
+    cancel: Callable[[], bool] | None = None,
+    max_evaluations: int = 200,
+    max_starts: int = MAX_STARTS,
+    time_budget_s: float | None = None,
+    simulate_fn=simulate,
+) -> OptimizationResult:
+    """Minimise tether mass over [alpha0, spin, R_p, l]; see the module docstring.
+
+    `max_evaluations` bounds each start's COBYLA run, `max_starts` the number of starts,
+    `time_budget_s` the whole call.
+    Returns the lightest feasible point found, or when none is feasible the least violating
+    one, with `message` saying why it stopped: "converged", "infeasible: ...",
+    "not converged", "budget exhausted" or "interrupted" (cancel() or Ctrl-C). Raises
+    OptimizationInterrupted when stopped before any point was trimmed and sized, and
+    TrimError when no start point reaches e_t.
+    """
+    base = with_model(maneuver, model, rods).replace(auto_size=False)
+    problem = _Problem(base, simulate_fn, cancel)
+    log = _Log(problem, progress, time_budget_s)
+    try:
+        roots = _restore(base, problem)
+    except KeyboardInterrupt:
+        raise OptimizationInterrupted("interrupted while looking for a start point") from None
+    restoration_s = log.elapsed_s()
+    starts = _start_roots(roots, max_starts)
+    if not starts:
+        raise TrimError("alpha0_deg: every alpha0 root at the start hits the surface")
+    runs, stop_reason = _run_starts(problem, starts, max_evaluations, log)
+    best = log.best()
     if best is None and stop_reason == "interrupted":
         raise OptimizationInterrupted("interrupted before any point was trimmed and sized")
     if best is None:
-        raise TrimError("no point could be trimmed and sized: " + "; ".join(sorted({e.error for e in all_evaluations})))
-    if stop_reason:
-        message = stop_reason + ("" if best.feasible else "; no feasible point yet")
-    elif not best.feasible:
-        message = "infeasible: " + _why_infeasible(best)
-    else:
-        winner = next((r for r in runs if r.best is best), None)
-        message = winner.message if winner else "converged"
-    model_label = f"flexible, {base.rods} rods" if base.model == "flexible" else "rigid"
-    optimum = best.maneuver.replace(
-        name=f"{base.name.split(' (optimised')[0]} (optimised, {model_label})",
-        description=f"Minimum-mass maneuver found by tetherviz optimize: {METHOD}. Started from: {maneuver.name}.",
-    )
-    elapsed = time.perf_counter() - started
+        raise TrimError("no point could be trimmed and sized: " + "; ".join(sorted({e.error for e in log.evaluations})))
+    message = _conclusion(best, runs, stop_reason)
+    elapsed = log.elapsed_s()
     return OptimizationResult(
-        maneuver=optimum,
+        maneuver=_as_preset(best, base, maneuver),
         result=best.result,
         converged=message == "converged",
         message=message,
-        evaluations=len(all_evaluations),
+        evaluations=len(log.evaluations),
         simulations=problem.simulations,
         start=maneuver,
         elapsed_s=elapsed,

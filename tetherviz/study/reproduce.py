@@ -14,12 +14,12 @@ from datetime import UTC, datetime
 
 import numpy as np
 
-from ._version import __version__
-from .dynamics import build_system
-from .maneuver import ManeuverResult, simulate
-from .optimize import METHOD, OptimizationInterrupted, maneuver_kind, optimize
-from .params import Maneuver, load_preset
-from .trim import TrimError
+from .._version import __version__
+from ..core.dynamics import build_system
+from ..core.maneuver import ManeuverResult, simulate
+from ..design.optimize import METHOD, OptimizationInterrupted, maneuver_kind, optimize
+from ..core.params import Maneuver, load_preset
+from ..design.trim import TrimError
 
 CASES = ("mars-matched", "mars-unmatched", "jupiter-matched", "jupiter-unmatched")
 PASS_FRACTION = 0.01  # "during the pass": dynamic pressure at the probe above 1 % of its peak

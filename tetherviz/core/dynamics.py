@@ -1,9 +1,10 @@
 """The tether system of a maneuver: mass properties, quadrature, initial state, right-hand side.
 
-This is the friendly layer over the numba kernels in `_dynamics`: it turns a `Maneuver`
+This is the only layer that talks to the numba kernels in `_kernels`: it turns a `Maneuver`
 into the flat parameter vector, chooses the Gauss-Legendre rule, builds the initial state
-on the inbound hyperbola, and integrates and measures it (energy, angular momentum). The
-independent check of the fast path is `tetherviz.reference`, a rigid model on solve_ivp.
+on the inbound hyperbola, advances it, recovers forces from it and measures it (energy,
+angular momentum). The independent check of the fast path is `tetherviz.core.reference`, a
+rigid model on solve_ivp.
 """
 
 from __future__ import annotations
@@ -13,11 +14,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _dynamics as core
+from . import _kernels as core
 from .kepler import hyperbola_state
 from .params import Maneuver
 
 QUADRATURE_TOLERANCE = 1e-10
+MAX_STEPS = 10_000_000  # accepted and rejected steps of one integrate call
 
 
 def gauss_legendre_01(points: int):
@@ -88,17 +90,44 @@ class TetherSystem:
             scale[2 * n - 1] = 1e-4 * length
         return scale
 
+    def advance(self, t: float, y: np.ndarray, h: float, t_stop: float, out_times: np.ndarray, out_states: np.ndarray,
+                done: int, tolerance: float, exit_radius_m: float = math.inf, exit_after_s: float = math.inf,
+                max_steps: int = MAX_STEPS) -> tuple[int, float, float, int]:
+        """Integrate from (t, y) to t_stop, storing states at out_times[done:]; y is updated in place.
+
+        Stops early when the centre of mass climbs back through `exit_radius_m` after
+        `exit_after_s`, or at surface impact. Returns (status, t, next step size, outputs done).
+        """
+        return core.integrate(
+            t, y, h, t_stop, out_times, out_states, done, self.par, self.n_rods, self.spring_free, self.nodes,
+            self.weights, tolerance, self.state_scale(), exit_radius_m, exit_after_s, max_steps,
+        )
+
+    def recover(self, states: np.ndarray, subdivisions: int, sub_nodes: np.ndarray, sub_weights: np.ndarray) -> dict:
+        """Kinematics and internal forces for every row of `states` (see `_kernels.recover_frame`)."""
+        frames = len(states)
+        out = {
+            "joints": np.empty((frames, self.n_rods + 1, 2)),
+            "ends": np.empty((frames, core.N_ENDS, 2)),
+            "tension_profile": np.empty((frames, self.n_rods * subdivisions + 1)),
+            "hinge_force": np.empty((frames, self.n_rods - 1, 2)),
+            "accelerations": np.empty((frames, self.n_dof)),
+        }
+        core.recover_frames(
+            np.ascontiguousarray(states), self.par, self.n_rods, self.spring_free, self.nodes, self.weights,
+            sub_nodes, sub_weights, subdivisions, out["joints"], out["ends"], out["tension_profile"],
+            out["hinge_force"], out["accelerations"],
+        )
+        return out
+
     def integrate(self, y0: np.ndarray, times: np.ndarray, tolerance: float) -> np.ndarray:
         """States at `times` (times[0] is the start), with no exit event: for physics checks."""
         y = np.array(y0, dtype=float)
         out_times = np.array(times, dtype=float)
         states = np.empty((len(out_times), len(y)))
         states[0] = y
-        status, t, _, done = core.integrate(
-            float(out_times[0]), y, 1.0, float(out_times[-1]), out_times, states, 1, self.par, self.n_rods,
-            self.spring_free, self.nodes, self.weights, tolerance, self.state_scale(), math.inf, math.inf,
-            10_000_000, core._A, core._B, core._E,
-        )
+        status, t, _, done = self.advance(float(out_times[0]), y, 1.0, float(out_times[-1]), out_times, states, 1,
+                                          tolerance)
         if status not in (core.RUNNING, core.EXITED) or done < len(out_times):
             raise RuntimeError(f"integration stopped at t = {t} s with status {status}")
         return states
@@ -165,7 +194,7 @@ def _cross(a, b) -> float:
 def build_system(m: Maneuver, spring_free: bool | None = None, quadrature_points: int | None = None) -> TetherSystem:
     body = m.body
     mat = m.material_data
-    atm = body.atmosphere
+    atm = m.atmosphere
     n_rods = m.rods
     free = (m.spring != "locked") if spring_free is None else spring_free
     rod_length = m.tether_length_m / n_rods

@@ -1,15 +1,17 @@
-"""Tether sizing (SPEC §1.6): the diameter that makes the tether just strong enough."""
+"""Tether sizing: the diameter that makes the tether just strong enough (docs/model.md, sizing)."""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
 
-from .maneuver import ManeuverResult, simulate
-from .params import Maneuver
+from ..core.errors import TetherVizError
+from ..core.maneuver import simulate
+from ..core.params import Maneuver
+from ..core.result import ManeuverResult
 
 
-class SizingError(RuntimeError):
+class SizingError(TetherVizError, RuntimeError):
     """The fixed-point iteration on the diameter did not converge."""
 
 
@@ -26,14 +28,20 @@ class SizingResult:
         return self.maneuver.tether_diameter_m
 
 
+def sized_diameter(maneuver: Maneuver, max_tension_N: float) -> float:
+    """The diameter whose nominal strength carries `max_tension_N` times the safety factor:
+    A = k F_max / sigma_u (k = 1 as published)."""
+    strength = maneuver.material_data.ultimate_strength_Pa
+    return math.sqrt(4.0 * maneuver.safety_factor * max_tension_N / (math.pi * strength))
+
+
 def size_tether(maneuver: Maneuver, rtol: float = 1e-6, max_iterations: int = 40, simulate_fn=simulate) -> SizingResult:
-    """Iterate A = F_max(A) / sigma_u, with no safety factor.
+    """Iterate A = k F_max(A) / sigma_u to a fixed point.
 
     The tether's mass, drag and (flexible model) spring constants change with A, which
     changes F_max; the map is a contraction in every published case (2-4 iterations to 1e-6).
     Raises SizingError when it diverges or does not settle within `max_iterations`.
     """
-    strength = maneuver.material_data.ultimate_strength_Pa
     current = maneuver.replace(auto_size=False)
     diameters = [current.tether_diameter_m]
     for iteration in range(1, max_iterations + 1):
@@ -41,7 +49,7 @@ def size_tether(maneuver: Maneuver, rtol: float = 1e-6, max_iterations: int = 40
         f_max = result.summary.max_tension_N
         if not (f_max > 0 and math.isfinite(f_max)):
             raise SizingError(f"tether_diameter_m: F_max = {f_max} N at iteration {iteration}; cannot size")
-        diameter = math.sqrt(4.0 * f_max / (math.pi * strength))
+        diameter = sized_diameter(current, f_max)
         if not 0 < diameter <= 0.1:
             raise SizingError(
                 f"tether_diameter_m: sizing diverged (diameter {diameter * 1e3:.3g} mm at iteration {iteration}, "
@@ -55,3 +63,15 @@ def size_tether(maneuver: Maneuver, rtol: float = 1e-6, max_iterations: int = 40
         if iteration >= 3 and abs(diameters[-1] - diameters[-2]) > abs(diameters[-2] - diameters[-3]) * 1.5:
             raise SizingError(f"tether_diameter_m: sizing diverges (diameters {[f'{d * 1e3:.4f}' for d in diameters]} mm)")
     raise SizingError(f"tether_diameter_m: sizing did not converge in {max_iterations} iterations")
+
+
+def fly(maneuver: Maneuver, **simulate_options) -> ManeuverResult:
+    """Fly a maneuver as its preset means it: sized first when `auto_size` is set.
+
+    `simulate_options` (streaming, cancel, tolerance) go to the flight that is returned; a
+    `cancel` also stops the sizing flights.
+    """
+    if maneuver.auto_size:
+        cancel = simulate_options.get("cancel")
+        maneuver = size_tether(maneuver, simulate_fn=lambda m: simulate(m, cancel=cancel)).maneuver
+    return simulate(maneuver, **simulate_options)

@@ -1,12 +1,14 @@
-"""`tetherviz optimize` and `tetherviz reproduce`: registered into the CLI by one line."""
+"""`tetherviz optimize` and `tetherviz reproduce`: minimum-mass design and the published study."""
 
 from __future__ import annotations
 
 import sys
 import time
 
-from .cli import CommandError, _maneuver_from_args, _print_json, summary_dict
-from .params import atomic_write, save_preset
+from ..core.files import atomic_write
+from ..core.presets import save_preset
+from ..design.optimize import METHOD, OptimizationInterrupted, optimize
+from ._common import CommandError, maneuver_from_args, print_json, summary_dict
 
 OPTIMUM_KEYS = (
     "tether_mass_kg", "tether_length_m", "diameter_m", "spin_rate_rad_s", "periapsis_radius_m", "alpha0_deg",
@@ -61,9 +63,7 @@ def optimum_dict(opt) -> dict:
 
 
 def cmd_optimize(args):
-    from .optimize import METHOD, OptimizationInterrupted, optimize
-
-    maneuver = _maneuver_from_args(args)
+    maneuver = maneuver_from_args(args)
     model = args.model or ("flexible" if args.rods and args.rods > 1 else "rigid")
     rods = args.rods or (maneuver.rods if maneuver.rods > 1 else 3)
     reporter = _TerminalProgress()
@@ -79,7 +79,7 @@ def cmd_optimize(args):
     if args.output:
         save_preset(opt.maneuver, args.output)
     if args.json:
-        _print_json(optimum_dict(opt))
+        print_json(optimum_dict(opt))
         return
     s, m = opt.result.summary, opt.maneuver
     print(f"{opt.message}: {opt.evaluations} points, {opt.simulations} maneuvers flown in {opt.elapsed_s:.1f} s")
@@ -101,7 +101,7 @@ def cmd_optimize(args):
 
 
 def cmd_reproduce(args):
-    from .reproduce import build_report
+    from ..study.reproduce import build_report
 
     started = time.perf_counter()
     report = build_report(log=lambda text: print(text, file=sys.stderr, flush=True))
@@ -113,7 +113,7 @@ def cmd_reproduce(args):
 
 
 def register(sub):
-    p = sub.add_parser("optimize", help="find the minimum-mass maneuver (SPEC §2) near a preset")
+    p = sub.add_parser("optimize", help="find the minimum-mass maneuver near a preset (docs/model.md, optimisation)")
     p.add_argument("preset", help="preset file or name (see presets/); its spin, periapsis and length start the search")
     p.add_argument("--model", choices=("rigid", "flexible"),
                    help="tether model (default rigid, flexible with --rods > 1)")
@@ -125,6 +125,6 @@ def register(sub):
     p.add_argument("-o", "--output", metavar="OUT.toml", help="write the optimum as a preset")
     p.set_defaults(func=cmd_optimize)
 
-    p = sub.add_parser("reproduce", help="reproduce the published study (SPEC §3.3-3.4) as one Markdown report")
+    p = sub.add_parser("reproduce", help="reproduce the published study (Optimal Mass Flexible Tethers for Aerobraking Maneuvers) as one Markdown report")
     p.add_argument("-o", "--output", metavar="REPORT.md", help="write the report here (default: print it)")
     p.set_defaults(func=cmd_reproduce)

@@ -9,7 +9,7 @@ bar: one code path for both models.
 The equations are Lagrange's, M(q) q'' = Q(q, q') - h(q, q'), with the mass matrix and the
 velocity-product terms of uniform rods in closed form, and gravity and drag integrated along
 every rod by Gauss-Legendre quadrature (their generalised forces by virtual work).
-Everything here is numba-compiled and works on flat float arrays; `tetherviz.dynamics`
+Everything here is numba-compiled and works on flat float arrays; `tetherviz.core.dynamics`
 is the friendly layer above it.
 """
 
@@ -25,8 +25,12 @@ MU, RHO_REF, R_REF, SCALE_HEIGHT, M_ORBITER, M_PROBE, M_ROD, L_ROD, LINEAR_DENSI
 DRAG_ORBITER, DRAG_PROBE, DRAG_PER_LENGTH, K_SPRING, C_SPRING, R_PLANET = range(9, 15)
 N_PAR = 15
 
-# Dormand-Prince 5(4) tableau.
-_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
+# Rows of the `ends` array that `recover_frame` fills, each a planar vector.
+(END_ORBITER_POSITION, END_ORBITER_VELOCITY, END_PROBE_VELOCITY, END_FORCE_ON_ORBITER, END_FORCE_ON_PROBE,
+ END_DRAG_ON_ORBITER, END_DRAG_ON_PROBE, END_CM_POSITION, END_CM_VELOCITY) = range(9)
+N_ENDS = 9
+
+# Dormand-Prince 5(4) tableau (the stage times are implicit: the equations are autonomous).
 _A = np.array(
     [
         [0, 0, 0, 0, 0, 0],
@@ -306,28 +310,28 @@ def lowest_radius(y, par, n_rods, spring_free):
 
 
 @njit(cache=True)
-def _dp_step(y, h, k, ytmp, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, A, B, E, ynew, err):
+def _dp_step(y, h, k, ytmp, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, ynew, err):
     """One Dormand-Prince step from y (k[0] holds f(y)); fills ynew, err and k[6] = f(ynew)."""
     m = y.shape[0]
     for stage in range(1, 7):
         for i in range(m):
             acc = y[i]
             for j in range(stage):
-                acc += h * A[stage, j] * k[j, i]
+                acc += h * _A[stage, j] * k[j, i]
             ytmp[i] = acc
         derivative(ytmp, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, k[stage])
     for i in range(m):
         ynew[i] = ytmp[i]  # stage 7 is evaluated at the 5th-order solution (FSAL)
         e = 0.0
         for j in range(7):
-            e += E[j] * k[j, i]
+            e += _E[j] * k[j, i]
         err[i] = h * e
 
 
 @njit(cache=True)
 def integrate(
     t, y, h, t_stop, out_times, out_states, n_out_done, par, n_rods, spring_free, nodes, weights,
-    tol, scale, exit_radius, t_min_exit, max_steps, A, B, E,
+    tol, scale, exit_radius, t_min_exit, max_steps,
 ):
     """Adaptive Dormand-Prince 5(4) from (t, y) up to t_stop, landing exactly on every output time.
 
@@ -357,7 +361,7 @@ def integrate(
         landing = h_try >= target - t - 1e-12 * max(1.0, abs(t))
         if landing:
             h_try = target - t
-        _dp_step(y, h_try, k, ytmp, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, A, B, E, ynew, err)
+        _dp_step(y, h_try, k, ytmp, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, ynew, err)
         norm = 0.0
         for i in range(m):
             sc = tol * max(abs(y[i]), abs(ynew[i]), scale[i])
@@ -384,7 +388,7 @@ def integrate(
             hs = h_try
             for _ in range(60):
                 hs = hb - gb * (hb - ha) / (gb - ga)
-                _dp_step(ysave, hs, k, ytmp, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, A, B, E, ynew, err)
+                _dp_step(ysave, hs, k, ytmp, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, ynew, err)
                 xs, ys, _, _ = centre_of_mass(ynew, par, n_rods, spring_free)
                 gs = math.hypot(xs, ys) - exit_radius
                 if abs(gs) < 1e-6:
@@ -424,10 +428,10 @@ def recover_frame(
 ):
     """Kinematics and internal forces at one instant.
 
-    Fills joints (N+1, 2) [probe end of rod 1 .. orbiter end of rod N], ends (9, 2)
-    [orbiter pos, orbiter vel, probe vel, force of tether on orbiter, force on probe,
-    drag on orbiter, drag on probe, centre-of-mass pos, centre-of-mass vel], the tension along the tether at N*subdivisions+1
-    stations, the internal force vector at every hinge (N-1, 2), and q''.
+    Fills joints (N+1, 2) [probe end of rod 1 .. orbiter end of rod N], ends (N_ENDS, 2) (rows
+    named END_*: end-mass kinematics, the tether's force on each end mass, drag, centre of mass),
+    the tension along the tether at N*subdivisions+1 stations, the internal force vector at every
+    hinge (N-1, 2), and q''.
     """
     n = n_dof(n_rods, spring_free)
     N = n_rods
@@ -446,15 +450,15 @@ def recover_frame(
     ax, ay = qdd_out[0], qdd_out[1]
     nx = par[M_PROBE] * ax - pl[0]
     ny = par[M_PROBE] * ay - pl[1]
-    ends[4, 0] = nx
-    ends[4, 1] = ny
+    ends[END_FORCE_ON_PROBE, 0] = nx
+    ends[END_FORCE_ON_PROBE, 1] = ny
     bx, by, bvx, bvy = y[0], y[1], y[n], y[n + 1]
     speed = math.hypot(bvx, bvy)
     rho = par[RHO_REF] * math.exp(-(math.hypot(bx, by) - par[R_REF]) / par[SCALE_HEIGHT])
-    ends[6, 0] = -par[DRAG_PROBE] * rho * speed * bvx
-    ends[6, 1] = -par[DRAG_PROBE] * rho * speed * bvy
-    ends[2, 0] = bvx
-    ends[2, 1] = bvy
+    ends[END_DRAG_ON_PROBE, 0] = -par[DRAG_PROBE] * rho * speed * bvx
+    ends[END_DRAG_ON_PROBE, 1] = -par[DRAG_PROBE] * rho * speed * bvy
+    ends[END_PROBE_VELOCITY, 0] = bvx
+    ends[END_PROBE_VELOCITY, 1] = bvy
     joints[0, 0] = bx
     joints[0, 1] = by
     station = 0
@@ -516,17 +520,17 @@ def recover_frame(
         aoy = ay + sdd * s + 2.0 * sd * thd * c + st * (thdd * c - thd * thd * s)
     else:
         ox, oy, ovx, ovy, aox, aoy = bx, by, bvx, bvy, ax, ay
-    ends[0, 0] = ox
-    ends[0, 1] = oy
-    ends[1, 0] = ovx
-    ends[1, 1] = ovy
-    ends[3, 0] = par[M_ORBITER] * aox - ol[0]
-    ends[3, 1] = par[M_ORBITER] * aoy - ol[1]
+    ends[END_ORBITER_POSITION, 0] = ox
+    ends[END_ORBITER_POSITION, 1] = oy
+    ends[END_ORBITER_VELOCITY, 0] = ovx
+    ends[END_ORBITER_VELOCITY, 1] = ovy
+    ends[END_FORCE_ON_ORBITER, 0] = par[M_ORBITER] * aox - ol[0]
+    ends[END_FORCE_ON_ORBITER, 1] = par[M_ORBITER] * aoy - ol[1]
     speed = math.hypot(ovx, ovy)
     rho = par[RHO_REF] * math.exp(-(math.hypot(ox, oy) - par[R_REF]) / par[SCALE_HEIGHT])
-    ends[5, 0] = -par[DRAG_ORBITER] * rho * speed * ovx
-    ends[5, 1] = -par[DRAG_ORBITER] * rho * speed * ovy
-    ends[7, 0], ends[7, 1], ends[8, 0], ends[8, 1] = centre_of_mass(y, par, N, spring_free)
+    ends[END_DRAG_ON_ORBITER, 0] = -par[DRAG_ORBITER] * rho * speed * ovx
+    ends[END_DRAG_ON_ORBITER, 1] = -par[DRAG_ORBITER] * rho * speed * ovy
+    ends[END_CM_POSITION, 0], ends[END_CM_POSITION, 1], ends[END_CM_VELOCITY, 0], ends[END_CM_VELOCITY, 1] = centre_of_mass(y, par, N, spring_free)
 
 
 @njit(cache=True)

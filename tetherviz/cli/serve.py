@@ -4,11 +4,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..core.presets import load_preset
+from ..explorer import DEFAULT_PRESET
+from ._common import CommandError
+
 
 def cmd_serve(args) -> None:
-    from ..cli import CommandError
-    from ..params import load_preset
-    from . import serve
+    from ..explorer import serve  # viser loads on first use
 
     if args.replay is not None:
         if not Path(args.replay).is_file():
@@ -23,8 +25,6 @@ def cmd_serve(args) -> None:
 
 
 def register(sub) -> None:
-    from . import DEFAULT_PRESET
-
     p = sub.add_parser("serve", help="start the browser explorer (prints its URL)")
     p.add_argument("--preset", default=DEFAULT_PRESET, help=f"preset to open (default {DEFAULT_PRESET})")
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1: this machine only)")

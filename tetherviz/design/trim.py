@@ -1,4 +1,4 @@
-"""Trim (SPEC §2): the tether angle at the start, alpha0, that gives the target eccentricity.
+"""Trim: the tether angle at the start, alpha0, that gives the target eccentricity.
 
 e_f(alpha0) is periodic and usually has several roots (inclined and dumbbell maneuvers,
 and roots where the tether goes slack). `trim_alpha0` scans a grid of alpha0, refines
@@ -6,8 +6,8 @@ every sign change with Brent's method and returns all roots with their maneuvers
 
 Which root is chosen:
 1. when `alpha_min_deg` is requested, the root whose alpha at closest approach is nearest;
-2. otherwise the *acceptable* root (no compression, no impact, clearance at least the
-   target) with the smallest F_max, i.e. the lightest tether; if none is acceptable, the
+2. otherwise the *acceptable* root (`acceptance.acceptable`: captured, no compression, no
+   impact, clearance met) with the smallest F_max, i.e. the lightest tether; if none is acceptable, the
    root with the largest minimum tension.
 """
 
@@ -19,11 +19,14 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
-from .maneuver import ManeuverResult, simulate
-from .params import Maneuver, wrap_deg
+from ..core.errors import TetherVizError
+from ..core.params import Maneuver, wrap_deg
+from ..core.result import ManeuverResult
+from .acceptance import acceptable
+from .sizing import fly
 
 
-class TrimError(RuntimeError):
+class TrimError(TetherVizError, RuntimeError):
     """No alpha0 reaches the target eccentricity."""
 
 
@@ -34,8 +37,7 @@ class TrimRoot:
 
     @property
     def acceptable(self) -> bool:
-        s = self.result.summary
-        return s.outcome == "captured" and s.clearance_m >= self.result.maneuver.clearance_target_m
+        return acceptable(self.result)
 
 
 @dataclass
@@ -56,7 +58,7 @@ def trim_alpha0(
     alpha_min_deg: float | None = None,
     grid_points: int = 24,
     xtol_deg: float = 1e-7,
-    simulate_fn=simulate,
+    simulate_fn=fly,
     progress=None,
 ) -> TrimResult:
     target = maneuver.target_eccentricity

@@ -1,0 +1,107 @@
+"""From integrator states to the columns of a `History`: kinematics and forces, chunk by chunk."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from . import _kernels as kernels
+from .dynamics import TetherSystem, gauss_legendre_01
+from .environment import G0
+from .params import wrap_deg
+from .result import History
+
+PROFILE_STATIONS = 16  # tension is evaluated at >= this many stations along the tether
+
+
+def _turned(directions):
+    """Unit vectors turned +90 degrees: the positive normal direction."""
+    return np.stack([-directions[:, 1], directions[:, 0]], axis=-1)
+
+
+class Recovery:
+    """Turns integrator states into history columns, chunk by chunk."""
+
+    def __init__(self, system: TetherSystem):
+        self.system = system
+        self.subdivisions = max(1, math.ceil(PROFILE_STATIONS / system.n_rods))
+        self.sub_nodes, self.sub_weights = gauss_legendre_01(4)
+        self.columns: dict[str, list[np.ndarray]] = {}
+
+    def add(self, times: np.ndarray, states: np.ndarray):
+        s = self.system
+        m = s.maneuver
+        frames = len(times)
+        n_rods = s.n_rods
+        recovered = s.recover(states, self.subdivisions, self.sub_nodes, self.sub_weights)
+        joints, ends, profile, hinge = (recovered[k] for k in ("joints", "ends", "tension_profile", "hinge_force"))
+        cm_pos, cm_vel = ends[:, kernels.END_CM_POSITION], ends[:, kernels.END_CM_VELOCITY]
+        phi = np.arctan2(cm_pos[:, 1], cm_pos[:, 0])
+        n = s.n_dof
+        probe = states[:, 0:2]
+        orbiter = ends[:, kernels.END_ORBITER_POSITION]
+        rod_dirs = np.stack([np.cos(states[:, 2 : 2 + n_rods]), np.sin(states[:, 2 : 2 + n_rods])], axis=-1)
+        first, last = rod_dirs[:, 0], rod_dirs[:, -1]
+        force_orbiter, force_probe = ends[:, kernels.END_FORCE_ON_ORBITER], ends[:, kernels.END_FORCE_ON_PROBE]
+        drag_orbiter, drag_probe = ends[:, kernels.END_DRAG_ON_ORBITER], ends[:, kernels.END_DRAG_ON_PROBE]
+        if n_rods > 1:
+            bisector = rod_dirs[:, :-1] + rod_dirs[:, 1:]
+            bisector /= np.linalg.norm(bisector, axis=-1, keepdims=True)
+            hinge_tension = np.sum(hinge * bisector, axis=-1)
+            hinge_normal = hinge[..., 1] * bisector[..., 0] - hinge[..., 0] * bisector[..., 1]
+        else:
+            hinge_tension = hinge_normal = np.empty((frames, 0))
+        body = m.body
+        atm = m.atmosphere
+        r_probe = np.hypot(probe[:, 0], probe[:, 1])
+        r_orbiter = np.hypot(orbiter[:, 0], orbiter[:, 1])
+        density_probe = atm.density_ref_kg_m3 * np.exp(-(r_probe - atm.radius_ref_m) / atm.scale_height_m)
+        speed_probe = np.linalg.norm(ends[:, kernels.END_PROBE_VELOCITY], axis=1)
+        chord = orbiter - probe
+        mu = body.mu_m3_s2
+        # eccentricity vector of the CM osculating orbit
+        h = cm_pos[:, 0] * cm_vel[:, 1] - cm_pos[:, 1] * cm_vel[:, 0]
+        r_cm = np.hypot(cm_pos[:, 0], cm_pos[:, 1])
+        ex = cm_vel[:, 1] * h / mu - cm_pos[:, 0] / r_cm
+        ey = -cm_vel[:, 0] * h / mu - cm_pos[:, 1] / r_cm
+        columns = dict(
+            time_s=times,
+            states=states,
+            cm_position_m=cm_pos,
+            cm_velocity_m_s=cm_vel,
+            probe_position_m=probe,
+            orbiter_position_m=orbiter,
+            joint_positions_m=joints,
+            tension_at_orbiter_N=-np.sum(force_orbiter * last, axis=1),
+            normal_at_orbiter_N=np.sum(force_orbiter * _turned(last), axis=1),
+            tension_at_probe_N=np.sum(force_probe * first, axis=1),
+            normal_at_probe_N=np.sum(force_probe * _turned(first), axis=1),
+            hinge_tension_N=hinge_tension,
+            hinge_normal_N=hinge_normal,
+            tension_profile_N=profile,
+            force_on_orbiter_N=force_orbiter,
+            force_on_probe_N=force_probe,
+            drag_on_orbiter_N=drag_orbiter,
+            drag_on_probe_N=drag_probe,
+            rod_angles_deg=wrap_deg(np.degrees(states[:, 2 : 2 + n_rods] - phi[:, None])),
+            tether_angle_deg=wrap_deg(np.degrees(np.arctan2(chord[:, 1], chord[:, 0]) - phi)),
+            altitude_orbiter_m=r_orbiter - body.radius_m,
+            altitude_probe_m=r_probe - body.radius_m,
+            altitude_cm_m=r_cm - body.radius_m,
+            density_at_probe_kg_m3=density_probe,
+            dynamic_pressure_at_probe_Pa=0.5 * density_probe * speed_probe**2,
+            deceleration_orbiter_g=np.hypot(*(force_orbiter + drag_orbiter).T) / m.orbiter_mass_kg / G0,
+            deceleration_probe_g=np.hypot(*(force_probe + drag_probe).T) / m.probe_mass_kg / G0,
+            spring_stretch_m=states[:, n - 1] if s.spring_free else np.zeros(frames),
+            eccentricity=np.hypot(ex, ey),
+        )
+        for key, value in columns.items():
+            self.columns.setdefault(key, []).append(value)
+
+    def history(self) -> History:
+        joined = {k: np.concatenate(v) for k, v in self.columns.items()}
+        stations = self.system.n_rods * self.subdivisions + 1
+        return History(station_arclength_m=np.linspace(0.0, self.system.maneuver.tether_length_m, stations), **joined)
+
+

@@ -1,0 +1,216 @@
+"""What one maneuver gives: its time history, its summary, its outcome, and their text.
+
+The result object is the single source of truth for everything downstream: the explorer's
+scene and plots, recordings, CSV/JSON export and studies. Nothing downstream recomputes physics.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from .._version import __version__
+from .kepler import OrbitElements
+from .params import Maneuver
+
+# Outcomes, in their order of precedence (a run that hits the surface is an impact, whatever else).
+OUTCOMES = ("surface impact", "break", "compression", "captured", "escape")
+BREAK_TOLERANCE = 1e-3  # F_max may exceed sigma_u A by this fraction: a tether sized to its load is intact
+
+
+@dataclass
+class History:
+    """Time history of a maneuver, one row per output time. SI units; planar (x, y)."""
+
+    time_s: np.ndarray
+    states: np.ndarray  # generalised coordinates and rates (see tetherviz._dynamics)
+    cm_position_m: np.ndarray
+    cm_velocity_m_s: np.ndarray
+    probe_position_m: np.ndarray
+    orbiter_position_m: np.ndarray
+    joint_positions_m: np.ndarray  # (frames, rods + 1, 2): probe end of rod 1 .. end of rod N
+    tension_at_orbiter_N: np.ndarray
+    normal_at_orbiter_N: np.ndarray
+    tension_at_probe_N: np.ndarray
+    normal_at_probe_N: np.ndarray
+    hinge_tension_N: np.ndarray  # (frames, rods - 1)
+    hinge_normal_N: np.ndarray
+    tension_profile_N: np.ndarray  # (frames, stations) tension along the tether, probe -> orbiter
+    station_arclength_m: np.ndarray
+    force_on_orbiter_N: np.ndarray  # vector force of the tether on the orbiter
+    force_on_probe_N: np.ndarray
+    drag_on_orbiter_N: np.ndarray
+    drag_on_probe_N: np.ndarray
+    rod_angles_deg: np.ndarray  # (frames, rods) alpha_i from the local vertical through the CM
+    tether_angle_deg: np.ndarray  # alpha of the chord probe -> orbiter
+    altitude_orbiter_m: np.ndarray
+    altitude_probe_m: np.ndarray
+    altitude_cm_m: np.ndarray
+    density_at_probe_kg_m3: np.ndarray
+    dynamic_pressure_at_probe_Pa: np.ndarray
+    deceleration_orbiter_g: np.ndarray
+    deceleration_probe_g: np.ndarray
+    spring_stretch_m: np.ndarray
+    eccentricity: np.ndarray  # osculating eccentricity of the centre of mass
+
+    @property
+    def frames(self) -> int:
+        return len(self.time_s)
+
+    def rod_angle_spread_deg(self) -> np.ndarray:
+        """Per frame, the spread of the rod angles (deg): how far the tether is from straight."""
+        return np.ptp(np.degrees(np.unwrap(np.radians(self.rod_angles_deg), axis=1)), axis=1)
+
+    def series(self) -> dict[str, np.ndarray]:
+        """Every per-frame quantity as named 1-D columns (for plots and CSV)."""
+        out = {}
+        for name, value in vars(self).items():
+            if name in ("states", "station_arclength_m", "joint_positions_m", "tension_profile_N"):
+                continue
+            if value.ndim == 1:
+                out[name] = value
+            elif name.startswith(("rod_angles", "hinge_")):
+                for i in range(value.shape[1]):
+                    out[f"{name}_{i + 1}"] = value[:, i]
+            else:  # planar vectors
+                out[f"{name}_x"], out[f"{name}_y"] = value[:, 0], value[:, 1]
+        return out
+
+
+@dataclass
+class Summary:
+    """Derived quantities of a maneuver (docs/model.md: outcomes, peaks, sizing, propellant)."""
+
+    outcome: str
+    captured: bool
+    e_final: float
+    apoapsis_radius_m: float | None
+    final_periapsis_radius_m: float
+    clearance_m: float
+    alpha_min_deg: float
+    time_of_closest_approach_s: float
+    min_probe_altitude_m: float
+    max_tension_N: float
+    min_tension_N: float
+    breaking_load_N: float
+    tension_margin: float  # breaking load / F_max
+    spin_tension_before_N: float
+    spin_tension_after_N: float
+    peak_dynamic_pressure_Pa: float
+    peak_deceleration_probe_g: float
+    peak_deceleration_orbiter_g: float
+    max_normal_at_orbiter_N: float
+    max_normal_at_probe_N: float
+    max_rod_angle_spread_deg: float
+    tether_mass_kg: float
+    diameter_m: float
+    delta_v_m_s: float
+    propellant_mass_kg: float
+    min_tension_ignores_first_s: float
+    model: str
+    rods: int
+    spring_start: str
+    duration_s: float
+    frames: int
+    quadrature_points: int
+    compute_time_s: float
+    message: str = ""
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+@dataclass
+class ManeuverResult:
+    maneuver: Maneuver
+    history: History
+    summary: Summary
+    final_orbit: OrbitElements
+    software_version: str = __version__
+    extras: dict = field(default_factory=dict)
+
+    @property
+    def outcome(self) -> str:
+        return self.summary.outcome
+
+    def summary_json(self) -> str:
+        return json.dumps(self.summary.as_dict(), indent=2)
+
+    def text(self) -> str:
+        """The summary as plain text, as the command line prints it."""
+        return format_summary(self)
+
+    def to_csv(self) -> str:
+        series = self.history.series()
+        buffer = io.StringIO()
+        writer = csv.writer(buffer)
+        writer.writerow(series.keys())
+        writer.writerows(zip(*(np.asarray(v).tolist() for v in series.values())))
+        return buffer.getvalue()
+
+
+
+
+def _km(metres: float) -> str:
+    return f"{metres / 1e3:,.2f} km"
+
+
+def model_label(summary: Summary) -> str:
+    """The model in words: "rigid model", or "flexible model (3 rods, spring unstretched)"."""
+    if summary.model == "rigid":
+        return "rigid model"
+    return f"flexible model ({summary.rods} rods, spring {summary.spring_start})"
+
+
+def summary_rows(result: ManeuverResult) -> list[tuple[str, str]]:
+    """(label, value) pairs that describe a result: one wording for the CLI, explorer and recording."""
+    s, m = result.summary, result.maneuver
+    load = s.max_tension_N / s.breaking_load_N
+    apoapsis = f", apoapsis {_km(s.apoapsis_radius_m)}" if s.apoapsis_radius_m else ""
+    slack = "   SLACK: the tether is in compression" if s.min_tension_N < 0 else ""
+    strength = "   BREAKS: above the breaking load" if load > 1.0 + BREAK_TOLERANCE else ""
+    orbit = "" if s.outcome in ("captured", "escape", "surface impact") else (
+        f" (the orbit itself is {'captured' if s.captured else 'not captured'})")
+    return [
+        ("outcome", s.outcome + orbit + (f"  ({s.message})" if s.message else "")),
+        ("final e_f", f"{s.e_final:.7f}   (target {m.target_eccentricity}){apoapsis}"),
+        ("F_max", f"{s.max_tension_N / 1e3:.3f} kN   vs breaking load {s.breaking_load_N / 1e3:.3f} kN"
+                  f"  ({100 * load:.1f} %){strength}"),
+        ("T_min", f"{s.min_tension_N / 1e3:.3f} kN{slack}"),
+        ("clearance", f"{_km(s.clearance_m)}   (target {_km(m.clearance_target_m)})"),
+        ("alpha_min", f"{s.alpha_min_deg:.2f} deg at closest approach"),
+        ("min probe altitude", f"{_km(s.min_probe_altitude_m)}, peak dynamic pressure {s.peak_dynamic_pressure_Pa:.2f} Pa"),
+        ("tether", f"{m.tether_length_m / 1e3:.2f} km x {m.tether_diameter_m * 1e3:.3f} mm {m.material}: "
+                   f"{s.tether_mass_kg:.1f} kg   vs propellant {s.propellant_mass_kg:.0f} kg "
+                   f"(dV {s.delta_v_m_s / 1e3:.3f} km/s)"),
+        ("simulated", f"{s.duration_s:.1f} s in {s.frames} frames, computed in {1e3 * s.compute_time_s:.0f} ms"),
+    ]
+
+
+def summary_notes(result: ManeuverResult) -> list[str]:
+    """Caveats a reader of the numbers must see."""
+    m = result.maneuver
+    notes = []
+    s = result.summary
+    if s.outcome == "break":
+        notes.append(f"F_max is {100 * s.max_tension_N / s.breaking_load_N:.1f} % of the breaking load: the tether would "
+                     "fail (a published diameter is rounded; `tetherviz size` sizes it to its load)")
+    if not m.body.atmosphere.calibrated:
+        notes.append(f"the {m.planet} atmosphere is an illustrative exponential fit, not calibrated")
+    return notes
+
+
+def summary_title(result: ManeuverResult) -> str:
+    return f"{result.maneuver.name}: {result.maneuver.planet}, {model_label(result.summary)}"
+
+
+def format_summary(result: ManeuverResult) -> str:
+    width = max(len(label) for label, _ in summary_rows(result))
+    lines = [summary_title(result)]
+    lines += [f"  {label.ljust(width)} {value}" for label, value in summary_rows(result)]
+    lines += [f"  note: {note}" for note in summary_notes(result)]
+    return "\n".join(lines)

@@ -1,0 +1,285 @@
+"""Flying the cases of a study: serially in this process, or in chunks on a Dask cluster.
+
+The default cluster is an embedded `LocalCluster` (worker processes on 127.0.0.1, one thread
+each, dashboard off unless asked), closed when the study is done; an existing cluster is used
+by its scheduler address. Every worker loads the compiled numba kernels once, from the disk
+cache, before its first case (a worker plugin), never once per case.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import math
+import os
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+
+import pyarrow as pa
+from distributed.diagnostics.plugin import WorkerPlugin
+
+from ..core.errors import TetherVizError
+from ..core.maneuver import simulate
+from ..core.params import Maneuver
+from ..design import size_tether, trim_alpha0
+from ._spec import StudySpec
+from ._table import StudyTable, error_columns, result_columns, schema_for
+
+CONNECT_TIMEOUT_S = 10.0  # an existing scheduler that has not answered by then is unreachable
+POLL_S = 0.02  # how often a running study looks at its cancel callable
+CHUNKS_PER_WORKER = 4  # enough chunks that a slow chunk does not leave the other workers idle at the end
+MAX_CHUNK = 50  # cases per task at most: a progress report every ~0.25 s of rigid maneuvers per worker
+# What a case may raise and still be a row: bad inputs, trim or sizing that fails, integration that fails,
+# and the numerical errors of scipy's root finders on degenerate cases.
+CASE_ERRORS = (TetherVizError, ValueError, ArithmeticError)
+
+
+class EngineError(TetherVizError):
+    """The cluster cannot be reached or has no workers."""
+
+
+@dataclass(frozen=True)
+class StudyProgress:
+    """What a progress callback receives after every chunk."""
+
+    done: int
+    total: int
+    elapsed_s: float
+
+    @property
+    def rate_per_s(self) -> float:
+        return self.done / self.elapsed_s if self.elapsed_s > 0 else 0.0
+
+    @property
+    def eta_s(self) -> float:
+        rate = self.rate_per_s
+        return (self.total - self.done) / rate if rate > 0 else math.inf
+
+
+ProgressCallback = Callable[[StudyProgress], None]
+CancelCallable = Callable[[], bool]
+
+
+def fly_design(maneuver: Maneuver, trim: bool, size: bool):
+    """Fly one case: trimmed and/or sized first when asked (or sized when the preset says auto_size).
+
+    With both, two rounds of trim then size (the sized diameter changes the drag, so e_f moves): the
+    reported flight is sized exactly and trimmed to the diameter before it.
+    """
+    size = size or maneuver.auto_size
+    current, result = maneuver.replace(auto_size=False), None
+    for _ in range(2 if trim and size else 1):
+        if trim:
+            trimmed = trim_alpha0(current)
+            current, result = trimmed.maneuver, trimmed.result
+        if size:
+            sized = size_tether(current)
+            current, result = sized.maneuver, sized.result
+    return result if result is not None else simulate(current)
+
+
+def fly_case(spec: StudySpec, index: int) -> dict:
+    """One row: the case's inputs and results, or its error. Never raises for a failed case."""
+    started = time.perf_counter()
+    inputs = spec.case_inputs(index)
+    row = {"case": index, **inputs}
+    try:
+        row.update(result_columns(fly_design(spec.base.replace(**inputs), spec.trim, spec.size)))
+    except CASE_ERRORS as exc:
+        row.update(error_columns(exc))
+    row["compute_time_s"] = time.perf_counter() - started
+    return row
+
+
+def fly_cases(spec: StudySpec, start: int, stop: int) -> pa.Table:
+    """The task a worker runs: cases start..stop-1 as a table (columnar: cheap to send back)."""
+    return pa.Table.from_pylist([fly_case(spec, i) for i in range(start, stop)], schema=schema_for(spec))
+
+
+def failed_cases(spec: StudySpec, start: int, stop: int, exc: BaseException) -> pa.Table:
+    """Rows for a chunk the cluster could not run at all (e.g. its workers kept dying)."""
+    rows = [{"case": i, **spec.case_inputs(i), **error_columns(exc)} for i in range(start, stop)]
+    return pa.Table.from_pylist(rows, schema=schema_for(spec))
+
+
+def warm_up() -> float:
+    """Load (or, the first time on a machine, compile) the numba kernels; seconds it took."""
+    started = time.perf_counter()
+    simulate(Maneuver(output_step_s=50.0))
+    return time.perf_counter() - started
+
+
+def kernel_cache_stats() -> dict[str, int]:
+    """In this process: how many kernel signatures were loaded from the disk cache and how many compiled."""
+    from ..core import _kernels
+
+    dispatchers = [v for v in vars(_kernels).values() if hasattr(v, "stats") and hasattr(v, "signatures")]
+    return {
+        "loaded": sum(sum(d.stats.cache_hits.values()) for d in dispatchers),
+        "compiled": sum(sum(d.stats.cache_misses.values()) for d in dispatchers),
+    }
+
+
+def default_workers() -> int:
+    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1
+
+
+def default_chunk_size(cases: int, workers: int) -> int:
+    return max(1, min(MAX_CHUNK, math.ceil(cases / (max(1, workers) * CHUNKS_PER_WORKER))))
+
+
+def _assemble(spec: StudySpec, tables: list[pa.Table], stopped: str) -> StudyTable:
+    table = pa.concat_tables([pa.Table.from_pylist([], schema=schema_for(spec)), *tables])
+    table = table.sort_by("case").combine_chunks()
+    return StudyTable(table, spec, complete=not stopped and table.num_rows == spec.cases, stopped=stopped)
+
+
+class SerialEngine:
+    """Cases one after another in this process: the reference, and the path for tiny studies."""
+
+    workers = 1
+    dashboard_link = None
+
+    def run(self, spec: StudySpec, chunk_size=None, progress: ProgressCallback | None = None,
+            cancel: CancelCallable | None = None) -> StudyTable:
+        started = time.perf_counter()
+        rows, stopped = [], ""
+        if progress:
+            progress(StudyProgress(0, spec.cases, 0.0))
+        try:
+            for index in range(spec.cases):
+                if cancel is not None and cancel():
+                    stopped = "cancelled"
+                    break
+                rows.append(fly_case(spec, index))
+                if progress:
+                    progress(StudyProgress(len(rows), spec.cases, time.perf_counter() - started))
+        except KeyboardInterrupt:
+            stopped = "interrupted"
+        return _assemble(spec, [pa.Table.from_pylist(rows, schema=schema_for(spec))], stopped)
+
+
+class _WarmUp(WorkerPlugin):
+    """Worker plugin: every worker, also one that joins later, loads the kernels before its first case."""
+
+    name = "tetherviz-warm-up"
+
+    def setup(self, worker):
+        warm_up()
+
+
+class DaskEngine:
+    """Chunks of cases as tasks on a Dask cluster, gathered as they complete."""
+
+    def __init__(self, client, dashboard: bool = False):
+        self.client = client
+        self.dashboard_link = client.dashboard_link if dashboard else None
+        client.register_plugin(_WarmUp())
+
+    @property
+    def workers(self) -> int:
+        return len(self.client.scheduler_info().get("workers", {})) or 1
+
+    def run(self, spec: StudySpec, chunk_size: int | None = None, progress: ProgressCallback | None = None,
+            cancel: CancelCallable | None = None) -> StudyTable:
+        from distributed import as_completed
+
+        started = time.perf_counter()
+        size = chunk_size or default_chunk_size(spec.cases, self.workers)
+        bounds = [(start, min(start + size, spec.cases)) for start in range(0, spec.cases, size)]
+        futures = self.client.map(fly_cases, [spec] * len(bounds), *zip(*bounds), pure=False) if bounds else []
+        chunk_of = {f.key: b for f, b in zip(futures, bounds)}
+        tables, collected, done, stopped = [], set(), 0, ""
+
+        def collect(future):
+            nonlocal done
+            start, stop = chunk_of[future.key]
+            try:
+                tables.append(future.result())
+            except Exception as exc:  # the chunk never ran (workers lost): its cases become error rows
+                tables.append(failed_cases(spec, start, stop, exc))
+            collected.add(future.key)
+            done += stop - start
+
+        if progress:
+            progress(StudyProgress(0, spec.cases, 0.0))
+        pending = as_completed(futures)
+        try:
+            while not pending.is_empty():
+                if cancel is not None and cancel():
+                    stopped = "cancelled"
+                    break
+                batch = pending.next_batch(block=False)
+                if not batch:
+                    time.sleep(POLL_S)
+                    continue
+                for future in batch:
+                    collect(future)
+                if progress:
+                    progress(StudyProgress(done, spec.cases, time.perf_counter() - started))
+        except KeyboardInterrupt:
+            stopped = "interrupted"
+        finally:
+            unfinished = [f for f in futures if f.key not in collected]
+            for future in unfinished:
+                if future.status == "finished":  # finished while we were stopping: keep it
+                    collect(future)
+            self.client.cancel([f for f in unfinished if f.key not in collected])
+        return _assemble(spec, tables, stopped)
+
+
+@contextlib.contextmanager
+def open_engine(scheduler: str | None = None, workers: int | None = None, dashboard: bool = False) -> Iterator:
+    """An engine to run studies on, closed on exit.
+
+    scheduler: address of a running Dask scheduler (e.g. "tcp://127.0.0.1:8786"); None starts an embedded
+    LocalCluster of `workers` processes (default: one per core); workers=0 flies serially in this process.
+    """
+    if scheduler is not None and workers is not None:
+        raise EngineError("workers: --workers sizes the embedded cluster; an existing cluster (--scheduler) has its own")
+    if workers is not None and workers < 0:
+        raise EngineError(f"workers: expected 0 (serial, in this process) or more worker processes, got {workers}")
+    if workers == 0:
+        yield SerialEngine()
+        return
+    from distributed import Client, LocalCluster
+
+    if scheduler is None:
+        with LocalCluster(
+            n_workers=workers or default_workers(), threads_per_worker=1, processes=True, host="127.0.0.1",
+            dashboard_address="127.0.0.1:0" if dashboard else None, silence_logs=logging.ERROR,
+        ) as cluster, Client(cluster) as client:
+            yield DaskEngine(client, dashboard)
+        return
+    try:
+        client = Client(scheduler, timeout=CONNECT_TIMEOUT_S)
+    except (OSError, TimeoutError, ValueError) as exc:
+        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise EngineError(
+            f"scheduler: cannot reach {scheduler!r} within {CONNECT_TIMEOUT_S:g} s ({reason}); "
+            "expected the address of a running Dask scheduler, e.g. tcp://127.0.0.1:8786"
+        ) from None
+    with client:
+        try:
+            client.wait_for_workers(1, timeout=CONNECT_TIMEOUT_S)
+        except TimeoutError:
+            raise EngineError(f"scheduler: {scheduler!r} has no workers after {CONNECT_TIMEOUT_S:g} s; start some "
+                              f"with `dask worker {scheduler}`") from None
+        yield DaskEngine(client, dashboard)
+
+
+def run_study(spec: StudySpec, *, scheduler: str | None = None, workers: int | None = None,
+              chunk_size: int | None = None, progress: ProgressCallback | None = None,
+              cancel: CancelCallable | None = None, dashboard: bool = False, engine=None) -> StudyTable:
+    """Fly every case of `spec` and return the table (sorted by case).
+
+    On an `engine` from `open_engine` when given, else on one opened for this study (see `open_engine`
+    for `scheduler`, `workers` and `dashboard`). `progress(StudyProgress)` is called after every chunk;
+    `cancel()` returning True, or Ctrl-C, stops the study: the finished rows come back marked incomplete.
+    Safe to call from a background thread (use `cancel` there: Ctrl-C reaches only the main thread).
+    """
+    if engine is not None:
+        return engine.run(spec, chunk_size=chunk_size, progress=progress, cancel=cancel)
+    with open_engine(scheduler, workers, dashboard) as opened:
+        return opened.run(spec, chunk_size=chunk_size, progress=progress, cancel=cancel)

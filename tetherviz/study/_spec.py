@@ -1,0 +1,262 @@
+"""What a study flies: a base maneuver and, for each case index, the inputs that depart from it.
+
+Three kinds of study: a full-factorial grid of varied keys (sweep), random draws from
+dispersions (Monte Carlo) and an explicit list of points (the corridor's scan and bisection).
+A case's inputs depend only on the spec and its index, so any worker can make them itself and
+the table is the same for any number of workers or chunk size.
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..core.errors import ParameterError
+from ..core.params import FIELDS, Maneuver, from_dict
+from ..core.presets import PRESET_DIR, to_toml
+
+DISTRIBUTIONS = ("normal", "uniform", "lognormal")
+DEFAULT_DISPERSIONS = PRESET_DIR / "dispersions" / "default.toml"
+# Per distribution: the TOML keys of its width, and whether each is relative to the base value.
+_WIDTH_KEYS = {
+    "normal": {"sigma": False, "relative_sigma": True},
+    "uniform": {"half_width": False, "relative_half_width": True},
+    "lognormal": {"sigma_log": True},
+}
+
+
+def numeric_fields() -> tuple[str, ...]:
+    """The maneuver fields a study may vary: every number (not text, not true/false)."""
+    return tuple(name for name, f in FIELDS.items() if f.type in ("float", float, "int", int))
+
+
+def _check_numeric_field(name: str, floats_only: bool = False) -> None:
+    allowed = [n for n in numeric_fields() if not floats_only or FIELDS[n].type in ("float", float)]
+    if name not in allowed:
+        what = "unknown parameter" if name not in FIELDS else "not a number that can be varied"
+        raise ParameterError(name, f"{what}; allowed: {', '.join(allowed)}")
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One varied key of a grid: `count` values evenly spaced from `start` to `stop`."""
+
+    key: str
+    start: float
+    stop: float
+    count: int
+
+    def values(self) -> list:
+        values = np.linspace(self.start, self.stop, self.count).tolist()
+        return [round(v) for v in values] if FIELDS[self.key].type in ("int", int) else values
+
+    def check(self, base: Maneuver) -> None:
+        """Raise ParameterError when the key is unknown or an end of the range is not allowed."""
+        _check_numeric_field(self.key)
+        if self.count < 1:
+            raise ParameterError(self.key, f"COUNT must be at least 1, got {self.count}")
+        for value in (self.values()[0], self.values()[-1]):
+            base.replace(**{self.key: value})
+
+    def to_dict(self) -> dict:
+        return {"key": self.key, "start": self.start, "stop": self.stop, "count": self.count}
+
+
+def parse_axis(text: str) -> Axis:
+    """`KEY=START:STOP:COUNT` (as given to --vary)."""
+    key, sep, rest = text.partition("=")
+    key = key.strip()
+    parts = rest.split(":")
+    usage = f"expected KEY=START:STOP:COUNT (e.g. spin_rate_rad_s=0.016:0.019:4), got {text!r}"
+    if not sep or not key or len(parts) != 3:
+        raise ParameterError(key or "--vary", usage)
+    _check_numeric_field(key)
+    try:
+        start, stop = float(parts[0]), float(parts[1])
+        count = int(parts[2])
+    except ValueError:
+        raise ParameterError(key, usage) from None
+    if not (math.isfinite(start) and math.isfinite(stop)):
+        raise ParameterError(key, usage)
+    if count < 1:
+        raise ParameterError(key, f"COUNT must be at least 1, got {count}")
+    return Axis(key, start, stop, count)
+
+
+@dataclass(frozen=True)
+class Dispersion:
+    """How one field is drawn around its base value.
+
+    normal:    base + width z     (relative: base (1 + width z)),  z ~ N(0, 1)
+    uniform:   base + width u     (relative: base (1 + width u)),  u ~ U(-1, 1)
+    lognormal: base exp(width z): the median is the base value; one sigma multiplies or divides by exp(width)
+    """
+
+    field: str
+    distribution: str
+    width: float
+    relative: bool
+
+    def draw(self, base_value: float, rng: np.random.Generator) -> float:
+        if self.distribution == "lognormal":
+            return float(base_value * math.exp(self.width * rng.standard_normal()))
+        unit = rng.standard_normal() if self.distribution == "normal" else rng.uniform(-1.0, 1.0)
+        return float(base_value * (1.0 + self.width * unit) if self.relative else base_value + self.width * unit)
+
+    def to_dict(self) -> dict:
+        width_key = next(k for k, rel in _WIDTH_KEYS[self.distribution].items() if rel == self.relative)
+        return {"field": self.field, "distribution": self.distribution, width_key: self.width}
+
+
+def parse_dispersion(name: str, entry) -> Dispersion:
+    """One `[field]` table of a dispersion file, checked: every mistake names the field and what is allowed."""
+    _check_numeric_field(name, floats_only=True)
+    if not isinstance(entry, dict):
+        raise ParameterError(name, f'expected a table such as [{name}] distribution = "normal", sigma = 0.1')
+    kind = entry.get("distribution")
+    if kind not in DISTRIBUTIONS:
+        raise ParameterError(f"{name}.distribution", f"{kind!r} is not one of {', '.join(DISTRIBUTIONS)}")
+    width_keys = _WIDTH_KEYS[kind]
+    unknown = [k for k in entry if k != "distribution" and k not in width_keys]
+    given = [k for k in entry if k in width_keys]
+    allowed = " or ".join(width_keys)
+    if unknown:
+        raise ParameterError(f"{name}.{unknown[0]}", f"not a parameter of a {kind} distribution; allowed: {allowed}")
+    if len(given) != 1:
+        raise ParameterError(name, f"a {kind} distribution needs exactly one of {allowed}")
+    width = entry[given[0]]
+    if isinstance(width, bool) or not isinstance(width, (int, float)) or not (math.isfinite(width) and width >= 0):
+        raise ParameterError(f"{name}.{given[0]}", f"expected a finite number >= 0, got {width!r}")
+    return Dispersion(name, kind, float(width), width_keys[given[0]])
+
+
+def load_dispersions(path: str | Path | None = None) -> tuple[Dispersion, ...]:
+    """Read a dispersion file (TOML, one `[field]` table each); None reads the shipped default."""
+    path = Path(path) if path is not None else DEFAULT_DISPERSIONS
+    try:
+        data = tomllib.loads(path.read_text())
+    except FileNotFoundError:
+        raise ParameterError("dispersions", f"no such file {str(path)!r}") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise ParameterError("dispersions", f"{path} is not valid TOML: {exc}") from None
+    if not data:
+        raise ParameterError("dispersions", f"{path} defines no dispersion; expected [field] tables")
+    return tuple(parse_dispersion(name, entry) for name, entry in data.items())
+
+
+@dataclass(frozen=True)
+class StudySpec:
+    """A base maneuver and how each case departs from it. Make one with `grid`, `random` or `points`."""
+
+    base: Maneuver
+    kind: str  # "sweep", "montecarlo" or "points"
+    axes: tuple[Axis, ...] = ()
+    dispersions: tuple[Dispersion, ...] = ()
+    count: int = 0  # Monte Carlo cases
+    seed: int = 0
+    points: tuple[tuple[tuple[str, float], ...], ...] = ()
+    trim: bool = False  # each case trimmed (alpha0 so that e_f = e_t) before it is reported
+    size: bool = False  # each case sized (F_max = sigma_u A / safety_factor) before it is reported
+    input_keys: tuple[str, ...] = field(default=(), compare=False)
+
+    def __post_init__(self):
+        if self.kind == "sweep":
+            keys = tuple(a.key for a in self.axes)
+        elif self.kind == "montecarlo":
+            keys = tuple(d.field for d in self.dispersions)
+        else:
+            keys = tuple(dict.fromkeys(k for point in self.points for k, _ in point))
+        object.__setattr__(self, "input_keys", keys)
+
+    @classmethod
+    def grid(cls, base: Maneuver, axes, trim: bool = False, size: bool = False) -> StudySpec:
+        """Every combination of the axes' values (the first axis varies slowest)."""
+        axes = tuple(axes)
+        if not axes:
+            raise ParameterError("--vary", "a sweep needs at least one KEY=START:STOP:COUNT")
+        if len({a.key for a in axes}) != len(axes):
+            raise ParameterError("--vary", "each key may be varied once")
+        for axis in axes:
+            axis.check(base)
+        return cls(base, "sweep", axes=axes, trim=trim, size=size)
+
+    @classmethod
+    def random(cls, base: Maneuver, dispersions, count: int, seed: int) -> StudySpec:
+        """`count` cases, each drawn from its own stream seeded by (seed, case index)."""
+        dispersions = tuple(sorted(dispersions, key=lambda d: d.field))  # draw order fixed by name, not file order
+        if len({d.field for d in dispersions}) != len(dispersions):
+            raise ParameterError("dispersions", "each field may be dispersed once")
+        if count < 1:
+            raise ParameterError("cases", f"expected at least 1 case, got {count}")
+        if not isinstance(seed, int) or seed < 0:
+            raise ParameterError("seed", f"expected a whole number >= 0, got {seed!r}")
+        return cls(base, "montecarlo", dispersions=dispersions, count=int(count), seed=seed)
+
+    @classmethod
+    def explicit(cls, base: Maneuver, points) -> StudySpec:
+        """One case per mapping of field -> value."""
+        return cls(base, "points", points=tuple(tuple(sorted(p.items())) for p in points))
+
+    @property
+    def cases(self) -> int:
+        if self.kind == "sweep":
+            return math.prod(a.count for a in self.axes)
+        return self.count if self.kind == "montecarlo" else len(self.points)
+
+    def case_inputs(self, index: int) -> dict:
+        """The varied inputs of case `index` (what it changes in the base maneuver)."""
+        if self.kind == "sweep":
+            counts = [a.count for a in self.axes]
+            positions = np.unravel_index(index, counts)
+            return {a.key: a.values()[int(i)] for a, i in zip(self.axes, positions)}
+        if self.kind == "montecarlo":
+            rng = np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(index,)))  # = spawn()[index]
+            return {d.field: d.draw(getattr(self.base, d.field), rng) for d in self.dispersions}
+        return dict(self.points[index])
+
+    def all_inputs(self) -> list[dict]:
+        if self.kind == "sweep":
+            return [dict(zip((a.key for a in self.axes), combo)) for combo in itertools.product(*(a.values() for a in self.axes))]
+        return [self.case_inputs(i) for i in range(self.cases)]
+
+    def to_dict(self) -> dict:
+        """Everything but the base maneuver (written beside it as TOML)."""
+        return {
+            "kind": self.kind,
+            "cases": self.cases,
+            "seed": self.seed,
+            "trim": self.trim,
+            "size": self.size,
+            "axes": [a.to_dict() for a in self.axes],
+            "dispersions": [d.to_dict() for d in self.dispersions],
+            "points": [dict(p) for p in self.points],
+        }
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict())
+
+    @classmethod
+    def from_saved(cls, base_toml: str, spec_json: str) -> StudySpec:
+        """The spec as written into a study file's metadata."""
+        base = from_dict(tomllib.loads(base_toml))
+        data = json.loads(spec_json)
+        return cls(
+            base,
+            data["kind"],
+            axes=tuple(Axis(**a) for a in data["axes"]),
+            dispersions=tuple(parse_dispersion(d.pop("field"), d) for d in data["dispersions"]),
+            count=data["cases"] if data["kind"] == "montecarlo" else 0,
+            seed=data["seed"],
+            points=tuple(tuple(sorted(p.items())) for p in data["points"]),
+            trim=data["trim"],
+            size=data["size"],
+        )
+
+    def base_toml(self) -> str:
+        return to_toml(self.base)
