@@ -22,8 +22,17 @@ CHROMIUM_ARGS = [
 
 
 @pytest.fixture(scope="session")
+def screenshot_dir() -> Path:
+    """Where the browser tests put their screenshots: test-artifacts/ (untracked), unless
+    `python tools/make_screenshots.py` points them at docs/screenshots."""
+    path = Path(os.environ.get("TETHERVIZ_SCREENSHOTS", ARTIFACTS / "screenshots"))
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+@pytest.fixture(scope="session")
 def published():
-    """The four published rigid optima (SPEC §3.3), alpha0 already trimmed."""
+    """The four published rigid optima (tetherviz.study.published), alpha0 already trimmed."""
     return {name: load_preset(name) for name in ("mars-matched", "mars-unmatched", "jupiter-matched", "jupiter-unmatched")}
 
 

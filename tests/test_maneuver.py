@@ -1,4 +1,4 @@
-"""Whole maneuvers: the published rigid optima (SPEC §3.3), outcomes, streaming, export."""
+"""Whole maneuvers: the published rigid optima, outcomes, streaming, export."""
 
 from __future__ import annotations
 
@@ -10,14 +10,10 @@ import pytest
 
 from tetherviz import SimulationCancelled, simulate
 from tetherviz.core.summary import propellant_comparison
+from tetherviz.study.published import PUBLISHED_RIGID
 
 # case: (tabulated diameter m, tabulated alpha_min deg)
-PUBLISHED = {
-    "mars-matched": (1.52e-3, 49.2),
-    "mars-unmatched": (1.49e-3, 48.3),
-    "jupiter-matched": (0.605e-3, -0.23),
-    "jupiter-unmatched": (0.587e-3, 3.30),
-}
+PUBLISHED = {case: (row.tether_diameter_m, row.alpha_min_deg) for case, row in PUBLISHED_RIGID.items()}
 
 
 @pytest.mark.parametrize("case", PUBLISHED)

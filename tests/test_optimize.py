@@ -11,7 +11,8 @@ import pytest
 from tetherviz import load_preset, simulate
 from tetherviz.cli import main
 from tetherviz.design.optimize import OptimizationInterrupted, optimize
-from tetherviz.study.reproduce import PUBLISHED_RIGID, away_from_optimum
+from tetherviz.study.published import PUBLISHED_RIGID
+from tetherviz.study.reproduce import away_from_optimum
 
 PUBLISHED_MASS_KG = {name: row.mass_kg for name, row in PUBLISHED_RIGID.items()}
 

@@ -16,6 +16,11 @@ import numpy as np
 ORBITER_COLOUR = (255, 200, 40)
 PROBE_COLOUR = (255, 110, 60)
 CENTRE_OF_MASS_COLOUR = (200, 200, 200)
+PLANET_COLOUR = (190, 120, 80)
+TRAJECTORY_AHEAD = (120, 190, 120)  # the centre of mass's path still to fly
+TRAJECTORY_DONE = (200, 255, 170)  # and the part already flown
+JOINT_COLOUR = (230, 230, 230)  # hinges between rods
+SPRING_COLOUR = (200, 200, 200)  # the attachment spring at the orbiter
 CHORD_COLOUR = (255, 255, 255)
 BREAKING_LOAD_COLOUR = (255, 48, 48)
 ARROW_COLOURS = {"tension": (255, 255, 255), "normal": (200, 80, 255), "drag": (255, 60, 60)}

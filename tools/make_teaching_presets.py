@@ -1,4 +1,4 @@
-"""Write the teaching presets (SPEC §4.3) from the published ones: `python tools/make_teaching_presets.py`.
+"""Write the teaching presets from the published ones: `python tools/make_teaching_presets.py`.
 
 Each is a published rigid optimum, flown as is or with the flexible model, with a
 description that says what to watch in the explorer.

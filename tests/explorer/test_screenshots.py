@@ -1,13 +1,10 @@
-"""Screenshots of the explorer for the README, taken in the browser: docs/screenshots/*.png."""
+"""Screenshots of the explorer for the README, taken in the browser (`python tools/make_screenshots.py`
+writes them to docs/screenshots/; a plain test run to test-artifacts/)."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
 from explorer_page import dismiss_notifications, open_explorer, wait_for_run
-
-SCREENSHOTS = Path(__file__).resolve().parents[2] / "docs" / "screenshots"
 
 pytestmark = pytest.mark.browser
 
@@ -20,7 +17,7 @@ SHOTS = [
 
 
 @pytest.mark.parametrize("filename, preset, view, exaggeration, after_closest_s", SHOTS)
-def test_screenshot(explorer, page, filename, preset, view, exaggeration, after_closest_s):
+def test_screenshot(explorer, page, screenshot_dir, filename, preset, view, exaggeration, after_closest_s):
     if explorer.playing:
         explorer.toggle_playing()
     explorer.load_preset(preset)
@@ -34,6 +31,5 @@ def test_screenshot(explorer, page, filename, preset, view, exaggeration, after_
     wait_for_run(page, explorer.run_number)
     page.wait_for_timeout(5000)  # software WebGL: let the last frame paint
     dismiss_notifications(page)
-    SCREENSHOTS.mkdir(parents=True, exist_ok=True)
-    page.screenshot(path=str(SCREENSHOTS / filename))
-    assert (SCREENSHOTS / filename).stat().st_size > 10_000
+    page.screenshot(path=str(screenshot_dir / filename))
+    assert (screenshot_dir / filename).stat().st_size > 10_000

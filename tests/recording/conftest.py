@@ -9,7 +9,7 @@ from tetherviz import load_preset, simulate
 
 @pytest.fixture(scope="session")
 def flexible_result():
-    """The 20-rod Mars maneuver of the benchmark (SPEC §3.4: matched, no visible bending)."""
+    """The 20-rod Mars maneuver of the benchmark (matched probe: the published study finds no visible bending)."""
     return simulate(load_preset("mars-matched").replace(rods=20, spring="unstretched"))
 
 

@@ -12,13 +12,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from tetherviz.display import ORBITER_COLOUR, PROBE_COLOUR
+
 pytestmark = pytest.mark.browser
 
-SCREENSHOT = Path(__file__).resolve().parents[2] / "docs" / "screenshots" / "rerun-web-viewer.png"
 VIEWER_TIMEOUT_S = 45.0
 BACKGROUND_3D = np.array([12, 14, 22])  # set by the recording's blueprint
-ORBITER_LINE = np.array([90, 200, 255])
-PROBE_LINE = np.array([255, 170, 60])
+ORBITER_LINE = np.array(ORBITER_COLOUR)  # the explorer's colours: one meaning in browser and rerun
+PROBE_LINE = np.array(PROBE_COLOUR)
 TIME_BAR = (0.21, 0.853, 0.984)  # left and right end (fractions of the width), height of the collapsed time panel's bar
 
 
@@ -104,7 +105,7 @@ def wait_until_drawn(page, timeout_s: float) -> dict[str, bool]:
     return drawn
 
 
-def test_web_viewer_shows_the_3d_view_and_the_plots(page, web_viewer_url, flexible_result):
+def test_web_viewer_shows_the_3d_view_and_the_plots(page, web_viewer_url, flexible_result, screenshot_dir):
     # Offline: anything not served by the local rerun (web fonts, analytics) is refused at once.
     page.route("**/*", lambda route: route.continue_() if route.request.url.startswith("http://127.0.0.1") else route.abort())
     page.goto(web_viewer_url)
@@ -121,5 +122,4 @@ def test_web_viewer_shows_the_3d_view_and_the_plots(page, web_viewer_url, flexib
     page.wait_for_timeout(1500)
     drawn = wait_until_drawn(page, 10.0)
     assert all(drawn.values()), f"lost after scrubbing: {[k for k, v in drawn.items() if not v]}"
-    SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
-    page.screenshot(path=str(SCREENSHOT))
+    page.screenshot(path=str(screenshot_dir / "rerun-web-viewer.png"))

@@ -14,7 +14,7 @@ from .._version import __version__
 from ..core.errors import TetherVizError
 
 # One module per command family, each with `register(subparsers)`.
-COMMAND_MODULES = ("simulate", "optimize", "record", "serve")
+COMMAND_MODULES = ("simulate", "optimize", "record", "serve", "study")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -101,10 +101,10 @@ def cmd_optimize(args):
 
 
 def cmd_reproduce(args):
-    from ..study.reproduce import build_report
+    from ..study.reproduce import report_markdown, reproduce
 
     started = time.perf_counter()
-    report = build_report(log=lambda text: print(text, file=sys.stderr, flush=True))
+    report = report_markdown(reproduce(log=lambda text: print(text, file=sys.stderr, flush=True)))
     if args.output:
         atomic_write(args.output, report)
         print(f"report written to {args.output} in {time.perf_counter() - started:.0f} s", file=sys.stderr)
@@ -125,6 +125,8 @@ def register(sub):
     p.add_argument("-o", "--output", metavar="OUT.toml", help="write the optimum as a preset")
     p.set_defaults(func=cmd_optimize)
 
-    p = sub.add_parser("reproduce", help="reproduce the published study (Optimal Mass Flexible Tethers for Aerobraking Maneuvers) as one Markdown report")
+    from ..study.published import TITLE
+
+    p = sub.add_parser("reproduce", help=f"reproduce the published study ({TITLE}) as one Markdown report")
     p.add_argument("-o", "--output", metavar="REPORT.md", help="write the report here (default: print it)")
     p.set_defaults(func=cmd_reproduce)

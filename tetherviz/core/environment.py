@@ -19,7 +19,7 @@ class Atmosphere:
     scale_height_m: float
     density_ref_kg_m3: float
     radius_ref_m: float
-    source: str  # "calibrated" (SPEC §3.2) or "illustrative"
+    source: str  # "calibrated" (to the published rigid optima) or "illustrative"
 
     def density(self, radius_m):
         return self.density_ref_kg_m3 * math.exp(-(radius_m - self.radius_ref_m) / self.scale_height_m)

@@ -1,6 +1,6 @@
 """An independent, straightforward rigid-dumbbell model on scipy's `solve_ivp`.
 
-Centre-of-mass coordinates and one tether angle (SPEC §1.1), plain numpy, written apart
+Centre-of-mass coordinates and one tether angle (the rigid model of docs/model.md), plain numpy, written apart
 from the fast N-rod core: it is the baseline of the speed benchmark and the independent
 check that the core's N = 1, spring-locked path is the rigid model.
 """

@@ -160,10 +160,10 @@ def _km(metres: float) -> str:
 
 
 def model_label(summary: Summary) -> str:
-    """The model in words: "rigid model", or "flexible model (3 rods, spring unstretched)"."""
+    """The model in words: "rigid", or "flexible, 3 rods, spring unstretched"."""
     if summary.model == "rigid":
-        return "rigid model"
-    return f"flexible model ({summary.rods} rods, spring {summary.spring_start})"
+        return "rigid"
+    return f"flexible, {summary.rods} rods, spring {summary.spring_start}"
 
 
 def summary_rows(result: ManeuverResult) -> list[tuple[str, str]]:
@@ -174,7 +174,7 @@ def summary_rows(result: ManeuverResult) -> list[tuple[str, str]]:
     slack = "   SLACK: the tether is in compression" if s.min_tension_N < 0 else ""
     strength = "   BREAKS: above the breaking load" if load > 1.0 + BREAK_TOLERANCE else ""
     orbit = "" if s.outcome in ("captured", "escape", "surface impact") else (
-        f" (the orbit itself is {'captured' if s.captured else 'not captured'})")
+        f" — the orbit itself is {'captured' if s.captured else 'not captured'}")
     return [
         ("outcome", s.outcome + orbit + (f"  ({s.message})" if s.message else "")),
         ("final e_f", f"{s.e_final:.7f}   (target {m.target_eccentricity}){apoapsis}"),
@@ -205,7 +205,7 @@ def summary_notes(result: ManeuverResult) -> list[str]:
 
 
 def summary_title(result: ManeuverResult) -> str:
-    return f"{result.maneuver.name}: {result.maneuver.planet}, {model_label(result.summary)}"
+    return f"{result.maneuver.name}: {result.maneuver.planet}, model: {model_label(result.summary)}"
 
 
 def format_summary(result: ManeuverResult) -> str:

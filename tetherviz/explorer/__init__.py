@@ -1,4 +1,4 @@
-"""The browser explorer (SPEC §4.1): a viser app over the simulation core.
+"""The browser explorer: a viser app over the simulation core.
 
 The explorer only reads `ManeuverResult`s; it never computes physics of its own.
 viser is imported on first use, so the rest of the command line stays quick to start.

@@ -241,7 +241,7 @@ class Explorer:
             self.streaming = True
             self._last_paint = now
             with self.server.atomic():
-                self._paint(maneuver, history, history.frames - 1)
+                self._paint(maneuver, history, history.frames - 1, complete=False)
                 self._set_status(f"Run {job.generation}: streaming {100 * fraction:.0f} %", 100.0 * fraction)
             self.server.flush()
 
@@ -265,7 +265,7 @@ class Explorer:
             self._show_error(f"{type(exc).__name__}: {exc}{kept}")
             self._set_status(f"Run {job.generation}: failed", 0.0)
             if self.result is not None:
-                self._paint(self.result.maneuver, self.result.history, self._frame_index())
+                self._paint(self.result.maneuver, self.result.history, self._frame_index(), complete=True)
             self._finish_job()
 
     def _on_cancelled(self, job: Job) -> None:
@@ -274,7 +274,7 @@ class Explorer:
                 self.streaming = False
                 self._set_status(f"Run {job.generation}: cancelled", 0.0)
                 if self.result is not None:
-                    self._paint(self.result.maneuver, self.result.history, self._frame_index())
+                    self._paint(self.result.maneuver, self.result.history, self._frame_index(), complete=True)
                 self._finish_job()
 
     def _finish_job(self) -> None:
@@ -290,18 +290,19 @@ class Explorer:
         self.controls.time.max = float(np.floor(history.time_s[-1]))
         with self.server.atomic():
             self.readouts.content = readouts_markdown(result)
-            self._paint(result.maneuver, history, self._frame_index())
+            self._paint(result.maneuver, history, self._frame_index(), complete=True)
             self.plots.set_history(history, result.summary.breaking_load_N, self._frame_index())
             self.controls.diameter.value = round(result.maneuver.tether_diameter_m * 1e3, 6)
             self._set_status(status, 100.0)
         self.server.flush()  # send now, not at the end of viser's 1/60 s message window
         self._finish_job()
 
-    def _paint(self, maneuver, history, frame: int) -> None:
-        """Put one frame of `history` on screen (scales from as much of the maneuver as there is)."""
+    def _paint(self, maneuver, history, frame: int, complete: bool) -> None:
+        """Put one frame of `history` on screen: the whole maneuver, or (not `complete`) the part
+        of a run streamed in so far, whose arrow scales are then provisional."""
         breaking = maneuver.breaking_load_N
         self.history = history
-        self.scene.set_result(maneuver, history)
+        self.scene.set_result(maneuver, history, provisional=not complete)
         legend = legend_html(breaking, self.scene.normal_gain, self.scene.exaggeration)
         if legend != self.legend.content:
             self.legend.content = legend
@@ -385,7 +386,7 @@ class Explorer:
 
     def _repaint(self) -> None:
         if self.result is not None and not self.streaming:
-            self._paint(self.result.maneuver, self.result.history, self._frame_index())
+            self._paint(self.result.maneuver, self.result.history, self._frame_index(), complete=True)
 
     def reset_camera(self, client) -> None:
         """Look down on the orbit plane from +z, flight direction to the right."""

@@ -102,7 +102,7 @@ class Controls:
         with self.actions:
             self.trim = gui.add_button("Trim alpha0", hint="find alpha0 so that e_f = target", visible=not replay)
             self.trim.on_click(lambda event: app.trim())
-            self.optimise = gui.add_button("Optimise", hint="minimum-mass maneuver (SPEC §2)", visible=not replay)
+            self.optimise = gui.add_button("Optimise", hint="find the lightest tether that captures: spin, periapsis and length varied, each point trimmed and sized", visible=not replay)
             self.optimise.on_click(lambda event: app.optimise())
             self.cancel = gui.add_button("Cancel", disabled=True)
             self.cancel.on_click(lambda event: app.cancel())

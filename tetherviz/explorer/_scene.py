@@ -22,10 +22,13 @@ from ..display import (
     ARROW_COLOURS,
     COMPRESSION_COLOUR,
     OVERLOAD_COLOUR,
+    PLANET_COLOUR,
     PROBE_COLOUR,
     ORBITER_COLOUR,
     TENSION_COLOURS,
     TENSION_STOPS,
+    TRAJECTORY_AHEAD,
+    TRAJECTORY_DONE,
     ARROW_SCALE_GROUP,
     arrow_kind,
     arrow_scales_m_per_N,
@@ -56,8 +59,6 @@ TRAJECTORY_STYLE = {"thickness": 2.0, "thickness_units": "screen"}
 TETHER_STYLE = {"thickness": 5.0, "thickness_units": "screen"}
 ARROW_STYLE = {"shaft_radius": 0.04, "head_radius": 0.12, "head_length": 0.3}
 
-TRAJECTORY_AHEAD = (120, 190, 120)
-TRAJECTORY_DONE = (200, 255, 170)
 
 
 def legend_html(breaking_load_N: float, normal_gain: float, exaggeration: float) -> str:
@@ -271,12 +272,16 @@ class SceneView:
         self._nodes[name] = add(name, points, colours, **style)
 
     # Per maneuver ------------------------------------------------------------------
-    def set_result(self, maneuver, history) -> None:
-        """Scales that stay fixed through one maneuver (arrow lengths, colour range); `history`
-        is the whole maneuver's, or the part of a run streamed in so far."""
+    def set_result(self, maneuver, history, provisional: bool = False) -> None:
+        """Scales that stay fixed through one maneuver (arrow lengths, colour range). A
+        `provisional` history is the part of a run streamed in so far: its arrow scales only grow,
+        so arrows do not shrink and jump while the rest streams in."""
         self._maneuver = maneuver
         self._breaking_load_N = maneuver.breaking_load_N
-        self._arrow_m_per_N = arrow_scales_m_per_N(history, maneuver.tether_length_m)
+        scales = arrow_scales_m_per_N(history, maneuver.tether_length_m)
+        if provisional and self._arrow_m_per_N["tension and drag"] > 0:
+            scales = {k: min(v, self._arrow_m_per_N[k]) if v > 0 else self._arrow_m_per_N[k] for k, v in scales.items()}
+        self._arrow_m_per_N = scales
         main = self._arrow_m_per_N["tension and drag"]
         self.normal_gain = self._arrow_m_per_N["normal"] / main if main > 0 else 1.0
         self._orbit_frame = None
@@ -302,7 +307,7 @@ class SceneView:
             if self._planet is not None:
                 self._planet.remove()
             self._planet = self._scene.add_mesh_simple(
-                "/backdrop/planet", backdrop.planet_vertices, backdrop.planet_faces, color=(150, 95, 60),
+                "/backdrop/planet", backdrop.planet_vertices, backdrop.planet_faces, color=PLANET_COLOUR,
                 side="double", flat_shading=True, receive_shadow=False, cast_shadow=False,
             )
             self._set_segments("/backdrop/atmosphere", backdrop.shell_segments, backdrop.shell_colours, **SHELL_STYLE)

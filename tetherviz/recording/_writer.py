@@ -22,10 +22,13 @@ from ..display import (
     ARROW_COLOURS,
     ORBITER_COLOUR,
     PROBE_COLOUR,
+    SPRING_COLOUR,
     ARROW_SCALE_GROUP,
-    CENTRE_OF_MASS_COLOUR,
+    JOINT_COLOUR,
+    PLANET_COLOUR,
     PLOTS,
     TENSION_MEANING,
+    TRAJECTORY_AHEAD,
     arrow_kind,
     arrow_scales_m_per_N,
     atmosphere_shells,
@@ -148,7 +151,7 @@ def _log_planet(rec: rr.RecordingStream, result: ManeuverResult) -> None:
     radius_km = body.radius_m * KM
     rec.log(
         schema.PLANET_ENTITY,
-        rr.Ellipsoids3D(half_sizes=[[radius_km] * 3], colors=[(190, 120, 80)], fill_mode="solid", labels=[body.name]),
+        rr.Ellipsoids3D(half_sizes=[[radius_km] * 3], colors=[PLANET_COLOUR], fill_mode="solid", labels=[body.name]),
         static=True,
     )
 
@@ -170,7 +173,7 @@ def _log_atmosphere(rec: rr.RecordingStream, result: ManeuverResult) -> None:
 
 def _log_trajectory(rec: rr.RecordingStream, result: ManeuverResult) -> None:
     track = _planar_to_3d(result.history.cm_position_m * KM)
-    rec.log(schema.TRAJECTORY_ENTITY, rr.LineStrips3D([track], colors=[CENTRE_OF_MASS_COLOUR], radii=rr.Radius.ui_points(1.0)), static=True)
+    rec.log(schema.TRAJECTORY_ENTITY, rr.LineStrips3D([track], colors=[TRAJECTORY_AHEAD], radii=rr.Radius.ui_points(1.0)), static=True)
 
 
 def _log_series_styles(rec: rr.RecordingStream, result: ManeuverResult) -> None:
@@ -224,7 +227,7 @@ def _log_tether(rec: rr.RecordingStream, time_column: rr.TimeColumn, frame: Loca
         indexes=[time_column],
         columns=rr.Points3D.columns(positions=joints.reshape(-1, 3)).partition([rods + 1] * frames),
     )
-    rec.log(schema.JOINTS_ENTITY, rr.Points3D.from_fields(radii=rr.Radius.ui_points(3.0), colors=[(230, 230, 230)]), static=True)
+    rec.log(schema.JOINTS_ENTITY, rr.Points3D.from_fields(radii=rr.Radius.ui_points(3.0), colors=[JOINT_COLOUR]), static=True)
 
 
 def _log_spring(rec: rr.RecordingStream, time_column: rr.TimeColumn, frame: LocalFrame, result: ManeuverResult) -> None:
@@ -234,7 +237,7 @@ def _log_spring(rec: rr.RecordingStream, time_column: rr.TimeColumn, frame: Loca
         return  # locked attachment: the orbiter sits on the last joint
     ends = np.stack([frame.points_km(h.joint_positions_m[:, -1]), frame.points_km(h.orbiter_position_m)], axis=1)
     rec.send_columns(schema.SPRING_ENTITY, indexes=[time_column], columns=rr.LineStrips3D.columns(strips=ends))
-    rec.log(schema.SPRING_ENTITY, rr.LineStrips3D.from_fields(radii=rr.Radius.ui_points(1.5), colors=[(200, 200, 200)]), static=True)
+    rec.log(schema.SPRING_ENTITY, rr.LineStrips3D.from_fields(radii=rr.Radius.ui_points(1.5), colors=[SPRING_COLOUR]), static=True)
 
 
 def _log_end_masses(rec: rr.RecordingStream, time_column: rr.TimeColumn, frame: LocalFrame, result: ManeuverResult) -> None:

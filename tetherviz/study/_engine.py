@@ -12,6 +12,8 @@ import contextlib
 import logging
 import math
 import os
+import signal
+import threading
 import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
@@ -161,21 +163,30 @@ class SerialEngine:
 
 
 class _WarmUp(WorkerPlugin):
-    """Worker plugin: every worker, also one that joins later, loads the kernels before its first case."""
+    """Worker plugin: every worker, also one that joins later, loads the kernels before its first case.
+
+    Workers of the embedded cluster also ignore SIGINT: a Ctrl-C at the terminal reaches the whole
+    process group, and it is the study (in the main process) that stops them, cleanly.
+    """
 
     name = "tetherviz-warm-up"
 
+    def __init__(self, ignore_interrupt: bool = False):
+        self.ignore_interrupt = ignore_interrupt
+
     def setup(self, worker):
+        if self.ignore_interrupt and threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
         warm_up()
 
 
 class DaskEngine:
     """Chunks of cases as tasks on a Dask cluster, gathered as they complete."""
 
-    def __init__(self, client, dashboard: bool = False):
+    def __init__(self, client, dashboard: bool = False, embedded: bool = False):
         self.client = client
         self.dashboard_link = client.dashboard_link if dashboard else None
-        client.register_plugin(_WarmUp())
+        client.register_plugin(_WarmUp(ignore_interrupt=embedded))
 
     @property
     def workers(self) -> int:
@@ -248,13 +259,17 @@ def open_engine(scheduler: str | None = None, workers: int | None = None, dashbo
     if scheduler is None:
         with LocalCluster(
             n_workers=workers or default_workers(), threads_per_worker=1, processes=True, host="127.0.0.1",
-            dashboard_address="127.0.0.1:0" if dashboard else None, silence_logs=logging.ERROR,
+            # the scheduler's HTTP server (health checks; the dashboard only when asked) on a free loopback port
+            dashboard_address="127.0.0.1:0", scheduler_kwargs={"dashboard": dashboard}, silence_logs=logging.ERROR,
         ) as cluster, Client(cluster) as client:
-            yield DaskEngine(client, dashboard)
+            yield DaskEngine(client, dashboard, embedded=True)
         return
     try:
         client = Client(scheduler, timeout=CONNECT_TIMEOUT_S)
-    except (OSError, TimeoutError, ValueError) as exc:
+    except ValueError as exc:
+        raise EngineError(f"scheduler: {scheduler!r} is not an address ({exc}); expected tcp://HOST:PORT, "
+                          "e.g. tcp://127.0.0.1:8786") from None
+    except (OSError, TimeoutError) as exc:
         reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise EngineError(
             f"scheduler: cannot reach {scheduler!r} within {CONNECT_TIMEOUT_S:g} s ({reason}); "

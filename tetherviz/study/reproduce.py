@@ -1,66 +1,41 @@
-"""`tetherviz reproduce`: the published study (SPEC §3.3-3.4) rerun end to end as one Markdown report.
+"""`tetherviz reproduce`: the published study rerun end to end, and its Markdown report.
 
-Parts: the published rigid optima flown as given; rigid optimisations started away from them;
-the flexible study (3 rods; spring start; N = 3, 10, 20); flexible optimisations (3 and 10
-rods). Published values sit beside reproduced ones. Nothing here tunes the model.
+`reproduce()` computes everything into a `Reproduction`: the published rigid optima flown as
+given; rigid optimisations started away from them; the flexible study (3 rods; spring start;
+N = 3, 10, 20); flexible optimisations (3 and 10 rods). `report_markdown()` only formats it,
+published values (`tetherviz.study.published`) beside reproduced ones. Nothing here tunes the
+model.
 """
 
 from __future__ import annotations
 
 import platform
 import time
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
 from datetime import UTC, datetime
 
 import numpy as np
 
 from .._version import __version__
 from ..core.dynamics import build_system
-from ..core.maneuver import ManeuverResult, simulate
-from ..design.optimize import METHOD, OptimizationInterrupted, maneuver_kind, optimize
-from ..core.params import Maneuver, load_preset
+from ..core.maneuver import simulate
+from ..core.params import Maneuver
+from ..core.presets import load_preset
+from ..core.result import ManeuverResult
+from ..design.optimize import METHOD, OptimizationInterrupted, OptimizationResult, maneuver_kind, optimize
 from ..design.trim import TrimError
+from .published import CASES, PUBLISHED_FLEXIBLE_FLIGHT, PUBLISHED_FLEXIBLE_OPTIMUM, PUBLISHED_RIGID, TITLE
 
-CASES = ("mars-matched", "mars-unmatched", "jupiter-matched", "jupiter-unmatched")
 PASS_FRACTION = 0.01  # "during the pass": dynamic pressure at the probe above 1 % of its peak
-
-
-@dataclass(frozen=True)
-class PublishedRigid:
-    """A row of SPEC §3.3."""
-
-    length_km: float
-    diameter_mm: float
-    mass_kg: float
-    spin_rad_s: float
-    periapsis_km: float
-    alpha_min_deg: float
-    delta_v_km_s: float
-    propellant_kg: float
-
-
-PUBLISHED_RIGID = {
-    "mars-matched": PublishedRigid(19.0, 1.52, 62.2, 1.74e-2, 3484, 49.2, 0.67, 256),
-    "mars-unmatched": PublishedRigid(18.6, 1.49, 58.4, 1.66e-2, 3471, 48.3, 0.67, 256),
-    "jupiter-matched": PublishedRigid(36.4, 0.605, 18.9, 8.06e-3, 71877, -0.23, 0.27, 96),
-    "jupiter-unmatched": PublishedRigid(38.3, 0.587, 18.7, 7.47e-3, 71848, 3.30, 0.27, 96),
-}
-
-PUBLISHED_FLEXIBLE_FLIGHT = {  # SPEC §3.4: the rigid optimum flown with 3 rods
-    "mars-matched": "tension rises slightly; e_f shifts slightly; rod angles indistinguishable (no bending)",
-    "mars-unmatched": "tension rises slightly; e_f shifts slightly; visible bending during the pass, gone afterwards",
-    "jupiter-matched": "larger tension; large normal forces at the orbiter, much smaller at the probe; "
-                       "small bending with small oscillations left after the pass",
-    "jupiter-unmatched": "large bending; tether forces up by more than 100 %; target eccentricity missed",
-}
-
-PUBLISHED_FLEXIBLE_OPTIMUM = {  # SPEC §3.4: flexible optimisation, 3 rods
-    "mars-matched": "close to the rigid optimum, small mass increase",
-    "mars-unmatched": "close to the rigid optimum, mass increase larger than for the matched probe",
-    "jupiter-matched": "higher spin, noticeably larger mass increase",
-    "jupiter-unmatched": "turns into an inclined-like maneuver (peak tension at closest approach, alpha_min > 0), "
-                         "bending and orbiter normal forces much reduced",
-}
+FLEXIBLE_VARIANTS = ((3, "unstretched"), (3, "prestretched"), (10, "unstretched"), (20, "unstretched"))
+PARTS = (
+    "Model settings",
+    "1. Published rigid optima, flown",
+    "2. Rigid minimum-mass optimisation",
+    "3. Flexible study: the rigid optima flown with hinged rods",
+    "4. Flexible minimum-mass optimisation",
+)
 
 
 def away_from_optimum(m: Maneuver) -> Maneuver:
@@ -85,6 +60,7 @@ def bending(result: ManeuverResult) -> dict:
 
 
 def flight_row(rigid: ManeuverResult, flexible: ManeuverResult) -> dict:
+    """A flexible flight against the rigid flight of the same maneuver."""
     r, f = rigid.summary, flexible.summary
     bend = bending(flexible)
     return {
@@ -99,11 +75,97 @@ def flight_row(rigid: ManeuverResult, flexible: ManeuverResult) -> dict:
         "spin_before_N": f.spin_tension_before_N,
         "spin_after_N": f.spin_tension_after_N,
         "outcome": f.outcome,
+        "captured": f.captured,
     }
 
 
 def _flexible(m: Maneuver, rods: int, spring: str = "unstretched") -> Maneuver:
     return m.replace(rods=rods, spring=spring)
+
+
+def _alpha0_equivalent_deg(m: Maneuver, e_shift: float) -> float:
+    """The change of alpha0 that shifts the rigid e_f by as much (d e_f / d alpha0 by +-0.01 deg)."""
+    up = simulate(m.replace(alpha0_deg=m.alpha0_deg + 0.01)).summary.e_final
+    down = simulate(m.replace(alpha0_deg=m.alpha0_deg - 0.01)).summary.e_final
+    return abs(e_shift) / abs((up - down) / 0.02)
+
+
+# --- computing ---------------------------------------------------------------------------------------------------
+
+
+@dataclass
+class Reproduction:
+    """Everything `reproduce()` computes; `report_markdown()` formats it without flying anything."""
+
+    published: dict[str, Maneuver]  # the published rigid optima as presets (alpha0 trimmed), by case
+    gauss_points_per_rod: int  # of a flexible run (Mars matched, 3 rods)
+    spring_time_constant_s: float  # sqrt(m_red / K_s) of that run
+    rigid_flights: dict[str, ManeuverResult]  # part 1: the published rigid optima flown as given
+    rigid_optima: dict[str, OptimizationResult]  # part 2: rigid optimisation from away_from_optimum
+    flexible_flights: dict[tuple[str, int, str], ManeuverResult]  # part 3: by (case, rods, spring start)
+    alpha0_equivalent_deg: float  # part 3: alpha0 change giving the rigid Mars matched tether its flexible e_f shift
+    flexible_optima: dict[tuple[str, int], OptimizationResult]  # part 4: by (case, rods 3 or 10)
+    failures: dict[str, str] = field(default_factory=dict)  # part 4: case -> why its flexible optimisation failed
+    part_times_s: dict[str, float] = field(default_factory=dict)  # by part title (PARTS)
+    elapsed_s: float = 0.0
+    version: str = __version__
+    python_version: str = field(default_factory=platform.python_version)
+    generated_utc: datetime = field(default_factory=lambda: datetime.now(UTC))
+
+    def flight(self, case: str, rods: int = 3, spring: str = "unstretched") -> dict:
+        """`flight_row` of a part-3 flight against the rigid flight of the same case."""
+        return flight_row(self.rigid_flights[case], self.flexible_flights[case, rods, spring])
+
+
+def _flexible_optimisation(published: dict[str, Maneuver], rigid_optima: dict) -> tuple[dict, dict]:
+    found, failures = {}, {}
+    for name in published:
+        try:
+            found[name, 3] = optimize(rigid_optima[name].maneuver, model="flexible", rods=3)
+            found[name, 10] = optimize(found[name, 3].maneuver, model="flexible", rods=10, max_starts=1)
+        except (TrimError, OptimizationInterrupted) as exc:
+            failures[name] = str(exc)
+            found.pop((name, 3), None)
+    return found, failures
+
+
+def reproduce(log: Callable[[str], None] | None = None) -> Reproduction:
+    """Rerun the published study (about 5 min on 2 cores); `log` gets one line as each part starts and ends."""
+    log = log or (lambda text: None)
+    times: dict[str, float] = {}
+
+    def part(title: str, fn):
+        log(f"reproduce: {title} ...")
+        started = time.perf_counter()
+        value = fn()
+        times[title] = elapsed = time.perf_counter() - started
+        log(f"reproduce: {title} done in {elapsed:.1f} s")
+        return value
+
+    published = {name: load_preset(name) for name in CASES}
+    started = time.perf_counter()
+    system = part(PARTS[0], lambda: build_system(_flexible(published["mars-matched"], 3)))  # settings, no flight
+    rigid = part(PARTS[1], lambda: {name: simulate(m) for name, m in published.items()})
+    optima = part(PARTS[2], lambda: {name: optimize(away_from_optimum(m), model="rigid")
+                                     for name, m in published.items()})
+
+    def flexible_study():
+        flights = {(name, rods, spring): simulate(_flexible(m, rods, spring))
+                   for name, m in published.items() for rods, spring in FLEXIBLE_VARIANTS}
+        mm = flight_row(rigid["mars-matched"], flights["mars-matched", 3, "unstretched"])
+        return flights, _alpha0_equivalent_deg(published["mars-matched"], mm["e_flexible"] - mm["e_rigid"])
+
+    flights, alpha0_equivalent = part(PARTS[3], flexible_study)
+    found, failures = part(PARTS[4], lambda: _flexible_optimisation(published, optima))
+    return Reproduction(
+        published=published, gauss_points_per_rod=len(system.nodes),
+        spring_time_constant_s=system.spring_time_constant_s, rigid_flights=rigid, rigid_optima=optima,
+        flexible_flights=flights, alpha0_equivalent_deg=alpha0_equivalent, flexible_optima=found,
+        failures=failures, part_times_s=times, elapsed_s=time.perf_counter() - started,
+    )
+
+
+# --- writing -----------------------------------------------------------------------------------------------------
 
 
 def _table(header: list[str], rows: list[list]) -> list[str]:
@@ -112,34 +174,17 @@ def _table(header: list[str], rows: list[list]) -> list[str]:
     return lines
 
 
-class _Report:
-    def __init__(self, log):
-        self.lines: list[str] = []
-        self.log = log
-        self.part_times: dict[str, float] = {}
-
-    def part(self, title: str, fn):
-        self.log(f"reproduce: {title} ...")
-        started = time.perf_counter()
-        body = fn()
-        elapsed = time.perf_counter() - started
-        self.part_times[title] = elapsed
-        self.lines += [f"## {title}", "", f"*Computed in {elapsed:.1f} s.*", ""] + body + [""]
-        self.log(f"reproduce: {title} done in {elapsed:.1f} s")
-
-
-def _settings(published: dict[str, Maneuver]) -> list[str]:
+def _settings(r: Reproduction) -> list[str]:
     rows = []
-    for name, m in published.items():
+    for name, m in r.published.items():
         atm = m.body.atmosphere
         rows.append([name, m.planet, f"{m.body.radius_m / 1e3:,.1f}", f"{m.body.mu_m3_s2 / 1e9:,.2f}",
                      f"{atm.scale_height_m / 1e3:.1f}", f"{atm.density_ref_kg_m3:.3g}",
                      f"{atm.radius_ref_m / 1e3:,.1f}",
                      f"{m.v_inf / 1e3:.3f}", f"{m.probe_area_m2:g}", f"{m.clearance_target_m / 1e3:.1f}"])
-    mars = published["mars-matched"]
-    flexible = build_system(_flexible(mars, 3))  # the settings of a flexible run, without flying it
+    mars = r.published["mars-matched"]
     return [
-        "Constants of SPEC §3.1-3.2 (atmospheres calibrated to the published rigid optima):", "",
+        "Constants of the planets and their atmospheres (atmospheres calibrated to the published rigid optima):", "",
         *_table(["case", "body", "R (km)", "mu (km^3/s^2)", "H (km)", "rho_ref (kg/m^3)", "r_ref (km)",
                  "v_inf (km/s)", "probe area (m^2)", "clearance target (km)"], rows),
         "",
@@ -147,42 +192,45 @@ def _settings(published: dict[str, Maneuver]) -> list[str]:
         f"e_t = {mars.target_eccentricity}; start {mars.start_before_periapsis_s:g} s "
         "before periapsis; non-rotating atmosphere.",
         f"- integrator tolerance {mars.tolerance:g}, output step "
-        f"{mars.output_step_s:g} s, {len(flexible.nodes)} Gauss-Legendre points per rod.",
+        f"{mars.output_step_s:g} s, {r.gauss_points_per_rod} Gauss-Legendre points per rod.",
         "- rigid model: 1 rod, spring locked. Flexible model: N hinged rods, axial spring-damper at the orbiter "
         "(K_s = EA/l, critical damping of the end masses); spring start **unstretched** (as published) unless a "
-        f"row says prestretched; T_min ignores the first 5 sqrt(m_red/K_s) = {5.0 * flexible.spring_time_constant_s:.2f} s "
-        "(SPEC §1.5).",
+        f"row says prestretched; T_min ignores the first 5 sqrt(m_red/K_s) = {5.0 * r.spring_time_constant_s:.2f} s "
+        "(the spring's start-up transient, `docs/model.md`).",
         f"- optimiser: {METHOD}. Every point is trimmed (e_f = e_t to 1e-9) and sized (F_max = sigma_u A to 1e-9).",
     ]
 
 
-def _rigid_check(published: dict[str, Maneuver]) -> list[str]:
+def _rigid_check(r: Reproduction) -> list[str]:
     rows = []
-    for name, m in published.items():
+    for name in r.published:
         p = PUBLISHED_RIGID[name]
-        s = simulate(m).summary
+        s = r.rigid_flights[name].summary
         rows.append([name, f"{p.mass_kg:g} / {s.tether_mass_kg:.1f}", f"{s.max_tension_N / s.breaking_load_N:.3f}",
                      f"{p.alpha_min_deg:g} / {s.alpha_min_deg:.2f}", f"{s.e_final:.7f}",
                      f"{s.clearance_m / 1e3:.2f}", f"{s.min_tension_N:.0f}",
                      f"{p.delta_v_km_s:g} / {s.delta_v_m_s / 1e3:.2f}",
                      f"{p.propellant_kg:g} / {s.propellant_mass_kg:.0f}"])
+    broken = [name for name, flight in r.rigid_flights.items() if flight.summary.outcome == "break"]
     return [
-        "The tabulated optima (SPEC §3.3) flown with the rigid model, alpha0 trimmed (presets under `presets/`). "
+        "The published rigid optima flown with the rigid model, alpha0 trimmed (presets under `presets/`). "
         "Cells are *published / reproduced*.", "",
         *_table(["case", "m_t (kg)", "F_max / (sigma_u A)", "alpha_min (deg)", "e_f", "clearance (km)", "T_min (N)",
                  "dV (km/s)", "m_prop (kg)"], rows),
         "",
-        "F_max is within a few per cent of the breaking load of the tabulated diameter, as SPEC §3.3 states. "
-        "Mars unmatched flies 100 m under its 12.4 km clearance target, so the optimiser must move off it.",
+        "F_max is within a few per cent of the breaking load of the tabulated diameter, as the calibration of the "
+        "atmospheres intends. "
+        + (f"The tabulated diameters are rounded: flown as tabulated, {', '.join(broken)} "
+           f"{'exceeds its' if len(broken) == 1 else 'exceed their'} breaking load (outcome break); "
+           "the optimiser of part 2 sizes every tether to its load. " if broken else "")
+        + "Mars unmatched flies 100 m under its 12.4 km clearance target, so the optimiser must move off it.",
     ]
 
 
-def _rigid_optimisation(published: dict[str, Maneuver], optima: dict) -> list[str]:
+def _rigid_optimisation(r: Reproduction) -> list[str]:
     rows = []
-    for name, m in published.items():
+    for name, opt in r.rigid_optima.items():
         p = PUBLISHED_RIGID[name]
-        opt = optimize(away_from_optimum(m), model="rigid")
-        optima[name] = opt
         s, o = opt.result.summary, opt.maneuver
         rows.append([
             name, f"{p.mass_kg:g} / **{s.tether_mass_kg:.1f}** ({100 * (s.tether_mass_kg / p.mass_kg - 1):+.1f} %)",
@@ -193,8 +241,8 @@ def _rigid_optimisation(published: dict[str, Maneuver], optima: dict) -> list[st
             f"{opt.message}; {opt.evaluations} points, {opt.simulations} flights, {opt.elapsed_s:.1f} s",
         ])
     spreads = []
-    for name, opt in optima.items():
-        masses = [r.best.mass_kg for r in opt.runs if r.best is not None]
+    for name, opt in r.rigid_optima.items():
+        masses = [run.best.mass_kg for run in opt.runs if run.best is not None]
         spreads.append(f"{name} {100 * (max(masses) / min(masses) - 1):.1f} % ({len(masses)} starts)")
     return [
         "Started away from each published optimum (length -15 %, spin +15 %, periapsis +5 km, alpha0 by trim). "
@@ -212,40 +260,42 @@ def _rigid_optimisation(published: dict[str, Maneuver], optima: dict) -> list[st
     ]
 
 
+def _outcome(row: dict) -> str:
+    """The outcome; for a broken or compressed tether also whether the orbit is captured."""
+    if row["outcome"] in ("break", "compression"):
+        return f"{row['outcome']} ({'captured' if row['captured'] else 'escape'})"
+    return row["outcome"]
+
+
 def _fmt_flight(row: dict) -> list:
     return [f"{row['f_max_change_pct']:+.1f} %", f"{row['e_flexible']:.6f} ({row['e_flexible'] - row['e_rigid']:+.1e})",
             f"{row['bending_during_deg']:.2f} / {row['bending_after_deg']:.2f}",
             f"{row['normal_orbiter_N']:.0f} / {row['normal_probe_N']:.0f}", f"{row['t_min_N']:.0f}",
-            f"{row['spin_before_N']:.0f} / {row['spin_after_N']:.0f}", row["outcome"]]
+            f"{row['spin_before_N']:.0f} / {row['spin_after_N']:.0f}", _outcome(row)]
 
 
 FLIGHT_HEADER = ["F_max change", "e_f (shift)", "bending during / after (deg)", "max normal orbiter / probe (N)",
                  "T_min (N)", "spin tension before / after (N)", "outcome"]
 
 
-def _alpha0_equivalent_deg(m: Maneuver, e_shift: float) -> float:
-    """The change of alpha0 that shifts the rigid e_f by as much (d e_f / d alpha0 by +-0.01 deg)."""
-    up = simulate(m.replace(alpha0_deg=m.alpha0_deg + 0.01)).summary.e_final
-    down = simulate(m.replace(alpha0_deg=m.alpha0_deg - 0.01)).summary.e_final
-    return abs(e_shift) / abs((up - down) / 0.02)
-
-
-def _flexible_study(published: dict[str, Maneuver], flights: dict) -> list[str]:
+def _flexible_study(r: Reproduction) -> list[str]:
+    published = r.published
+    flights = {key: r.flight(*key) for key in r.flexible_flights}
     rows, variant_rows, rigid_spin = [], [], {}
-    for name, m in published.items():
-        rigid = simulate(m)
-        rigid_spin[name] = rigid.summary.spin_tension_after_N / rigid.summary.spin_tension_before_N - 1.0
-        for rods, spring in ((3, "unstretched"), (3, "prestretched"), (10, "unstretched"), (20, "unstretched")):
-            flights[name, rods, spring] = row = flight_row(rigid, simulate(_flexible(m, rods, spring)))
-            variant_rows.append([name, rods, spring, *_fmt_flight(row)])
+    for name in published:
+        rigid = r.rigid_flights[name].summary
+        rigid_spin[name] = rigid.spin_tension_after_N / rigid.spin_tension_before_N - 1.0
+        for rods, spring in FLEXIBLE_VARIANTS:
+            variant_rows.append([name, rods, spring, *_fmt_flight(flights[name, rods, spring])])
         rows.append([name, *_fmt_flight(flights[name, 3, "unstretched"]), PUBLISHED_FLEXIBLE_FLIGHT[name]])
     f = {name: flights[name, 3, "unstretched"] for name in published}
     mm, mu, jm, ju = (f[n] for n in CASES)
     mars_rise = max(mm["f_max_change_pct"], mu["f_max_change_pct"])
-    mars_shift = max(abs(r["e_flexible"] - r["e_rigid"]) for r in (mm, mu))
-    mars_alpha = _alpha0_equivalent_deg(published["mars-matched"], mm["e_flexible"] - mm["e_rigid"])
-    flex_spin = {n: r["spin_after_N"] / r["spin_before_N"] - 1.0 for n, r in f.items()}
+    mars_shift = max(abs(row["e_flexible"] - row["e_rigid"]) for row in (mm, mu))
+    flex_spin = {n: row["spin_after_N"] / row["spin_before_N"] - 1.0 for n, row in f.items()}
     pre = {n: flights[n, 3, "prestretched"] for n in published}
+    mars_unstretched = ("both Mars cases end with e_f > 1" if mm["e_flexible"] > 1 and mu["e_flexible"] > 1 else
+                        f"they end at {mm['e_flexible']:.5f} and {mu['e_flexible']:.5f}")
 
     def pct(values: dict) -> str:
         return ", ".join(f"{n} {100 * v:+.0f} %" for n, v in values.items())
@@ -260,7 +310,7 @@ def _flexible_study(published: dict[str, Maneuver], flights: dict) -> list[str]:
         f"3 rods, spring unstretched. Bending = largest spread of the rod angles, during the pass (probe dynamic "
         f"pressure above {100 * PASS_FRACTION:g} % of its peak) and after it. Normal forces exclude the spring "
         "start-up transient.", "",
-        *_table(["case", *FLIGHT_HEADER, "published (SPEC §3.4)"], rows),
+        *_table(["case", *FLIGHT_HEADER, "published"], rows),
         "",
         "### Spring start and number of rods", "",
         *_table(["case", "N", "spring start", *FLIGHT_HEADER], variant_rows),
@@ -272,9 +322,9 @@ def _flexible_study(published: dict[str, Maneuver], flights: dict) -> list[str]:
         "oscillations on it), because it was designed with the rigid model.",
         f"- **Mars** (published: tension rises slightly, e_f shifts slightly). F_max rises by up to {mars_rise:.1f} %, "
         "so the rigid-designed tether would break: reproduced. e_f shifts by up to "
-        f"{mars_shift:.1e}, what the rigid tether gets from a {mars_alpha:.1f} deg change of alpha0: a slight "
-        "change of the maneuver, but large against e_t = 0.9999 (1e-4 below parabolic): unstretched, both Mars cases "
-        f"end with e_f > 1, prestretched they end at {pre['mars-matched']['e_flexible']:.5f} and "
+        f"{mars_shift:.1e}, what the rigid tether gets from a {r.alpha0_equivalent_deg:.1f} deg change of alpha0: a "
+        "slight change of the maneuver, but large against e_t = 0.9999 (1e-4 below parabolic): unstretched, "
+        f"{mars_unstretched}, prestretched they end at {pre['mars-matched']['e_flexible']:.5f} and "
         f"{pre['mars-unmatched']['e_flexible']:.5f}. The sign of the shift follows the spring start, so the flexible "
         "tether must be re-trimmed (part 4 does).",
         f"- **Mars bending** (published: matched none, unmatched visible during the pass, gone afterwards). Matched "
@@ -285,10 +335,10 @@ def _flexible_study(published: dict[str, Maneuver], flights: dict) -> list[str]:
         f"oscillations left). F_max {jm['f_max_change_pct']:+.0f} %, far above Mars' {mars_rise:.1f} %: reproduced. "
         f"Bending {jm['bending_during_deg']:.1f} deg during the pass and {jm['bending_after_deg']:.1f} deg after "
         f"(oscillations left): reproduced. Normal force {jm['normal_orbiter_N']:.0f} N at the orbiter and "
-        f"{jm['normal_probe_N']:.0f} N at the probe: the large orbiter normal forces are *not* reproduced. In the "
-        "model of SPEC §1.2 the only lateral load on the orbiter comes through the massless spring attachment "
+        f"{jm['normal_probe_N']:.0f} N at the probe: the large orbiter normal forces are *not* reproduced. In this "
+        "model (`docs/model.md`) the only lateral load on the orbiter comes through the massless spring attachment "
         "along rod N, which carries little across the rod; the published authors could not explain their "
-        "forces and SPEC §3.4 says they need not appear.",
+        "forces themselves, so they need not appear.",
         f"- **Jupiter unmatched** (published: large bending, forces up by more than 100 %, e_t missed). "
         f"F_max {ju['f_max_change_pct']:+.0f} %, bending {ju['bending_during_deg']:.1f} deg during / "
         f"{ju['bending_after_deg']:.1f} deg after, e_f {ju['e_flexible']:.6f} vs 0.9999: e_t missed and bending "
@@ -311,17 +361,15 @@ def _flexible_study(published: dict[str, Maneuver], flights: dict) -> list[str]:
     ]
 
 
-def _flexible_optimisation(published: dict[str, Maneuver], optima: dict, flights: dict) -> list[str]:
-    rows, found = [], {}
+def _flexible_optimisation_report(r: Reproduction) -> list[str]:
+    published, optima, found = r.published, r.rigid_optima, r.flexible_optima
+    rows = []
     for name in published:
+        if name in r.failures:
+            rows.append([name, "3 / 10", f"failed: {r.failures[name]}"] + [""] * 10)
+            continue
         rigid = optima[name].result.summary.tether_mass_kg
         published_rigid = PUBLISHED_RIGID[name].mass_kg
-        try:
-            found[name, 3] = optimize(optima[name].maneuver, model="flexible", rods=3)
-            found[name, 10] = optimize(found[name, 3].maneuver, model="flexible", rods=10, max_starts=1)
-        except (TrimError, OptimizationInterrupted) as exc:
-            rows.append([name, "3 / 10", f"failed: {exc}"] + [""] * 10)
-            continue
         for rods, label in ((3, "3"), (10, "10 (from the 3-rod optimum)")):
             opt = found[name, rods]
             s, o = opt.result.summary, opt.maneuver
@@ -339,16 +387,17 @@ def _flexible_optimisation(published: dict[str, Maneuver], optima: dict, flights
                 PUBLISHED_FLEXIBLE_OPTIMUM[name] if rods == 3 else "",
             ])
     lines = [
-        "Flexible optimisation (spring unstretched, T_min as SPEC §1.5 defines it for the flexible model), started "
+        "Flexible optimisation (spring unstretched, T_min leaving out the spring's start-up transient as "
+        "`docs/model.md` says), started "
         "from our rigid optimum of part 2; the 10-rod run starts from the 3-rod optimum (one start) to show whether "
         "3 rods are enough. Increase: over our rigid optimum / over the published rigid mass. Spin change: over our "
         "rigid optimum.", "",
         *_table(["case", "N", "m_t (kg)", "increase", "spin (rad/s)", "R_p (km)", "l (km)", "alpha_min (deg)",
                  "bending during / after (deg)", "max normal orbiter (N)", "tether vs propellant (kg)", "run",
-                 "published (SPEC §3.4)"], rows),
+                 "published"], rows),
         "", "### Beside the published statements", "",
     ]
-    if any((n, 3) not in found for n in published):
+    if r.failures:
         return lines + ["- Some optimisations failed (see the table); no comparison for them."]
 
     def increase(name: str, rods: int = 3) -> float:
@@ -357,7 +406,7 @@ def _flexible_optimisation(published: dict[str, Maneuver], optima: dict, flights
     def spin_change(name: str, rods: int = 3) -> float:
         return 100 * (found[name, rods].maneuver.spin_rate_rad_s / optima[name].maneuver.spin_rate_rad_s - 1)
 
-    ju, ju_flown = found["jupiter-unmatched", 3], flights["jupiter-unmatched", 3, "unstretched"]
+    ju, ju_flown = found["jupiter-unmatched", 3], r.flight("jupiter-unmatched")
     ju_bend = bending(ju.result)
     worst = max(published, key=lambda n: abs(increase(n, 10) - increase(n)))
     n_change = abs(increase(worst, 10) - increase(worst))
@@ -395,37 +444,36 @@ def _flexible_optimisation(published: dict[str, Maneuver], optima: dict, flights
         "- **3 rods enough?** Mass increase over the rigid optimum at 3 -> 10 rods: "
         + "; ".join(f"{n} {increase(n):+.1f} % -> {increase(n, 10):+.1f} %" for n in published)
         + f". The largest difference, {n_change:.1f} points, is at {worst}, where the 10-rod optimiser (starting "
-        f"from the 3-rod optimum) ends with a spin {spin_change(worst, 10):+.1f} % over the rigid optimum; elsewhere 3 and 10 rods agree within {others_change:.1f} points. So 3 rods "
+        f"from the 3-rod optimum) ends with a spin {spin_change(worst, 10):+.1f} % over the rigid optimum; "
+        f"elsewhere 3 and 10 rods agree within {others_change:.1f} points. So 3 rods "
         f"suffice to the latter accuracy except at {worst}.",
     ]
 
 
-def build_report(log=print) -> str:
-    published = {name: load_preset(name) for name in CASES}
-    report = _Report(log)
-    optima: dict = {}
-    flights: dict = {}
-    started = time.perf_counter()
-    report.part("Model settings", lambda: _settings(published))
-    report.part("1. Published rigid optima, flown", lambda: _rigid_check(published))
-    report.part("2. Rigid minimum-mass optimisation", lambda: _rigid_optimisation(published, optima))
-    report.part("3. Flexible study: the rigid optima flown with hinged rods",
-                lambda: _flexible_study(published, flights))
-    report.part("4. Flexible minimum-mass optimisation", lambda: _flexible_optimisation(published, optima, flights))
-    total = time.perf_counter() - started
-    head = [
+_SECTIONS = dict(zip(PARTS, (_settings, _rigid_check, _rigid_optimisation, _flexible_study,
+                             _flexible_optimisation_report), strict=True))
+
+
+def report_markdown(reproduction: Reproduction) -> str:
+    """The Markdown report of a `Reproduction` (docs/reproduction.md); formatting only."""
+    r = reproduction
+    lines = [
         "# tetherviz: reproduction of the published study",
         "",
-        f"Generated by `tetherviz reproduce -o docs/reproduction.md` (tetherviz {__version__}, Python "
-        f"{platform.python_version()}, {datetime.now(UTC):%Y-%m-%d %H:%M} UTC) in {total:.0f} s.",
-        "Published values come from SPEC §3.3-3.4; every reproduced value is computed by this run, with no model "
-        "parameter tuned to a published number.",
+        f"Generated by `tetherviz reproduce -o docs/reproduction.md` (tetherviz {r.version}, Python "
+        f"{r.python_version}, {r.generated_utc:%Y-%m-%d %H:%M} UTC) in {r.elapsed_s:.0f} s.",
+        f"Published values are those of *{TITLE}* (stored in `tetherviz/study/published.py`); every reproduced "
+        "value is computed by this run, with no model parameter tuned to a published number.",
         "",
-        "| part | time (s) |", "|---|---|", *[f"| {k} | {v:.1f} |" for k, v in report.part_times.items()],
+        "| part | time (s) |", "|---|---|", *[f"| {k} | {v:.1f} |" for k, v in r.part_times_s.items()],
         "",
     ]
-    return "\n".join(head + report.lines)
+    for title, section in _SECTIONS.items():
+        lines += [f"## {title}", "", f"*Computed in {r.part_times_s.get(title, 0.0):.1f} s.*", ""] + section(r) + [""]
+    return "\n".join(lines)
 
 
 if __name__ == "__main__":
-    print(build_report())
+    import sys
+
+    print(report_markdown(reproduce(log=lambda text: print(text, file=sys.stderr, flush=True))))

@@ -1,0 +1,39 @@
+"""A real cluster of separate processes: `dask scheduler` and two `dask worker`s on 127.0.0.1."""
+
+import pytest
+
+from tetherviz.study import StudySpec, load_dispersions, read_study, run_study
+
+
+@pytest.fixture(scope="module")
+def spec(rigid):
+    return StudySpec.random(rigid, load_dispersions(), 120, seed=5)
+
+
+@pytest.fixture(scope="module")
+def serial(spec):
+    return run_study(spec, workers=0)
+
+
+def test_cli_on_an_existing_cluster_gives_the_serial_table(external_cluster, cli, tmp_path, rigid):
+    out = tmp_path / "mc.parquet"
+    done = cli("montecarlo", "mars-matched", "--set", "output_step_s=10", "--cases", "120", "--seed", "5",
+               "--scheduler", external_cluster.address, "--chunk-size", "8", "-o", str(out), "--json")
+    assert done.returncode == 0, done.stderr
+    table = read_study(out)
+    expected = run_study(table.spec, workers=0)
+    assert table.spec.base == rigid and table.complete and table.results_equal(expected)
+
+
+def test_a_worker_killed_mid_study_loses_no_case(external_cluster, spec, serial):
+    killed = []
+
+    def kill_one_worker(progress):
+        if progress.done > 0 and not killed:  # the first chunks are back: the others are queued or running
+            external_cluster.kill_worker(0)
+            killed.append(progress.done)
+
+    table = run_study(spec, scheduler=external_cluster.address, chunk_size=4, progress=kill_one_worker)
+    assert killed and killed[0] <= spec.cases // 2, killed  # the kill came before half the cases were back
+    assert table.complete and table.column("case").tolist() == list(range(spec.cases))  # every case, exactly once
+    assert table.results_equal(serial)

@@ -1,0 +1,86 @@
+"""Flying studies: the same table for any worker count or chunk size, failed cases as rows, cancel,
+the numba kernels loaded once per worker, and the Parquet/CSV files."""
+
+import pyarrow.parquet as pq
+import pytest
+
+from tetherviz._version import __version__
+from tetherviz.core.presets import to_toml
+from tetherviz.study import StudySpec, load_dispersions, open_engine, parse_axis, read_study, run_study
+from tetherviz.study._engine import kernel_cache_stats
+
+
+@pytest.fixture(scope="module")
+def spec(rigid):
+    return StudySpec.random(rigid, load_dispersions(), 40, seed=11)
+
+
+@pytest.fixture(scope="module")
+def serial(spec):
+    return run_study(spec, workers=0)
+
+
+def test_serial_table_has_a_row_per_case(serial, spec):
+    assert serial.complete and len(serial) == spec.cases
+    assert serial.column("case").tolist() == list(range(spec.cases))
+    assert sum(serial.outcome_counts().values()) == spec.cases
+    for row in serial.rows()[:5]:
+        assert row.keys() >= {"alpha0_deg", "density_factor", "outcome", "e_final", "max_tension_over_breaking_load",
+                              "min_tension_N", "clearance_m", "tether_mass_kg", "compute_time_s", "error"}
+        assert row["max_tension_over_breaking_load"] == pytest.approx(row["max_tension_N"] / row["breaking_load_N"])
+
+
+def test_local_cluster_gives_the_serial_table_for_any_workers_and_chunks(spec, serial):
+    with open_engine(workers=2) as engine:
+        assert engine.workers == 2
+        before = engine.client.run(kernel_cache_stats)
+        tables = [run_study(spec, engine=engine, chunk_size=size) for size in (1, 7, 40)]
+        after = engine.client.run(kernel_cache_stats)
+        addresses = list(engine.client.scheduler_info()["workers"])
+    assert all(address.startswith("tcp://127.0.0.1:") for address in addresses)
+    for table in tables:
+        assert table.complete and table.results_equal(serial)
+    # the kernels were loaded (or compiled) once per worker by the warm-up; no case loaded or compiled again
+    assert before == after
+    assert all(stats["loaded"] + stats["compiled"] > 0 for stats in before.values())
+    with open_engine(workers=1) as engine:
+        assert run_study(spec, engine=engine).results_equal(serial)
+
+
+def test_no_case_pays_for_compilation(serial):
+    times = serial.column("compute_time_s")[1:]  # the serial run's first case loads the kernels in this process
+    assert times.max() < 0.25
+
+
+def test_failed_cases_become_rows_with_their_error(rigid):
+    points = [{"periapsis_radius_m": 3000e3}, {"periapsis_radius_m": rigid.periapsis_radius_m}]
+    table = run_study(StudySpec.explicit(rigid, points), workers=0)
+    below, flown = table.rows()
+    assert below["outcome"] == "error" and below["error"].startswith("ParameterError: periapsis_radius_m")
+    assert below["e_final"] is None and below["periapsis_radius_m"] == 3000e3
+    assert flown["error"] is None and flown["outcome"] == "break"
+
+    too_thin = run_study(StudySpec.grid(rigid, [parse_axis("density_factor=0.01:0.01:1")], trim=True), workers=0)
+    assert too_thin.complete and too_thin.rows()[0]["error"].startswith("TrimError")
+
+
+def test_cancel_returns_the_finished_rows_marked_incomplete(spec):
+    seen = []
+    table = run_study(spec, workers=0, progress=seen.append, cancel=lambda: len(seen) > 5)
+    assert not table.complete and table.stopped == "cancelled"
+    assert 0 < len(table) < spec.cases
+    assert table.column("case").tolist() == list(range(len(table)))
+    assert seen[-1].done == len(table) and seen[-1].total == spec.cases
+
+
+def test_parquet_keeps_preset_spec_seed_and_version(serial, spec, tmp_path):
+    path = serial.to_parquet(tmp_path / "mc.parquet")
+    meta = pq.read_schema(path).metadata
+    assert meta[b"tetherviz.base_preset"].decode() == to_toml(spec.base)
+    assert meta[b"tetherviz.seed"] == b"11" and meta[b"tetherviz.version"] == __version__.encode()
+    assert meta[b"tetherviz.complete"] == b"true"
+    again = read_study(path)
+    assert again.spec == spec and again.complete and again.table.equals(serial.table)
+    csv = serial.to_csv(tmp_path / "mc.csv").read_text().splitlines()
+    assert csv[0].startswith('"case","alpha0_deg"') and len(csv) == spec.cases + 1
+    assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []  # no temporary files left

@@ -1,0 +1,49 @@
+"""Monte Carlo odds: Wilson intervals against textbook values, and what a study reports."""
+
+import numpy as np
+import pytest
+
+from tetherviz.study import STUDY_OUTCOMES, monte_carlo, wilson_interval
+
+
+@pytest.mark.parametrize(
+    ("count", "n", "lo", "hi"),
+    # Newcombe (1998), Statistics in Medicine 17:857, table I, method 3 (score interval without continuity correction)
+    [(81, 263, 0.2553, 0.3662), (15, 148, 0.0624, 0.1605), (0, 20, 0.0, 0.1611), (1, 29, 0.0061, 0.1718)],
+)
+def test_wilson_interval_matches_the_textbook(count, n, lo, hi):
+    assert wilson_interval(count, n) == pytest.approx((lo, hi), abs=5e-5)
+
+
+def test_wilson_interval_ends():
+    assert wilson_interval(0, 10)[0] == 0.0 and wilson_interval(10, 10)[1] == 1.0
+    assert wilson_interval(0, 0) == (0.0, 1.0)
+
+
+@pytest.fixture(scope="module")
+def odds(rigid):
+    return monte_carlo(rigid.replace(auto_size=True), cases=80, seed=2, workers=0)
+
+
+def test_outcome_shares_add_up(odds):
+    assert odds.cases == 80 and odds.complete
+    assert list(odds.outcomes) == list(STUDY_OUTCOMES)
+    assert sum(s.count for s in odds.outcomes.values()) == 80
+    for share in odds.outcomes.values():
+        assert share.p == share.count / 80 and share.ci95[0] <= share.p <= share.ci95[1]
+    assert odds.outcomes["break"].count > 0 and odds.outcomes["escape"].count > 0  # a design with no margin at all
+
+
+def test_one_tether_flies_every_case(odds):
+    diameters = odds.table.column("diameter_m")
+    assert np.all(diameters == diameters[0])  # auto_size: sized once, nominally, not per dispersed case
+
+
+def test_percentiles_and_json_shape(odds):
+    for column, levels in odds.percentiles.items():
+        values = list(levels.values())
+        assert list(levels) == ["p1", "p5", "p50", "p95", "p99"]
+        assert values == sorted(values), column
+    data = odds.to_dict()
+    assert data["cases"] == 80 and data["seed"] == 2
+    assert data["outcomes"]["captured"].keys() == {"count", "p", "ci95"}

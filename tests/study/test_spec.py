@@ -1,0 +1,115 @@
+"""What varies in a study: --vary axes, dispersion files, and the per-case random streams."""
+
+import math
+
+import numpy as np
+import pytest
+
+from tetherviz.core.errors import ParameterError
+from tetherviz.study import DEFAULT_DISPERSIONS, StudySpec, load_dispersions, parse_axis
+from tetherviz.study._spec import parse_dispersion
+
+
+def test_axis_parses_and_grid_varies_first_key_slowest(rigid):
+    spec = StudySpec.grid(rigid, [parse_axis("spin_rate_rad_s=0.016:0.018:3"), parse_axis("rods=1:3:2")])
+    assert spec.cases == 6
+    inputs = spec.all_inputs()
+    assert inputs[:2] == [{"spin_rate_rad_s": 0.016, "rods": 1}, {"spin_rate_rad_s": 0.016, "rods": 3}]
+    assert [spec.case_inputs(i) for i in range(6)] == inputs
+    assert isinstance(inputs[0]["rods"], int)
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("spin_rat=0:1:3", "spin_rat: unknown parameter; allowed: orbiter_mass_kg"),
+        ("planet=0:1:3", "planet: not a number that can be varied; allowed:"),
+        ("spin_rate_rad_s=0:1", "expected KEY=START:STOP:COUNT"),
+        ("spin_rate_rad_s=a:1:3", "expected KEY=START:STOP:COUNT"),
+        ("spin_rate_rad_s=0:1:0", "COUNT must be at least 1"),
+    ],
+)
+def test_bad_axis_names_what_is_wrong(text, message):
+    with pytest.raises(ParameterError, match=message):
+        parse_axis(text)
+
+
+def test_axis_outside_allowed_range_is_refused_before_flying(rigid):
+    with pytest.raises(ParameterError, match=r"spin_rate_rad_s: 2.0 is outside the allowed range \[-1, 1\] rad/s"):
+        StudySpec.grid(rigid, [parse_axis("spin_rate_rad_s=0.01:2:3")])
+
+
+def test_default_dispersions_are_the_spec_values():
+    by_field = {d.field: d for d in load_dispersions()}
+    assert by_field["density_factor"].distribution == "lognormal"
+    assert math.exp(by_field["density_factor"].width) == pytest.approx(1.3)
+    assert (by_field["periapsis_radius_m"].width, by_field["periapsis_radius_m"].relative) == (300.0, False)
+    assert (by_field["spin_rate_rad_s"].width, by_field["spin_rate_rad_s"].relative) == (0.01, True)
+    assert (by_field["alpha0_deg"].width, by_field["alpha0_deg"].relative) == (0.5, False)
+    assert (by_field["probe_area_m2"].width, by_field["probe_area_m2"].relative) == (0.05, True)
+    assert by_field["scale_height_factor"].width == 0.03
+    assert by_field["strength_factor"].width == 0.05
+    assert DEFAULT_DISPERSIONS.parent.name == "dispersions"  # not a maneuver preset: kept out of presets/*.toml
+
+
+@pytest.mark.parametrize(
+    ("name", "entry", "message"),
+    [
+        ("densty_factor", {"distribution": "normal", "sigma": 0.1}, "densty_factor: unknown parameter; allowed:"),
+        ("rods", {"distribution": "normal", "sigma": 1}, "rods: not a number that can be varied"),
+        ("density_factor", {"distribution": "gauss", "sigma": 0.1}, "'gauss' is not one of normal, uniform, lognormal"),
+        ("density_factor", {"distribution": "normal"}, "needs exactly one of sigma or relative_sigma"),
+        ("density_factor", {"distribution": "normal", "sigma": 0.1, "relative_sigma": 0.1}, "exactly one of"),
+        ("density_factor", {"distribution": "uniform", "sigma": 0.1}, "not a parameter of a uniform distribution"),
+        ("density_factor", {"distribution": "lognormal", "sigma_log": -1}, "expected a finite number >= 0"),
+        ("density_factor", {"distribution": "normal", "sigma": "big"}, "expected a finite number >= 0"),
+        ("density_factor", 0.3, "expected a table"),
+    ],
+)
+def test_malformed_dispersion_names_field_and_what_is_allowed(name, entry, message):
+    with pytest.raises(ParameterError, match=message):
+        parse_dispersion(name, entry)
+
+
+def test_dispersion_file_errors(tmp_path):
+    with pytest.raises(ParameterError, match="no such file"):
+        load_dispersions(tmp_path / "missing.toml")
+    broken = tmp_path / "broken.toml"
+    broken.write_text("[density_factor\n")
+    with pytest.raises(ParameterError, match="is not valid TOML"):
+        load_dispersions(broken)
+
+
+def test_each_case_draws_its_own_stream(rigid):
+    spec = StudySpec.random(rigid, load_dispersions(), 50, seed=7)
+    children = np.random.SeedSequence(7).spawn(50)
+    for index in (0, 13, 49):
+        rng = np.random.default_rng(children[index])
+        expected = {d.field: d.draw(getattr(rigid, d.field), rng) for d in spec.dispersions}
+        assert spec.case_inputs(index) == expected  # the same as SeedSequence(seed).spawn()[index]
+    assert spec.case_inputs(3) == StudySpec.random(rigid, load_dispersions(), 5, seed=7).case_inputs(3)
+    assert spec.case_inputs(3) != StudySpec.random(rigid, load_dispersions(), 5, seed=8).case_inputs(3)
+
+
+def test_distributions_have_their_documented_shape(rigid, tmp_path):
+    path = tmp_path / "d.toml"
+    path.write_text('[density_factor]\ndistribution = "lognormal"\nsigma_log = 0.2\n'
+                    '[alpha0_deg]\ndistribution = "uniform"\nhalf_width = 2.0\n'
+                    '[probe_area_m2]\ndistribution = "normal"\nrelative_sigma = 0.1\n')
+    spec = StudySpec.random(rigid, load_dispersions(path), 4000, seed=1)
+    draws = spec.all_inputs()
+    density = np.array([d["density_factor"] for d in draws])
+    alpha = np.array([d["alpha0_deg"] for d in draws]) - rigid.alpha0_deg
+    area = np.array([d["probe_area_m2"] for d in draws]) / rigid.probe_area_m2
+    assert np.median(density) == pytest.approx(1.0, abs=0.02)
+    assert np.std(np.log(density)) == pytest.approx(0.2, rel=0.05)
+    assert alpha.min() >= -2.0 and alpha.max() <= 2.0 and np.std(alpha) == pytest.approx(2 / math.sqrt(3), rel=0.05)
+    assert np.std(area) == pytest.approx(0.1, rel=0.05)
+
+
+def test_spec_survives_the_file_metadata(rigid):
+    spec = StudySpec.random(rigid, load_dispersions(), 10, seed=3)
+    again = StudySpec.from_saved(spec.base_toml(), spec.to_json())
+    assert again == spec and again.all_inputs() == spec.all_inputs()
+    grid = StudySpec.grid(rigid, [parse_axis("density_factor=0.5:2:4")], trim=True)
+    assert StudySpec.from_saved(grid.base_toml(), grid.to_json()) == grid

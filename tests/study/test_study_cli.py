@@ -1,0 +1,139 @@
+"""`tetherviz sweep`, `corridor` and `montecarlo`: outputs, figures, bad input, Ctrl-C."""
+
+import json
+import os
+import signal
+import subprocess
+
+import pytest
+
+from tetherviz.cli import main
+from tetherviz.study import read_study
+
+QUICK = ["--set", "output_step_s=10", "--workers", "0"]
+
+
+def run(capsys, *args):
+    code = main(list(args))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def png(path):
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
+    return data
+
+
+def test_sweep_writes_table_csv_figure_and_json(capsys, tmp_path):
+    out, csv, figure = tmp_path / "s.parquet", tmp_path / "s.csv", tmp_path / "s.png"
+    code, stdout, _ = run(capsys, "sweep", "mars-matched", *QUICK, "--vary", "spin_rate_rad_s=0.016:0.019:3",
+                          "--vary", "density_factor=0.5:1.5:3", "-o", str(out), "--csv", str(csv),
+                          "--plot", str(figure), "--json")
+    assert code == 0
+    data = json.loads(stdout)
+    assert data["cases"] == 9 and data["complete"] and data["keys"] == ["spin_rate_rad_s", "density_factor"]
+    assert sum(data["outcomes"].values()) == 9 and len(data["rows"]) == 9
+    table = read_study(out)
+    assert table.complete and [r["density_factor"] for r in table.rows()[:3]] == [0.5, 1.0, 1.5]
+    assert csv.read_text().count("\n") == 10
+    png(figure)
+
+
+def test_sweep_trimmed_and_sized_text(capsys):
+    code, stdout, _ = run(capsys, "sweep", "mars-matched", *QUICK, "--vary", "tether_length_m=18000:20000:2",
+                          "--trim", "--size")
+    assert code == 0
+    assert "each trimmed, each sized" in stdout and "outcomes:" in stdout
+
+
+def test_corridor_json_and_figures(capsys, tmp_path):
+    code, stdout, _ = run(capsys, "corridor", "mars-matched", *QUICK, "--set", "auto_size=true",
+                          "--set", "safety_factor=1.5", "--plot", str(tmp_path / "c.png"), "--json")
+    assert code == 0
+    data = json.loads(stdout)
+    assert data.keys() >= {"lower_edge_m", "upper_edge_m", "width_m", "lower_cause", "upper_cause"}
+    assert data["width_m"] == pytest.approx(data["upper_edge_m"] - data["lower_edge_m"]) and data["width_m"] > 1e3
+    png(tmp_path / "c.png")
+    code, stdout, _ = run(capsys, "corridor", "mars-matched", *QUICK, "--set", "auto_size=true", "--set",
+                          "safety_factor=1.5", "--vary", "density_factor=0.8:1.2:2", "--scan-points", "21",
+                          "--plot", str(tmp_path / "cv.png"))
+    assert code == 0 and stdout.count("lower edge") == 2
+    png(tmp_path / "cv.png")
+
+
+def test_montecarlo_json_with_default_dispersions(capsys, tmp_path):
+    code, stdout, _ = run(capsys, "montecarlo", "mars-matched", *QUICK, "--cases", "60", "--seed", "4",
+                          "--plot", str(tmp_path / "m.png"), "--json")
+    assert code == 0
+    data = json.loads(stdout)
+    assert data["cases"] == 60
+    assert set(data["outcomes"]) >= {"captured", "escape", "break", "surface impact", "compression"}
+    for share in data["outcomes"].values():
+        assert share.keys() == {"count", "p", "ci95"} and len(share["ci95"]) == 2
+    png(tmp_path / "m.png")
+
+
+@pytest.fixture
+def bad_dispersions(tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text('[density_factor]\ndistribution = "gaussian"\nsigma = 0.3\n')
+    return str(path)
+
+
+@pytest.mark.parametrize(
+    ("args", "expected"),
+    [
+        (["sweep", "mars-matched", "--vary", "spin=0:1:3"], "spin: unknown parameter; allowed: orbiter_mass_kg"),
+        (["sweep", "mars-matched", "--vary", "spin_rate_rad_s=0.01:3:3"], "outside the allowed range [-1, 1] rad/s"),
+        (["sweep", "mars-matched", "--vary", "spin_rate_rad_s=0.01:0.02"], "expected KEY=START:STOP:COUNT"),
+        (["corridor", "mars-matched", "--vary", "densty_factor=1:2:2"], "densty_factor: unknown parameter"),
+        (["montecarlo", "mars-matched", "--dispersions", "BAD"], "'gaussian' is not one of normal, uniform, lognormal"),
+        (["montecarlo", "mars-matched", "--cases", "0"], "cases: expected at least 1 case"),
+        (["sweep", "mars-matched", "--vary", "rods=1:3:2", "--plot", "x.jpg"], "--plot: expected a file name ending in .png"),
+    ],
+)
+def test_bad_input_is_one_line_exit_2_and_no_file(capsys, tmp_path, bad_dispersions, args, expected):
+    args = [bad_dispersions if a == "BAD" else a for a in args]
+    target = tmp_path / "out.parquet"
+    code, stdout, stderr = run(capsys, *args, "--workers", "0", "-o", str(target))
+    assert code == 2
+    assert stderr.startswith(f"tetherviz {args[0]}: error: ") and stderr.count("\n") == 1, stderr
+    assert expected in stderr
+    assert [p.name for p in tmp_path.iterdir()] == ["bad.toml"]  # no table, partial or whole, under -o
+
+
+def test_unreachable_scheduler(cli, tmp_path):
+    import socket
+
+    with socket.socket() as s:  # a port nobody listens on
+        s.bind(("127.0.0.1", 0))
+        address = f"tcp://127.0.0.1:{s.getsockname()[1]}"
+    target = tmp_path / "out.parquet"
+    done = cli("sweep", "mars-matched", "--vary", "density_factor=1:2:2", "--scheduler", address, "-o", str(target))
+    assert done.returncode == 2
+    assert done.stderr.startswith(f"tetherviz sweep: error: scheduler: cannot reach '{address}'")
+    assert done.stderr.count("\n") == 1 and "Traceback" not in done.stderr
+    assert "expected the address of a running Dask scheduler" in done.stderr
+    assert not list(tmp_path.iterdir())
+
+
+def test_ctrl_c_writes_the_finished_rows_marked_incomplete(cli_command, tmp_path):
+    target = tmp_path / "mc.parquet"
+    process = subprocess.Popen(
+        [*cli_command, "montecarlo", "mars-matched", "--cases", "50000", "--workers", "1", "-o", str(target)],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+    )
+    for line in process.stderr:  # the first progress line: the cluster is up and cases are flying
+        if "cases" in line:
+            break
+    for line in process.stderr:
+        if "cases" in line and not line.startswith("montecarlo: 0/"):
+            break
+    os.killpg(process.pid, signal.SIGINT)  # as a terminal's Ctrl-C does: to the whole process group, workers too
+    stdout, stderr = process.communicate(timeout=60)
+    assert process.returncode == 130, stderr
+    assert "Traceback" not in stderr and "interrupted:" in stderr and "marked incomplete" in stderr
+    table = read_study(target)
+    assert not table.complete and table.stopped == "interrupted"
+    assert 0 < len(table) < 50000 and table.column("case").tolist() == sorted(set(table.column("case").tolist()))

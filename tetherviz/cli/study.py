@@ -1,0 +1,271 @@
+"""`tetherviz sweep`, `corridor` and `montecarlo`: studies of many maneuvers, flown on Dask.
+
+Each writes its table with -o FILE.parquet (and --csv FILE), a figure with --plot FILE.png, and
+shows a progress bar on stderr. Ctrl-C stops the study, writes the finished rows marked
+incomplete, and exits with status 130.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import sys
+import time
+from pathlib import Path
+
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
+
+from ..core.errors import ParameterError
+from ..study import (
+    DEFAULT_DISPERSIONS,
+    StudySpec,
+    corridor,
+    corridor_sweep,
+    load_dispersions,
+    monte_carlo,
+    open_engine,
+    parse_axis,
+    plot_corridor,
+    plot_corridor_sweep,
+    plot_monte_carlo,
+    plot_sweep,
+    run_study,
+)
+from ..study._plots import check_sweep_plot
+from ._common import CommandError, add_maneuver_arguments, maneuver_from_args, print_json
+
+PLAIN_PROGRESS_EVERY_S = 5.0  # without a terminal (CI logs, pipes), one progress line this often
+TEXT_ROWS = 30  # rows of a sweep printed as text; the table file has them all
+
+
+class _ProgressDisplay:
+    """A rich progress bar on stderr (cases done, rate, time left); plain lines when stderr is no terminal."""
+
+    def __init__(self, label: str):
+        self.label = label
+        self.console = Console(stderr=True)
+        self.bar = None
+        self.last_line = -math.inf
+
+    def __enter__(self):
+        if self.console.is_terminal:
+            self.bar = Progress(
+                TextColumn(f"{self.label}"), BarColumn(), MofNCompleteColumn(), TextColumn("cases"),
+                TextColumn("{task.fields[rate]}"), TextColumn("{task.fields[eta]}"), console=self.console,
+            )
+            self.bar.start()
+            self.task = self.bar.add_task(self.label, total=None, rate="", eta="")
+        return self
+
+    def __exit__(self, *exc):
+        if self.bar is not None:
+            self.bar.stop()
+
+    def __call__(self, progress) -> None:
+        rate = f"{progress.rate_per_s:,.1f} cases/s" if progress.done else ""
+        eta = f"{_duration(progress.eta_s)} left" if progress.done and progress.done < progress.total else ""
+        if self.bar is not None:
+            self.bar.update(self.task, completed=progress.done, total=progress.total, rate=rate, eta=eta)
+        elif time.monotonic() - self.last_line >= PLAIN_PROGRESS_EVERY_S or progress.done == progress.total:
+            self.last_line = time.monotonic()
+            print(f"{self.label}: {progress.done}/{progress.total} cases  {rate}  {eta}".rstrip(), file=sys.stderr)
+
+
+def _duration(seconds: float) -> str:
+    if not math.isfinite(seconds):
+        return "?"
+    minutes, secs = divmod(int(round(seconds)), 60)
+    return f"{minutes}:{secs:02d}" if minutes else f"{secs} s"
+
+
+def _check_outputs(args) -> None:
+    """Fail before flying anything when a result could not be written."""
+    for flag, path in (("-o", args.output), ("--csv", args.csv), ("--plot", args.plot)):
+        if path and not Path(path).resolve().parent.is_dir():
+            raise CommandError(f"{flag}: the folder of {path!r} does not exist")
+    if args.plot and Path(args.plot).suffix.lower() != ".png":
+        raise CommandError(f"--plot: expected a file name ending in .png, got {args.plot!r}")
+    if args.chunk_size is not None and args.chunk_size < 1:
+        raise ParameterError("--chunk-size", f"expected at least 1 case per task, got {args.chunk_size}")
+
+
+def _engine(args):
+    logging.getLogger("distributed").setLevel(logging.ERROR)  # the progress bar says what matters
+    return open_engine(args.scheduler, args.workers, args.dashboard)
+
+
+def _write_table(table, args) -> None:
+    if args.output:
+        table.to_parquet(args.output)
+    if args.csv:
+        table.to_csv(args.csv)
+
+
+def _finish(command: str, table, args) -> None:
+    """After an interrupted study: say what was kept, then leave with status 130."""
+    if table.stopped == "interrupted":
+        written = [p for p in (args.output, args.csv) if p]
+        where = f" to {', '.join(written)}" if written else " (no -o: nothing written)"
+        print(f"tetherviz {command}: interrupted: {len(table)} of {table.cases_total} cases written{where}, "
+              "marked incomplete", file=sys.stderr)
+        raise KeyboardInterrupt
+
+
+def _footer(table, args) -> list[str]:
+    lines = []
+    if not table.complete:
+        lines.append(f"INCOMPLETE: {len(table)} of {table.cases_total} cases ({table.stopped})")
+    for flag, path in (("table", args.output), ("CSV", args.csv), ("figure", args.plot)):
+        if path:
+            lines.append(f"{flag} written to {path}")
+    return lines
+
+
+def _counts_text(counts: dict) -> str:
+    return ", ".join(f"{name} {n}" for name, n in counts.items() if n) or "none"
+
+
+def cmd_sweep(args):
+    base = maneuver_from_args(args)
+    spec = StudySpec.grid(base, [parse_axis(text) for text in args.vary], trim=args.trim, size=args.size)
+    if args.plot:
+        check_sweep_plot(spec.input_keys)
+    _check_outputs(args)
+    with _engine(args) as engine, _ProgressDisplay("sweep") as display:
+        table = run_study(spec, chunk_size=args.chunk_size, progress=display, engine=engine)
+    _write_table(table, args)
+    if args.plot and len(table) == table.cases_total:
+        plot_sweep(table, args.plot)
+    if args.json:
+        print_json({"cases": len(table), "cases_requested": table.cases_total, "complete": table.complete,
+                    "keys": list(spec.input_keys), "outcomes": table.outcome_counts(), "rows": table.rows()})
+    else:
+        keys = list(spec.input_keys)
+        print(f"sweep of {base.name}: {len(table)} cases over {' x '.join(keys)}"
+              + (", each trimmed" if args.trim else "") + (", each sized" if args.size else ""))
+        header = "".join(f"{k:>22}" for k in keys) + f"  {'outcome':<15}{'e_f':>11}{'F_max/break':>12}{'T_min kN':>10}{'mass kg':>9}"
+        print(header)
+        for row in table.rows()[:TEXT_ROWS]:
+            values = "".join(f"{row[k]:>22.6g}" for k in keys)
+            if row["error"]:
+                print(f"{values}  {'error':<15}{row['error']}")
+                continue
+            print(f"{values}  {row['outcome']:<15}{row['e_final']:>11.6f}{row['max_tension_over_breaking_load']:>12.4f}"
+                  f"{row['min_tension_N'] / 1e3:>10.3f}{row['tether_mass_kg']:>9.2f}")
+        if len(table) > TEXT_ROWS:
+            print(f"... {len(table) - TEXT_ROWS} more rows in the table (-o FILE.parquet, --csv FILE or --json)")
+        print(f"outcomes: {_counts_text(table.outcome_counts())}")
+        for line in _footer(table, args):
+            print(line)
+    _finish("sweep", table, args)
+
+
+def _corridor_text(c) -> list[str]:
+    if c.lower_edge_m is None:
+        return [f"  no corridor: the base radius {c.maneuver.periapsis_radius_m / 1e3:,.3f} km gives {c.lower_cause}, "
+                "and so does every radius scanned"]
+    return [
+        f"  lower edge {c.lower_edge_m / 1e3:,.3f} km   (below: {c.lower_cause})",
+        f"  upper edge {c.upper_edge_m / 1e3:,.3f} km   (above: {c.upper_cause})",
+        f"  width      {c.width_m / 1e3:,.3f} km      (edges to within {c.tolerance_m:g} m; "
+        f"base radius {c.maneuver.periapsis_radius_m / 1e3:,.3f} km)",
+    ]
+
+
+def cmd_corridor(args):
+    base = maneuver_from_args(args)
+    axis = parse_axis(args.vary) if args.vary else None
+    _check_outputs(args)
+    options = dict(span_m=args.span_m, scan_points=args.scan_points, tolerance_m=args.tolerance_m)
+    with _engine(args) as engine, _ProgressDisplay("corridor") as display:
+        if axis is None:
+            result = corridor(base, **options, progress=display, engine=engine)
+        else:
+            result = corridor_sweep(base, axis, **options, progress=display, engine=engine)
+    table = result.table
+    _write_table(table, args)
+    if args.plot:
+        (plot_corridor if axis is None else plot_corridor_sweep)(result, args.plot)
+    if args.json:
+        print_json(result.to_dict())
+    else:
+        model = f"{result.maneuver.model} model" if axis is None else f"{base.model} model"
+        print(f"capture corridor of {base.name} ({model}): {len(table)} maneuvers flown")
+        if axis is None:
+            lines = _corridor_text(result)
+        else:
+            lines = []
+            for value, c in zip(result.values, result.corridors):
+                lines += [f" {axis.key} = {value:g}", *_corridor_text(c)]
+        for line in lines + _footer(table, args):
+            print(line)
+    _finish("corridor", table, args)
+
+
+def cmd_montecarlo(args):
+    base = maneuver_from_args(args)
+    dispersions = load_dispersions(args.dispersions)
+    StudySpec.random(base, dispersions, args.cases, args.seed)  # bad --cases or --seed: say so before flying
+    _check_outputs(args)
+    with _engine(args) as engine, _ProgressDisplay("montecarlo") as display:
+        result = monte_carlo(base, args.cases, args.seed, dispersions, chunk_size=args.chunk_size,
+                             progress=display, engine=engine)
+    _write_table(result.table, args)
+    if args.plot and len(result.table):
+        plot_monte_carlo(result, args.plot)
+    if args.json:
+        print_json(result.to_dict())
+    else:
+        source = args.dispersions or DEFAULT_DISPERSIONS
+        print(f"Monte Carlo of {base.name}: {result.cases} cases, seed {args.seed}, dispersions from {source}")
+        print(f"  {'outcome':<16}{'count':>7}{'p':>9}   95 % Wilson interval")
+        for name, share in result.outcomes.items():
+            print(f"  {name:<16}{share.count:>7}{share.p:>9.4f}   [{share.ci95[0]:.4f}, {share.ci95[1]:.4f}]")
+        print(f"  {'percentiles':<34}" + "".join(f"{q:>14}" for q in next(iter(result.percentiles.values()))))
+        for column, values in result.percentiles.items():
+            print(f"  {column:<34}" + "".join("             -" if v is None else f"{v:>14.6g}" for v in values.values()))
+        for line in _footer(result.table, args):
+            print(line)
+    _finish("montecarlo", result.table, args)
+
+
+def _add_study_arguments(p) -> None:
+    p.add_argument("-o", "--output", metavar="FILE.parquet",
+                   help="write the table as Parquet (base preset, spec, seed and version in its metadata)")
+    p.add_argument("--csv", metavar="FILE", help="write the table as CSV too")
+    p.add_argument("--plot", metavar="FILE.png", help="draw the study's figure")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="run on an existing Dask cluster (e.g. tcp://127.0.0.1:8786)")
+    p.add_argument("--workers", type=int, metavar="N",
+                   help="worker processes of the embedded cluster (default: one per core; 0: serially, in this process)")
+    p.add_argument("--chunk-size", type=int, metavar="N", help="cases per task (default: a few tasks per worker, <= 50)")
+    p.add_argument("--dashboard", action="store_true", help="serve the Dask dashboard on 127.0.0.1")
+
+
+def register(sub) -> None:
+    p = sub.add_parser("sweep", help="fly a full-factorial grid of varied keys")
+    add_maneuver_arguments(p)
+    p.add_argument("--vary", action="append", required=True, metavar="KEY=START:STOP:COUNT",
+                   help="a varied key and its evenly spaced values (repeatable: the grid is every combination)")
+    p.add_argument("--trim", action="store_true", help="trim each case (alpha0 so that e_f = e_t)")
+    p.add_argument("--size", action="store_true", help="size each case (F_max = sigma_u A / safety_factor)")
+    _add_study_arguments(p)
+    p.set_defaults(func=cmd_sweep)
+
+    p = sub.add_parser("corridor", help="the band of periapsis radii in which the design captures intact")
+    add_maneuver_arguments(p)
+    p.add_argument("--vary", metavar="KEY=START:STOP:COUNT", help="draw the corridor against a second key")
+    p.add_argument("--span-m", type=float, metavar="M", help="half-width of the first scan (default: 5 scale heights)")
+    p.add_argument("--scan-points", type=int, default=41, metavar="N", help="radii in the first scan (default: 41)")
+    p.add_argument("--tolerance-m", type=float, default=10.0, metavar="M", help="edges found to within this (default: 10 m)")
+    _add_study_arguments(p)
+    p.set_defaults(func=cmd_corridor)
+
+    p = sub.add_parser("montecarlo", help="odds of each outcome under dispersions of the inputs")
+    add_maneuver_arguments(p)
+    p.add_argument("--cases", type=int, default=1000, metavar="N", help="number of random cases (default: 1000)")
+    p.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the random streams (default: 0)")
+    p.add_argument("--dispersions", metavar="FILE.toml",
+                   help="what is dispersed and how (default: presets/dispersions/default.toml)")
+    _add_study_arguments(p)
+    p.set_defaults(func=cmd_montecarlo)

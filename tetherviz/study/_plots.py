@@ -1,0 +1,252 @@
+"""Figures of studies, written as PNG files (matplotlib's Agg canvas: no display, safe off the main thread)."""
+
+from __future__ import annotations
+
+import io
+import os
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.patches import Patch
+from matplotlib.ticker import ScalarFormatter
+
+from ..core.errors import ParameterError
+from ..core.files import atomic_write
+from ._table import ERROR, STUDY_OUTCOMES, StudyTable
+
+# One colour per outcome, for every figure of a study.
+OUTCOME_COLORS = {
+    "captured": "#2ca02c",
+    "escape": "#1f77b4",
+    "break": "#d62728",
+    "surface impact": "#6b4423",
+    "compression": "#ff7f0e",
+    ERROR: "#7f7f7f",
+}
+DPI = 110
+LABELLED_CELLS = 144  # a sweep map this small gets its values written in the cells
+
+
+def _save(fig: Figure, path: str | os.PathLike) -> Path:
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="png", dpi=DPI)
+    return atomic_write(path, buffer.getvalue())
+
+
+def _legend(ax, outcomes, **kwargs) -> None:
+    present = [o for o in STUDY_OUTCOMES if o in set(outcomes)]
+    ax.legend(handles=[Patch(color=OUTCOME_COLORS[o], label=o) for o in present], **kwargs)
+
+
+def _plain_axis(axis) -> None:
+    formatter = ScalarFormatter(useOffset=False)
+    formatter.set_scientific(False)
+    axis.set_major_formatter(formatter)
+
+
+def _km(x: float) -> str:
+    return f"{x / 1e3:,.3f} km"
+
+
+def _title(table: StudyTable) -> str:
+    m = table.spec.base
+    model = "rigid model" if m.model == "rigid" else f"{m.model} model, {m.rods} rods"
+    return f"{m.name} ({m.planet}, {model})"
+
+
+def _corridor_panel(ax, corridor, xs, outcomes, ratio, e_final, window=None):
+    """Outcome bands over the radius (each flown radius colours the interval to its neighbours' midpoints),
+    e_f on the left axis and F_max / breaking load on the right."""
+    inside = np.ones(len(xs), bool) if window is None else (xs >= window[0]) & (xs <= window[1])
+    flown_through = ~np.isin(outcomes, ["surface impact", ERROR])  # a run stopped at the ground has no final orbit
+    ratio, e_final = np.where(flown_through, ratio, np.nan), np.where(flown_through, e_final, np.nan)
+    mids = np.concatenate([[xs[0]], 0.5 * (xs[1:] + xs[:-1]), [xs[-1]]])
+    for i in np.flatnonzero(inside):
+        ax.axvspan(mids[i] / 1e3, mids[i + 1] / 1e3, color=OUTCOME_COLORS[outcomes[i]], alpha=0.3, lw=0)
+    ax.plot(xs[inside] / 1e3, e_final[inside], "k.-", ms=3, lw=1, label="final eccentricity")
+    ax.axhline(1.0, color="k", lw=0.6, ls=":")
+    ax.set_ylabel("final eccentricity e_f")
+    right = ax.twinx()
+    right.plot(xs[inside] / 1e3, ratio[inside], ".-", color="#9467bd", ms=3, lw=1.2)
+    right.axhline(1.0, color="#9467bd", lw=0.8, ls="--")
+    right.set_ylabel("F_max / breaking load", color="#9467bd")
+    right.tick_params(axis="y", colors="#9467bd")
+    ax.axvline(corridor.maneuver.periapsis_radius_m / 1e3, color="k", ls="--", lw=1)
+    for edge in (corridor.lower_edge_m, corridor.upper_edge_m):
+        if edge is not None:
+            ax.axvline(edge / 1e3, color=OUTCOME_COLORS["captured"], lw=1.5)
+    if window is not None:
+        ax.set_xlim(window[0] / 1e3, window[1] / 1e3)
+    _plain_axis(ax.xaxis)
+    ax.set_xlabel("periapsis radius (km)")
+
+
+def plot_corridor(corridor, path: str | os.PathLike) -> Path:
+    """The whole scan, and a close-up of the corridor: outcome bands, e_f and F_max / breaking load."""
+    table = corridor.table
+    order = np.argsort(table.column("periapsis_radius_m"))
+    xs = table.column("periapsis_radius_m")[order]
+    outcomes = table.column("outcome")[order]
+    ratio, e_final = table.column("max_tension_over_breaking_load")[order], table.column("e_final")[order]
+    fig = Figure(figsize=(10, 7.5), layout="constrained")
+    top, bottom = fig.subplots(2, 1)
+    _corridor_panel(top, corridor, xs, outcomes, ratio, e_final)
+    base = corridor.maneuver.periapsis_radius_m
+    if corridor.lower_edge_m is None:
+        centre, half = base, 2e3
+        verdict = f"no corridor: {corridor.lower_cause} at the base radius {_km(base)}"
+    else:
+        centre = 0.5 * (corridor.lower_edge_m + corridor.upper_edge_m)
+        half = max(1.5 * corridor.width_m, 2e3, abs(base - centre) * 1.2)
+        verdict = (f"corridor {corridor.width_m:,.0f} m wide ({_km(corridor.lower_edge_m)} to {_km(corridor.upper_edge_m)}): "
+                   f"{corridor.lower_cause} below, {corridor.upper_cause} above")
+    _corridor_panel(bottom, corridor, xs, outcomes, ratio, e_final, window=(centre - half, centre + half))
+    top.set_title(f"Capture corridor of {_title(table)}\n{verdict}; dashed: the base radius", fontsize=10)
+    bottom.set_title("close-up of the corridor (edges in green, to within "
+                     f"{corridor.tolerance_m:g} m)", fontsize=9)
+    _legend(top, outcomes, loc="upper left", fontsize=8, title="outcome", title_fontsize=8)
+    return _save(fig, path)
+
+
+def plot_corridor_sweep(sweep, path: str | os.PathLike) -> Path:
+    """The corridor against a second key: every radius flown coloured by outcome, the band between the edges."""
+    table, key = sweep.table, sweep.axis.key
+    fig = Figure(figsize=(9, 6), layout="constrained")
+    ax = fig.subplots()
+    outcomes = table.column("outcome")
+    for outcome in STUDY_OUTCOMES:
+        mask = outcomes == outcome
+        if mask.any():
+            ax.scatter(table.column(key)[mask], table.column("periapsis_radius_m")[mask] / 1e3, s=10,
+                       color=OUTCOME_COLORS[outcome], label=outcome)
+    values = np.array(sweep.values, float)
+    lower = np.array([np.nan if c.lower_edge_m is None else c.lower_edge_m for c in sweep.corridors]) / 1e3
+    upper = np.array([np.nan if c.upper_edge_m is None else c.upper_edge_m for c in sweep.corridors]) / 1e3
+    ax.fill_between(values, lower, upper, color=OUTCOME_COLORS["captured"], alpha=0.35, label="corridor")
+    ax.plot(values, lower, color=OUTCOME_COLORS["captured"], lw=1.2)
+    ax.plot(values, upper, color=OUTCOME_COLORS["captured"], lw=1.2)
+    ax.axhline(table.spec.base.periapsis_radius_m / 1e3, color="k", ls="--", lw=1, label="base radius")
+    _plain_axis(ax.yaxis)
+    ax.set_xlabel(key)
+    ax.set_ylabel("periapsis radius (km)")
+    widths = ", ".join(f"{c.width_m / 1e3:.2f}" for c in sweep.corridors)
+    ax.set_title(f"Capture corridor of {_title(table)} against {key}\nwidths (km): {widths}", fontsize=10)
+    ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
+def _stacked_histogram(ax, values, outcomes, bins, xlabel):
+    stacks = [(values[(outcomes == o) & np.isfinite(values)], o) for o in STUDY_OUTCOMES]
+    stacks = [(v, o) for v, o in stacks if len(v)]
+    if stacks:
+        ax.hist([v for v, _ in stacks], bins=bins, stacked=True, color=[OUTCOME_COLORS[o] for _, o in stacks])
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("cases")
+
+
+def plot_monte_carlo(result, path: str | os.PathLike) -> Path:
+    """Outcome shares with their 95 % intervals, histograms of F_max / breaking load and e_f, and F_max
+    against the density factor (or the first dispersed field), all coloured by outcome."""
+    table = result.table
+    outcomes = table.column("outcome")
+    ratio, e_final = table.column("max_tension_over_breaking_load"), table.column("e_final")
+    fig = Figure(figsize=(11, 8), layout="constrained")
+    (shares, scatter), (hist_ratio, hist_e) = fig.subplots(2, 2)
+
+    names = [n for n in STUDY_OUTCOMES if n != ERROR or result.outcomes[n].count]
+    p = np.array([result.outcomes[n].p for n in names])
+    lo = np.array([result.outcomes[n].ci95[0] for n in names])
+    hi = np.array([result.outcomes[n].ci95[1] for n in names])
+    shares.bar(names, 100 * p, color=[OUTCOME_COLORS[n] for n in names],
+               yerr=100 * np.vstack([p - lo, hi - p]), capsize=4)
+    for i, n in enumerate(names):
+        shares.text(i, 100 * hi[i] + 1, f"{100 * p[i]:.1f} %", ha="center", fontsize=8)
+    shares.set_ylabel("share of cases (%), with 95 % Wilson interval")
+    shares.set_ylim(0, min(100, 100 * hi.max() + 10))
+    shares.tick_params(axis="x", labelsize=8)
+
+    fields = [d.field for d in table.spec.dispersions]
+    x_field = "density_factor" if "density_factor" in fields else fields[0]
+    x = table.column(x_field)
+    for outcome in STUDY_OUTCOMES:
+        mask = (outcomes == outcome) & np.isfinite(ratio)
+        if mask.any():
+            scatter.scatter(x[mask], ratio[mask], s=6, alpha=0.7, color=OUTCOME_COLORS[outcome], label=outcome)
+    scatter.axhline(1.0, color="k", ls="--", lw=0.8)
+    if x_field.endswith("_factor"):
+        scatter.set_xscale("log")
+    scatter.set_xlabel(x_field)
+    scatter.set_ylabel("F_max / breaking load")
+    _legend(scatter, outcomes, fontsize=8, loc="upper left")
+
+    _stacked_histogram(hist_ratio, ratio, outcomes, 40, "F_max / breaking load")
+    hist_ratio.axvline(1.0, color="k", ls="--", lw=0.8)
+    _stacked_histogram(hist_e, e_final, outcomes, 40, "final eccentricity e_f")
+    hist_e.axvline(1.0, color="k", ls="--", lw=0.8)
+    fig.suptitle(f"Monte Carlo of {_title(table)}: {len(table)} cases, seed {table.spec.seed}"
+                 + ("" if result.complete else " (INCOMPLETE)"), fontsize=11)
+    return _save(fig, path)
+
+
+def check_sweep_plot(keys) -> None:
+    """A sweep's picture is a line (one varied key) or a map (two)."""
+    if not 1 <= len(keys) <= 2:
+        raise ParameterError("--plot", f"a sweep's figure needs one or two varied keys, got {len(keys)}")
+
+
+def plot_sweep(table: StudyTable, path: str | os.PathLike) -> Path:
+    """One varied key: F_max / breaking load and e_f against it. Two: maps of the outcome and of the tether
+    mass (sized sweeps) or of F_max / breaking load."""
+    keys = [a.key for a in table.spec.axes]
+    check_sweep_plot(keys)
+    outcomes = table.column("outcome")
+    fig = Figure(figsize=(11, 4.8), layout="constrained")
+    left, right = fig.subplots(1, 2)
+    if len(keys) == 1:
+        x = table.column(keys[0])
+        for ax, column, label in ((left, "max_tension_over_breaking_load", "F_max / breaking load"),
+                                  (right, "e_final", "final eccentricity e_f")):
+            ax.plot(x, table.column(column), color="0.6", lw=1)
+            ax.scatter(x, table.column(column), c=[OUTCOME_COLORS[o] for o in outcomes], s=25, zorder=3)
+            ax.axhline(1.0, color="k", ls="--", lw=0.8)
+            ax.set_xlabel(keys[0])
+            ax.set_ylabel(label)
+        _legend(left, outcomes, fontsize=8)
+    else:
+        axes = table.spec.axes
+        shape = (axes[0].count, axes[1].count)
+        xv, yv = np.array(axes[1].values(), float), np.array(axes[0].values(), float)
+        codes = np.array([STUDY_OUTCOMES.index(o) for o in outcomes]).reshape(shape)
+        rgb = np.array([[_rgb(OUTCOME_COLORS[STUDY_OUTCOMES[c]]) for c in row] for row in codes])
+        left.imshow(rgb, origin="lower", aspect="auto", interpolation="nearest",
+                    extent=_extent(xv, yv))
+        _legend(left, outcomes, fontsize=8, loc="upper right")
+        left.set_title("outcome", fontsize=10)
+        column = "tether_mass_kg" if table.spec.size else "max_tension_over_breaking_load"
+        values = table.column(column).reshape(shape)
+        image = right.imshow(values, origin="lower", aspect="auto", interpolation="nearest", cmap="viridis",
+                             extent=_extent(xv, yv))
+        fig.colorbar(image, ax=right, label=column)
+        if values.size <= LABELLED_CELLS:
+            for (i, j), value in np.ndenumerate(values):
+                right.text(xv[j], yv[i], f"{value:.3g}", ha="center", va="center", fontsize=7, color="w")
+        right.set_title("tether mass (kg), sized" if table.spec.size else "F_max / breaking load", fontsize=10)
+        for ax in (left, right):
+            ax.set_xlabel(keys[1])
+            ax.set_ylabel(keys[0])
+    fig.suptitle(f"Sweep of {_title(table)}: {len(table)} cases"
+                 + (", trimmed" if table.spec.trim else "") + (", sized" if table.spec.size else ""), fontsize=11)
+    return _save(fig, path)
+
+
+def _rgb(color: str) -> tuple[float, float, float]:
+    return tuple(int(color[i : i + 2], 16) / 255 for i in (1, 3, 5))
+
+
+def _extent(xv: np.ndarray, yv: np.ndarray) -> list[float]:
+    """Image extent with each grid value at the centre of its cell."""
+    def edges(v):
+        step = (v[-1] - v[0]) / (len(v) - 1) if len(v) > 1 else max(abs(v[0]) * 0.05, 1e-9)
+        return v[0] - step / 2, v[-1] + step / 2
+    return [*edges(xv), *edges(yv)]
