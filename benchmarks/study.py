@@ -74,7 +74,7 @@ def task_overhead(base, cases: int, repeats: int) -> tuple[float, float, float]:
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3)
-    parser.add_argument("--cases", type=int, default=400, help="cases per throughput run")
+    parser.add_argument("--cases", type=int, default=600, help="cases per throughput run")
     parser.add_argument("--monte-carlo", type=int, default=10_000, help="cases of the end-to-end Monte Carlo")
     args = parser.parse_args()
     base = load_preset("mars-matched")

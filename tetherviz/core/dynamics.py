@@ -9,6 +9,7 @@ rigid model on solve_ivp.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -119,6 +120,13 @@ class TetherSystem:
             out["hinge_force"], out["accelerations"],
         )
         return out
+
+    def lengthened(self, extra_m: float) -> TetherSystem:
+        """The same system with every rod lengthened so the tether is `extra_m` longer, spring
+        constants zero (for the spin tension of a tether held at a stretched length)."""
+        par = self.par.copy()
+        par[core.L_ROD] = (self.maneuver.tether_length_m + extra_m) / self.n_rods
+        return dataclasses.replace(self, par=par, spring_stiffness_N_m=0.0, spring_damping_N_s_m=0.0)
 
     def integrate(self, y0: np.ndarray, times: np.ndarray, tolerance: float) -> np.ndarray:
         """States at `times` (times[0] is the start), with no exit event: for physics checks."""

@@ -5,7 +5,6 @@ Designing the maneuver (sizing, trim, auto-size) is the design layer's job (`tet
 
 from __future__ import annotations
 
-import dataclasses
 import time
 from collections.abc import Callable
 
@@ -28,10 +27,7 @@ def prestretch(system: TetherSystem) -> float:
     stretch = 0.0
     for _ in range(4):  # the stretch moves the centre of mass, which changes the tension a little
         y = initial_state(locked, stretch=0.0)
-        # locked system flown with the tether lengthened by the stretch
-        par = locked.par.copy()
-        par[kernels.L_ROD] = (system.maneuver.tether_length_m + stretch) / system.n_rods
-        recovery = Recovery(dataclasses.replace(locked, par=par, spring_stiffness_N_m=0.0, spring_damping_N_s_m=0.0))
+        recovery = Recovery(locked.lengthened(stretch))
         recovery.add(np.zeros(1), y[None, :])
         stretch = float(recovery.columns["tension_at_orbiter_N"][0][0]) / system.spring_stiffness_N_m
     return stretch

@@ -26,6 +26,7 @@ from ._controls import Controls
 from ._plots import Plots
 from ._readouts import readouts_markdown
 from ._scene import TETHER_UNITS, SceneView, legend_html
+from ._study import StudyPanel
 from ._worker import Job, Worker
 
 PLAYBACK_HZ = 20.0
@@ -73,6 +74,10 @@ class Explorer:
             self.readouts = gui.add_markdown("")
             self.legend = gui.add_html("")
             self.plots = Plots(gui)
+        self.study = None
+        if not self.replay:
+            with self.results_panel.add_tab("Study"):
+                self.study = StudyPanel(gui, self)
         self.results_panel.dock_right()
         self.results_panel.set_width(460)
 
@@ -103,6 +108,8 @@ class Explorer:
     def stop(self) -> None:
         self._stop.set()
         self.worker.stop()
+        if self.study is not None:
+            self.study.stop()
         self._player.join(timeout=2)
         self.server.stop()
 

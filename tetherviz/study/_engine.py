@@ -24,17 +24,26 @@ from distributed.diagnostics.plugin import WorkerPlugin
 from ..core.errors import TetherVizError
 from ..core.maneuver import simulate
 from ..core.params import Maneuver
-from ..design import size_tether, trim_alpha0
+from ..design import SizingError, size_tether, trim_alpha0
 from ._spec import StudySpec
 from ._table import StudyTable, error_columns, result_columns, schema_for
 
 CONNECT_TIMEOUT_S = 10.0  # an existing scheduler that has not answered by then is unreachable
 POLL_S = 0.02  # how often a running study looks at its cancel callable
-CHUNKS_PER_WORKER = 4  # enough chunks that a slow chunk does not leave the other workers idle at the end
+CHUNKS_PER_WORKER = 8  # enough chunks that the last ones leave no worker idle for long at the end
 MAX_CHUNK = 50  # cases per task at most: a progress report every ~0.25 s of rigid maneuvers per worker
 # What a case may raise and still be a row: bad inputs, trim or sizing that fails, integration that fails,
 # and the numerical errors of scipy's root finders on degenerate cases.
 CASE_ERRORS = (TetherVizError, ValueError, ArithmeticError)
+DESIGN_RTOL = 1e-4  # trim and size together: the diameter settled (F_max then within 2e-4 of the breaking load)
+MAX_DESIGN_ROUNDS = 8
+# Two dask defaults that cost a CPU-bound study 10-30 % of its speed, off in the embedded cluster: the statistical
+# profiler samples the running task's stack every 10 ms (holding the GIL), and MALLOC_TRIM_THRESHOLD_ returns freed
+# memory to the OS eagerly (good for big arrays held long, slow for the many small arrays of a maneuver).
+EMBEDDED_WORKER_CONFIG = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+}
 
 
 class EngineError(TetherVizError):
@@ -66,19 +75,27 @@ CancelCallable = Callable[[], bool]
 def fly_design(maneuver: Maneuver, trim: bool, size: bool):
     """Fly one case: trimmed and/or sized first when asked (or sized when the preset says auto_size).
 
-    With both, two rounds of trim then size (the sized diameter changes the drag, so e_f moves): the
-    reported flight is sized exactly and trimmed to the diameter before it.
+    With both, trim and size alternate (each trim on the branch of the first, by its alpha at closest
+    approach) until the diameter settles to DESIGN_RTOL; a last trim at that diameter makes e_f = e_t,
+    with F_max within the break tolerance of the breaking load.
     """
     size = size or maneuver.auto_size
-    current, result = maneuver.replace(auto_size=False), None
-    for _ in range(2 if trim and size else 1):
+    current = maneuver.replace(auto_size=False)
+    if not (trim and size):
         if trim:
-            trimmed = trim_alpha0(current)
-            current, result = trimmed.maneuver, trimmed.result
-        if size:
-            sized = size_tether(current)
-            current, result = sized.maneuver, sized.result
-    return result if result is not None else simulate(current)
+            return trim_alpha0(current).result
+        return size_tether(current).result if size else simulate(current)
+    branch = None
+    for _ in range(MAX_DESIGN_ROUNDS):
+        trimmed = trim_alpha0(current, alpha_min_deg=branch)
+        branch = trimmed.result.summary.alpha_min_deg
+        sized = size_tether(trimmed.maneuver)
+        change = abs(sized.diameter_m - current.tether_diameter_m) / sized.diameter_m
+        current = sized.maneuver
+        if change < DESIGN_RTOL:
+            return trim_alpha0(current, alpha_min_deg=branch).result
+    raise SizingError(f"tether_diameter_m: trim and size did not settle in {MAX_DESIGN_ROUNDS} rounds "
+                      f"(last change {change:.2e}, allowed {DESIGN_RTOL:g})")
 
 
 def fly_case(spec: StudySpec, index: int) -> dict:
@@ -254,13 +271,15 @@ def open_engine(scheduler: str | None = None, workers: int | None = None, dashbo
     if workers == 0:
         yield SerialEngine()
         return
+    import dask
     from distributed import Client, LocalCluster
 
     if scheduler is None:
-        with LocalCluster(
+        with dask.config.set(EMBEDDED_WORKER_CONFIG), LocalCluster(
             n_workers=workers or default_workers(), threads_per_worker=1, processes=True, host="127.0.0.1",
-            # the scheduler's HTTP server (health checks; the dashboard only when asked) on a free loopback port
-            dashboard_address="127.0.0.1:0", scheduler_kwargs={"dashboard": dashboard}, silence_logs=logging.ERROR,
+            # the scheduler's HTTP server (health checks; the dashboard only when asked) on a free loopback port;
+            # logs silenced: shutdown races log harmless tracebacks, and a failed case is a row, not a log line
+            dashboard_address="127.0.0.1:0", scheduler_kwargs={"dashboard": dashboard}, silence_logs=logging.CRITICAL,
         ) as cluster, Client(cluster) as client:
             yield DaskEngine(client, dashboard, embedded=True)
         return

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
-from matplotlib.ticker import ScalarFormatter
+from matplotlib.ticker import FuncFormatter, ScalarFormatter
 
 from ..core.errors import ParameterError
 from ..core.files import atomic_write
@@ -52,7 +52,8 @@ def _km(x: float) -> str:
 def _title(table: StudyTable) -> str:
     m = table.spec.base
     model = "rigid model" if m.model == "rigid" else f"{m.model} model, {m.rods} rods"
-    return f"{m.name} ({m.planet}, {model})"
+    margin = f", sized with safety factor {m.safety_factor:g}" if m.safety_factor != 1 else ""
+    return f"{m.name} ({m.planet}, {model}{margin})"
 
 
 def _corridor_panel(ax, corridor, xs, outcomes, ratio, e_final, window=None):
@@ -127,12 +128,19 @@ def plot_corridor_sweep(sweep, path: str | os.PathLike) -> Path:
     ax.plot(values, lower, color=OUTCOME_COLORS["captured"], lw=1.2)
     ax.plot(values, upper, color=OUTCOME_COLORS["captured"], lw=1.2)
     ax.axhline(table.spec.base.periapsis_radius_m / 1e3, color="k", ls="--", lw=1, label="base radius")
+    if key.endswith("_factor"):
+        ax.set_xscale("log")  # the edges move by H ln(factor): straight lines on a log axis
+        ax.set_xticks(values, [f"{v:g}" for v in values])
+        ax.minorticks_off()
+    if np.isfinite(lower).any():  # close in on the band: two corridor widths either side
+        margin = 2.0 * max(np.nanmax(upper - lower), 1.0)
+        ax.set_ylim(np.nanmin(lower) - margin, np.nanmax(upper) + margin)
     _plain_axis(ax.yaxis)
     ax.set_xlabel(key)
     ax.set_ylabel("periapsis radius (km)")
     widths = ", ".join(f"{c.width_m / 1e3:.2f}" for c in sweep.corridors)
-    ax.set_title(f"Capture corridor of {_title(table)} against {key}\nwidths (km): {widths}", fontsize=10)
-    ax.legend(fontsize=8)
+    ax.set_title(f"Capture corridor of {_title(table)}\nagainst {key}; widths (km): {widths}", fontsize=10)
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     return _save(fig, path)
 
 
@@ -176,6 +184,8 @@ def plot_monte_carlo(result, path: str | os.PathLike) -> Path:
     scatter.axhline(1.0, color="k", ls="--", lw=0.8)
     if x_field.endswith("_factor"):
         scatter.set_xscale("log")
+        for axis in (scatter.xaxis.set_major_formatter, scatter.xaxis.set_minor_formatter):
+            axis(FuncFormatter(lambda value, _: f"{value:g}"))
     scatter.set_xlabel(x_field)
     scatter.set_ylabel("F_max / breaking load")
     _legend(scatter, outcomes, fontsize=8, loc="upper left")
@@ -230,7 +240,9 @@ def plot_sweep(table: StudyTable, path: str | os.PathLike) -> Path:
         fig.colorbar(image, ax=right, label=column)
         if values.size <= LABELLED_CELLS:
             for (i, j), value in np.ndenumerate(values):
-                right.text(xv[j], yv[i], f"{value:.3g}", ha="center", va="center", fontsize=7, color="w")
+                bright = image.norm(value) > 0.6  # viridis turns yellow: dark text there
+                right.text(xv[j], yv[i], f"{value:.3g}", ha="center", va="center", fontsize=7,
+                           color="k" if bright else "w")
         right.set_title("tether mass (kg), sized" if table.spec.size else "F_max / breaking load", fontsize=10)
         for ax in (left, right):
             ax.set_xlabel(keys[1])

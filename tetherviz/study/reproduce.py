@@ -23,8 +23,11 @@ from ..core.maneuver import simulate
 from ..core.params import Maneuver
 from ..core.presets import load_preset
 from ..core.result import ManeuverResult
+from ..design.model import with_model
 from ..design.optimize import METHOD, OptimizationInterrupted, OptimizationResult, maneuver_kind, optimize
 from ..design.trim import TrimError
+from ._corridor import CorridorResult, corridor
+from ._engine import open_engine
 from .published import CASES, PUBLISHED_FLEXIBLE_FLIGHT, PUBLISHED_FLEXIBLE_OPTIMUM, PUBLISHED_RIGID, TITLE
 
 PASS_FRACTION = 0.01  # "during the pass": dynamic pressure at the probe above 1 % of its peak
@@ -35,6 +38,7 @@ PARTS = (
     "2. Rigid minimum-mass optimisation",
     "3. Flexible study: the rigid optima flown with hinged rods",
     "4. Flexible minimum-mass optimisation",
+    "5. Capture corridors of the published designs",
 )
 
 
@@ -80,7 +84,7 @@ def flight_row(rigid: ManeuverResult, flexible: ManeuverResult) -> dict:
 
 
 def _flexible(m: Maneuver, rods: int, spring: str = "unstretched") -> Maneuver:
-    return m.replace(rods=rods, spring=spring)
+    return with_model(m.replace(spring=spring), "flexible", rods)
 
 
 def _alpha0_equivalent_deg(m: Maneuver, e_shift: float) -> float:
@@ -105,6 +109,7 @@ class Reproduction:
     flexible_flights: dict[tuple[str, int, str], ManeuverResult]  # part 3: by (case, rods, spring start)
     alpha0_equivalent_deg: float  # part 3: alpha0 change giving the rigid Mars matched tether its flexible e_f shift
     flexible_optima: dict[tuple[str, int], OptimizationResult]  # part 4: by (case, rods 3 or 10)
+    corridors: dict[tuple[str, str], CorridorResult] = field(default_factory=dict)  # part 5: by (case, design)
     failures: dict[str, str] = field(default_factory=dict)  # part 4: case -> why its flexible optimisation failed
     part_times_s: dict[str, float] = field(default_factory=dict)  # by part title (PARTS)
     elapsed_s: float = 0.0
@@ -127,6 +132,21 @@ def _flexible_optimisation(published: dict[str, Maneuver], rigid_optima: dict) -
             failures[name] = str(exc)
             found.pop((name, 3), None)
     return found, failures
+
+
+CORRIDOR_DESIGNS = ("published rigid optimum", "rigid optimum (part 2)", "3-rod flexible optimum (part 4)")
+
+
+def _corridors(published: dict[str, Maneuver], rigid_optima: dict, flexible_optima: dict) -> dict:
+    """The corridor of every design of the study, all flown on one embedded Dask cluster."""
+    designs = {}
+    for name, m in published.items():
+        designs[name, CORRIDOR_DESIGNS[0]] = m
+        designs[name, CORRIDOR_DESIGNS[1]] = rigid_optima[name].maneuver
+        if (name, 3) in flexible_optima:
+            designs[name, CORRIDOR_DESIGNS[2]] = flexible_optima[name, 3].maneuver
+    with open_engine() as engine:
+        return {key: corridor(m, engine=engine) for key, m in designs.items()}
 
 
 def reproduce(log: Callable[[str], None] | None = None) -> Reproduction:
@@ -157,11 +177,12 @@ def reproduce(log: Callable[[str], None] | None = None) -> Reproduction:
 
     flights, alpha0_equivalent = part(PARTS[3], flexible_study)
     found, failures = part(PARTS[4], lambda: _flexible_optimisation(published, optima))
+    corridors = part(PARTS[5], lambda: _corridors(published, optima, found))
     return Reproduction(
         published=published, gauss_points_per_rod=len(system.nodes),
         spring_time_constant_s=system.spring_time_constant_s, rigid_flights=rigid, rigid_optima=optima,
         flexible_flights=flights, alpha0_equivalent_deg=alpha0_equivalent, flexible_optima=found,
-        failures=failures, part_times_s=times, elapsed_s=time.perf_counter() - started,
+        corridors=corridors, failures=failures, part_times_s=times, elapsed_s=time.perf_counter() - started,
     )
 
 
@@ -450,8 +471,43 @@ def _flexible_optimisation_report(r: Reproduction) -> list[str]:
     ]
 
 
+def _corridor_report(r: Reproduction) -> list[str]:
+    rows = []
+    for (name, design), c in r.corridors.items():
+        here = c.maneuver.periapsis_radius_m
+        if c.lower_edge_m is None:
+            rows.append([name, design, f"{here / 1e3:,.3f}", "none", "", f"{c.lower_cause} / {c.upper_cause}"])
+            continue
+        rows.append([name, design, f"{here / 1e3:,.3f}",
+                     f"{c.lower_edge_m / 1e3:,.3f} to {c.upper_edge_m / 1e3:,.3f}", f"{c.width_m:,.0f}",
+                     f"{c.lower_cause} / {c.upper_cause}"])
+    optimised = [c for (_, design), c in r.corridors.items() if design != CORRIDOR_DESIGNS[0]]
+    widest = max((c.width_m for c in optimised), default=0.0)
+    broken_below = sum(c.lower_cause == "break" for c in optimised)
+    escape_above = sum(c.upper_cause == "escape" for c in optimised)
+    tolerance = max((c.tolerance_m for c in r.corridors.values()), default=10.0)
+    none_published = [name for (name, design), c in r.corridors.items()
+                      if design == CORRIDOR_DESIGNS[0] and c.lower_edge_m is None]
+    return [
+        "The band of periapsis radii in which each design captures with no break, compression or surface impact "
+        "(`tetherviz corridor`: everything but the periapsis radius flown as designed, alpha0 not re-trimmed; "
+        f"edges found to {tolerance:g} m by a scan, then bisection). Causes: what happens just below the lower "
+        "edge / just above the upper one.", "",
+        *_table(["case", "design", "design R_p (km)", "corridor R_p (km)", "width (m)", "below / above"], rows),
+        "",
+        f"- The optimised designs (sized to F_max = sigma_u A with no safety factor, trimmed to e_t): the widest "
+        f"corridor is {widest:,.0f} m; {broken_below} of {len(optimised)} break just below their lower edge and "
+        f"{escape_above} of {len(optimised)} escape just above their upper edge"
+        + (": a minimum-mass tether has no strength margin, so a deeper pass breaks it and a shallower one "
+           "escapes." if optimised and broken_below == escape_above == len(optimised) else "."),
+        f"- Published diameters flown as tabulated: {', '.join(none_published) or 'none'} "
+        f"{'have' if len(none_published) != 1 else 'has'} no corridor at all (over the breaking load wherever "
+        "they capture, part 1)." if none_published else "- Every published design flown as tabulated has a corridor.",
+    ]
+
+
 _SECTIONS = dict(zip(PARTS, (_settings, _rigid_check, _rigid_optimisation, _flexible_study,
-                             _flexible_optimisation_report), strict=True))
+                             _flexible_optimisation_report, _corridor_report), strict=True))
 
 
 def report_markdown(reproduction: Reproduction) -> str:

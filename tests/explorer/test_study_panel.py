@@ -1,0 +1,76 @@
+"""The explorer's Study panel: a corridor or a Monte Carlo of the maneuver on screen, in the background."""
+
+from __future__ import annotations
+
+import pytest
+from explorer_page import free_port, open_explorer
+from test_jobs import _wait_for
+
+from tetherviz.study import read_study
+
+
+@pytest.fixture(scope="module")
+def app():
+    from tetherviz.explorer import Explorer
+
+    explorer = Explorer(preset="mars-unmatched", port=free_port())
+    assert explorer.wait_until_idle(120)
+    yield explorer
+    explorer.stop()
+
+
+class RecordingClient:
+    """Stands in for a browser client: keeps what would have been downloaded."""
+
+    def __init__(self):
+        self.files = {}
+
+    def send_file_download(self, name, data, save_immediately=False):
+        self.files[name] = data
+
+
+def test_corridor_of_the_maneuver_on_screen_is_shown_with_its_figure_and_table(app, tmp_path):
+    app.study.start("corridor")
+    assert app.study.wait(300)
+    result = app.study.result
+    assert result.maneuver.periapsis_radius_m == app.maneuver.periapsis_radius_m  # the maneuver on screen
+    text = app.study.summary.content
+    if result.lower_edge_m is None:
+        assert "No corridor" in text
+    else:
+        assert f"{result.width_m / 1e3:.3f} km wide" in text and result.lower_cause in text and result.upper_cause in text
+    assert app.study.figure.visible and app.study.figure.image.shape[0] > 200
+    client = RecordingClient()
+    app.study.download(client)
+    (path := tmp_path / "study.parquet").write_bytes(client.files["tetherviz-study.parquet"])
+    assert len(read_study(path)) == len(result.table) > 20
+
+
+def test_a_running_study_leaves_the_explorer_responsive(app):
+    app.study.start("monte carlo")
+    assert _wait_for(lambda: app.study.progress.value > 0, 120)  # the engine is up, cases are landing
+    app.change(alpha0_deg=app.maneuver.alpha0_deg + 0.25)  # the explorer's own run does not queue behind the study
+    assert app.wait_until_idle(30)
+    assert app.study.running  # it was done while the study was still flying its cases
+    assert app.study.wait(120) and app.study.result.complete and app.study.result.cases == 500
+
+
+def test_a_study_can_be_cancelled_and_keeps_what_it_flew(app):
+    app.study.start("monte carlo")
+    assert _wait_for(lambda: app.study.progress.value > 0, 120)  # the engine is up, cases are landing
+    app.study.cancel()
+    assert app.study.wait(60)
+    result = app.study.result
+    assert result.complete is False and 0 < result.cases < 500
+    assert "cancelled" in app.study.status.content
+    assert app.study.cancel_button.disabled and not app.study.corridor_button.disabled  # idle again
+
+
+@pytest.mark.browser
+def test_study_tab_in_the_browser_shows_the_odds(app, page):
+    open_explorer(page, app)
+    page.get_by_role("tab", name="Study").click()
+    page.get_by_role("button", name="Monte Carlo (500 cases)").click()
+    page.wait_for_selector("text=/500 dispersed maneuvers/", timeout=180_000)
+    assert page.locator("text=/95 % interval/").count() >= 1
+    page.wait_for_function("() => [...document.images].some(i => i.naturalWidth > 200)", timeout=30_000)

@@ -1,0 +1,184 @@
+"""The Study panel: the capture corridor or a small Monte Carlo of the maneuver on screen.
+
+A study flies hundreds of maneuvers, so it runs on a thread of its own that owns the study
+engine (an embedded Dask LocalCluster, started on the first study and closed by the same thread
+when the explorer stops), beside the explorer's own runs: a slider moved meanwhile still
+re-simulates at once. Its
+pictures are the command line's figures (`tetherviz.study` plots), shown as images.
+"""
+
+from __future__ import annotations
+
+import io
+import queue
+import tempfile
+import threading
+from pathlib import Path
+
+import numpy as np
+
+from ..core.errors import TetherVizError
+from ..study import StudyProgress, corridor, monte_carlo, open_engine, plot_corridor, plot_monte_carlo
+
+MONTE_CARLO_CASES = 500
+MONTE_CARLO_SEED = 1  # one seed: the same maneuver gives the same odds every time it is asked
+
+
+class StudyPanel:
+    """Widgets, thread and engine of the explorer's studies."""
+
+    def __init__(self, gui, app):
+        """Build inside the GUI container the panel belongs in (the results panel's Study tab)."""
+        self._app = app
+        self._lock = threading.Lock()
+        self._thread: threading.Thread | None = None  # owns the engine: a Dask client is closed where it opened
+        self._requests: queue.Queue = queue.Queue()
+        self._idle = threading.Event()
+        self._idle.set()
+        self._cancelled = threading.Event()
+        self.table = None  # the last study's StudyTable
+        self.result = None  # its CorridorResult or MonteCarloResult
+        gui.add_markdown(
+            "Many maneuvers around the one on screen. *Corridor*: the band of periapsis radii in which "
+            "this tether captures without breaking, going slack or hitting the ground. *Monte Carlo*: "
+            f"{MONTE_CARLO_CASES} maneuvers with the atmosphere, delivery, spin, alpha0, probe area and "
+            "tether strength dispersed (presets/dispersions/default.toml): the odds of each outcome."
+        )
+        self.corridor_button = gui.add_button("Capture corridor", hint="scan the periapsis radius, then bisect each edge to 10 m")
+        self.corridor_button.on_click(lambda event: self.start("corridor"))
+        self.monte_carlo_button = gui.add_button(f"Monte Carlo ({MONTE_CARLO_CASES} cases)",
+                                                 hint="dispersions of the shipped default file, seed 1")
+        self.monte_carlo_button.on_click(lambda event: self.start("monte carlo"))
+        self.cancel_button = gui.add_button("Cancel study", disabled=True)
+        self.cancel_button.on_click(lambda event: self.cancel())
+        self.progress = gui.add_progress_bar(0.0, animated=False)
+        self.status = gui.add_markdown("")
+        self.summary = gui.add_markdown("")
+        self.figure = gui.add_image(np.zeros((2, 2, 3), np.uint8), format="png", visible=False)
+        self.save = gui.add_button("Save study table (.parquet)", disabled=True,
+                                   hint="one row per maneuver flown: inputs, outcome, forces")
+        self.save.on_click(lambda event: self.download(event.client))
+
+    # Running ---------------------------------------------------------------------------
+    @property
+    def running(self) -> bool:
+        return not self._idle.is_set()
+
+    def start(self, kind: str) -> None:
+        with self._lock:
+            if self.running:
+                return
+            self._idle.clear()
+            self._cancelled.clear()
+            self._set_busy(True)
+            self.progress.value = 0.0
+            if self._thread is None:
+                self.status.content = f"**{kind}**: starting the study engine…"
+                self._thread = threading.Thread(target=self._serve, name="tetherviz-study", daemon=True)
+                self._thread.start()
+            else:
+                self.status.content = f"**{kind}**: running…"
+            self._requests.put((kind, self._app.maneuver))
+
+    def cancel(self) -> None:
+        self._cancelled.set()
+
+    def wait(self, timeout: float | None = None) -> bool:
+        """True once no study is running (False if `timeout` passed first)."""
+        return self._idle.wait(timeout)
+
+    def stop(self) -> None:
+        self.cancel()
+        if self._thread is not None:
+            self._requests.put(None)
+            self._thread.join(30)
+
+    def _serve(self) -> None:
+        try:
+            with open_engine() as engine:
+                while (request := self._requests.get()) is not None:
+                    self._run(*request, engine)
+        except TetherVizError as exc:  # the engine did not start: say so, and start afresh next time
+            self.status.content = f"**study engine failed**: {exc}"
+            self._thread = None
+            self._set_busy(False)
+            self._idle.set()
+
+    def _run(self, kind: str, maneuver, engine) -> None:
+        try:
+            options = {"engine": engine, "progress": self._on_progress, "cancel": self._cancelled.is_set}
+            if kind == "corridor":
+                result = corridor(maneuver, **options)
+            else:
+                result = monte_carlo(maneuver, MONTE_CARLO_CASES, MONTE_CARLO_SEED, **options)
+            self._show(kind, result)
+        except TetherVizError as exc:
+            self.status.content = f"**{kind} failed**: {exc}"
+        finally:
+            self._set_busy(False)
+            self._idle.set()
+
+    def _on_progress(self, progress: StudyProgress) -> None:
+        self.progress.value = float(100.0 * progress.done / max(progress.total, 1))
+        self.status.content = (f"{progress.done} / {progress.total} maneuvers, {progress.rate_per_s:.0f} per s, "
+                               f"{progress.eta_s:.0f} s left" if np.isfinite(progress.eta_s) else
+                               f"{progress.done} / {progress.total} maneuvers")
+
+    def _set_busy(self, busy: bool) -> None:
+        self.corridor_button.disabled = busy
+        self.monte_carlo_button.disabled = busy
+        self.cancel_button.disabled = not busy
+
+    # Showing ---------------------------------------------------------------------------
+    def _show(self, kind: str, result) -> None:
+        self.result, self.table = result, result.table
+        cancelled = "" if result.complete else " (cancelled: the maneuvers finished so far)"
+        self.status.content = f"**{kind}** done{cancelled}: {len(result.table)} maneuvers flown"
+        self.summary.content = corridor_markdown(result) if kind == "corridor" else monte_carlo_markdown(result)
+        self.figure.image = _figure_pixels(plot_corridor if kind == "corridor" else plot_monte_carlo, result)
+        self.figure.visible = True
+        self.progress.value = 100.0
+        self.save.disabled = False
+
+    def download(self, client) -> None:
+        if self.table is None or client is None:
+            return
+        with tempfile.TemporaryDirectory() as folder:
+            path = self.table.to_parquet(Path(folder) / "study.parquet")
+            client.send_file_download("tetherviz-study.parquet", path.read_bytes(), save_immediately=True)
+
+
+def corridor_markdown(result) -> str:
+    """The corridor in words: its edges, width and what bounds each side; the periapsis on screen."""
+    here = result.maneuver.periapsis_radius_m
+    if result.lower_edge_m is None:
+        return f"**No corridor**: no periapsis radius near {here / 1e3:,.1f} km captures this tether."
+    inside = result.lower_edge_m <= here <= result.upper_edge_m
+    return "\n".join([
+        f"**Corridor {result.width_m / 1e3:.3f} km wide** (periapsis radius "
+        f"{result.lower_edge_m / 1e3:,.3f} to {result.upper_edge_m / 1e3:,.3f} km, edges to {result.tolerance_m:g} m)",
+        "",
+        f"- below it: **{result.lower_cause}**; above it: **{result.upper_cause}**",
+        f"- the periapsis on screen, {here / 1e3:,.3f} km, is {'inside' if inside else 'outside'} the corridor",
+    ])
+
+
+def monte_carlo_markdown(result) -> str:
+    """The odds of every outcome seen, with their 95 % intervals."""
+    lines = [f"**{result.cases} dispersed maneuvers** (seed {result.table.spec.seed})", "", "| outcome | share | 95 % interval |",
+             "|---|---|---|"]
+    for name, share in result.outcomes.items():
+        if share.count:
+            lines.append(f"| {name} | {100 * share.p:.1f} % ({share.count}) | "
+                         f"{100 * share.ci95[0]:.1f} – {100 * share.ci95[1]:.1f} % |")
+    return "\n".join(lines)
+
+
+def _figure_pixels(plot, result) -> np.ndarray:
+    """The command line's figure of a result, as RGB pixels for the GUI."""
+    from PIL import Image
+
+    with tempfile.TemporaryDirectory() as folder:
+        path = plot(result, Path(folder) / "study.png")
+        with Image.open(io.BytesIO(path.read_bytes())) as image:
+            return np.asarray(image.convert("RGB"))
