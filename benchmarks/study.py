@@ -80,31 +80,41 @@ def main():
     base = load_preset("mars-matched")
 
     rows = throughput(base, args.cases, args.repeats)
-    print(f"throughput, maneuvers per second (Monte Carlo of {base.name}, {args.cases} cases, "
-          f"median of {args.repeats}):")
+    print(
+        f"throughput, maneuvers per second (Monte Carlo of {base.name}, {args.cases} cases, median of {args.repeats}):"
+    )
     print(f"  {'model':<8}{'serial':>10}{'1 worker':>11}{'2 workers':>11}   2 workers / (2 x serial)")
     for label, rates in rows.items():
         ratio = rates["2 workers"] / (2 * rates["serial"])
-        print(f"  {label:<8}{rates['serial']:>10.1f}{rates['1 worker']:>11.1f}{rates['2 workers']:>11.1f}"
-              f"   {100 * ratio:.0f} %  (target >= 80 %: {'met' if ratio >= 0.8 else 'NOT met'})")
+        print(
+            f"  {label:<8}{rates['serial']:>10.1f}{rates['1 worker']:>11.1f}{rates['2 workers']:>11.1f}"
+            f"   {100 * ratio:.0f} %  (target >= 80 %: {'met' if ratio >= 0.8 else 'NOT met'})"
+        )
 
     started = time.perf_counter()
     result = monte_carlo(base, args.monte_carlo, seed=0)
     seconds = time.perf_counter() - started
-    print(f"{args.monte_carlo}-case rigid Monte Carlo on the default LocalCluster, start-up included: {seconds:.1f} s "
-          f"(target <= 60 s: {'met' if seconds <= 60 else 'NOT met'}); captured "
-          f"{100 * result.outcomes['captured'].p:.1f} %")
+    print(
+        f"{args.monte_carlo}-case rigid Monte Carlo on the default LocalCluster, start-up included: {seconds:.1f} s "
+        f"(target <= 60 s: {'met' if seconds <= 60 else 'NOT met'}); captured "
+        f"{100 * result.outcomes['captured'].p:.1f} %"
+    )
 
     overhead, per_case, noop_rate = task_overhead(base, max(200, args.cases // 2), args.repeats)
     chunk = math.ceil(overhead / (OVERHEAD_BUDGET * per_case))
     scheduler_chunk = math.ceil(CLUSTER_CORES / (per_case * noop_rate))  # tasks/s the scheduler must hand out
     chunk = max(1, chunk, scheduler_chunk)
     rate = CLUSTER_CORES / (per_case + overhead / chunk)
-    print(f"per-task overhead {1e3 * overhead:.2f} ms against {1e3 * per_case:.2f} ms per rigid case "
-          f"(1 worker); the scheduler here hands out {noop_rate:,.0f} empty tasks/s")
-    print(f"estimate for a {CLUSTER_CORES}-core cluster: chunks of >= {chunk} cases keep the overhead under "
-          f"{100 * OVERHEAD_BUDGET:.0f} % and the scheduler under {CLUSTER_CORES / (chunk * per_case):,.0f} tasks/s; "
-          f"about {rate:,.0f} rigid cases/s ({3600 * rate / 1e6:.1f} million an hour)")
+    print(
+        f"per-task overhead {1e3 * overhead:.2f} ms against {1e3 * per_case:.2f} ms per rigid case "
+        f"(1 worker); the scheduler here hands one worker {noop_rate:,.0f} empty tasks/s (a round trip each: "
+        "a lower bound of what it can schedule)"
+    )
+    print(
+        f"estimate for a {CLUSTER_CORES}-core cluster: chunks of >= {chunk} cases keep the overhead under "
+        f"{100 * OVERHEAD_BUDGET:.0f} % and the scheduler under {CLUSTER_CORES / (chunk * per_case):,.0f} tasks/s; "
+        f"about {rate:,.0f} rigid cases/s ({3600 * rate / 1e6:.1f} million an hour)"
+    )
 
 
 if __name__ == "__main__":

@@ -22,9 +22,11 @@ SEED = 1
 def odds(label, maneuver, engine):
     band = corridor(maneuver, engine=engine)
     centre = 0.5 * (band.lower_edge_m + band.upper_edge_m)
-    print(f"{label}: tether {band.maneuver.tether_mass_kg:.1f} kg, corridor {band.width_m:,.0f} m wide "
-          f"({band.lower_cause} below {band.lower_edge_m / 1e3:,.3f} km, {band.upper_cause} above "
-          f"{band.upper_edge_m / 1e3:,.3f} km)")
+    print(
+        f"{label}: tether {band.maneuver.tether_mass_kg:.1f} kg, corridor {band.width_m:,.0f} m wide "
+        f"({band.lower_cause} below {band.lower_edge_m / 1e3:,.3f} km, {band.upper_cause} above "
+        f"{band.upper_edge_m / 1e3:,.3f} km)"
+    )
     return band, centre
 
 
@@ -40,6 +42,9 @@ if __name__ == "__main__":
 
     print(f"aiming the safety-factor-2 design at the corridor centre, {centre / 1e3:,.3f} km; {CASES} cases each:")
     for label, result in (("published", as_published), ("factor 2, aimed", with_margin)):
-        shares = ", ".join(f"{name} {100 * s.p:.0f} % [{100 * s.ci95[0]:.0f}-{100 * s.ci95[1]:.0f}]"
-                           for name, s in result.outcomes.items() if s.count)
+        shares = ", ".join(
+            f"{name} {100 * s.p:.0f} % [{100 * s.ci95[0]:.0f}-{100 * s.ci95[1]:.0f}]"
+            for name, s in result.outcomes.items()
+            if s.count
+        )
         print(f"  {label:<16} {shares}")

@@ -66,8 +66,9 @@ class ExternalCluster:
         self.address = f"tcp://127.0.0.1:{self.port}"
         self.scheduler = self._start(["scheduler", "--host", "127.0.0.1", "--port", str(self.port), *LOOPBACK_HTTP])
         self.workers = [
-            self._start(["worker", self.address, "--host", "127.0.0.1", "--nworkers", "1", "--nthreads", "1",
-                         *LOOPBACK_HTTP])
+            self._start(
+                ["worker", self.address, "--host", "127.0.0.1", "--nworkers", "1", "--nthreads", "1", *LOOPBACK_HTTP]
+            )
             for _ in range(workers)
         ]
         self.wait_for_workers(workers)
@@ -75,8 +76,9 @@ class ExternalCluster:
     @staticmethod
     def _start(args):
         dask = os.path.join(os.path.dirname(sys.executable), "dask")
-        return subprocess.Popen([dask, *args], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                                start_new_session=True)
+        return subprocess.Popen(
+            [dask, *args], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True
+        )
 
     def wait_for_workers(self, count: int, timeout: float = 60.0):
         from distributed import Client

@@ -4,6 +4,8 @@ import pytest
 
 from tetherviz.study import StudySpec, load_dispersions, read_study, run_study
 
+pytestmark = pytest.mark.distributed
+
 
 @pytest.fixture(scope="module")
 def spec(rigid):
@@ -17,8 +19,23 @@ def serial(spec):
 
 def test_cli_on_an_existing_cluster_gives_the_serial_table(external_cluster, cli, tmp_path, rigid):
     out = tmp_path / "mc.parquet"
-    done = cli("montecarlo", "mars-matched", "--set", "output_step_s=10", "--cases", "120", "--seed", "5",
-               "--scheduler", external_cluster.address, "--chunk-size", "8", "-o", str(out), "--json")
+    done = cli(
+        "montecarlo",
+        "mars-matched",
+        "--set",
+        "output_step_s=10",
+        "--cases",
+        "120",
+        "--seed",
+        "5",
+        "--scheduler",
+        external_cluster.address,
+        "--chunk-size",
+        "8",
+        "-o",
+        str(out),
+        "--json",
+    )
     assert done.returncode == 0, done.stderr
     table = read_study(out)
     expected = run_study(table.spec, workers=0)

@@ -25,11 +25,22 @@ def test_serial_table_has_a_row_per_case(serial, spec):
     assert serial.column("case").tolist() == list(range(spec.cases))
     assert sum(serial.outcome_counts().values()) == spec.cases
     for row in serial.rows()[:5]:
-        assert row.keys() >= {"alpha0_deg", "density_factor", "outcome", "e_final", "max_tension_over_breaking_load",
-                              "min_tension_N", "clearance_m", "tether_mass_kg", "compute_time_s", "error"}
+        assert row.keys() >= {
+            "alpha0_deg",
+            "density_factor",
+            "outcome",
+            "e_final",
+            "max_tension_over_breaking_load",
+            "min_tension_N",
+            "clearance_m",
+            "tether_mass_kg",
+            "compute_time_s",
+            "error",
+        }
         assert row["max_tension_over_breaking_load"] == pytest.approx(row["max_tension_N"] / row["breaking_load_N"])
 
 
+@pytest.mark.distributed
 def test_local_cluster_gives_the_serial_table_for_any_workers_and_chunks(spec, serial):
     with open_engine(workers=2) as engine:
         assert engine.workers == 2

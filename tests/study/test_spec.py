@@ -93,9 +93,11 @@ def test_each_case_draws_its_own_stream(rigid):
 
 def test_distributions_have_their_documented_shape(rigid, tmp_path):
     path = tmp_path / "d.toml"
-    path.write_text('[density_factor]\ndistribution = "lognormal"\nsigma_log = 0.2\n'
-                    '[alpha0_deg]\ndistribution = "uniform"\nhalf_width = 2.0\n'
-                    '[probe_area_m2]\ndistribution = "normal"\nrelative_sigma = 0.1\n')
+    path.write_text(
+        '[density_factor]\ndistribution = "lognormal"\nsigma_log = 0.2\n'
+        '[alpha0_deg]\ndistribution = "uniform"\nhalf_width = 2.0\n'
+        '[probe_area_m2]\ndistribution = "normal"\nrelative_sigma = 0.1\n'
+    )
     spec = StudySpec.random(rigid, load_dispersions(path), 4000, seed=1)
     draws = spec.all_inputs()
     density = np.array([d["density_factor"] for d in draws])

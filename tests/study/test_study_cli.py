@@ -27,9 +27,23 @@ def png(path):
 
 def test_sweep_writes_table_csv_figure_and_json(capsys, tmp_path):
     out, csv, figure = tmp_path / "s.parquet", tmp_path / "s.csv", tmp_path / "s.png"
-    code, stdout, _ = run(capsys, "sweep", "mars-matched", *QUICK, "--vary", "spin_rate_rad_s=0.016:0.019:3",
-                          "--vary", "density_factor=0.5:1.5:3", "-o", str(out), "--csv", str(csv),
-                          "--plot", str(figure), "--json")
+    code, stdout, _ = run(
+        capsys,
+        "sweep",
+        "mars-matched",
+        *QUICK,
+        "--vary",
+        "spin_rate_rad_s=0.016:0.019:3",
+        "--vary",
+        "density_factor=0.5:1.5:3",
+        "-o",
+        str(out),
+        "--csv",
+        str(csv),
+        "--plot",
+        str(figure),
+        "--json",
+    )
     assert code == 0
     data = json.loads(stdout)
     assert data["cases"] == 9 and data["complete"] and data["keys"] == ["spin_rate_rad_s", "density_factor"]
@@ -41,30 +55,66 @@ def test_sweep_writes_table_csv_figure_and_json(capsys, tmp_path):
 
 
 def test_sweep_trimmed_and_sized_text(capsys):
-    code, stdout, _ = run(capsys, "sweep", "mars-matched", *QUICK, "--vary", "tether_length_m=18000:20000:2",
-                          "--trim", "--size")
+    code, stdout, _ = run(
+        capsys, "sweep", "mars-matched", *QUICK, "--vary", "tether_length_m=18000:20000:2", "--trim", "--size"
+    )
     assert code == 0
     assert "each trimmed, each sized" in stdout and "outcomes:" in stdout
 
 
 def test_corridor_json_and_figures(capsys, tmp_path):
-    code, stdout, _ = run(capsys, "corridor", "mars-matched", *QUICK, "--set", "auto_size=true",
-                          "--set", "safety_factor=1.5", "--plot", str(tmp_path / "c.png"), "--json")
+    code, stdout, _ = run(
+        capsys,
+        "corridor",
+        "mars-matched",
+        *QUICK,
+        "--set",
+        "auto_size=true",
+        "--set",
+        "safety_factor=1.5",
+        "--plot",
+        str(tmp_path / "c.png"),
+        "--json",
+    )
     assert code == 0
     data = json.loads(stdout)
     assert data.keys() >= {"lower_edge_m", "upper_edge_m", "width_m", "lower_cause", "upper_cause"}
     assert data["width_m"] == pytest.approx(data["upper_edge_m"] - data["lower_edge_m"]) and data["width_m"] > 1e3
     png(tmp_path / "c.png")
-    code, stdout, _ = run(capsys, "corridor", "mars-matched", *QUICK, "--set", "auto_size=true", "--set",
-                          "safety_factor=1.5", "--vary", "density_factor=0.8:1.2:2", "--scan-points", "21",
-                          "--plot", str(tmp_path / "cv.png"))
+    code, stdout, _ = run(
+        capsys,
+        "corridor",
+        "mars-matched",
+        *QUICK,
+        "--set",
+        "auto_size=true",
+        "--set",
+        "safety_factor=1.5",
+        "--vary",
+        "density_factor=0.8:1.2:2",
+        "--scan-points",
+        "21",
+        "--plot",
+        str(tmp_path / "cv.png"),
+    )
     assert code == 0 and stdout.count("lower edge") == 2
     png(tmp_path / "cv.png")
 
 
 def test_montecarlo_json_with_default_dispersions(capsys, tmp_path):
-    code, stdout, _ = run(capsys, "montecarlo", "mars-matched", *QUICK, "--cases", "60", "--seed", "4",
-                          "--plot", str(tmp_path / "m.png"), "--json")
+    code, stdout, _ = run(
+        capsys,
+        "montecarlo",
+        "mars-matched",
+        *QUICK,
+        "--cases",
+        "60",
+        "--seed",
+        "4",
+        "--plot",
+        str(tmp_path / "m.png"),
+        "--json",
+    )
     assert code == 0
     data = json.loads(stdout)
     assert data["cases"] == 60
@@ -90,7 +140,7 @@ def bad_dispersions(tmp_path):
         (["corridor", "mars-matched", "--vary", "densty_factor=1:2:2"], "densty_factor: unknown parameter"),
         (["montecarlo", "mars-matched", "--dispersions", "BAD"], "'gaussian' is not one of normal, uniform, lognormal"),
         (["montecarlo", "mars-matched", "--cases", "0"], "cases: expected at least 1 case"),
-        (["sweep", "mars-matched", "--vary", "rods=1:3:2", "--plot", "x.jpg"], "--plot: expected a file name ending in .png"),
+        (["sweep", "mars-matched", "--vary", "rods=1:3:2", "--plot", "x.jpg"], "--plot: expected a file name"),
     ],
 )
 def test_bad_input_is_one_line_exit_2_and_no_file(capsys, tmp_path, bad_dispersions, args, expected):
@@ -103,6 +153,7 @@ def test_bad_input_is_one_line_exit_2_and_no_file(capsys, tmp_path, bad_dispersi
     assert [p.name for p in tmp_path.iterdir()] == ["bad.toml"]  # no table, partial or whole, under -o
 
 
+@pytest.mark.distributed
 def test_unreachable_scheduler(cli, tmp_path):
     import socket
 
@@ -118,11 +169,15 @@ def test_unreachable_scheduler(cli, tmp_path):
     assert not list(tmp_path.iterdir())
 
 
+@pytest.mark.distributed
 def test_ctrl_c_writes_the_finished_rows_marked_incomplete(cli_command, tmp_path):
     target = tmp_path / "mc.parquet"
     process = subprocess.Popen(
         [*cli_command, "montecarlo", "mars-matched", "--cases", "50000", "--workers", "1", "-o", str(target)],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
     )
     for line in process.stderr:  # the first progress line: the cluster is up and cases are flying
         if "cases" in line:

@@ -51,8 +51,13 @@ class _ProgressDisplay:
     def __enter__(self):
         if self.console.is_terminal:
             self.bar = Progress(
-                TextColumn(f"{self.label}"), BarColumn(), MofNCompleteColumn(), TextColumn("cases"),
-                TextColumn("{task.fields[rate]}"), TextColumn("{task.fields[eta]}"), console=self.console,
+                TextColumn(f"{self.label}"),
+                BarColumn(),
+                MofNCompleteColumn(),
+                TextColumn("cases"),
+                TextColumn("{task.fields[rate]}"),
+                TextColumn("{task.fields[eta]}"),
+                console=self.console,
             )
             self.bar.start()
             self.task = self.bar.add_task(self.label, total=None, rate="", eta="")
@@ -107,8 +112,11 @@ def _finish(command: str, table, args) -> None:
     if table.stopped == "interrupted":
         written = [p for p in (args.output, args.csv) if p]
         where = f" to {', '.join(written)}" if written else " (no -o: nothing written)"
-        print(f"tetherviz {command}: interrupted: {len(table)} of {table.cases_total} cases written{where}, "
-              "marked incomplete", file=sys.stderr)
+        print(
+            f"tetherviz {command}: interrupted: {len(table)} of {table.cases_total} cases written{where}, "
+            "marked incomplete",
+            file=sys.stderr,
+        )
         raise KeyboardInterrupt
 
 
@@ -138,21 +146,34 @@ def cmd_sweep(args):
     if args.plot and len(table) == table.cases_total:
         plot_sweep(table, args.plot)
     if args.json:
-        print_json({"cases": len(table), "cases_requested": table.cases_total, "complete": table.complete,
-                    "keys": list(spec.input_keys), "outcomes": table.outcome_counts(), "rows": table.rows()})
+        print_json(
+            {
+                "cases": len(table),
+                "cases_requested": table.cases_total,
+                "complete": table.complete,
+                "keys": list(spec.input_keys),
+                "outcomes": table.outcome_counts(),
+                "rows": table.rows(),
+            }
+        )
     else:
         keys = list(spec.input_keys)
-        print(f"sweep of {base.name}: {len(table)} cases over {' x '.join(keys)}"
-              + (", each trimmed" if args.trim else "") + (", each sized" if args.size else ""))
-        header = "".join(f"{k:>22}" for k in keys) + f"  {'outcome':<15}{'e_f':>11}{'F_max/break':>12}{'T_min kN':>10}{'mass kg':>9}"
-        print(header)
+        print(
+            f"sweep of {base.name}: {len(table)} cases over {' x '.join(keys)}"
+            + (", each trimmed" if args.trim else "")
+            + (", each sized" if args.size else "")
+        )
+        columns = f"  {'outcome':<15}{'e_f':>11}{'F_max/break':>12}{'T_min kN':>10}{'mass kg':>9}"
+        print("".join(f"{k:>22}" for k in keys) + columns)
         for row in table.rows()[:TEXT_ROWS]:
             values = "".join(f"{row[k]:>22.6g}" for k in keys)
             if row["error"]:
                 print(f"{values}  {'error':<15}{row['error']}")
                 continue
-            print(f"{values}  {row['outcome']:<15}{row['e_final']:>11.6f}{row['max_tension_over_breaking_load']:>12.4f}"
-                  f"{row['min_tension_N'] / 1e3:>10.3f}{row['tether_mass_kg']:>9.2f}")
+            print(
+                f"{values}  {row['outcome']:<15}{row['e_final']:>11.6f}{row['max_tension_over_breaking_load']:>12.4f}"
+                f"{row['min_tension_N'] / 1e3:>10.3f}{row['tether_mass_kg']:>9.2f}"
+            )
         if len(table) > TEXT_ROWS:
             print(f"... {len(table) - TEXT_ROWS} more rows in the table (-o FILE.parquet, --csv FILE or --json)")
         print(f"outcomes: {_counts_text(table.outcome_counts())}")
@@ -163,8 +184,10 @@ def cmd_sweep(args):
 
 def _corridor_text(c) -> list[str]:
     if c.lower_edge_m is None:
-        return [f"  no corridor: the base radius {c.maneuver.periapsis_radius_m / 1e3:,.3f} km gives {c.lower_cause}, "
-                "and so does every radius scanned"]
+        return [
+            f"  no corridor: the base radius {c.maneuver.periapsis_radius_m / 1e3:,.3f} km gives {c.lower_cause}, "
+            "and so does every radius scanned"
+        ]
     return [
         f"  lower edge {c.lower_edge_m / 1e3:,.3f} km   (below: {c.lower_cause})",
         f"  upper edge {c.upper_edge_m / 1e3:,.3f} km   (above: {c.upper_cause})",
@@ -196,7 +219,7 @@ def cmd_corridor(args):
             lines = _corridor_text(result)
         else:
             lines = []
-            for value, c in zip(result.values, result.corridors):
+            for value, c in zip(result.values, result.corridors, strict=True):
                 lines += [f" {axis.key} = {value:g}", *_corridor_text(c)]
         for line in lines + _footer(table, args):
             print(line)
@@ -209,8 +232,9 @@ def cmd_montecarlo(args):
     StudySpec.random(base, dispersions, args.cases, args.seed)  # bad --cases or --seed: say so before flying
     _check_outputs(args)
     with _engine(args) as engine, _ProgressDisplay("montecarlo") as display:
-        result = monte_carlo(base, args.cases, args.seed, dispersions, chunk_size=args.chunk_size,
-                             progress=display, engine=engine)
+        result = monte_carlo(
+            base, args.cases, args.seed, dispersions, chunk_size=args.chunk_size, progress=display, engine=engine
+        )
     _write_table(result.table, args)
     if args.plot and len(result.table):
         plot_monte_carlo(result, args.plot)
@@ -224,29 +248,43 @@ def cmd_montecarlo(args):
             print(f"  {name:<16}{share.count:>7}{share.p:>9.4f}   [{share.ci95[0]:.4f}, {share.ci95[1]:.4f}]")
         print(f"  {'percentiles':<34}" + "".join(f"{q:>14}" for q in next(iter(result.percentiles.values()))))
         for column, values in result.percentiles.items():
-            print(f"  {column:<34}" + "".join("             -" if v is None else f"{v:>14.6g}" for v in values.values()))
+            cells = ("-" if v is None else f"{v:.6g}" for v in values.values())
+            print(f"  {column:<34}" + "".join(f"{cell:>14}" for cell in cells))
         for line in _footer(result.table, args):
             print(line)
     _finish("montecarlo", result.table, args)
 
 
 def _add_study_arguments(p) -> None:
-    p.add_argument("-o", "--output", metavar="FILE.parquet",
-                   help="write the table as Parquet (base preset, spec, seed and version in its metadata)")
+    p.add_argument(
+        "-o",
+        "--output",
+        metavar="FILE.parquet",
+        help="write the table as Parquet (base preset, spec, seed and version in its metadata)",
+    )
     p.add_argument("--csv", metavar="FILE", help="write the table as CSV too")
     p.add_argument("--plot", metavar="FILE.png", help="draw the study's figure")
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on an existing Dask cluster (e.g. tcp://127.0.0.1:8786)")
-    p.add_argument("--workers", type=int, metavar="N",
-                   help="worker processes of the embedded cluster (default: one per core; 0: serially, in this process)")
-    p.add_argument("--chunk-size", type=int, metavar="N", help="cases per task (default: a few tasks per worker, <= 50)")
+    p.add_argument(
+        "--workers",
+        type=int,
+        metavar="N",
+        help="worker processes of the embedded cluster (default: one per core; 0: serially, here)",
+    )
+    p.add_argument("--chunk-size", type=int, metavar="N", help="cases per task (default: 8 tasks per worker, <= 50)")
     p.add_argument("--dashboard", action="store_true", help="serve the Dask dashboard on 127.0.0.1")
 
 
 def register(sub) -> None:
     p = sub.add_parser("sweep", help="fly a full-factorial grid of varied keys")
     add_maneuver_arguments(p)
-    p.add_argument("--vary", action="append", required=True, metavar="KEY=START:STOP:COUNT",
-                   help="a varied key and its evenly spaced values (repeatable: the grid is every combination)")
+    p.add_argument(
+        "--vary",
+        action="append",
+        required=True,
+        metavar="KEY=START:STOP:COUNT",
+        help="a varied key and its evenly spaced values (repeatable: the grid is every combination)",
+    )
     p.add_argument("--trim", action="store_true", help="trim each case (alpha0 so that e_f = e_t)")
     p.add_argument("--size", action="store_true", help="size each case (F_max = sigma_u A / safety_factor)")
     _add_study_arguments(p)
@@ -257,7 +295,9 @@ def register(sub) -> None:
     p.add_argument("--vary", metavar="KEY=START:STOP:COUNT", help="draw the corridor against a second key")
     p.add_argument("--span-m", type=float, metavar="M", help="half-width of the first scan (default: 5 scale heights)")
     p.add_argument("--scan-points", type=int, default=41, metavar="N", help="radii in the first scan (default: 41)")
-    p.add_argument("--tolerance-m", type=float, default=10.0, metavar="M", help="edges found to within this (default: 10 m)")
+    p.add_argument(
+        "--tolerance-m", type=float, default=10.0, metavar="M", help="edges found to within this (default: 10 m)"
+    )
     _add_study_arguments(p)
     p.set_defaults(func=cmd_corridor)
 
@@ -265,7 +305,10 @@ def register(sub) -> None:
     add_maneuver_arguments(p)
     p.add_argument("--cases", type=int, default=1000, metavar="N", help="number of random cases (default: 1000)")
     p.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the random streams (default: 0)")
-    p.add_argument("--dispersions", metavar="FILE.toml",
-                   help="what is dispersed and how (default: presets/dispersions/default.toml)")
+    p.add_argument(
+        "--dispersions",
+        metavar="FILE.toml",
+        help="what is dispersed and how (default: presets/dispersions/default.toml)",
+    )
     _add_study_arguments(p)
     p.set_defaults(func=cmd_montecarlo)

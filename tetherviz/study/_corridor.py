@@ -78,8 +78,8 @@ class CorridorSweep:
         return self.table.complete
 
     def to_dict(self) -> dict:
-        return {"key": self.axis.key, "complete": self.complete,
-                "corridors": [{self.axis.key: v, **c.to_dict()} for v, c in zip(self.values, self.corridors)]}
+        corridors = [{self.axis.key: v, **c.to_dict()} for v, c in zip(self.values, self.corridors, strict=True)]
+        return {"key": self.axis.key, "complete": self.complete, "corridors": corridors}
 
 
 def fixed_design(maneuver: Maneuver, reference: Maneuver | None = None) -> Maneuver:
@@ -191,7 +191,7 @@ def _search_all(searches, base, engine, progress, cancel) -> StudyTable:
 
         points = [{KEY: x, **inputs[i]} for i, x in proposals]
         study = engine.run(StudySpec.explicit(base, points), progress=report if progress else None, cancel=cancel)
-        for case, outcome in zip(study.column("case"), study.column("outcome")):
+        for case, outcome in zip(study.column("case"), study.column("outcome"), strict=True):
             i, x = proposals[int(case)]
             searches[i].record(x, outcome)
             flown.append((i, x, points[int(case)]))
@@ -200,14 +200,25 @@ def _search_all(searches, base, engine, progress, cancel) -> StudyTable:
     order = sorted(range(len(flown)), key=lambda j: flown[j][:2])
     spec = StudySpec.explicit(base, [flown[j][2] for j in order])
     if not tables:
-        return StudyTable(pa.Table.from_pylist([], schema=schema_for(spec)), spec, complete=not stopped, stopped=stopped)
+        empty = pa.Table.from_pylist([], schema=schema_for(spec))
+        return StudyTable(empty, spec, complete=not stopped, stopped=stopped)
     joined = pa.concat_tables(tables).take(pa.array(order, type=pa.int64()))
     table = joined.add_column(0, "case", pa.array(range(len(order)), type=pa.int64())).select(schema_for(spec).names)
     return StudyTable(table.combine_chunks(), spec, complete=not stopped, stopped=stopped)
 
 
-def _corridors(base: Maneuver, designs: list[Maneuver], span_m, scan_points, tolerance_m, scheduler, workers,
-               progress, cancel, engine) -> tuple[list[CorridorResult], StudyTable]:
+def _corridors(
+    base: Maneuver,
+    designs: list[Maneuver],
+    span_m,
+    scan_points,
+    tolerance_m,
+    scheduler,
+    workers,
+    progress,
+    cancel,
+    engine,
+) -> tuple[list[CorridorResult], StudyTable]:
     if not tolerance_m > 0:
         raise ParameterError("tolerance_m", f"expected a length > 0 m, got {tolerance_m!r}")
     if span_m is not None and not span_m > 0:
@@ -217,9 +228,8 @@ def _corridors(base: Maneuver, designs: list[Maneuver], span_m, scan_points, tol
     if engine is None:
         with open_engine(scheduler, workers) as opened:
             return _corridors(base, designs, span_m, scan_points, tolerance_m, None, None, progress, cancel, opened)
-    searches = [
-        _Search(d, span_m or SPAN_SCALE_HEIGHTS * d.atmosphere.scale_height_m, scan_points, tolerance_m) for d in designs
-    ]
+    spans = [span_m or SPAN_SCALE_HEIGHTS * d.atmosphere.scale_height_m for d in designs]
+    searches = [_Search(d, span, scan_points, tolerance_m) for d, span in zip(designs, spans, strict=True)]
     table = _search_all(searches, base, engine, progress, cancel)
     design_of_case = sorted(i for i, s in enumerate(searches) for _ in s.outcomes)
     results = []
@@ -230,9 +240,18 @@ def _corridors(base: Maneuver, designs: list[Maneuver], span_m, scan_points, tol
     return results, table
 
 
-def corridor(maneuver: Maneuver, *, span_m: float | None = None, scan_points: int = 41, tolerance_m: float = 10.0,
-             scheduler: str | None = None, workers: int | None = None, progress=None, cancel=None,
-             engine=None) -> CorridorResult:
+def corridor(
+    maneuver: Maneuver,
+    *,
+    span_m: float | None = None,
+    scan_points: int = 41,
+    tolerance_m: float = 10.0,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    progress=None,
+    cancel=None,
+    engine=None,
+) -> CorridorResult:
     """The band of periapsis radii in which `maneuver`'s design captures without impact, break or compression.
 
     Everything but the periapsis radius is flown as given (alpha0 is not re-trimmed); a preset with
@@ -243,14 +262,25 @@ def corridor(maneuver: Maneuver, *, span_m: float | None = None, scan_points: in
     (workers=0: serially in this process, the quickest for a single corridor).
     """
     design = fixed_design(maneuver)
-    results, _ = _corridors(design, [design], span_m, scan_points, tolerance_m, scheduler, workers, progress, cancel,
-                            engine)
+    results, _ = _corridors(
+        design, [design], span_m, scan_points, tolerance_m, scheduler, workers, progress, cancel, engine
+    )
     return results[0]
 
 
-def corridor_sweep(maneuver: Maneuver, axis: Axis, *, span_m: float | None = None, scan_points: int = 41,
-                   tolerance_m: float = 10.0, scheduler: str | None = None, workers: int | None = None,
-                   progress=None, cancel=None, engine=None) -> CorridorSweep:
+def corridor_sweep(
+    maneuver: Maneuver,
+    axis: Axis,
+    *,
+    span_m: float | None = None,
+    scan_points: int = 41,
+    tolerance_m: float = 10.0,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    progress=None,
+    cancel=None,
+    engine=None,
+) -> CorridorSweep:
     """The corridor of `maneuver` for every value of `axis` (e.g. density_factor 0.5 to 2), all searched
     together; see `corridor`. With auto_size the tether is sized for each value, except for the
     environment keys (density, scale-height and strength factors): one tether, sized once, flies
@@ -260,6 +290,16 @@ def corridor_sweep(maneuver: Maneuver, axis: Axis, *, span_m: float | None = Non
     axis.check(maneuver)
     values = axis.values()
     designs = [fixed_design(maneuver.replace(**{axis.key: v}), maneuver) for v in values]
-    results, table = _corridors(maneuver.replace(auto_size=False), designs, span_m, scan_points, tolerance_m,
-                                scheduler, workers, progress, cancel, engine)
+    results, table = _corridors(
+        maneuver.replace(auto_size=False),
+        designs,
+        span_m,
+        scan_points,
+        tolerance_m,
+        scheduler,
+        workers,
+        progress,
+        cancel,
+        engine,
+    )
     return CorridorSweep(axis, values, results, table)

@@ -94,8 +94,10 @@ def fly_design(maneuver: Maneuver, trim: bool, size: bool):
         current = sized.maneuver
         if change < DESIGN_RTOL:
             return trim_alpha0(current, alpha_min_deg=branch).result
-    raise SizingError(f"tether_diameter_m: trim and size did not settle in {MAX_DESIGN_ROUNDS} rounds "
-                      f"(last change {change:.2e}, allowed {DESIGN_RTOL:g})")
+    raise SizingError(
+        f"tether_diameter_m: trim and size did not settle in {MAX_DESIGN_ROUNDS} rounds "
+        f"(last change {change:.2e}, allowed {DESIGN_RTOL:g})"
+    )
 
 
 def fly_case(spec: StudySpec, index: int) -> dict:
@@ -160,8 +162,13 @@ class SerialEngine:
     workers = 1
     dashboard_link = None
 
-    def run(self, spec: StudySpec, chunk_size=None, progress: ProgressCallback | None = None,
-            cancel: CancelCallable | None = None) -> StudyTable:
+    def run(
+        self,
+        spec: StudySpec,
+        chunk_size=None,
+        progress: ProgressCallback | None = None,
+        cancel: CancelCallable | None = None,
+    ) -> StudyTable:
         started = time.perf_counter()
         rows, stopped = [], ""
         if progress:
@@ -209,15 +216,21 @@ class DaskEngine:
     def workers(self) -> int:
         return len(self.client.scheduler_info().get("workers", {})) or 1
 
-    def run(self, spec: StudySpec, chunk_size: int | None = None, progress: ProgressCallback | None = None,
-            cancel: CancelCallable | None = None) -> StudyTable:
+    def run(
+        self,
+        spec: StudySpec,
+        chunk_size: int | None = None,
+        progress: ProgressCallback | None = None,
+        cancel: CancelCallable | None = None,
+    ) -> StudyTable:
         from distributed import as_completed
 
         started = time.perf_counter()
         size = chunk_size or default_chunk_size(spec.cases, self.workers)
         bounds = [(start, min(start + size, spec.cases)) for start in range(0, spec.cases, size)]
-        futures = self.client.map(fly_cases, [spec] * len(bounds), *zip(*bounds), pure=False) if bounds else []
-        chunk_of = {f.key: b for f, b in zip(futures, bounds)}
+        starts, stops = [b[0] for b in bounds], [b[1] for b in bounds]
+        futures = self.client.map(fly_cases, [spec] * len(bounds), starts, stops, pure=False)
+        chunk_of = {f.key: b for f, b in zip(futures, bounds, strict=True)}
         tables, collected, done, stopped = [], set(), 0, ""
 
         def collect(future):
@@ -265,7 +278,7 @@ def open_engine(scheduler: str | None = None, workers: int | None = None, dashbo
     LocalCluster of `workers` processes (default: one per core); workers=0 flies serially in this process.
     """
     if scheduler is not None and workers is not None:
-        raise EngineError("workers: --workers sizes the embedded cluster; an existing cluster (--scheduler) has its own")
+        raise EngineError("workers: sizes the embedded cluster; an existing cluster (scheduler) has its own workers")
     if workers is not None and workers < 0:
         raise EngineError(f"workers: expected 0 (serial, in this process) or more worker processes, got {workers}")
     if workers == 0:
@@ -275,19 +288,29 @@ def open_engine(scheduler: str | None = None, workers: int | None = None, dashbo
     from distributed import Client, LocalCluster
 
     if scheduler is None:
-        with dask.config.set(EMBEDDED_WORKER_CONFIG), LocalCluster(
-            n_workers=workers or default_workers(), threads_per_worker=1, processes=True, host="127.0.0.1",
-            # the scheduler's HTTP server (health checks; the dashboard only when asked) on a free loopback port;
-            # logs silenced: shutdown races log harmless tracebacks, and a failed case is a row, not a log line
-            dashboard_address="127.0.0.1:0", scheduler_kwargs={"dashboard": dashboard}, silence_logs=logging.CRITICAL,
-        ) as cluster, Client(cluster) as client:
+        with (
+            dask.config.set(EMBEDDED_WORKER_CONFIG),
+            LocalCluster(
+                n_workers=workers or default_workers(),
+                threads_per_worker=1,
+                processes=True,
+                host="127.0.0.1",
+                # the scheduler's HTTP server (health checks; the dashboard only when asked) on a free loopback port;
+                # logs silenced: shutdown races log harmless tracebacks, and a failed case is a row, not a log line
+                dashboard_address="127.0.0.1:0",
+                scheduler_kwargs={"dashboard": dashboard},
+                silence_logs=logging.CRITICAL,
+            ) as cluster,
+            Client(cluster) as client,
+        ):
             yield DaskEngine(client, dashboard, embedded=True)
         return
     try:
         client = Client(scheduler, timeout=CONNECT_TIMEOUT_S)
     except ValueError as exc:
-        raise EngineError(f"scheduler: {scheduler!r} is not an address ({exc}); expected tcp://HOST:PORT, "
-                          "e.g. tcp://127.0.0.1:8786") from None
+        raise EngineError(
+            f"scheduler: {scheduler!r} is not an address ({exc}); expected tcp://HOST:PORT, e.g. tcp://127.0.0.1:8786"
+        ) from None
     except (OSError, TimeoutError) as exc:
         reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise EngineError(
@@ -298,14 +321,24 @@ def open_engine(scheduler: str | None = None, workers: int | None = None, dashbo
         try:
             client.wait_for_workers(1, timeout=CONNECT_TIMEOUT_S)
         except TimeoutError:
-            raise EngineError(f"scheduler: {scheduler!r} has no workers after {CONNECT_TIMEOUT_S:g} s; start some "
-                              f"with `dask worker {scheduler}`") from None
+            raise EngineError(
+                f"scheduler: {scheduler!r} has no workers after {CONNECT_TIMEOUT_S:g} s; start some "
+                f"with `dask worker {scheduler}`"
+            ) from None
         yield DaskEngine(client, dashboard)
 
 
-def run_study(spec: StudySpec, *, scheduler: str | None = None, workers: int | None = None,
-              chunk_size: int | None = None, progress: ProgressCallback | None = None,
-              cancel: CancelCallable | None = None, dashboard: bool = False, engine=None) -> StudyTable:
+def run_study(
+    spec: StudySpec,
+    *,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    chunk_size: int | None = None,
+    progress: ProgressCallback | None = None,
+    cancel: CancelCallable | None = None,
+    dashboard: bool = False,
+    engine=None,
+) -> StudyTable:
     """Fly every case of `spec` and return the table (sorted by case).
 
     On an `engine` from `open_engine` when given, else on one opened for this study (see `open_engine`

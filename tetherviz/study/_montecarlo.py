@@ -71,8 +71,10 @@ class MonteCarloResult:
 def summarise(table: StudyTable) -> MonteCarloResult:
     n = len(table)
     counts = table.outcome_counts()
-    outcomes = {name: OutcomeShare(counts[name], counts[name] / n if n else 0.0, wilson_interval(counts[name], n))
-                for name in STUDY_OUTCOMES}
+    outcomes = {
+        name: OutcomeShare(counts[name], counts[name] / n if n else 0.0, wilson_interval(counts[name], n))
+        for name in STUDY_OUTCOMES
+    }
     percentiles = {}
     for column in PERCENTILE_COLUMNS:
         values = table.column(column)
@@ -81,9 +83,19 @@ def summarise(table: StudyTable) -> MonteCarloResult:
     return MonteCarloResult(table, outcomes, percentiles)
 
 
-def monte_carlo(maneuver: Maneuver, cases: int, seed: int, dispersions: str | Path | tuple[Dispersion, ...] | None = None,
-                *, scheduler: str | None = None, workers: int | None = None, chunk_size: int | None = None,
-                progress=None, cancel=None, engine=None) -> MonteCarloResult:
+def monte_carlo(
+    maneuver: Maneuver,
+    cases: int,
+    seed: int,
+    dispersions: str | Path | tuple[Dispersion, ...] | None = None,
+    *,
+    scheduler: str | None = None,
+    workers: int | None = None,
+    chunk_size: int | None = None,
+    progress=None,
+    cancel=None,
+    engine=None,
+) -> MonteCarloResult:
     """Fly `cases` dispersed copies of one design and report the odds of each outcome.
 
     `dispersions`: Dispersion objects, a TOML file, or None for the shipped default
@@ -94,6 +106,13 @@ def monte_carlo(maneuver: Maneuver, cases: int, seed: int, dispersions: str | Pa
     if dispersions is None or isinstance(dispersions, (str, Path)):
         dispersions = load_dispersions(dispersions)
     spec = StudySpec.random(fixed_design(maneuver), dispersions, cases, seed)
-    table = run_study(spec, scheduler=scheduler, workers=workers, chunk_size=chunk_size, progress=progress,
-                      cancel=cancel, engine=engine)
+    table = run_study(
+        spec,
+        scheduler=scheduler,
+        workers=workers,
+        chunk_size=chunk_size,
+        progress=progress,
+        cancel=cancel,
+        engine=engine,
+    )
     return summarise(table)

@@ -100,12 +100,14 @@ def plot_corridor(corridor, path: str | os.PathLike) -> Path:
     else:
         centre = 0.5 * (corridor.lower_edge_m + corridor.upper_edge_m)
         half = max(1.5 * corridor.width_m, 2e3, abs(base - centre) * 1.2)
-        verdict = (f"corridor {corridor.width_m:,.0f} m wide ({_km(corridor.lower_edge_m)} to {_km(corridor.upper_edge_m)}): "
-                   f"{corridor.lower_cause} below, {corridor.upper_cause} above")
+        span = f"{_km(corridor.lower_edge_m)} to {_km(corridor.upper_edge_m)}"
+        verdict = (
+            f"corridor {corridor.width_m:,.0f} m wide ({span}): "
+            f"{corridor.lower_cause} below, {corridor.upper_cause} above"
+        )
     _corridor_panel(bottom, corridor, xs, outcomes, ratio, e_final, window=(centre - half, centre + half))
     top.set_title(f"Capture corridor of {_title(table)}\n{verdict}; dashed: the base radius", fontsize=10)
-    bottom.set_title("close-up of the corridor (edges in green, to within "
-                     f"{corridor.tolerance_m:g} m)", fontsize=9)
+    bottom.set_title(f"close-up of the corridor (edges in green, to within {corridor.tolerance_m:g} m)", fontsize=9)
     _legend(top, outcomes, loc="upper left", fontsize=8, title="outcome", title_fontsize=8)
     return _save(fig, path)
 
@@ -119,8 +121,13 @@ def plot_corridor_sweep(sweep, path: str | os.PathLike) -> Path:
     for outcome in STUDY_OUTCOMES:
         mask = outcomes == outcome
         if mask.any():
-            ax.scatter(table.column(key)[mask], table.column("periapsis_radius_m")[mask] / 1e3, s=10,
-                       color=OUTCOME_COLORS[outcome], label=outcome)
+            ax.scatter(
+                table.column(key)[mask],
+                table.column("periapsis_radius_m")[mask] / 1e3,
+                s=10,
+                color=OUTCOME_COLORS[outcome],
+                label=outcome,
+            )
     values = np.array(sweep.values, float)
     lower = np.array([np.nan if c.lower_edge_m is None else c.lower_edge_m for c in sweep.corridors]) / 1e3
     upper = np.array([np.nan if c.upper_edge_m is None else c.upper_edge_m for c in sweep.corridors]) / 1e3
@@ -166,9 +173,10 @@ def plot_monte_carlo(result, path: str | os.PathLike) -> Path:
     p = np.array([result.outcomes[n].p for n in names])
     lo = np.array([result.outcomes[n].ci95[0] for n in names])
     hi = np.array([result.outcomes[n].ci95[1] for n in names])
-    shares.bar(names, 100 * p, color=[OUTCOME_COLORS[n] for n in names],
-               yerr=100 * np.vstack([p - lo, hi - p]), capsize=4)
-    for i, n in enumerate(names):
+    shares.bar(
+        names, 100 * p, color=[OUTCOME_COLORS[n] for n in names], yerr=100 * np.vstack([p - lo, hi - p]), capsize=4
+    )
+    for i in range(len(names)):
         shares.text(i, 100 * hi[i] + 1, f"{100 * p[i]:.1f} %", ha="center", fontsize=8)
     shares.set_ylabel("share of cases (%), with 95 % Wilson interval")
     shares.set_ylim(0, min(100, 100 * hi.max() + 10))
@@ -194,8 +202,11 @@ def plot_monte_carlo(result, path: str | os.PathLike) -> Path:
     hist_ratio.axvline(1.0, color="k", ls="--", lw=0.8)
     _stacked_histogram(hist_e, e_final, outcomes, 40, "final eccentricity e_f")
     hist_e.axvline(1.0, color="k", ls="--", lw=0.8)
-    fig.suptitle(f"Monte Carlo of {_title(table)}: {len(table)} cases, seed {table.spec.seed}"
-                 + ("" if result.complete else " (INCOMPLETE)"), fontsize=11)
+    fig.suptitle(
+        f"Monte Carlo of {_title(table)}: {len(table)} cases, seed {table.spec.seed}"
+        + ("" if result.complete else " (INCOMPLETE)"),
+        fontsize=11,
+    )
     return _save(fig, path)
 
 
@@ -215,8 +226,10 @@ def plot_sweep(table: StudyTable, path: str | os.PathLike) -> Path:
     left, right = fig.subplots(1, 2)
     if len(keys) == 1:
         x = table.column(keys[0])
-        for ax, column, label in ((left, "max_tension_over_breaking_load", "F_max / breaking load"),
-                                  (right, "e_final", "final eccentricity e_f")):
+        for ax, column, label in (
+            (left, "max_tension_over_breaking_load", "F_max / breaking load"),
+            (right, "e_final", "final eccentricity e_f"),
+        ):
             ax.plot(x, table.column(column), color="0.6", lw=1)
             ax.scatter(x, table.column(column), c=[OUTCOME_COLORS[o] for o in outcomes], s=25, zorder=3)
             ax.axhline(1.0, color="k", ls="--", lw=0.8)
@@ -229,26 +242,31 @@ def plot_sweep(table: StudyTable, path: str | os.PathLike) -> Path:
         xv, yv = np.array(axes[1].values(), float), np.array(axes[0].values(), float)
         codes = np.array([STUDY_OUTCOMES.index(o) for o in outcomes]).reshape(shape)
         rgb = np.array([[_rgb(OUTCOME_COLORS[STUDY_OUTCOMES[c]]) for c in row] for row in codes])
-        left.imshow(rgb, origin="lower", aspect="auto", interpolation="nearest",
-                    extent=_extent(xv, yv))
+        left.imshow(rgb, origin="lower", aspect="auto", interpolation="nearest", extent=_extent(xv, yv))
         _legend(left, outcomes, fontsize=8, loc="upper right")
         left.set_title("outcome", fontsize=10)
         column = "tether_mass_kg" if table.spec.size else "max_tension_over_breaking_load"
         values = table.column(column).reshape(shape)
-        image = right.imshow(values, origin="lower", aspect="auto", interpolation="nearest", cmap="viridis",
-                             extent=_extent(xv, yv))
+        image = right.imshow(
+            values, origin="lower", aspect="auto", interpolation="nearest", cmap="viridis", extent=_extent(xv, yv)
+        )
         fig.colorbar(image, ax=right, label=column)
         if values.size <= LABELLED_CELLS:
             for (i, j), value in np.ndenumerate(values):
                 bright = image.norm(value) > 0.6  # viridis turns yellow: dark text there
-                right.text(xv[j], yv[i], f"{value:.3g}", ha="center", va="center", fontsize=7,
-                           color="k" if bright else "w")
+                right.text(
+                    xv[j], yv[i], f"{value:.3g}", ha="center", va="center", fontsize=7, color="k" if bright else "w"
+                )
         right.set_title("tether mass (kg), sized" if table.spec.size else "F_max / breaking load", fontsize=10)
         for ax in (left, right):
             ax.set_xlabel(keys[1])
             ax.set_ylabel(keys[0])
-    fig.suptitle(f"Sweep of {_title(table)}: {len(table)} cases"
-                 + (", trimmed" if table.spec.trim else "") + (", sized" if table.spec.size else ""), fontsize=11)
+    fig.suptitle(
+        f"Sweep of {_title(table)}: {len(table)} cases"
+        + (", trimmed" if table.spec.trim else "")
+        + (", sized" if table.spec.size else ""),
+        fontsize=11,
+    )
     return _save(fig, path)
 
 
@@ -258,7 +276,9 @@ def _rgb(color: str) -> tuple[float, float, float]:
 
 def _extent(xv: np.ndarray, yv: np.ndarray) -> list[float]:
     """Image extent with each grid value at the centre of its cell."""
+
     def edges(v):
         step = (v[-1] - v[0]) / (len(v) - 1) if len(v) > 1 else max(abs(v[0]) * 0.05, 1e-9)
         return v[0] - step / 2, v[-1] + step / 2
+
     return [*edges(xv), *edges(yv)]

@@ -214,7 +214,7 @@ class StudySpec:
         if self.kind == "sweep":
             counts = [a.count for a in self.axes]
             positions = np.unravel_index(index, counts)
-            return {a.key: a.values()[int(i)] for a, i in zip(self.axes, positions)}
+            return {a.key: a.values()[int(i)] for a, i in zip(self.axes, positions, strict=True)}
         if self.kind == "montecarlo":
             rng = np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(index,)))  # = spawn()[index]
             return {d.field: d.draw(getattr(self.base, d.field), rng) for d in self.dispersions}
@@ -222,7 +222,9 @@ class StudySpec:
 
     def all_inputs(self) -> list[dict]:
         if self.kind == "sweep":
-            return [dict(zip((a.key for a in self.axes), combo)) for combo in itertools.product(*(a.values() for a in self.axes))]
+            keys = [a.key for a in self.axes]
+            grid = itertools.product(*(a.values() for a in self.axes))
+            return [dict(zip(keys, combo, strict=True)) for combo in grid]
         return [self.case_inputs(i) for i in range(self.cases)]
 
     def to_dict(self) -> dict:

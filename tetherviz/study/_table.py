@@ -138,4 +138,5 @@ def read_study(path: str | os.PathLike) -> StudyTable:
     table = pq.read_table(path)
     meta = {k.decode(): v.decode() for k, v in (table.schema.metadata or {}).items()}
     spec = StudySpec.from_saved(meta[f"{_META}base_preset"], meta[f"{_META}spec"])
-    return StudyTable(table.replace_schema_metadata(None), spec, meta[f"{_META}complete"] == "true", meta[f"{_META}stopped"])
+    complete = meta[f"{_META}complete"] == "true"
+    return StudyTable(table.replace_schema_metadata(None), spec, complete, meta[f"{_META}stopped"])
