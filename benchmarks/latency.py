@@ -37,8 +37,14 @@ from playwright.sync_api import sync_playwright
 PIXELS_PER_CHANGE = 3.0  # about 4 degrees of alpha0
 PACES = {"isolated": 0.6, "back-to-back": 0.0}  # seconds from one change shown to the next change
 SETTLE_S = 8.0  # playback before measuring: viser's adaptive resolution decides every 2.5 s of frames
-CHROMIUM_ARGS = ["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--no-first-run",
-                 "--disable-background-networking", "--disable-component-update"]
+CHROMIUM_ARGS = [
+    "--no-sandbox",
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+]
 
 # Records, per run number, when the pointer went down and when each status first got painted.
 OBSERVER_JS = """
@@ -108,16 +114,22 @@ def serve(connection, preset: str, port: int) -> None:
             app.wait_until_idle(60)
         elif command == "pause" and app.playing:
             app.toggle_playing()
-        connection.send({"run": app.run_number, "busy": app.worker.busy,
-                         "server first": clock.since_change_ms("first"),
-                         "server complete": clock.since_change_ms("complete")})
+        connection.send(
+            {
+                "run": app.run_number,
+                "busy": app.worker.busy,
+                "server first": clock.since_change_ms("first"),
+                "server complete": clock.since_change_ms("complete"),
+            }
+        )
 
 
 class Server:
     def __init__(self, preset: str):
         self._connection, child = multiprocessing.Pipe()
         self._process = multiprocessing.get_context("spawn").Process(
-            target=serve, args=(child, preset, free_port()), daemon=True)
+            target=serve, args=(child, preset, free_port()), daemon=True
+        )
         self._process.start()
         self.url = self._connection.recv()
 
@@ -145,7 +157,8 @@ def measure(server: Server, page, label: str, trials: int, gap_s: float) -> dict
         if state["run"] != run or state["busy"]:
             raise RuntimeError(f"expected run {run} to be the last and finished, the explorer says {state}")
         press, first, complete = page.evaluate(
-            f"() => [window.__marks.press[{presses}], window.__marks.first[{run}], window.__marks.complete[{run}]]")
+            f"() => [window.__marks.press[{presses}], window.__marks.first[{run}], window.__marks.complete[{run}]]"
+        )
         page.wait_for_timeout(1e3 * gap_s)
         if i > 0:
             times["first"].append(first - press)
@@ -190,10 +203,16 @@ def main(argv=None) -> int:
     finally:
         server.stop()
     playback = "playing" if args.playing else "paused"
-    print(f"\nexplorer latency, preset {args.preset}, playback {playback}, {args.trials} slider changes each (medians, ms)")
-    print(f"{'model':<8} {'pace':<13} {'first frame':>12} {'complete':>10} {'worst complete':>15} {'server first':>13} {'server complete':>16}")
+    print(
+        f"\nexplorer latency, preset {args.preset}, playback {playback}, {args.trials} slider changes each (medians, ms)"
+    )
+    print(
+        f"{'model':<8} {'pace':<13} {'first frame':>12} {'complete':>10} {'worst complete':>15} {'server first':>13} {'server complete':>16}"
+    )
     for label, pace, first, complete, server_first, server_complete, worst in rows:
-        print(f"{label:<8} {pace:<13} {first:>12.0f} {complete:>10.0f} {worst:>15.0f} {server_first:>13.1f} {server_complete:>16.1f}")
+        print(
+            f"{label:<8} {pace:<13} {first:>12.0f} {complete:>10.0f} {worst:>15.0f} {server_first:>13.1f} {server_complete:>16.1f}"
+        )
     print("browser columns: pointer press -> painted; server columns: change received -> frame painted / result queued")
     print("targets: first frame <= 200 ms, complete <= 500 ms with 3 rods")
     return 0

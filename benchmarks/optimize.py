@@ -26,10 +26,16 @@ from tetherviz.design import optimize, with_model
 from tetherviz.study.reproduce import away_from_optimum
 
 CASES = {  # title: (start maneuver, model, target seconds)
-    "rigid (Mars matched, from -15 % l, +15 % spin, +5 km R_p)":
-        (lambda: away_from_optimum(load_preset("mars-matched")), "rigid", 60.0),
-    "flexible 3 rods (Jupiter unmatched, from the rigid optimum)":
-        (lambda: load_preset("jupiter-unmatched"), "flexible", 300.0),
+    "rigid (Mars matched, from -15 % l, +15 % spin, +5 km R_p)": (
+        lambda: away_from_optimum(load_preset("mars-matched")),
+        "rigid",
+        60.0,
+    ),
+    "flexible 3 rods (Jupiter unmatched, from the rigid optimum)": (
+        lambda: load_preset("jupiter-unmatched"),
+        "flexible",
+        300.0,
+    ),
 }
 
 # Where the time goes: cumulative time of these functions in one profiled run.
@@ -79,12 +85,16 @@ def main():
             masses.append(opt.result.summary.tether_mass_kg)
         median = statistics.median(times)
         print(f"\n{title}")
-        print(f"  median {median:.1f} s over {args.repeats} (min {min(times):.1f}, max {max(times):.1f}); "
-              f"target <= {target:.0f} s: {'met' if median <= target else 'MISSED'} ({median / target:.2f} of it)")
+        print(
+            f"  median {median:.1f} s over {args.repeats} (min {min(times):.1f}, max {max(times):.1f}); "
+            f"target <= {target:.0f} s: {'met' if median <= target else 'MISSED'} ({median / target:.2f} of it)"
+        )
         points_per_s = statistics.median(e / t for e, t in zip(evals, times, strict=True))
         flights_per_s = statistics.median(f / t for f, t in zip(flights, times, strict=True))
-        print(f"  {statistics.median(evals):.0f} points, {statistics.median(flights):.0f} maneuvers: "
-              f"{points_per_s:.1f} points/s, {flights_per_s:.0f} maneuvers/s; mass {masses[0]:.2f} kg, {opt.message}")
+        print(
+            f"  {statistics.median(evals):.0f} points, {statistics.median(flights):.0f} maneuvers: "
+            f"{points_per_s:.1f} points/s, {flights_per_s:.0f} maneuvers/s; mass {masses[0]:.2f} kg, {opt.message}"
+        )
         breakdown = _profile_breakdown(make, model)
         total = breakdown.pop("total (profiled)")
         print(f"  where the time goes (one profiled run, {total:.1f} s under cProfile):")

@@ -47,7 +47,9 @@ def main() -> int:
         size_mb = target.stat().st_size / 1e6
 
     record = statistics.median(record_s)
-    print(f"maneuver   mars-matched, {args.rods} rods, {result.history.frames} frames at 1 s output ({size_mb:.1f} MB .rrd)")
+    print(
+        f"maneuver   mars-matched, {args.rods} rods, {result.history.frames} frames at 1 s output ({size_mb:.1f} MB .rrd)"
+    )
     print(f"simulate   median {statistics.median(simulate_s):.3f} s over {args.runs} runs")
     print(f"record     median {record:.3f} s over {args.runs} runs (min {min(record_s):.3f}, max {max(record_s):.3f})")
     print(f"import     rerun and the recorder, once per process: {import_s:.3f} s")

@@ -41,7 +41,9 @@ def force_error(history, reference_history, columns=FORCE_COLUMNS) -> float:
     """Largest force difference over the common output grid, relative to the largest tension."""
     frames = min(len(history.time_s), len(reference_history.time_s)) - 1  # the exit frames differ slightly
     scale = np.abs(reference_history.tension_at_orbiter_N).max()
-    return max(np.abs(getattr(history, c)[:frames] - getattr(reference_history, c)[:frames]).max() / scale for c in columns)
+    return max(
+        np.abs(getattr(history, c)[:frames] - getattr(reference_history, c)[:frames]).max() / scale for c in columns
+    )
 
 
 def rigid_baseline(maneuver, tight, fast_error: float, repeats: int):
@@ -61,9 +63,13 @@ def main():
     parser.add_argument("--preset", default="mars-matched")
     args = parser.parse_args()
     base = load_preset(args.preset)
-    print(f"{args.preset}: full maneuver, {base.output_step_s:g} s output, tolerance {base.tolerance:g}, "
-          f"median of {args.repeats} runs\n")
-    print(f"{'model':>10} {'median ms':>10} {'target ms':>10} {'frames':>7} {'force err':>10} {'e_f err':>9}  within target")
+    print(
+        f"{args.preset}: full maneuver, {base.output_step_s:g} s output, tolerance {base.tolerance:g}, "
+        f"median of {args.repeats} runs\n"
+    )
+    print(
+        f"{'model':>10} {'median ms':>10} {'target ms':>10} {'frames':>7} {'force err':>10} {'e_f err':>9}  within target"
+    )
     rigid_error = None
     all_ok = True
     for rods in (1, 3, 20):
@@ -75,13 +81,19 @@ def main():
         ok = seconds * 1e3 <= TARGET_MS[rods] and f_err <= 1e-5 and e_err <= 1e-7
         all_ok &= ok
         label = "rigid" if rods == 1 else f"{rods} rods"
-        print(f"{label:>10} {seconds * 1e3:10.2f} {TARGET_MS[rods]:10.0f} {run.history.frames:7d} {f_err:10.2e} {e_err:9.1e}  {'yes' if ok else 'NO'}")
+        print(
+            f"{label:>10} {seconds * 1e3:10.2f} {TARGET_MS[rods]:10.0f} {run.history.frames:7d} {f_err:10.2e} {e_err:9.1e}  {'yes' if ok else 'NO'}"
+        )
         if rods == 1:
             rigid_error, rigid_seconds, rigid_tight = f_err, seconds, tight
     rtol, ref_error, ref_seconds, evaluations = rigid_baseline(base, rigid_tight, rigid_error, args.repeats)
-    print(f"\nbaseline: solve_ivp DOP853 rigid model (numpy right-hand side), rtol {rtol:g}: "
-          f"{ref_seconds * 1e3:.1f} ms, {evaluations} evaluations, force error {ref_error:.1e}")
-    print(f"speed-up of the fast rigid path over the baseline at equal or better accuracy: {ref_seconds / rigid_seconds:.1f}x")
+    print(
+        f"\nbaseline: solve_ivp DOP853 rigid model (numpy right-hand side), rtol {rtol:g}: "
+        f"{ref_seconds * 1e3:.1f} ms, {evaluations} evaluations, force error {ref_error:.1e}"
+    )
+    print(
+        f"speed-up of the fast rigid path over the baseline at equal or better accuracy: {ref_seconds / rigid_seconds:.1f}x"
+    )
     print("all targets met" if all_ok else "SOME TARGETS MISSED")
 
 

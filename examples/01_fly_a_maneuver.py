@@ -18,5 +18,7 @@ print(f"tether {s.tether_mass_kg:.1f} kg instead of {s.propellant_mass_kg:.0f} k
 
 h = result.history
 i = int(np.argmin(h.altitude_probe_m))
-print(f"at closest approach (t = {h.time_s[i]:.0f} s): probe at {h.altitude_probe_m[i] / 1e3:.1f} km, "
-      f"orbiter at {h.altitude_orbiter_m[i] / 1e3:.1f} km, tension at the orbiter {h.tension_at_orbiter_N[i]:.0f} N")
+print(
+    f"at closest approach (t = {h.time_s[i]:.0f} s): probe at {h.altitude_probe_m[i] / 1e3:.1f} km, "
+    f"orbiter at {h.altitude_orbiter_m[i] / 1e3:.1f} km, tension at the orbiter {h.tension_at_orbiter_N[i]:.0f} N"
+)

@@ -14,9 +14,13 @@ maneuver = maneuver.replace(tether_length_m=1.1 * maneuver.tether_length_m)
 for _ in range(2):
     trimmed = trim_alpha0(maneuver)
     for root in trimmed.roots:
-        print(f"  root alpha0 = {root.alpha0_deg:8.3f} deg -> alpha_min {root.result.summary.alpha_min_deg:6.2f} deg, "
-              f"{root.result.summary.outcome}")
+        print(
+            f"  root alpha0 = {root.alpha0_deg:8.3f} deg -> alpha_min {root.result.summary.alpha_min_deg:6.2f} deg, "
+            f"{root.result.summary.outcome}"
+        )
     sized = size_tether(trimmed.maneuver)
     maneuver = sized.maneuver
-    print(f"alpha0 {trimmed.alpha0_deg:.3f} deg ({trimmed.rule}); diameter {sized.diameter_m * 1e3:.4f} mm "
-          f"after {sized.iterations} iterations, tether mass {maneuver.tether_mass_kg:.2f} kg")
+    print(
+        f"alpha0 {trimmed.alpha0_deg:.3f} deg ({trimmed.rule}); diameter {sized.diameter_m * 1e3:.4f} mm "
+        f"after {sized.iterations} iterations, tether mass {maneuver.tether_mass_kg:.2f} kg"
+    )

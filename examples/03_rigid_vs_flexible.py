@@ -13,4 +13,6 @@ for rods in (1, 3, 10):
     m = rigid if rods == 1 else rigid.replace(rods=rods, spring="unstretched")
     s = simulate(m).summary
     label = "rigid" if rods == 1 else f"{rods} rods"
-    print(f"{label:>10} {s.max_tension_N:9.0f} {s.e_final:10.6f} {s.max_rod_angle_spread_deg:12.2f} {s.max_normal_at_orbiter_N:20.1f}")
+    print(
+        f"{label:>10} {s.max_tension_N:9.0f} {s.e_final:10.6f} {s.max_rod_angle_spread_deg:12.2f} {s.max_normal_at_orbiter_N:20.1f}"
+    )

@@ -21,10 +21,19 @@ with tempfile.TemporaryDirectory() as folder:
     print(f"wrote {path.name}: {path.stat().st_size / 1e6:.1f} MB, {result.history.frames} frames")
     replay = load_recording(path)
 
-print(f"recorded by tetherviz {replay.software_version}; maneuver {replay.maneuver.name!r}, {replay.maneuver.rods} rods")
-print(f"e_f {result.summary.e_final:.7f} -> {replay.summary.e_final:.7f}, "
-      f"F_max {result.summary.max_tension_N:.1f} N -> {replay.summary.max_tension_N:.1f} N")
-largest_change = max(float(np.max(np.abs(np.asarray(getattr(replay.history, name), float)
-                                         - np.asarray(getattr(result.history, name), float))))
-                     for name in ("time_s", "tension_at_orbiter_N", "rod_angles_deg", "joint_positions_m"))
+print(
+    f"recorded by tetherviz {replay.software_version}; maneuver {replay.maneuver.name!r}, {replay.maneuver.rods} rods"
+)
+print(
+    f"e_f {result.summary.e_final:.7f} -> {replay.summary.e_final:.7f}, "
+    f"F_max {result.summary.max_tension_N:.1f} N -> {replay.summary.max_tension_N:.1f} N"
+)
+largest_change = max(
+    float(
+        np.max(
+            np.abs(np.asarray(getattr(replay.history, name), float) - np.asarray(getattr(result.history, name), float))
+        )
+    )
+    for name in ("time_s", "tension_at_orbiter_N", "rod_angles_deg", "joint_positions_m")
+)
 print(f"largest change in the time history after the round trip: {largest_change:.3g}")

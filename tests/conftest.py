@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import shutil
 from pathlib import Path
@@ -33,7 +34,9 @@ def screenshot_dir() -> Path:
 @pytest.fixture(scope="session")
 def published():
     """The four published rigid optima (tetherviz.study.published), alpha0 already trimmed."""
-    return {name: load_preset(name) for name in ("mars-matched", "mars-unmatched", "jupiter-matched", "jupiter-unmatched")}
+    return {
+        name: load_preset(name) for name in ("mars-matched", "mars-unmatched", "jupiter-matched", "jupiter-unmatched")
+    }
 
 
 @pytest.fixture(scope="session")
@@ -66,10 +69,8 @@ def page(browser, request):
     report = getattr(request.node, "rep_call", None)
     if report is not None and report.failed:
         ARTIFACTS.mkdir(exist_ok=True)
-        try:
+        with contextlib.suppress(Exception):  # the page may be gone; the failure itself is what matters
             pg.screenshot(path=str(ARTIFACTS / f"{request.node.name}.png"))
-        except Exception:  # the page may be gone; the failure itself is what matters
-            pass
     context.close()
 
 

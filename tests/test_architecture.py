@@ -83,7 +83,9 @@ def test_no_module_imports_a_layer_above_its_own():
 @pytest.mark.parametrize("lower", ["core", "design", "study", *FRONT_ENDS])
 def test_nothing_below_the_command_line_imports_it(lower):
     graph = import_graph()
-    offenders = [m for m, imports in graph.items() if layer_of(m) == lower and any(layer_of(t) == "cli" for t in imports)]
+    offenders = [
+        m for m, imports in graph.items() if layer_of(m) == lower and any(layer_of(t) == "cli" for t in imports)
+    ]
     assert not offenders
 
 
@@ -113,7 +115,7 @@ def test_the_import_graph_has_no_cycles():
             if nxt == node or _is_package_of(nxt, node):
                 continue  # a module's own package __init__ is executed first, not a cycle of imports
             if state.get(nxt) == 1:
-                raise AssertionError("import cycle: " + " -> ".join(stack[stack.index(nxt):] + [nxt]))
+                raise AssertionError("import cycle: " + " -> ".join(stack[stack.index(nxt) :] + [nxt]))
             if nxt not in state:
                 visit(nxt)
         stack.pop()
@@ -129,8 +131,11 @@ def _is_package_of(package: str, module: str) -> bool:
 
 
 def test_no_module_refers_to_documents_outside_the_repository():
-    offenders = [str(p.relative_to(PACKAGE.parent)) for p in PACKAGE.rglob("*") if p.suffix in (".py", ".toml")
-                 and "SPEC" in p.read_text()]
+    offenders = [
+        str(p.relative_to(PACKAGE.parent))
+        for p in PACKAGE.rglob("*")
+        if p.suffix in (".py", ".toml") and "SPEC" in p.read_text()
+    ]
     assert not offenders, f"these refer to a SPEC that is not in the repository: {offenders}"
 
 

@@ -10,8 +10,20 @@ import pytest
 
 from tetherviz.cli import main
 
-SUMMARY_KEYS = ("outcome captured e_final max_tension_N min_tension_N clearance_m alpha_min_deg "
-                "min_probe_altitude_m tether_mass_kg diameter_m delta_v_m_s propellant_mass_kg").split()
+SUMMARY_KEYS = [
+    "outcome",
+    "captured",
+    "e_final",
+    "max_tension_N",
+    "min_tension_N",
+    "clearance_m",
+    "alpha_min_deg",
+    "min_probe_altitude_m",
+    "tether_mass_kg",
+    "diameter_m",
+    "delta_v_m_s",
+    "propellant_mass_kg",
+]
 
 
 def run_cli(*args):

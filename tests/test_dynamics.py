@@ -9,8 +9,8 @@ import math
 import numpy as np
 import pytest
 
-from tetherviz.core import _kernels as core
 from tetherviz import simulate
+from tetherviz.core import _kernels as core
 from tetherviz.core.dynamics import build_system, initial_state
 from tetherviz.core.kepler import hyperbola_state
 from tetherviz.core.reference import fly_rigid_reference
@@ -55,7 +55,7 @@ def test_near_point_mass_follows_kepler_hyperbola(mars):
     states = system.integrate(initial_state(system), times, tolerance=1e-12)
     mu = m.body.mu_m3_s2
     worst = 0.0
-    for t, state in zip(times, states):
+    for t, state in zip(times, states, strict=False):
         position, _ = system.centre_of_mass(state)
         expected, _ = hyperbola_state(mu, m.periapsis_radius_m, m.v_inf, t - m.start_before_periapsis_s)
         worst = max(worst, np.linalg.norm(position - expected))
@@ -125,8 +125,10 @@ def test_stiff_spring_tends_to_the_locked_attachment(mars, monkeypatch):
     stiff = dataclasses.replace(graphite, name="stiff", tensile_modulus_Pa=100 * graphite.tensile_modulus_Pa)
     monkeypatch.setitem(materials(), "stiff", stiff)
     rigid = simulate(mars).summary
-    shifts = [abs(simulate(mars.replace(spring="prestretched", material=name)).summary.e_final - rigid.e_final)
-              for name in ("graphite", "stiff")]
+    shifts = [
+        abs(simulate(mars.replace(spring="prestretched", material=name)).summary.e_final - rigid.e_final)
+        for name in ("graphite", "stiff")
+    ]
     assert shifts[1] < 0.05 * shifts[0]
 
 
@@ -136,7 +138,9 @@ def test_forces_balance_across_the_spring(mars):
     system = build_system(result.maneuver)
     n = system.n_dof
     h = result.history
-    spring_force = system.spring_stiffness_N_m * h.states[:, n - 1] + system.spring_damping_N_s_m * h.states[:, 2 * n - 1]
+    spring_force = (
+        system.spring_stiffness_N_m * h.states[:, n - 1] + system.spring_damping_N_s_m * h.states[:, 2 * n - 1]
+    )
     assert h.tension_at_orbiter_N == pytest.approx(spring_force, rel=1e-8, abs=1e-6)
     # and the last tether station carries the same force from the other side
     assert h.tension_profile_N[:, -1] == pytest.approx(h.tension_at_orbiter_N, rel=1e-6, abs=1e-6)
@@ -149,7 +153,9 @@ def test_convergence_as_tolerance_tightens(mars):
     for tol in (1e-6, 1e-8, 1e-10):
         run = simulate(m, tolerance=tol)
         scale = np.abs(reference.history.tension_at_orbiter_N).max()
-        errors.append(np.abs(run.history.tension_at_orbiter_N[:-1] - reference.history.tension_at_orbiter_N[:-1]).max() / scale)
+        errors.append(
+            np.abs(run.history.tension_at_orbiter_N[:-1] - reference.history.tension_at_orbiter_N[:-1]).max() / scale
+        )
     assert errors[0] > errors[1] > errors[2]
     assert errors[2] < 1e-7
 

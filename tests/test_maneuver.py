@@ -78,7 +78,9 @@ def test_surface_impact_ends_cleanly(published):
     assert not result.summary.captured
     h = result.history
     points = np.vstack([h.joint_positions_m[-1], h.orbiter_position_m[-1:]])
-    assert np.linalg.norm(points, axis=1).min() <= m.body.radius_m < np.linalg.norm(h.joint_positions_m[0], axis=1).min()
+    assert (
+        np.linalg.norm(points, axis=1).min() <= m.body.radius_m < np.linalg.norm(h.joint_positions_m[0], axis=1).min()
+    )
     assert "impact" in result.summary.message
 
 
@@ -145,7 +147,9 @@ def test_density_and_scale_height_factors_change_the_atmosphere_everywhere(publi
     thicker = m.replace(scale_height_factor=1.1)
     atmosphere = thicker.body.atmosphere
     r = np.hypot(*simulate(thicker).history.probe_position_m[0])
-    expected = atmosphere.density_ref_kg_m3 * math.exp(-(r - atmosphere.radius_ref_m) / (1.1 * atmosphere.scale_height_m))
+    expected = atmosphere.density_ref_kg_m3 * math.exp(
+        -(r - atmosphere.radius_ref_m) / (1.1 * atmosphere.scale_height_m)
+    )
     assert simulate(thicker).history.density_at_probe_kg_m3[0] == pytest.approx(expected, rel=1e-12)
     assert simulate(m.replace(density_factor=1.3)).summary.e_final < simulate(m).summary.e_final  # more drag
 
@@ -156,7 +160,9 @@ def test_a_weaker_tether_breaks_and_a_sized_one_does_not(published):
     m = published["mars-unmatched"].replace(output_step_s=5.0)
     flown = simulate(m).summary
     weak = simulate(m.replace(strength_factor=0.9)).summary
-    assert weak.max_tension_N == flown.max_tension_N and weak.breaking_load_N == pytest.approx(0.9 * flown.breaking_load_N)
+    assert weak.max_tension_N == flown.max_tension_N and weak.breaking_load_N == pytest.approx(
+        0.9 * flown.breaking_load_N
+    )
     assert weak.outcome == "break" and flown.outcome == "captured"
     sized = size_tether(m)
     assert sized.result.summary.outcome != "break"  # sized exactly to its load: intact
@@ -164,8 +170,10 @@ def test_a_weaker_tether_breaks_and_a_sized_one_does_not(published):
     assert margin.breaking_load_N / margin.max_tension_N == pytest.approx(1.5, rel=1e-5)
 
 
-@pytest.mark.parametrize("field, value", [("density_factor", 0.0), ("scale_height_factor", 20.0),
-                                          ("strength_factor", -1.0), ("safety_factor", 0.5)])
+@pytest.mark.parametrize(
+    "field, value",
+    [("density_factor", 0.0), ("scale_height_factor", 20.0), ("strength_factor", -1.0), ("safety_factor", 0.5)],
+)
 def test_dispersion_factors_are_validated(published, field, value):
     from tetherviz import ParameterError
 

@@ -104,9 +104,21 @@ def test_optimize_command_json_and_preset(tmp_path, capsys):
     code = main(["optimize", "jupiter-unmatched", "--max-evaluations", "6", "--json", "-o", str(out)])
     assert code == 0
     data = json.loads(capsys.readouterr().out)
-    for key in ("tether_mass_kg", "tether_length_m", "diameter_m", "spin_rate_rad_s", "periapsis_radius_m",
-                "alpha0_deg", "alpha_min_deg", "e_final", "clearance_m", "min_tension_N", "max_tension_N",
-                "evaluations", "converged"):
+    for key in (
+        "tether_mass_kg",
+        "tether_length_m",
+        "diameter_m",
+        "spin_rate_rad_s",
+        "periapsis_radius_m",
+        "alpha0_deg",
+        "alpha_min_deg",
+        "e_final",
+        "clearance_m",
+        "min_tension_N",
+        "max_tension_N",
+        "evaluations",
+        "converged",
+    ):
         assert key in data
     assert "COBYLA" in data["method"]
     assert load_preset(out).tether_mass_kg == pytest.approx(data["tether_mass_kg"])

@@ -8,11 +8,27 @@ from tetherviz import Maneuver, ParameterError, load_preset, save_preset
 from tetherviz.core.params import apply_overrides
 from tetherviz.core.presets import PRESET_DIR, list_presets, to_toml
 
-REQUIRED_KEYS = (
-    "name description planet orbiter_mass_kg probe_mass_kg probe_area_m2 orbiter_area_m2 tether_length_m "
-    "tether_diameter_m material rods spring alpha0_deg spin_rate_rad_s periapsis_radius_m "
-    "start_before_periapsis_s target_eccentricity clearance_target_m drag_coefficient"
-).split()
+REQUIRED_KEYS = [
+    "name",
+    "description",
+    "planet",
+    "orbiter_mass_kg",
+    "probe_mass_kg",
+    "probe_area_m2",
+    "orbiter_area_m2",
+    "tether_length_m",
+    "tether_diameter_m",
+    "material",
+    "rods",
+    "spring",
+    "alpha0_deg",
+    "spin_rate_rad_s",
+    "periapsis_radius_m",
+    "start_before_periapsis_s",
+    "target_eccentricity",
+    "clearance_target_m",
+    "drag_coefficient",
+]
 
 
 @pytest.mark.parametrize(
@@ -75,8 +91,9 @@ def test_malformed_preset_files(tmp_path):
 
 
 def test_overrides_parse_toml_values():
-    m = apply_overrides(Maneuver(), ["rods=3", 'spring="unstretched"', "damper=false", "planet=Jupiter",
-                                    "periapsis_radius_m=71877e3"])
+    m = apply_overrides(
+        Maneuver(), ["rods=3", 'spring="unstretched"', "damper=false", "planet=Jupiter", "periapsis_radius_m=71877e3"]
+    )
     assert (m.rods, m.spring, m.damper, m.planet) == (3, "unstretched", False, "Jupiter")
     with pytest.raises(ParameterError, match="nonsense: unknown parameter"):
         apply_overrides(Maneuver(), ["nonsense=1"])

@@ -25,8 +25,14 @@ CHORD_COLOUR = (255, 255, 255)
 BREAKING_LOAD_COLOUR = (255, 48, 48)
 ARROW_COLOURS = {"tension": (255, 255, 255), "normal": (200, 80, 255), "drag": (255, 60, 60)}
 SERIES_PALETTE = (  # rods and hinges, where more lines than the two end masses are plotted
-    (79, 195, 247), (129, 199, 132), (186, 104, 200), (229, 115, 115), (144, 164, 174),
-    (255, 213, 79), (77, 182, 172), (240, 98, 146),
+    (79, 195, 247),
+    (129, 199, 132),
+    (186, 104, 200),
+    (229, 115, 115),
+    (144, 164, 174),
+    (255, 213, 79),
+    (77, 182, 172),
+    (240, 98, 146),
 )
 
 # Tension colour map: fraction of the breaking load -> colour.
@@ -100,8 +106,12 @@ def split_along(force: np.ndarray, direction: np.ndarray) -> tuple[np.ndarray, n
 def end_forces(history, frames=slice(None)) -> dict[str, tuple[str, np.ndarray]]:
     """Force vectors (N, world frame) on the end masses by name, with the end mass each acts on."""
     joints = history.joint_positions_m[frames]
-    tension_on_orbiter, normal_on_orbiter = split_along(history.force_on_orbiter_N[frames], joints[..., -1, :] - joints[..., -2, :])
-    tension_on_probe, normal_on_probe = split_along(history.force_on_probe_N[frames], joints[..., 1, :] - joints[..., 0, :])
+    tension_on_orbiter, normal_on_orbiter = split_along(
+        history.force_on_orbiter_N[frames], joints[..., -1, :] - joints[..., -2, :]
+    )
+    tension_on_probe, normal_on_probe = split_along(
+        history.force_on_probe_N[frames], joints[..., 1, :] - joints[..., 0, :]
+    )
     return {
         "tension_on_orbiter": ("orbiter", tension_on_orbiter),
         "normal_on_orbiter": ("orbiter", normal_on_orbiter),
@@ -113,7 +123,7 @@ def end_forces(history, frames=slice(None)) -> dict[str, tuple[str, np.ndarray]]
 
 
 def arrow_kind(name: str) -> str:
-    """"tension", "normal" or "drag" for a name of `end_forces`."""
+    """ "tension", "normal" or "drag" for a name of `end_forces`."""
     return name.split("_", 1)[0]
 
 
@@ -129,13 +139,19 @@ def arrow_scales_m_per_N(history, tether_length_m: float) -> dict[str, float]:
         if len(force):
             group = ARROW_SCALE_GROUP[arrow_kind(name)]
             largest[group] = max(largest[group], float(np.max(np.linalg.norm(force, axis=-1))))
-    main = LONGEST_ARROW["tension and drag"] * tether_length_m / largest["tension and drag"] if largest["tension and drag"] > 0 else 0.0
+    main = (
+        LONGEST_ARROW["tension and drag"] * tether_length_m / largest["tension and drag"]
+        if largest["tension and drag"] > 0
+        else 0.0
+    )
     return {"tension and drag": main, "normal": main * normal_gain(largest["tension and drag"], largest["normal"])}
 
 
 def normal_gain(largest_tension_N: float, largest_normal_N: float) -> float:
     """The round power of ten by which normal forces are drawn larger than tension."""
-    ratio = LONGEST_ARROW["normal"] / LONGEST_ARROW["tension and drag"] * largest_tension_N / max(largest_normal_N, 1e-9)
+    ratio = (
+        LONGEST_ARROW["normal"] / LONGEST_ARROW["tension and drag"] * largest_tension_N / max(largest_normal_N, 1e-9)
+    )
     return float(10 ** max(0, math.floor(math.log10(ratio)))) if ratio > 1 else 1.0
 
 
@@ -157,26 +173,54 @@ class PlotGroup:
 
 
 PLOTS = (
-    PlotGroup("tension", "Tension", "Tension (kN)", 1e-3, (
-        Series("orbiter", "orbiter", "tension_at_orbiter_N", ORBITER_COLOUR),
-        Series("probe", "probe", "tension_at_probe_N", PROBE_COLOUR),
-        Series("hinges", "hinge", "hinge_tension_N", None),
-    )),
-    PlotGroup("normal", "Normal force", "Normal force (N)", 1.0, (
-        Series("orbiter", "orbiter", "normal_at_orbiter_N", ORBITER_COLOUR),
-        Series("probe", "probe", "normal_at_probe_N", PROBE_COLOUR),
-        Series("hinges", "hinge", "hinge_normal_N", None),
-    )),
-    PlotGroup("angles", "Rod angles", "Rod angles alpha (deg)", 1.0, (
-        Series("tether", "chord", "tether_angle_deg", CHORD_COLOUR),
-        Series("rods", "rod", "rod_angles_deg", None),
-    )),
-    PlotGroup("altitude", "Altitude", "Altitude (km)", 1e-3, (
-        Series("orbiter", "orbiter", "altitude_orbiter_m", ORBITER_COLOUR),
-        Series("probe", "probe", "altitude_probe_m", PROBE_COLOUR),
-        Series("centre_of_mass", "CM", "altitude_cm_m", CENTRE_OF_MASS_COLOUR),
-    )),
-    PlotGroup("density", "Density", "Density at the probe (kg/m^3)", 1.0, (
-        Series("probe", "probe", "density_at_probe_kg_m3", PROBE_COLOUR),
-    )),
+    PlotGroup(
+        "tension",
+        "Tension",
+        "Tension (kN)",
+        1e-3,
+        (
+            Series("orbiter", "orbiter", "tension_at_orbiter_N", ORBITER_COLOUR),
+            Series("probe", "probe", "tension_at_probe_N", PROBE_COLOUR),
+            Series("hinges", "hinge", "hinge_tension_N", None),
+        ),
+    ),
+    PlotGroup(
+        "normal",
+        "Normal force",
+        "Normal force (N)",
+        1.0,
+        (
+            Series("orbiter", "orbiter", "normal_at_orbiter_N", ORBITER_COLOUR),
+            Series("probe", "probe", "normal_at_probe_N", PROBE_COLOUR),
+            Series("hinges", "hinge", "hinge_normal_N", None),
+        ),
+    ),
+    PlotGroup(
+        "angles",
+        "Rod angles",
+        "Rod angles alpha (deg)",
+        1.0,
+        (
+            Series("tether", "chord", "tether_angle_deg", CHORD_COLOUR),
+            Series("rods", "rod", "rod_angles_deg", None),
+        ),
+    ),
+    PlotGroup(
+        "altitude",
+        "Altitude",
+        "Altitude (km)",
+        1e-3,
+        (
+            Series("orbiter", "orbiter", "altitude_orbiter_m", ORBITER_COLOUR),
+            Series("probe", "probe", "altitude_probe_m", PROBE_COLOUR),
+            Series("centre_of_mass", "CM", "altitude_cm_m", CENTRE_OF_MASS_COLOUR),
+        ),
+    ),
+    PlotGroup(
+        "density",
+        "Density",
+        "Density at the probe (kg/m^3)",
+        1.0,
+        (Series("probe", "probe", "density_at_probe_kg_m3", PROBE_COLOUR),),
+    ),
 )

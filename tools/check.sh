@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Everything CI checks, from a fresh machine: set-up, style, then the test lanes, fastest first.
+# Everything CI checks, from a fresh machine: set-up, style, the fast lane, the wheel, the slow lanes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 command -v chromium >/dev/null || (apt-get update && apt-get install -y chromium)  # Debian's, never a download
@@ -7,4 +7,11 @@ pip install -e '.[test]'
 ruff format --check .
 ruff check .
 python -m pytest -m "not browser and not slow and not distributed" -q  # fast lane: physics and units, under a minute
+# The package as a user installs it: a wheel, in a fresh environment outside the checkout.
+wheel_dir=$(mktemp -d)
+pip wheel --no-deps -q -w "$wheel_dir" .
+python -m venv "$wheel_dir/venv"
+"$wheel_dir/venv/bin/pip" install -q "$wheel_dir"/tetherviz-*.whl
+(cd "$wheel_dir" && "$wheel_dir/venv/bin/tetherviz" simulate mars-matched --json > simulate.json)
+echo "wheel: tetherviz simulate mars-matched --json ran from a fresh environment"
 python -m pytest -m "browser or slow or distributed"                   # browser, cluster and long physics checks

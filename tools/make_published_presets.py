@@ -15,23 +15,28 @@ def _description(case: str) -> str:
     alpha = f"{round(p.alpha_min_deg)} deg"
     return {
         "mars-matched": f"Published rigid-model optimum at Mars with a probe of {area}, so large that probe and tether "
-                        "have equal ballistic coefficients. An inclined maneuver: the tether leans about "
-                        f"{alpha} from the vertical at closest approach. alpha0 found by trim.",
+        "have equal ballistic coefficients. An inclined maneuver: the tether leans about "
+        f"{alpha} from the vertical at closest approach. alpha0 found by trim.",
         "mars-unmatched": f"Published rigid-model optimum at Mars with a {area} probe (unmatched ballistic "
-                          f"coefficients). Inclined maneuver, alpha_min about {alpha}. alpha0 found by trim.",
+        f"coefficients). Inclined maneuver, alpha_min about {alpha}. alpha0 found by trim.",
         "jupiter-matched": f"Published rigid-model optimum at Jupiter with a {area} probe (matched ballistic "
-                           "coefficients). A vertical-dumbbell maneuver: the tether hangs almost straight down at "
-                           "closest approach. alpha0 found by trim.",
+        "coefficients). A vertical-dumbbell maneuver: the tether hangs almost straight down at "
+        "closest approach. alpha0 found by trim.",
         "jupiter-unmatched": f"Published rigid-model optimum at Jupiter with a {area} probe. Vertical dumbbell, "
-                             f"alpha_min about {alpha}. alpha0 found by trim.",
+        f"alpha_min about {alpha}. alpha0 found by trim.",
     }[case]
 
 
 def published_maneuvers() -> dict[str, Maneuver]:
     """The published rows as maneuvers, alpha0 not yet trimmed."""
-    return {case: Maneuver(name=f"{CASE_LABELS[case]} (published rigid optimum)", description=_description(case),
-                           **PUBLISHED_RIGID[case].maneuver_fields())
-            for case in CASES}
+    return {
+        case: Maneuver(
+            name=f"{CASE_LABELS[case]} (published rigid optimum)",
+            description=_description(case),
+            **PUBLISHED_RIGID[case].maneuver_fields(),
+        )
+        for case in CASES
+    }
 
 
 def main() -> None:

@@ -32,5 +32,3 @@ def fresh(explorer):
         explorer.toggle_playing()
     assert explorer.wait_until_idle(30)
     return explorer
-
-

@@ -38,7 +38,9 @@ def test_corridor_of_the_maneuver_on_screen_is_shown_with_its_figure_and_table(a
     if result.lower_edge_m is None:
         assert "No corridor" in text
     else:
-        assert f"{result.width_m / 1e3:.3f} km wide" in text and result.lower_cause in text and result.upper_cause in text
+        assert (
+            f"{result.width_m / 1e3:.3f} km wide" in text and result.lower_cause in text and result.upper_cause in text
+        )
     assert app.study.figure.visible and app.study.figure.image.shape[0] > 200
     client = RecordingClient()
     app.study.download(client)

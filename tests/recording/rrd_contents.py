@@ -22,7 +22,9 @@ def read_rrd(path) -> dict[str, list[pa.RecordBatch]]:
 
 def temporal(batches: list[pa.RecordBatch], component: str) -> tuple[np.ndarray, list]:
     """(times in s, per-frame values) of one component logged on the simulation timeline, in time order."""
-    rows = [b.select([TIMELINE, component]) for b in batches if TIMELINE in b.schema.names and component in b.schema.names]
+    rows = [
+        b.select([TIMELINE, component]) for b in batches if TIMELINE in b.schema.names and component in b.schema.names
+    ]
     table = pa.Table.from_batches(rows).sort_by(TIMELINE)
     seconds = table.column(TIMELINE).cast(pa.int64()).to_numpy() / 1e9
     return seconds, table.column(component).to_pylist()
@@ -30,6 +32,10 @@ def temporal(batches: list[pa.RecordBatch], component: str) -> tuple[np.ndarray,
 
 def static(batches: list[pa.RecordBatch], component: str) -> list:
     """The instances of a component logged as static (no timeline)."""
-    rows = [row for b in batches if TIMELINE not in b.schema.names and component in b.schema.names
-            for row in b.column(component).to_pylist()]
+    rows = [
+        row
+        for b in batches
+        if TIMELINE not in b.schema.names and component in b.schema.names
+        for row in b.column(component).to_pylist()
+    ]
     return [instance for row in rows for instance in row]

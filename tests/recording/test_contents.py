@@ -39,7 +39,14 @@ TEMPORAL_ENTITIES = {
     "/plots/altitude/probe": "Scalars:scalars",
     "/plots/density/probe": "Scalars:scalars",
 }
-STATIC_ENTITIES = ("/world/planet", "/world/atmosphere", "/world/cm_trajectory", "/info/overview", "/info/parameters", "/info/result")
+STATIC_ENTITIES = (
+    "/world/planet",
+    "/world/atmosphere",
+    "/world/cm_trajectory",
+    "/info/overview",
+    "/info/parameters",
+    "/info/result",
+)
 
 
 @pytest.fixture(scope="module")
@@ -141,7 +148,11 @@ def test_tension_arrow_on_the_probe_points_up_the_tether_in_proportion(entities,
     _, origins = temporal(entities["/world/tether_frame/forces/tension_on_probe"], "Arrows3D:origins")
     _, probe = temporal(entities["/world/tether_frame/probe"], "Points3D:positions")
     np.testing.assert_array_equal(np.array(origins), np.array(probe))
-    length_N = np.linalg.norm(np.array(vectors)[:, 0], axis=1) * 1e3 / arrow_scales_m_per_N(flexible_result.history, flexible_result.maneuver.tether_length_m)["tension and drag"]
+    length_N = (
+        np.linalg.norm(np.array(vectors)[:, 0], axis=1)
+        * 1e3
+        / arrow_scales_m_per_N(flexible_result.history, flexible_result.maneuver.tether_length_m)["tension and drag"]
+    )
     np.testing.assert_allclose(length_N, np.abs(flexible_result.history.tension_at_probe_N), rtol=1e-5, atol=1e-3)
 
 

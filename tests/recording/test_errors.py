@@ -98,7 +98,10 @@ def test_a_rerun_recording_from_elsewhere_is_named(tmp_path):
 
 def test_record_command_writes_a_recording(tmp_path, capsys):
     target = tmp_path / "flyby.rrd"
-    assert cli.main(["record", "mars-matched", "--rods", "2", "--set", "start_before_periapsis_s=60", "-o", str(target)]) == 0
+    assert (
+        cli.main(["record", "mars-matched", "--rods", "2", "--set", "start_before_periapsis_s=60", "-o", str(target)])
+        == 0
+    )
     assert f"recording written to {target}" in capsys.readouterr().out
     back = load_recording(target)
     assert back.maneuver.rods == 2 and back.maneuver.spring == "unstretched"
@@ -117,7 +120,9 @@ def _existing_file(directory):
     ],
     ids=["unwritable", "exists"],
 )
-def test_record_command_reports_bad_targets_in_one_line_before_simulating(tmp_path, capsys, monkeypatch, make_target, message):
+def test_record_command_reports_bad_targets_in_one_line_before_simulating(
+    tmp_path, capsys, monkeypatch, make_target, message
+):
     monkeypatch.setattr("tetherviz.core.maneuver.simulate", _interrupt)  # it must fail before flying anything
     assert cli.main(["record", "mars-matched", "-o", str(make_target(tmp_path))]) == 2
     err = capsys.readouterr().err

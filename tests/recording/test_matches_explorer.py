@@ -53,7 +53,9 @@ def test_the_summary_reads_the_same_in_the_recording_and_the_explorer(shown, ent
 
 
 def test_end_masses_and_their_plot_lines_have_one_colour_each(shown, entities):
-    recorded = {end: _rgb(static(entities[f"/world/tether_frame/{end}"], "Points3D:colors")[0]) for end in ("orbiter", "probe")}
+    recorded = {
+        end: _rgb(static(entities[f"/world/tether_frame/{end}"], "Points3D:colors")[0]) for end in ("orbiter", "probe")
+    }
     in_scene = {"orbiter": shown.scene._orbiter.color, "probe": shown.scene._probe.color}
     assert recorded == {end: _rgb(c) for end, c in in_scene.items()}
     definitions = plot_definitions(shown.result.history, shown.result.summary.breaking_load_N)
@@ -65,7 +67,9 @@ def test_end_masses_and_their_plot_lines_have_one_colour_each(shown, entities):
     assert recorded["orbiter"] != recorded["probe"]
 
 
-@pytest.mark.parametrize("arrow", ["tension_on_orbiter", "normal_on_orbiter", "tension_on_probe", "normal_on_probe", "drag_on_probe"])
+@pytest.mark.parametrize(
+    "arrow", ["tension_on_orbiter", "normal_on_orbiter", "tension_on_probe", "normal_on_probe", "drag_on_probe"]
+)
 def test_force_arrows_have_the_same_colour(shown, entities, arrow):
     recorded = _rgb(static(entities[f"/world/tether_frame/forces/{arrow}"], "Arrows3D:colors")[0])
     drawn = shown.scene._nodes[f"/forces/{arrow}"].colors

@@ -52,9 +52,20 @@ def web_viewer_url(flexible_recording):
     """The recording served as README says: `rerun FILE.rrd --serve-web`, on free local ports."""
     web_port, grpc_port = free_port(), free_port()
     process = subprocess.Popen(
-        [rerun_binary(), str(flexible_recording), "--serve-web", "--bind", "127.0.0.1",
-         "--web-viewer-port", str(web_port), "--port", str(grpc_port)],
-        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True,
+        [
+            rerun_binary(),
+            str(flexible_recording),
+            "--serve-web",
+            "--bind",
+            "127.0.0.1",
+            "--web-viewer-port",
+            str(web_port),
+            "--port",
+            str(grpc_port),
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        start_new_session=True,
     )
     try:
         wait_for_port(web_port, process)
@@ -107,7 +118,9 @@ def wait_until_drawn(page, timeout_s: float) -> dict[str, bool]:
 
 def test_web_viewer_shows_the_3d_view_and_the_plots(page, web_viewer_url, flexible_result, screenshot_dir):
     # Offline: anything not served by the local rerun (web fonts, analytics) is refused at once.
-    page.route("**/*", lambda route: route.continue_() if route.request.url.startswith("http://127.0.0.1") else route.abort())
+    page.route(
+        "**/*", lambda route: route.continue_() if route.request.url.startswith("http://127.0.0.1") else route.abort()
+    )
     page.goto(web_viewer_url)
     drawn = wait_until_drawn(page, VIEWER_TIMEOUT_S)
     assert all(drawn.values()), f"not drawn within {VIEWER_TIMEOUT_S} s: {[k for k, v in drawn.items() if not v]}"

@@ -11,13 +11,30 @@ from ..core.presets import load_preset
 from ..design.model import with_rods
 
 JSON_KEYS = (
-    "outcome", "captured", "e_final", "max_tension_N", "min_tension_N", "breaking_load_N", "clearance_m",
-    "alpha_min_deg", "min_probe_altitude_m", "tether_mass_kg", "diameter_m", "delta_v_m_s",
-    "propellant_mass_kg", "apoapsis_radius_m", "peak_dynamic_pressure_Pa", "spin_tension_before_N",
-    "spin_tension_after_N", "max_normal_at_orbiter_N", "max_normal_at_probe_N", "model", "rods",
-    "spring_start", "compute_time_s",
+    "outcome",
+    "captured",
+    "e_final",
+    "max_tension_N",
+    "min_tension_N",
+    "breaking_load_N",
+    "clearance_m",
+    "alpha_min_deg",
+    "min_probe_altitude_m",
+    "tether_mass_kg",
+    "diameter_m",
+    "delta_v_m_s",
+    "propellant_mass_kg",
+    "apoapsis_radius_m",
+    "peak_dynamic_pressure_Pa",
+    "spin_tension_before_N",
+    "spin_tension_after_N",
+    "max_normal_at_orbiter_N",
+    "max_normal_at_probe_N",
+    "model",
+    "rods",
+    "spring_start",
+    "compute_time_s",
 )
-
 
 
 class CommandError(TetherVizError):

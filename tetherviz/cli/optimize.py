@@ -11,8 +11,19 @@ from ..design.optimize import METHOD, OptimizationInterrupted, optimize
 from ._common import CommandError, maneuver_from_args, print_json, summary_dict
 
 OPTIMUM_KEYS = (
-    "tether_mass_kg", "tether_length_m", "diameter_m", "spin_rate_rad_s", "periapsis_radius_m", "alpha0_deg",
-    "alpha_min_deg", "e_final", "clearance_m", "min_tension_N", "max_tension_N", "evaluations", "converged",
+    "tether_mass_kg",
+    "tether_length_m",
+    "diameter_m",
+    "spin_rate_rad_s",
+    "periapsis_radius_m",
+    "alpha0_deg",
+    "alpha_min_deg",
+    "e_final",
+    "clearance_m",
+    "min_tension_N",
+    "max_tension_N",
+    "evaluations",
+    "converged",
 )
 
 
@@ -32,8 +43,10 @@ class _TerminalProgress:
         else:
             violations = f"clearance short {v['clearance_m']:.0f} m, compression {v['compression_N']:.1f} N"
         best = f"{info.best_mass_kg:.3f} kg" if info.best_mass_kg is not None else "none feasible yet"
-        line = (f"start {info.start}/{info.starts}  evaluation {info.evaluations:4d} ({info.simulations} maneuvers)  "
-                f"best {best}  [{violations}]  {info.elapsed_s:.1f} s")
+        line = (
+            f"start {info.start}/{info.starts}  evaluation {info.evaluations:4d} ({info.simulations} maneuvers)  "
+            f"best {best}  [{violations}]  {info.elapsed_s:.1f} s"
+        )
         self.stream.write(("\r\033[K" + line) if self.live else line + "\n")
         self.stream.flush()
 
@@ -46,18 +59,41 @@ def optimum_dict(opt) -> dict:
     data = summary_dict(opt.result)
     m = opt.maneuver
     data.update(
-        tether_length_m=m.tether_length_m, spin_rate_rad_s=m.spin_rate_rad_s, periapsis_radius_m=m.periapsis_radius_m,
-        alpha0_deg=m.alpha0_deg, evaluations=opt.evaluations, converged=opt.converged,
+        tether_length_m=m.tether_length_m,
+        spin_rate_rad_s=m.spin_rate_rad_s,
+        periapsis_radius_m=m.periapsis_radius_m,
+        alpha0_deg=m.alpha0_deg,
+        evaluations=opt.evaluations,
+        converged=opt.converged,
     )
     ordered = {k: data[k] for k in OPTIMUM_KEYS}
     ordered.update(
-        message=opt.message, method=opt.method, kind=opt.kind, model=opt.model, rods=m.rods, spring=m.spring,
-        simulations=opt.simulations, elapsed_s=opt.elapsed_s, timings_s=opt.timings_s,
-        start={"tether_length_m": opt.start.tether_length_m, "spin_rate_rad_s": opt.start.spin_rate_rad_s,
-               "periapsis_radius_m": opt.start.periapsis_radius_m, "alpha0_deg": opt.start.alpha0_deg},
-        starts=[{"alpha0_deg": r.alpha0_deg, "alpha_min_deg": r.alpha_min_deg, "kind": r.kind,
-                 "evaluations": r.evaluations, "message": r.message,
-                 "best_mass_kg": r.best.mass_kg if r.best is not None else None} for r in opt.runs],
+        message=opt.message,
+        method=opt.method,
+        kind=opt.kind,
+        model=opt.model,
+        rods=m.rods,
+        spring=m.spring,
+        simulations=opt.simulations,
+        elapsed_s=opt.elapsed_s,
+        timings_s=opt.timings_s,
+        start={
+            "tether_length_m": opt.start.tether_length_m,
+            "spin_rate_rad_s": opt.start.spin_rate_rad_s,
+            "periapsis_radius_m": opt.start.periapsis_radius_m,
+            "alpha0_deg": opt.start.alpha0_deg,
+        },
+        starts=[
+            {
+                "alpha0_deg": r.alpha0_deg,
+                "alpha_min_deg": r.alpha_min_deg,
+                "kind": r.kind,
+                "evaluations": r.evaluations,
+                "message": r.message,
+                "best_mass_kg": r.best.mass_kg if r.best is not None else None,
+            }
+            for r in opt.runs
+        ],
     )
     return ordered
 
@@ -67,11 +103,19 @@ def cmd_optimize(args):
     model = args.model or ("flexible" if args.rods and args.rods > 1 else "rigid")
     rods = args.rods or (maneuver.rods if maneuver.rods > 1 else 3)
     reporter = _TerminalProgress()
-    print(f"tetherviz optimize: {METHOD}; model {model}" + (f" ({rods} rods)" if model == "flexible" else ""),
-          file=sys.stderr)
+    print(
+        f"tetherviz optimize: {METHOD}; model {model}" + (f" ({rods} rods)" if model == "flexible" else ""),
+        file=sys.stderr,
+    )
     try:
-        opt = optimize(maneuver, model=model, rods=rods, progress=reporter, max_evaluations=args.max_evaluations,
-                       time_budget_s=args.time_budget)
+        opt = optimize(
+            maneuver,
+            model=model,
+            rods=rods,
+            progress=reporter,
+            max_evaluations=args.max_evaluations,
+            time_budget_s=args.time_budget,
+        )
     except OptimizationInterrupted as exc:
         raise CommandError(str(exc)) from None
     finally:
@@ -83,19 +127,27 @@ def cmd_optimize(args):
         return
     s, m = opt.result.summary, opt.maneuver
     print(f"{opt.message}: {opt.evaluations} points, {opt.simulations} maneuvers flown in {opt.elapsed_s:.1f} s")
-    print(f"  started from       l {opt.start.tether_length_m / 1e3:.2f} km, "
-          f"spin {opt.start.spin_rate_rad_s:.4e} rad/s, "
-          f"R_p {opt.start.periapsis_radius_m / 1e3:,.2f} km; starts tried:")
+    print(
+        f"  started from       l {opt.start.tether_length_m / 1e3:.2f} km, "
+        f"spin {opt.start.spin_rate_rad_s:.4e} rad/s, "
+        f"R_p {opt.start.periapsis_radius_m / 1e3:,.2f} km; starts tried:"
+    )
     for run in opt.runs:
         best = f"{run.best.mass_kg:.3f} kg" if run.best is not None else "no feasible point"
-        print(f"    alpha0 {run.alpha0_deg:8.3f} deg ({run.kind}, alpha_min {run.alpha_min_deg:.1f} deg): "
-              f"{best} after {run.evaluations} points, {run.message}")
+        print(
+            f"    alpha0 {run.alpha0_deg:8.3f} deg ({run.kind}, alpha_min {run.alpha_min_deg:.1f} deg): "
+            f"{best} after {run.evaluations} points, {run.message}"
+        )
     print(f"  optimum            {s.tether_mass_kg:.3f} kg, {opt.kind} (alpha_min {s.alpha_min_deg:.2f} deg)")
     print(f"  tether             l {m.tether_length_m / 1e3:.3f} km, d {m.tether_diameter_m * 1e3:.4f} mm")
-    print(f"  spin, periapsis    {m.spin_rate_rad_s:.5e} rad/s, R_p {m.periapsis_radius_m / 1e3:,.3f} km, "
-          f"alpha0 {m.alpha0_deg:.4f} deg")
-    print(f"  constraints        e_f {s.e_final:.8f} (target {m.target_eccentricity}), clearance "
-          f"{s.clearance_m / 1e3:.3f} km (target {m.clearance_target_m / 1e3:.3f}), T_min {s.min_tension_N:.1f} N")
+    print(
+        f"  spin, periapsis    {m.spin_rate_rad_s:.5e} rad/s, R_p {m.periapsis_radius_m / 1e3:,.3f} km, "
+        f"alpha0 {m.alpha0_deg:.4f} deg"
+    )
+    print(
+        f"  constraints        e_f {s.e_final:.8f} (target {m.target_eccentricity}), clearance "
+        f"{s.clearance_m / 1e3:.3f} km (target {m.clearance_target_m / 1e3:.3f}), T_min {s.min_tension_N:.1f} N"
+    )
     if args.output:
         print(f"  written to         {args.output}")
 
@@ -115,8 +167,9 @@ def cmd_reproduce(args):
 def register(sub):
     p = sub.add_parser("optimize", help="find the minimum-mass maneuver near a preset (docs/model.md, optimisation)")
     p.add_argument("preset", help="preset file or name (see presets/); its spin, periapsis and length start the search")
-    p.add_argument("--model", choices=("rigid", "flexible"),
-                   help="tether model (default rigid, flexible with --rods > 1)")
+    p.add_argument(
+        "--model", choices=("rigid", "flexible"), help="tether model (default rigid, flexible with --rods > 1)"
+    )
     p.add_argument("--rods", type=int, help="rods of the flexible model (default 3)")
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a preset field (repeatable)")
     p.add_argument("--max-evaluations", type=int, default=200, help="points per start (default 200)")

@@ -32,9 +32,16 @@ def cmd_trim(args):
             alpha0_deg=trimmed.alpha0_deg,
             evaluations=trimmed.evaluations,
             rule=trimmed.rule,
-            roots=[{"alpha0_deg": r.alpha0_deg, "alpha_min_deg": r.result.summary.alpha_min_deg,
-                    "outcome": r.result.summary.outcome, "max_tension_N": r.result.summary.max_tension_N,
-                    "min_tension_N": r.result.summary.min_tension_N} for r in trimmed.roots],
+            roots=[
+                {
+                    "alpha0_deg": r.alpha0_deg,
+                    "alpha_min_deg": r.result.summary.alpha_min_deg,
+                    "outcome": r.result.summary.outcome,
+                    "max_tension_N": r.result.summary.max_tension_N,
+                    "min_tension_N": r.result.summary.min_tension_N,
+                }
+                for r in trimmed.roots
+            ],
         )
         print_json(data)
         return
@@ -42,8 +49,10 @@ def cmd_trim(args):
     for r in trimmed.roots:
         s = r.result.summary
         mark = "*" if r.alpha0_deg == trimmed.alpha0_deg else " "
-        print(f" {mark} root alpha0 = {r.alpha0_deg:9.4f} deg: alpha_min {s.alpha_min_deg:7.2f} deg, "
-              f"F_max {s.max_tension_N / 1e3:.3f} kN, T_min {s.min_tension_N / 1e3:.3f} kN, {s.outcome}")
+        print(
+            f" {mark} root alpha0 = {r.alpha0_deg:9.4f} deg: alpha_min {s.alpha_min_deg:7.2f} deg, "
+            f"F_max {s.max_tension_N / 1e3:.3f} kN, T_min {s.min_tension_N / 1e3:.3f} kN, {s.outcome}"
+        )
     print(format_summary(trimmed.result))
 
 
@@ -56,11 +65,11 @@ def cmd_size(args):
         data.update(iterations=sized.iterations, converged=sized.converged, diameters_m=sized.diameters_m)
         print_json(data)
         return
-    print(f"diameter {sized.diameter_m * 1e3:.4f} mm after {sized.iterations} iterations "
-          f"({' -> '.join(f'{d * 1e3:.4f}' for d in sized.diameters_m)} mm)")
+    print(
+        f"diameter {sized.diameter_m * 1e3:.4f} mm after {sized.iterations} iterations "
+        f"({' -> '.join(f'{d * 1e3:.4f}' for d in sized.diameters_m)} mm)"
+    )
     print(format_summary(sized.result))
-
-
 
 
 def register(sub) -> None:
@@ -71,7 +80,9 @@ def register(sub) -> None:
 
     p = sub.add_parser("trim", help="find alpha0 so that e_f equals the target eccentricity")
     add_maneuver_arguments(p)
-    p.add_argument("--alpha-min", type=float, help="pick the root whose alpha at closest approach is nearest this (deg)")
+    p.add_argument(
+        "--alpha-min", type=float, help="pick the root whose alpha at closest approach is nearest this (deg)"
+    )
     p.add_argument("-o", "--output", metavar="OUT.toml", help="write the trimmed maneuver as a preset")
     p.set_defaults(func=cmd_trim)
 

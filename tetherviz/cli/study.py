@@ -16,23 +16,8 @@ from pathlib import Path
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
 
+from .. import study as studies  # its parts load on first use (matplotlib, dask)
 from ..core.errors import ParameterError
-from ..study import (
-    DEFAULT_DISPERSIONS,
-    StudySpec,
-    corridor,
-    corridor_sweep,
-    load_dispersions,
-    monte_carlo,
-    open_engine,
-    parse_axis,
-    plot_corridor,
-    plot_corridor_sweep,
-    plot_monte_carlo,
-    plot_sweep,
-    run_study,
-)
-from ..study._plots import check_sweep_plot
 from ._common import CommandError, add_maneuver_arguments, maneuver_from_args, print_json
 
 PLAIN_PROGRESS_EVERY_S = 5.0  # without a terminal (CI logs, pipes), one progress line this often
@@ -97,7 +82,7 @@ def _check_outputs(args) -> None:
 
 def _engine(args):
     logging.getLogger("distributed").setLevel(logging.ERROR)  # the progress bar says what matters
-    return open_engine(args.scheduler, args.workers, args.dashboard)
+    return studies.open_engine(args.scheduler, args.workers, args.dashboard)
 
 
 def _write_table(table, args) -> None:
@@ -136,15 +121,17 @@ def _counts_text(counts: dict) -> str:
 
 def cmd_sweep(args):
     base = maneuver_from_args(args)
-    spec = StudySpec.grid(base, [parse_axis(text) for text in args.vary], trim=args.trim, size=args.size)
+    spec = studies.StudySpec.grid(
+        base, [studies.parse_axis(text) for text in args.vary], trim=args.trim, size=args.size
+    )
     if args.plot:
-        check_sweep_plot(spec.input_keys)
+        studies.check_sweep_plot(spec.input_keys)
     _check_outputs(args)
     with _engine(args) as engine, _ProgressDisplay("sweep") as display:
-        table = run_study(spec, chunk_size=args.chunk_size, progress=display, engine=engine)
+        table = studies.run_study(spec, chunk_size=args.chunk_size, progress=display, engine=engine)
     _write_table(table, args)
     if args.plot and len(table) == table.cases_total:
-        plot_sweep(table, args.plot)
+        studies.plot_sweep(table, args.plot)
     if args.json:
         print_json(
             {
@@ -198,18 +185,18 @@ def _corridor_text(c) -> list[str]:
 
 def cmd_corridor(args):
     base = maneuver_from_args(args)
-    axis = parse_axis(args.vary) if args.vary else None
+    axis = studies.parse_axis(args.vary) if args.vary else None
     _check_outputs(args)
     options = dict(span_m=args.span_m, scan_points=args.scan_points, tolerance_m=args.tolerance_m)
     with _engine(args) as engine, _ProgressDisplay("corridor") as display:
         if axis is None:
-            result = corridor(base, **options, progress=display, engine=engine)
+            result = studies.corridor(base, **options, progress=display, engine=engine)
         else:
-            result = corridor_sweep(base, axis, **options, progress=display, engine=engine)
+            result = studies.corridor_sweep(base, axis, **options, progress=display, engine=engine)
     table = result.table
     _write_table(table, args)
     if args.plot:
-        (plot_corridor if axis is None else plot_corridor_sweep)(result, args.plot)
+        (studies.plot_corridor if axis is None else studies.plot_corridor_sweep)(result, args.plot)
     if args.json:
         print_json(result.to_dict())
     else:
@@ -228,20 +215,20 @@ def cmd_corridor(args):
 
 def cmd_montecarlo(args):
     base = maneuver_from_args(args)
-    dispersions = load_dispersions(args.dispersions)
-    StudySpec.random(base, dispersions, args.cases, args.seed)  # bad --cases or --seed: say so before flying
+    dispersions = studies.load_dispersions(args.dispersions)
+    studies.StudySpec.random(base, dispersions, args.cases, args.seed)  # bad --cases or --seed: say so before flying
     _check_outputs(args)
     with _engine(args) as engine, _ProgressDisplay("montecarlo") as display:
-        result = monte_carlo(
+        result = studies.monte_carlo(
             base, args.cases, args.seed, dispersions, chunk_size=args.chunk_size, progress=display, engine=engine
         )
     _write_table(result.table, args)
     if args.plot and len(result.table):
-        plot_monte_carlo(result, args.plot)
+        studies.plot_monte_carlo(result, args.plot)
     if args.json:
         print_json(result.to_dict())
     else:
-        source = args.dispersions or DEFAULT_DISPERSIONS
+        source = args.dispersions or studies.DEFAULT_DISPERSIONS
         print(f"Monte Carlo of {base.name}: {result.cases} cases, seed {args.seed}, dispersions from {source}")
         print(f"  {'outcome':<16}{'count':>7}{'p':>9}   95 % Wilson interval")
         for name, share in result.outcomes.items():

@@ -26,8 +26,17 @@ DRAG_ORBITER, DRAG_PROBE, DRAG_PER_LENGTH, K_SPRING, C_SPRING, R_PLANET = range(
 N_PAR = 15
 
 # Rows of the `ends` array that `recover_frame` fills, each a planar vector.
-(END_ORBITER_POSITION, END_ORBITER_VELOCITY, END_PROBE_VELOCITY, END_FORCE_ON_ORBITER, END_FORCE_ON_PROBE,
- END_DRAG_ON_ORBITER, END_DRAG_ON_PROBE, END_CM_POSITION, END_CM_VELOCITY) = range(9)
+(
+    END_ORBITER_POSITION,
+    END_ORBITER_VELOCITY,
+    END_PROBE_VELOCITY,
+    END_FORCE_ON_ORBITER,
+    END_FORCE_ON_PROBE,
+    END_DRAG_ON_ORBITER,
+    END_DRAG_ON_PROBE,
+    END_CM_POSITION,
+    END_CM_VELOCITY,
+) = range(9)
 N_ENDS = 9
 
 # Dormand-Prince 5(4) tableau (the stage times are implicit: the equations are autonomous).
@@ -330,8 +339,23 @@ def _dp_step(y, h, k, ytmp, par, n_rods, spring_free, nodes, weights, work, forc
 
 @njit(cache=True)
 def integrate(
-    t, y, h, t_stop, out_times, out_states, n_out_done, par, n_rods, spring_free, nodes, weights,
-    tol, scale, exit_radius, t_min_exit, max_steps,
+    t,
+    y,
+    h,
+    t_stop,
+    out_times,
+    out_states,
+    n_out_done,
+    par,
+    n_rods,
+    spring_free,
+    nodes,
+    weights,
+    tol,
+    scale,
+    exit_radius,
+    t_min_exit,
+    max_steps,
 ):
     """Adaptive Dormand-Prince 5(4) from (t, y) up to t_stop, landing exactly on every output time.
 
@@ -371,7 +395,7 @@ def integrate(
         if steps > max_steps or math.isnan(norm):
             return STEP_FAILURE, t, h, i_out
         if norm > 1.0:
-            h = h_try * max(0.2, 0.9 * norm ** -0.2)
+            h = h_try * max(0.2, 0.9 * norm**-0.2)
             if h < 1e-9:
                 return STEP_FAILURE, t, h, i_out
             continue
@@ -388,7 +412,9 @@ def integrate(
             hs = h_try
             for _ in range(60):
                 hs = hb - gb * (hb - ha) / (gb - ga)
-                _dp_step(ysave, hs, k, ytmp, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, ynew, err)
+                _dp_step(
+                    ysave, hs, k, ytmp, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, ynew, err
+                )
                 xs, ys, _, _ = centre_of_mass(ynew, par, n_rods, spring_free)
                 gs = math.hypot(xs, ys) - exit_radius
                 if abs(gs) < 1e-6:
@@ -423,8 +449,20 @@ def integrate(
 
 @njit(cache=True)
 def recover_frame(
-    y, par, n_rods, spring_free, nodes, weights, sub_nodes, sub_weights, subdivisions,
-    joints, ends, tension_profile, hinge_force, qdd_out,
+    y,
+    par,
+    n_rods,
+    spring_free,
+    nodes,
+    weights,
+    sub_nodes,
+    sub_weights,
+    subdivisions,
+    joints,
+    ends,
+    tension_profile,
+    hinge_force,
+    qdd_out,
 ):
     """Kinematics and internal forces at one instant.
 
@@ -487,7 +525,9 @@ def recover_frame(
             for kk in range(sub_nodes.shape[0]):
                 sig = s0 + sub_nodes[kk] * seg
                 w = sub_weights[kk] * seg
-                fx, fy = point_load(bx + sig * c, by + sig * s, bvx - sig * thd * s, bvy + sig * thd * c, lam, par[DRAG_PER_LENGTH], par)
+                fx, fy = point_load(
+                    bx + sig * c, by + sig * s, bvx - sig * thd * s, bvy + sig * thd * c, lam, par[DRAG_PER_LENGTH], par
+                )
                 ix -= w * fx
                 iy -= w * fy
             nx += ix
@@ -530,14 +570,43 @@ def recover_frame(
     rho = par[RHO_REF] * math.exp(-(math.hypot(ox, oy) - par[R_REF]) / par[SCALE_HEIGHT])
     ends[END_DRAG_ON_ORBITER, 0] = -par[DRAG_ORBITER] * rho * speed * ovx
     ends[END_DRAG_ON_ORBITER, 1] = -par[DRAG_ORBITER] * rho * speed * ovy
-    ends[END_CM_POSITION, 0], ends[END_CM_POSITION, 1], ends[END_CM_VELOCITY, 0], ends[END_CM_VELOCITY, 1] = centre_of_mass(y, par, N, spring_free)
+    ends[END_CM_POSITION, 0], ends[END_CM_POSITION, 1], ends[END_CM_VELOCITY, 0], ends[END_CM_VELOCITY, 1] = (
+        centre_of_mass(y, par, N, spring_free)
+    )
 
 
 @njit(cache=True)
-def recover_frames(states, par, n_rods, spring_free, nodes, weights, sub_nodes, sub_weights, subdivisions, joints, ends, tension_profile, hinge_force, qdd):
+def recover_frames(
+    states,
+    par,
+    n_rods,
+    spring_free,
+    nodes,
+    weights,
+    sub_nodes,
+    sub_weights,
+    subdivisions,
+    joints,
+    ends,
+    tension_profile,
+    hinge_force,
+    qdd,
+):
     """`recover_frame` for every row of `states`."""
     for f in range(states.shape[0]):
         recover_frame(
-            states[f], par, n_rods, spring_free, nodes, weights, sub_nodes, sub_weights, subdivisions,
-            joints[f], ends[f], tension_profile[f], hinge_force[f], qdd[f],
+            states[f],
+            par,
+            n_rods,
+            spring_free,
+            nodes,
+            weights,
+            sub_nodes,
+            sub_weights,
+            subdivisions,
+            joints[f],
+            ends[f],
+            tension_profile[f],
+            hinge_force[f],
+            qdd[f],
         )

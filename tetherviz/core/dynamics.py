@@ -37,7 +37,11 @@ def quadrature_points_for(rod_length: float, scale_height: float) -> int:
     """
     a = 0.5 * rod_length / scale_height
     for n in range(3, 33):
-        bound = (2 ** (2 * n + 1) * math.factorial(n) ** 4 / ((2 * n + 1) * math.factorial(2 * n) ** 3)) * a ** (2 * n) * math.exp(a)
+        bound = (
+            (2 ** (2 * n + 1) * math.factorial(n) ** 4 / ((2 * n + 1) * math.factorial(2 * n) ** 3))
+            * a ** (2 * n)
+            * math.exp(a)
+        )
         if bound < QUADRATURE_TOLERANCE:
             return n
     return 32
@@ -91,17 +95,43 @@ class TetherSystem:
             scale[2 * n - 1] = 1e-4 * length
         return scale
 
-    def advance(self, t: float, y: np.ndarray, h: float, t_stop: float, out_times: np.ndarray, out_states: np.ndarray,
-                done: int, tolerance: float, exit_radius_m: float = math.inf, exit_after_s: float = math.inf,
-                max_steps: int = MAX_STEPS) -> tuple[int, float, float, int]:
+    def advance(
+        self,
+        t: float,
+        y: np.ndarray,
+        h: float,
+        t_stop: float,
+        out_times: np.ndarray,
+        out_states: np.ndarray,
+        done: int,
+        tolerance: float,
+        exit_radius_m: float = math.inf,
+        exit_after_s: float = math.inf,
+        max_steps: int = MAX_STEPS,
+    ) -> tuple[int, float, float, int]:
         """Integrate from (t, y) to t_stop, storing states at out_times[done:]; y is updated in place.
 
         Stops early when the centre of mass climbs back through `exit_radius_m` after
         `exit_after_s`, or at surface impact. Returns (status, t, next step size, outputs done).
         """
         return core.integrate(
-            t, y, h, t_stop, out_times, out_states, done, self.par, self.n_rods, self.spring_free, self.nodes,
-            self.weights, tolerance, self.state_scale(), exit_radius_m, exit_after_s, max_steps,
+            t,
+            y,
+            h,
+            t_stop,
+            out_times,
+            out_states,
+            done,
+            self.par,
+            self.n_rods,
+            self.spring_free,
+            self.nodes,
+            self.weights,
+            tolerance,
+            self.state_scale(),
+            exit_radius_m,
+            exit_after_s,
+            max_steps,
         )
 
     def recover(self, states: np.ndarray, subdivisions: int, sub_nodes: np.ndarray, sub_weights: np.ndarray) -> dict:
@@ -115,9 +145,20 @@ class TetherSystem:
             "accelerations": np.empty((frames, self.n_dof)),
         }
         core.recover_frames(
-            np.ascontiguousarray(states), self.par, self.n_rods, self.spring_free, self.nodes, self.weights,
-            sub_nodes, sub_weights, subdivisions, out["joints"], out["ends"], out["tension_profile"],
-            out["hinge_force"], out["accelerations"],
+            np.ascontiguousarray(states),
+            self.par,
+            self.n_rods,
+            self.spring_free,
+            self.nodes,
+            self.weights,
+            sub_nodes,
+            sub_weights,
+            subdivisions,
+            out["joints"],
+            out["ends"],
+            out["tension_profile"],
+            out["hinge_force"],
+            out["accelerations"],
         )
         return out
 
@@ -134,14 +175,17 @@ class TetherSystem:
         out_times = np.array(times, dtype=float)
         states = np.empty((len(out_times), len(y)))
         states[0] = y
-        status, t, _, done = self.advance(float(out_times[0]), y, 1.0, float(out_times[-1]), out_times, states, 1,
-                                          tolerance)
+        status, t, _, done = self.advance(
+            float(out_times[0]), y, 1.0, float(out_times[-1]), out_times, states, 1, tolerance
+        )
         if status not in (core.RUNNING, core.EXITED) or done < len(out_times):
             raise RuntimeError(f"integration stopped at t = {t} s with status {status}")
         return states
 
     def centre_of_mass(self, y: np.ndarray):
-        x, yy, vx, vy = core.centre_of_mass(np.ascontiguousarray(y, dtype=float), self.par, self.n_rods, self.spring_free)
+        x, yy, vx, vy = core.centre_of_mass(
+            np.ascontiguousarray(y, dtype=float), self.par, self.n_rods, self.spring_free
+        )
         return np.array([x, yy]), np.array([vx, vy])
 
     def _chain(self, y: np.ndarray):
@@ -191,7 +235,9 @@ class TetherSystem:
         total = m.probe_mass_kg * _cross(rods[0][0], rods[0][1]) + m.orbiter_mass_kg * _cross(orbiter, orbiter_v)
         for base, base_v, e, n_vec, thd in rods:
             # int_0^L (b + s e) x (v + s thd n) ds
-            total += lam * (L * _cross(base, base_v) + 0.5 * L**2 * (_cross(e, base_v) + thd * _cross(base, n_vec)) + L**3 / 3 * thd)
+            total += lam * (
+                L * _cross(base, base_v) + 0.5 * L**2 * (_cross(e, base_v) + thd * _cross(base, n_vec)) + L**3 / 3 * thd
+            )
         return float(total)
 
 

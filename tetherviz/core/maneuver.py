@@ -72,7 +72,9 @@ def simulate(
         if cancel is not None and cancel():
             raise SimulationCancelled("cancelled")
         t_stop = min(t + CHUNK_S, t_limit)
-        status, t, h, new_done = system.advance(t, y, h, t_stop, out_times, out_states, done, tol, exit_radius, t_before)
+        status, t, h, new_done = system.advance(
+            t, y, h, t_stop, out_times, out_states, done, tol, exit_radius, t_before
+        )
         if status == kernels.STEP_FAILURE:
             raise SimulationError(f"integration failed at t = {t:.3f} s (step size collapsed or state not finite)")
         if on_frames is not None and time.perf_counter() - started >= stream_after_s:  # recover now, else at the end
@@ -86,4 +88,6 @@ def simulate(
         recovery.add(out_times[recovered:done].copy(), out_states[recovered:done].copy())
     hist = recovery.history()
     summary, orbit = summarise(system, hist, status, time.perf_counter() - started)
-    return ManeuverResult(maneuver=maneuver, history=hist, summary=summary, final_orbit=orbit, extras={"initial_stretch_m": stretch})
+    return ManeuverResult(
+        maneuver=maneuver, history=hist, summary=summary, final_orbit=orbit, extras={"initial_stretch_m": stretch}
+    )

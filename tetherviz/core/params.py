@@ -141,7 +141,11 @@ def validate(m: Maneuver) -> None:
             if isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise ParameterError(f.name, f"expected a number, got {value!r}")
         elif f.type in ("int", int):
-            if isinstance(value, bool) or not isinstance(value, int) and not (isinstance(value, float) and value.is_integer()):
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, int)
+                and not (isinstance(value, float) and value.is_integer())
+            ):
                 raise ParameterError(f.name, f"expected a whole number, got {value!r}")
             object.__setattr__(m, f.name, int(value))
         elif f.type in ("bool", bool):
@@ -159,7 +163,9 @@ def validate(m: Maneuver) -> None:
         raise ParameterError("spring", f"{m.spring!r} is not one of {', '.join(SPRING_STATES)}")
     body = get_body(m.planet)
     if m.v_inf_m_s == 0 and body.hohmann_v_inf_m_s is None:
-        raise ParameterError("v_inf_m_s", f"{body.name} has no Hohmann excess speed from Earth: set v_inf_m_s in (0, 1e5] m/s")
+        raise ParameterError(
+            "v_inf_m_s", f"{body.name} has no Hohmann excess speed from Earth: set v_inf_m_s in (0, 1e5] m/s"
+        )
     frames = TIME_LIMIT_FACTOR * m.start_before_periapsis_s / m.output_step_s
     if frames > MAX_FRAMES:
         shortest = TIME_LIMIT_FACTOR * m.start_before_periapsis_s / MAX_FRAMES

@@ -10,7 +10,7 @@ from .errors import ParameterError
 from .files import atomic_write
 from .params import Maneuver, from_dict
 
-PRESET_DIR = Path(__file__).resolve().parent.parent.parent / "presets"
+PRESET_DIR = Path(__file__).resolve().parent.parent / "presets"  # package data; `presets/` at the top links here
 
 
 def resolve_preset_path(name_or_path: str | os.PathLike) -> Path:

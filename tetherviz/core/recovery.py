@@ -103,5 +103,3 @@ class Recovery:
         joined = {k: np.concatenate(v) for k, v in self.columns.items()}
         stations = self.system.n_rods * self.subdivisions + 1
         return History(station_arclength_m=np.linspace(0.0, self.system.maneuver.tether_length_m, stations), **joined)
-
-

@@ -47,11 +47,14 @@ class RigidDumbbell:
         # probe, the bar's quadrature points, orbiter: offsets from the centre of mass along the tether
         self.offsets = np.concatenate([[-self.d_p], -self.d_p + nodes * self.length, [self.d_o]])
         self.mass = np.concatenate([[self.m_p], weights * self.m_t, [self.m_o]])
-        self.drag = np.concatenate([[self.drag_p], weights * self.length * 0.5 * m.drag_coefficient * m.tether_diameter_m,
-                                    [self.drag_o]])
+        self.drag = np.concatenate(
+            [[self.drag_p], weights * self.length * 0.5 * m.drag_coefficient * m.tether_diameter_m, [self.drag_o]]
+        )
         # inertia about the centre of mass: end masses plus the bar
         bar_centre = 0.5 * self.length - self.d_p
-        self.inertia = self.m_o * self.d_o**2 + self.m_p * self.d_p**2 + self.m_t * (self.length**2 / 12 + bar_centre**2)
+        self.inertia = (
+            self.m_o * self.d_o**2 + self.m_p * self.d_p**2 + self.m_t * (self.length**2 / 12 + bar_centre**2)
+        )
         self.evaluations = 0
 
     def _loads(self, pos, vel, mass, drag):
@@ -73,7 +76,9 @@ class RigidDumbbell:
         loads = self._loads(pos, vel, self.mass, self.drag)
         force = loads.sum(axis=0)
         torque = np.sum(self.offsets * (loads @ n))  # r x F with r = offset * e
-        return np.array([state[3], state[4], state[5], force[0] / self.m_total, force[1] / self.m_total, torque / self.inertia])
+        return np.array(
+            [state[3], state[4], state[5], force[0] / self.m_total, force[1] / self.m_total, torque / self.inertia]
+        )
 
     def derivative(self, t, state):
         self.evaluations += 1
@@ -113,8 +118,15 @@ def fly_rigid_reference(m: Maneuver, rtol: float = 1e-10, method: str = "DOP853"
     times = np.arange(0.0, t_end, m.output_step_s)
     scale = np.array([m.tether_length_m, m.tether_length_m, 1.0, 1e3, 1e3, 1e-2])
     sol = solve_ivp(
-        model.derivative, (0.0, t_end), state0, method=method, t_eval=times, events=leaves,
-        rtol=rtol, atol=rtol * scale, dense_output=False,
+        model.derivative,
+        (0.0, t_end),
+        state0,
+        method=method,
+        t_eval=times,
+        events=leaves,
+        rtol=rtol,
+        atol=rtol * scale,
+        dense_output=False,
     )
     states = np.vstack([sol.y.T, sol.y_events[0]]) if sol.t_events[0].size else sol.y.T
     t_all = np.append(sol.t, sol.t_events[0]) if sol.t_events[0].size else sol.t

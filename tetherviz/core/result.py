@@ -149,10 +149,8 @@ class ManeuverResult:
         buffer = io.StringIO()
         writer = csv.writer(buffer)
         writer.writerow(series.keys())
-        writer.writerows(zip(*(np.asarray(v).tolist() for v in series.values())))
+        writer.writerows(zip(*(np.asarray(v).tolist() for v in series.values()), strict=False))
         return buffer.getvalue()
-
-
 
 
 def _km(metres: float) -> str:
@@ -173,20 +171,32 @@ def summary_rows(result: ManeuverResult) -> list[tuple[str, str]]:
     apoapsis = f", apoapsis {_km(s.apoapsis_radius_m)}" if s.apoapsis_radius_m else ""
     slack = "   SLACK: the tether is in compression" if s.min_tension_N < 0 else ""
     strength = "   BREAKS: above the breaking load" if load > 1.0 + BREAK_TOLERANCE else ""
-    orbit = "" if s.outcome in ("captured", "escape", "surface impact") else (
-        f" — the orbit itself is {'captured' if s.captured else 'not captured'}")
+    orbit = (
+        ""
+        if s.outcome in ("captured", "escape", "surface impact")
+        else (f" — the orbit itself is {'captured' if s.captured else 'not captured'}")
+    )
     return [
         ("outcome", s.outcome + orbit + (f"  ({s.message})" if s.message else "")),
         ("final e_f", f"{s.e_final:.7f}   (target {m.target_eccentricity}){apoapsis}"),
-        ("F_max", f"{s.max_tension_N / 1e3:.3f} kN   vs breaking load {s.breaking_load_N / 1e3:.3f} kN"
-                  f"  ({100 * load:.1f} %){strength}"),
+        (
+            "F_max",
+            f"{s.max_tension_N / 1e3:.3f} kN   vs breaking load {s.breaking_load_N / 1e3:.3f} kN"
+            f"  ({100 * load:.1f} %){strength}",
+        ),
         ("T_min", f"{s.min_tension_N / 1e3:.3f} kN{slack}"),
         ("clearance", f"{_km(s.clearance_m)}   (target {_km(m.clearance_target_m)})"),
         ("alpha_min", f"{s.alpha_min_deg:.2f} deg at closest approach"),
-        ("min probe altitude", f"{_km(s.min_probe_altitude_m)}, peak dynamic pressure {s.peak_dynamic_pressure_Pa:.2f} Pa"),
-        ("tether", f"{m.tether_length_m / 1e3:.2f} km x {m.tether_diameter_m * 1e3:.3f} mm {m.material}: "
-                   f"{s.tether_mass_kg:.1f} kg   vs propellant {s.propellant_mass_kg:.0f} kg "
-                   f"(dV {s.delta_v_m_s / 1e3:.3f} km/s)"),
+        (
+            "min probe altitude",
+            f"{_km(s.min_probe_altitude_m)}, peak dynamic pressure {s.peak_dynamic_pressure_Pa:.2f} Pa",
+        ),
+        (
+            "tether",
+            f"{m.tether_length_m / 1e3:.2f} km x {m.tether_diameter_m * 1e3:.3f} mm {m.material}: "
+            f"{s.tether_mass_kg:.1f} kg   vs propellant {s.propellant_mass_kg:.0f} kg "
+            f"(dV {s.delta_v_m_s / 1e3:.3f} km/s)",
+        ),
         ("simulated", f"{s.duration_s:.1f} s in {s.frames} frames, computed in {1e3 * s.compute_time_s:.0f} ms"),
     ]
 
@@ -197,8 +207,10 @@ def summary_notes(result: ManeuverResult) -> list[str]:
     notes = []
     s = result.summary
     if s.outcome == "break":
-        notes.append(f"F_max is {100 * s.max_tension_N / s.breaking_load_N:.1f} % of the breaking load: the tether would "
-                     "fail (a published diameter is rounded; `tetherviz size` sizes it to its load)")
+        notes.append(
+            f"F_max is {100 * s.max_tension_N / s.breaking_load_N:.1f} % of the breaking load: the tether would "
+            "fail (a published diameter is rounded; `tetherviz size` sizes it to its load)"
+        )
     if not m.body.atmosphere.calibrated:
         notes.append(f"the {m.planet} atmosphere is an illustrative exponential fit, not calibrated")
     return notes

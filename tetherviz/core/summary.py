@@ -135,5 +135,3 @@ def summarise(system: TetherSystem, hist: History, status: int, compute_time: fl
         message=messages.get(status, ""),
     )
     return summary, orbit
-
-

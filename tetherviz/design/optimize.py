@@ -41,8 +41,10 @@ from .model import with_model
 from .sizing import sized_diameter
 from .trim import TrimError, trim_alpha0
 
-METHOD = ("COBYLA (scipy) on trimmed and sized maneuvers (alpha0 and diameter by Broyden root tracking), "
-          "multi-start over alpha0 roots")
+METHOD = (
+    "COBYLA (scipy) on trimmed and sized maneuvers (alpha0 and diameter by Broyden root tracking), "
+    "multi-start over alpha0 roots"
+)
 E_TOLERANCE = 1e-9  # inner solve: |e_f - e_t|
 DIAMETER_RTOL = 1e-9  # inner solve: relative change of the diameter
 MAX_ALPHA_STEP_DEG = 8.0  # largest Newton step: beyond it the tracked root is probably another branch
@@ -184,10 +186,12 @@ class _Problem:
     def residual(self, result: ManeuverResult) -> np.ndarray:
         """(e_f - e_t, ln d_sized - ln d): both zero at a trimmed and sized maneuver."""
         s = result.summary
-        return np.array([
-            s.e_final - self.base.target_eccentricity,
-            math.log(self.sized_diameter(result) / result.maneuver.tether_diameter_m),
-        ])
+        return np.array(
+            [
+                s.e_final - self.base.target_eccentricity,
+                math.log(self.sized_diameter(result) / result.maneuver.tether_diameter_m),
+            ]
+        )
 
     def jacobian(self, maneuver: Maneuver, result: ManeuverResult) -> np.ndarray:
         """d residual / d (alpha0 deg, ln d) by forward differences (2 extra maneuvers)."""
@@ -251,8 +255,15 @@ class _Problem:
             return flown[a].summary.e_final - self.base.target_eccentricity
 
         here = miss(alpha)
-        bracket = next(((min(alpha, a), max(alpha, a)) for step in BRACKET_STEPS_DEG
-                        for a in (alpha - step, alpha + step) if miss(a) * here <= 0), None)
+        bracket = next(
+            (
+                (min(alpha, a), max(alpha, a))
+                for step in BRACKET_STEPS_DEG
+                for a in (alpha - step, alpha + step)
+                if miss(a) * here <= 0
+            ),
+            None,
+        )
         if bracket is None:
             return None
         root = brentq(miss, *bracket, xtol=1e-8, rtol=1e-13)
@@ -311,7 +322,9 @@ class _Branch:
         x0, previous_mass = np.array(self.seed.point), math.inf
         while True:
             solution = minimize(
-                self.objective, x0, method="COBYLA",
+                self.objective,
+                x0,
+                method="COBYLA",
                 constraints=[{"type": "ineq", "fun": self.clearance}, {"type": "ineq", "fun": self.tension}],
                 bounds=[(0.2, 5.0), (-15.0, 15.0), (0.2, 5.0)],
                 options={"rhobeg": 0.05, "tol": 2e-5, "maxiter": self.budget + 1},
@@ -364,8 +377,12 @@ def _start_roots(roots: list, max_starts: int) -> list:
 
     def badness(root):
         s, m = root.result.summary, root.result.maneuver
-        return (s.outcome == "surface impact", s.min_tension_N < 0,
-                max(0.0, m.clearance_target_m - s.clearance_m) / m.clearance_target_m, s.max_tension_N)
+        return (
+            s.outcome == "surface impact",
+            s.min_tension_N < 0,
+            max(0.0, m.clearance_target_m - s.clearance_m) / m.clearance_target_m,
+            s.max_tension_N,
+        )
 
     ranked = sorted(roots, key=badness)
     ranked = [r for r in ranked if r.result.summary.outcome != "surface impact"]
@@ -400,11 +417,17 @@ class _Log:
         self.evaluations.append(ev)
         if self.progress is not None:
             best = self.best()
-            self.progress(Progress(
-                len(self.evaluations), self.problem.simulations,
-                best.mass_kg if best is not None and best.feasible else None,
-                ev.violations(), self.elapsed_s(), start, starts,
-            ))
+            self.progress(
+                Progress(
+                    len(self.evaluations),
+                    self.problem.simulations,
+                    best.mass_kg if best is not None and best.feasible else None,
+                    ev.violations(),
+                    self.elapsed_s(),
+                    start,
+                    starts,
+                )
+            )
         if self.time_budget_s is not None and self.elapsed_s() > self.time_budget_s:
             raise _TimeBudgetExhausted
 
@@ -414,8 +437,7 @@ def _run_starts(problem: _Problem, starts: list, max_evaluations: int, log: _Log
     runs: list[StartRun] = []
     for index, root in enumerate(starts, 1):
         seed = Evaluation(problem.point_of(root.result.maneuver), root.result.maneuver, root.result, np.eye(2))
-        branch = _Branch(problem, seed, max_evaluations,
-                         functools.partial(log.record, start=index, starts=len(starts)))
+        branch = _Branch(problem, seed, max_evaluations, functools.partial(log.record, start=index, starts=len(starts)))
         message, stop_reason = "budget exhausted", ""
         try:
             message = branch.minimise()
@@ -426,8 +448,16 @@ def _run_starts(problem: _Problem, starts: list, max_evaluations: int, log: _Log
         except (KeyboardInterrupt, OptimizationInterrupted):
             message = stop_reason = "interrupted"
         s = root.result.summary
-        runs.append(StartRun(root.alpha0_deg, s.alpha_min_deg, maneuver_kind(s.alpha_min_deg), branch.best(),
-                             len(branch.points), message))
+        runs.append(
+            StartRun(
+                root.alpha0_deg,
+                s.alpha_min_deg,
+                maneuver_kind(s.alpha_min_deg),
+                branch.best(),
+                len(branch.points),
+                message,
+            )
+        )
         if stop_reason:
             return runs, stop_reason
     return runs, ""
@@ -520,8 +550,11 @@ class _TimeBudgetExhausted(Exception):
 
 def _violation_score(ev: Evaluation) -> float:
     v = ev.violations()
-    return v["clearance_m"] / max(ev.maneuver.clearance_target_m, 1.0) + v["compression_N"] / max(
-        ev.result.summary.max_tension_N, 1.0) + (1.0 if v["impact"] else 0.0)
+    return (
+        v["clearance_m"] / max(ev.maneuver.clearance_target_m, 1.0)
+        + v["compression_N"] / max(ev.result.summary.max_tension_N, 1.0)
+        + (1.0 if v["impact"] else 0.0)
+    )
 
 
 def _why_infeasible(ev: Evaluation) -> str:

@@ -61,7 +61,9 @@ def size_tether(maneuver: Maneuver, rtol: float = 1e-6, max_iterations: int = 40
         if change < rtol:
             return SizingResult(current, simulate_fn(current), iteration, True, diameters)
         if iteration >= 3 and abs(diameters[-1] - diameters[-2]) > abs(diameters[-2] - diameters[-3]) * 1.5:
-            raise SizingError(f"tether_diameter_m: sizing diverges (diameters {[f'{d * 1e3:.4f}' for d in diameters]} mm)")
+            raise SizingError(
+                f"tether_diameter_m: sizing diverges (diameters {[f'{d * 1e3:.4f}' for d in diameters]} mm)"
+            )
     raise SizingError(f"tether_diameter_m: sizing did not converge in {max_iterations} iterations")
 
 

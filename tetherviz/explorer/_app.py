@@ -63,8 +63,13 @@ class Explorer:
         self._idle = threading.Event()
 
         gui = self.server.gui
-        gui.configure_theme(dark_mode=True, control_width="large", show_share_button=False,
-                            titlebar_content=None, brand_color=(255, 170, 40))
+        gui.configure_theme(
+            dark_mode=True,
+            control_width="large",
+            show_share_button=False,
+            titlebar_content=None,
+            brand_color=(255, 170, 40),
+        )
         self.status = gui.add_markdown("Starting…")
         self.progress = gui.add_progress_bar(0.0, animated=False)
         self.error = gui.add_markdown("", visible=False)
@@ -120,7 +125,9 @@ class Explorer:
         self.maneuver = result.maneuver
         self.controls.sync(result.maneuver)
         self.run_number = 1
-        self._show_result(result, f"Run 1: complete · Replaying {path} (recorded by tetherviz {result.software_version})")
+        self._show_result(
+            result, f"Run 1: complete · Replaying {path} (recorded by tetherviz {result.software_version})"
+        )
         self._idle.set()
 
     # Design changes (from the controls) ---------------------------------------------
@@ -152,7 +159,9 @@ class Explorer:
             self.change(**_design_fields(with_model(self.maneuver, "rigid")))
         else:
             spring = spring or self.controls.spring.value
-            flexible = with_model(self.maneuver.replace(spring=spring), "flexible", int(rods or self.controls.rods.value))
+            flexible = with_model(
+                self.maneuver.replace(spring=spring), "flexible", int(rods or self.controls.rods.value)
+            )
             self.change(**_design_fields(flexible))
         with self._lock:
             self.controls.sync(self.maneuver)
@@ -189,8 +198,12 @@ class Explorer:
         maneuver = self.maneuver
 
         def run(job):
-            result = fly(maneuver, on_frames=lambda history, fraction: self._on_frames(job, maneuver, history, fraction),
-                         cancel=lambda: job.cancelled, stream_after_s=STREAM_AFTER_S)
+            result = fly(
+                maneuver,
+                on_frames=lambda history, fraction: self._on_frames(job, maneuver, history, fraction),
+                cancel=lambda: job.cancelled,
+                stream_after_s=STREAM_AFTER_S,
+            )
             return Outcome(result)
 
         job = self._submit("simulate", run)
@@ -206,11 +219,16 @@ class Explorer:
 
                 def progress(done, total):
                     job.check()
-                    self._set_status(f"Run {job.generation}: trimming alpha0, scan {done}/{total}", 100.0 * done / total)
+                    self._set_status(
+                        f"Run {job.generation}: trimming alpha0, scan {done}/{total}", 100.0 * done / total
+                    )
 
                 trimmed = trim_alpha0(maneuver, simulate_fn=fly_cancellable, progress=progress)
-                return Outcome(trimmed.result, trimmed.maneuver,
-                               f"trimmed alpha0 = {trimmed.alpha0_deg:.4f}° ({trimmed.rule}; {len(trimmed.roots)} roots)")
+                return Outcome(
+                    trimmed.result,
+                    trimmed.maneuver,
+                    f"trimmed alpha0 = {trimmed.alpha0_deg:.4f}° ({trimmed.rule}; {len(trimmed.roots)} roots)",
+                )
 
             job = self._submit("trim", run)
             self._set_status(f"Run {job.generation}: trimming alpha0…", 0.0)
@@ -222,13 +240,21 @@ class Explorer:
             def run(job):
                 def progress(info):
                     best = f"{info.best_mass_kg:.2f} kg" if info.best_mass_kg is not None else "none feasible yet"
-                    self._set_status(f"Run {job.generation}: optimising, start {info.start}/{info.starts}, "
-                                     f"{info.evaluations} evaluations, best {best} ({info.elapsed_s:.0f} s)", None)
+                    self._set_status(
+                        f"Run {job.generation}: optimising, start {info.start}/{info.starts}, "
+                        f"{info.evaluations} evaluations, best {best} ({info.elapsed_s:.0f} s)",
+                        None,
+                    )
 
                 rods = maneuver.rods if maneuver.model == "flexible" else 3
-                optimum = optimize(maneuver, model=maneuver.model, rods=rods, progress=progress, cancel=lambda: job.cancelled)
-                return Outcome(optimum.result, optimum.maneuver,
-                               f"optimiser ({optimum.method}): {optimum.message}, {optimum.evaluations} evaluations")
+                optimum = optimize(
+                    maneuver, model=maneuver.model, rods=rods, progress=progress, cancel=lambda: job.cancelled
+                )
+                return Outcome(
+                    optimum.result,
+                    optimum.maneuver,
+                    f"optimiser ({optimum.method}): {optimum.message}, {optimum.evaluations} evaluations",
+                )
 
             job = self._submit("optimise", run, keeps_best_on_cancel=True)
             self._set_status(f"Run {job.generation}: optimising…", None)
@@ -261,7 +287,9 @@ class Explorer:
                 self.controls.sync(outcome.adopt)
             summary = outcome.result.summary
             note = f" · {outcome.message}" if outcome.message else ""
-            self._show_result(outcome.result, f"Run {job.generation}: complete in {1e3 * summary.compute_time_s:.0f} ms{note}")
+            self._show_result(
+                outcome.result, f"Run {job.generation}: complete in {1e3 * summary.compute_time_s:.0f} ms{note}"
+            )
 
     def _on_error(self, job: Job, exc: Exception) -> None:
         with self._lock:

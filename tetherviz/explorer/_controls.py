@@ -51,11 +51,19 @@ class Controls:
             self.speed.on_update(_user(lambda v: app.set_speed(float(v.rstrip("x")))))
             self.time = gui.add_slider("Time (s)", min=0.0, max=1.0, step=1.0, initial_value=0.0)
             self.time.on_update(_user(app.seek))
-            self.view = gui.add_dropdown("View", VIEWS, initial_value="follow",
-                                         hint="follow: local-vertical frame of the CM; orbit: the whole flythrough")
+            self.view = gui.add_dropdown(
+                "View",
+                VIEWS,
+                initial_value="follow",
+                hint="follow: local-vertical frame of the CM; orbit: the whole flythrough",
+            )
             self.view.on_update(_user(app.set_view))
-            self.exaggeration = gui.add_dropdown("Bending x", EXAGGERATIONS, initial_value="1",
-                                                 hint="magnify the rods' departure from the straight chord")
+            self.exaggeration = gui.add_dropdown(
+                "Bending x",
+                EXAGGERATIONS,
+                initial_value="1",
+                hint="magnify the rods' departure from the straight chord",
+            )
             self.exaggeration.on_update(_user(lambda v: app.set_exaggeration(float(v))))
             self.forces = gui.add_checkbox("Force arrows", True)
             self.forces.on_update(_user(app.set_show_forces))
@@ -87,10 +95,13 @@ class Controls:
             self.alpha0.on_update(_user(lambda v: app.change(alpha0_deg=v)))
             self.area = gui.add_slider("Probe area (m²)", min=0.0, max=3000.0, step=1.0, initial_value=560.0)
             self.area.on_update(_user(lambda v: app.change(probe_area_m2=v)))
-            self.diameter = gui.add_number("Diameter (mm)", 1.52, step=0.001,
-                                           hint="tether diameter; ignored when auto-size is on")
+            self.diameter = gui.add_number(
+                "Diameter (mm)", 1.52, step=0.001, hint="tether diameter; ignored when auto-size is on"
+            )
             self.diameter.on_update(_user(lambda v: app.change(tether_diameter_m=v / 1e3)))
-            self.auto_size = gui.add_checkbox("Auto-size", False, hint="size the diameter so that F_max = breaking load")
+            self.auto_size = gui.add_checkbox(
+                "Auto-size", False, hint="size the diameter so that F_max = breaking load"
+            )
             self.auto_size.on_update(_user(lambda v: app.change(auto_size=v)))
             self.damper = gui.add_checkbox("Damper", True, hint="the spring-damper's damping (flexible model)")
             self.damper.on_update(_user(lambda v: app.change(damper=v)))
@@ -102,13 +113,19 @@ class Controls:
         with self.actions:
             self.trim = gui.add_button("Trim alpha0", hint="find alpha0 so that e_f = target", visible=not replay)
             self.trim.on_click(lambda event: app.trim())
-            self.optimise = gui.add_button("Optimise", hint="find the lightest tether that captures: spin, periapsis and length varied, each point trimmed and sized", visible=not replay)
+            self.optimise = gui.add_button(
+                "Optimise",
+                hint="find the lightest tether that captures: spin, periapsis and length varied, each point trimmed and sized",
+                visible=not replay,
+            )
             self.optimise.on_click(lambda event: app.optimise())
             self.cancel = gui.add_button("Cancel", disabled=True)
             self.cancel.on_click(lambda event: app.cancel())
             self.save = gui.add_button("Save recording (.rrd)", hint="replay offline: rerun FILE.rrd")
             self.save.on_click(lambda event: app.download(event.client, "rrd"))
-            self.save_preset = gui.add_button("Save preset (.toml)", hint="the maneuver on screen: tetherviz serve --preset FILE.toml")
+            self.save_preset = gui.add_button(
+                "Save preset (.toml)", hint="the maneuver on screen: tetherviz serve --preset FILE.toml"
+            )
             self.save_preset.on_click(lambda event: app.download(event.client, "toml"))
             self.save_history = gui.add_button("Save time history (.csv)", hint="every output time, every force")
             self.save_history.on_click(lambda event: app.download(event.client, "csv"))

@@ -38,10 +38,19 @@ def plot_definitions(history, breaking_load_N: float):
                 rods = values.shape[1]
                 shown = np.unique(np.linspace(0, rods - 1, min(rods, MAX_ROD_SERIES)).round().astype(int))
                 colours = series_colours(len(shown))
-                series += [(f"{s.label} {i + 1}", hex_colour(c), values[:, i], None) for i, c in zip(shown, colours)]
+                series += [
+                    (f"{s.label} {i + 1}", hex_colour(c), values[:, i], None)
+                    for i, c in zip(shown, colours, strict=False)
+                ]
         if group.key == "tension":
-            series.append(("breaking load", hex_colour(BREAKING_LOAD_COLOUR),
-                           np.full(history.frames, breaking_load_N * group.unit_scale), [6, 4]))
+            series.append(
+                (
+                    "breaking load",
+                    hex_colour(BREAKING_LOAD_COLOUR),
+                    np.full(history.frames, breaking_load_N * group.unit_scale),
+                    [6, 4],
+                )
+            )
         definitions.append((group.tab, group.title, series))
     return definitions
 
@@ -92,15 +101,22 @@ class Plots:
         self.set_cursor(cursor_frame)
 
     def _add_charts(self, definitions) -> None:
-        for (tab, title, series), columns in zip(definitions, self._columns):
+        for (tab, title, series), columns in zip(definitions, self._columns, strict=False):
             if tab not in self._tabs:
                 self._tabs[tab] = self._tab_group.add_tab(tab)
-            config = [{"label": "t (s)"}] + [_series(label, colour, dash) for label, colour, _, dash in series] + [CURSOR]
+            config = (
+                [{"label": "t (s)"}] + [_series(label, colour, dash) for label, colour, _, dash in series] + [CURSOR]
+            )
             with self._tabs[tab]:
-                self._handles.append(self._gui.add_uplot(
-                    data=with_cursor(self._time(), columns, 0), series=tuple(config), title=title,
-                    scales={"x": {"time": False}, "cursor": {"range": [0.0, 1.0]}}, aspect=1.5,
-                ))
+                self._handles.append(
+                    self._gui.add_uplot(
+                        data=with_cursor(self._time(), columns, 0),
+                        series=tuple(config),
+                        title=title,
+                        scales={"x": {"time": False}, "cursor": {"range": [0.0, 1.0]}},
+                        aspect=1.5,
+                    )
+                )
 
     def _time(self) -> np.ndarray:
         return np.asarray(self._history.time_s, float)[:: self._stride]
@@ -110,5 +126,5 @@ class Plots:
             return
         index = frame // self._stride
         time_s = self._time()
-        for handle, columns in zip(self._handles, self._columns):
+        for handle, columns in zip(self._handles, self._columns, strict=False):
             handle.data = with_cursor(time_s, columns, index)

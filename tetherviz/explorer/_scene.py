@@ -20,16 +20,16 @@ import numpy as np
 
 from ..display import (
     ARROW_COLOURS,
+    ARROW_SCALE_GROUP,
     COMPRESSION_COLOUR,
+    ORBITER_COLOUR,
     OVERLOAD_COLOUR,
     PLANET_COLOUR,
     PROBE_COLOUR,
-    ORBITER_COLOUR,
     TENSION_COLOURS,
     TENSION_STOPS,
     TRAJECTORY_AHEAD,
     TRAJECTORY_DONE,
-    ARROW_SCALE_GROUP,
     arrow_kind,
     arrow_scales_m_per_N,
     atmosphere_shells,
@@ -60,12 +60,16 @@ TETHER_STYLE = {"thickness": 5.0, "thickness_units": "screen"}
 ARROW_STYLE = {"shaft_radius": 0.04, "head_radius": 0.12, "head_length": 0.3}
 
 
-
 def legend_html(breaking_load_N: float, normal_gain: float, exaggeration: float) -> str:
-    stops = ", ".join(f"rgb({r:.0f},{g:.0f},{b:.0f}) {100 * f:.0f}%" for f, (r, g, b) in zip(TENSION_STOPS, TENSION_COLOURS))
+    stops = ", ".join(
+        f"rgb({r:.0f},{g:.0f},{b:.0f}) {100 * f:.0f}%"
+        for f, (r, g, b) in zip(TENSION_STOPS, TENSION_COLOURS, strict=False)
+    )
+
     def swatch(rgb):
         r, g, b = (int(c) for c in rgb)
         return f"<span style='display:inline-block;width:10px;height:10px;background:rgb({r},{g},{b});margin:0 4px'></span>"
+
     return (
         "<div style='font-size:0.8em;line-height:1.5'>"
         "<b>Tether tension</b> (fraction of the breaking load)"
@@ -128,7 +132,9 @@ def arc_samples(half_angle: float, minimum: int = 9) -> int:
     return min(ARC_MAX_SAMPLES, max(minimum, math.ceil(2.0 * half_angle / ARC_STEP_RAD) + 1))
 
 
-def arc_relative_to_surface(radius_m: float, body_radius_m: float, half_angle: float, samples: int | None = None) -> np.ndarray:
+def arc_relative_to_surface(
+    radius_m: float, body_radius_m: float, half_angle: float, samples: int | None = None
+) -> np.ndarray:
     """Points of a circle about the planet centre, relative to the sub-origin surface point.
 
     Angles are measured from the local vertical toward the direction of flight; written with
@@ -144,8 +150,9 @@ def polyline_segments(points: np.ndarray) -> np.ndarray:
     return np.stack([points[:-1], points[1:]], axis=1)
 
 
-def trajectory_segments(points: np.ndarray, frame: int, window: float | None = None,
-                        capacity: int = TRAJECTORY_CAPACITY) -> tuple[np.ndarray, np.ndarray]:
+def trajectory_segments(
+    points: np.ndarray, frame: int, window: float | None = None, capacity: int = TRAJECTORY_CAPACITY
+) -> tuple[np.ndarray, np.ndarray]:
     """Exactly `capacity` segments of the polyline `points` (scene units), coloured flown / ahead of `frame`.
 
     With a `window`, only segments touching the square |x|, |y| <= window are kept (software
@@ -158,7 +165,7 @@ def trajectory_segments(points: np.ndarray, frame: int, window: float | None = N
         inside = np.all(np.abs(points[:, :2]) <= window, axis=1)
         keep = inside[:-1] | inside[1:]
         starts = index[:-1][keep]
-        index = np.unique(np.concatenate([starts, starts + 1])) if len(starts) else index[frame:frame + 1]
+        index = np.unique(np.concatenate([starts, starts + 1])) if len(starts) else index[frame : frame + 1]
     stride = max(1, math.ceil((len(index) - 1) / capacity))
     index = np.unique(np.append(index[::stride], index[-1]))
     if len(index) < 2:
@@ -168,8 +175,10 @@ def trajectory_segments(points: np.ndarray, frame: int, window: float | None = N
     colours[:] = TRAJECTORY_AHEAD
     colours[index[:-1] < frame] = TRAJECTORY_DONE
     extra = capacity - len(segments)
-    return (np.concatenate([segments, np.broadcast_to(segments[-1], (extra, 2, 3))]),
-            np.concatenate([colours, np.broadcast_to(colours[-1], (extra, 2, 3))]))
+    return (
+        np.concatenate([segments, np.broadcast_to(segments[-1], (extra, 2, 3))]),
+        np.concatenate([colours, np.broadcast_to(colours[-1], (extra, 2, 3))]),
+    )
 
 
 @dataclass
@@ -307,17 +316,32 @@ class SceneView:
             if self._planet is not None:
                 self._planet.remove()
             self._planet = self._scene.add_mesh_simple(
-                "/backdrop/planet", backdrop.planet_vertices, backdrop.planet_faces, color=PLANET_COLOUR,
-                side="double", flat_shading=True, receive_shadow=False, cast_shadow=False,
+                "/backdrop/planet",
+                backdrop.planet_vertices,
+                backdrop.planet_faces,
+                color=PLANET_COLOUR,
+                side="double",
+                flat_shading=True,
+                receive_shadow=False,
+                cast_shadow=False,
             )
             self._set_segments("/backdrop/atmosphere", backdrop.shell_segments, backdrop.shell_colours, **SHELL_STYLE)
             for label in self._labels:
                 label.remove()
-            self._labels = [] if self.view != "follow" else [  # orbit view: shells too close to label
-                self._scene.add_label(f"/backdrop/labels/{i}", text, position=tuple(float(c) for c in pos),
-                                      font_screen_scale=0.7, anchor="bottom-left")
-                for i, (text, pos) in enumerate(backdrop.labels)
-            ]
+            self._labels = (
+                []
+                if self.view != "follow"
+                else [  # orbit view: shells too close to label
+                    self._scene.add_label(
+                        f"/backdrop/labels/{i}",
+                        text,
+                        position=tuple(float(c) for c in pos),
+                        font_screen_scale=0.7,
+                        anchor="bottom-left",
+                    )
+                    for i, (text, pos) in enumerate(backdrop.labels)
+                ]
+            )
         self._backdrop.position = (0.0, (body.radius_m - origin_radius) * frame.scale, 0.0)
 
     # Per frame ---------------------------------------------------------------------
@@ -345,7 +369,9 @@ class SceneView:
         line = view.to_scene(np.concatenate([points_m, orbiter_drawn[None]]), Z_TETHER)
         segment_tension = np.append(0.5 * (tension[1:] + tension[:-1]), tension[-1])
         colours = tension_colours(segment_tension, self._breaking_load_N)
-        self._set_segments("/tether", polyline_segments(line), np.repeat(colours[:, None, :], 2, axis=1), **TETHER_STYLE)
+        self._set_segments(
+            "/tether", polyline_segments(line), np.repeat(colours[:, None, :], 2, axis=1), **TETHER_STYLE
+        )
         probe_scene, orbiter_scene = line[0], line[-1]
         self._probe.position = tuple(float(c) for c in probe_scene)
         self._orbiter.position = tuple(float(c) for c in orbiter_scene)
@@ -355,15 +381,20 @@ class SceneView:
         """One arrow node per force, hidden rather than removed: the browser keeps its shaders."""
         shown = self.show_forces and self.view == "follow"
         at = {"orbiter": orbiter_scene, "probe": probe_scene}
-        forces = [(name, at[end], force, kind) for name, (end, force) in end_forces(history, frame).items()
-                  if (kind := arrow_kind(name)) != "drag" or end == "probe"]
+        forces = [
+            (name, at[end], force, kind)
+            for name, (end, force) in end_forces(history, frame).items()
+            if (kind := arrow_kind(name)) != "drag" or end == "probe"
+        ]
         for name, at_scene, force_N, kind in forces:
             vec = view.vectors_to_scene(force_N) * self._arrow_m_per_N[ARROW_SCALE_GROUP[kind]] * view.scale
             colour = ARROW_COLOURS[kind]
             visible = shown and bool(np.hypot(*vec) >= 1e-3)
             path = f"/forces/{name}"
             if visible:  # viser skips assignments that change nothing
-                points = np.array([[[at_scene[0], at_scene[1], Z_ARROW], [at_scene[0] + vec[0], at_scene[1] + vec[1], Z_ARROW]]])
+                points = np.array(
+                    [[[at_scene[0], at_scene[1], Z_ARROW], [at_scene[0] + vec[0], at_scene[1] + vec[1], Z_ARROW]]]
+                )
                 self._set_segments(path, points, np.array([colour]), arrows=True, **ARROW_STYLE)
             if path in self._nodes:
                 self._nodes[path].visible = visible

@@ -44,10 +44,13 @@ class StudyPanel:
             f"{MONTE_CARLO_CASES} maneuvers with the atmosphere, delivery, spin, alpha0, probe area and "
             "tether strength dispersed (presets/dispersions/default.toml): the odds of each outcome."
         )
-        self.corridor_button = gui.add_button("Capture corridor", hint="scan the periapsis radius, then bisect each edge to 10 m")
+        self.corridor_button = gui.add_button(
+            "Capture corridor", hint="scan the periapsis radius, then bisect each edge to 10 m"
+        )
         self.corridor_button.on_click(lambda event: self.start("corridor"))
-        self.monte_carlo_button = gui.add_button(f"Monte Carlo ({MONTE_CARLO_CASES} cases)",
-                                                 hint="dispersions of the shipped default file, seed 1")
+        self.monte_carlo_button = gui.add_button(
+            f"Monte Carlo ({MONTE_CARLO_CASES} cases)", hint="dispersions of the shipped default file, seed 1"
+        )
         self.monte_carlo_button.on_click(lambda event: self.start("monte carlo"))
         self.cancel_button = gui.add_button("Cancel study", disabled=True)
         self.cancel_button.on_click(lambda event: self.cancel())
@@ -55,8 +58,9 @@ class StudyPanel:
         self.status = gui.add_markdown("")
         self.summary = gui.add_markdown("")
         self.figure = gui.add_image(np.zeros((2, 2, 3), np.uint8), format="png", visible=False)
-        self.save = gui.add_button("Save study table (.parquet)", disabled=True,
-                                   hint="one row per maneuver flown: inputs, outcome, forces")
+        self.save = gui.add_button(
+            "Save study table (.parquet)", disabled=True, hint="one row per maneuver flown: inputs, outcome, forces"
+        )
         self.save.on_click(lambda event: self.download(event.client))
 
     # Running ---------------------------------------------------------------------------
@@ -120,9 +124,12 @@ class StudyPanel:
 
     def _on_progress(self, progress: StudyProgress) -> None:
         self.progress.value = float(100.0 * progress.done / max(progress.total, 1))
-        self.status.content = (f"{progress.done} / {progress.total} maneuvers, {progress.rate_per_s:.0f} per s, "
-                               f"{progress.eta_s:.0f} s left" if np.isfinite(progress.eta_s) else
-                               f"{progress.done} / {progress.total} maneuvers")
+        self.status.content = (
+            f"{progress.done} / {progress.total} maneuvers, {progress.rate_per_s:.0f} per s, "
+            f"{progress.eta_s:.0f} s left"
+            if np.isfinite(progress.eta_s)
+            else f"{progress.done} / {progress.total} maneuvers"
+        )
 
     def _set_busy(self, busy: bool) -> None:
         self.corridor_button.disabled = busy
@@ -154,23 +161,31 @@ def corridor_markdown(result) -> str:
     if result.lower_edge_m is None:
         return f"**No corridor**: no periapsis radius near {here / 1e3:,.1f} km captures this tether."
     inside = result.lower_edge_m <= here <= result.upper_edge_m
-    return "\n".join([
-        f"**Corridor {result.width_m / 1e3:.3f} km wide** (periapsis radius "
-        f"{result.lower_edge_m / 1e3:,.3f} to {result.upper_edge_m / 1e3:,.3f} km, edges to {result.tolerance_m:g} m)",
-        "",
-        f"- below it: **{result.lower_cause}**; above it: **{result.upper_cause}**",
-        f"- the periapsis on screen, {here / 1e3:,.3f} km, is {'inside' if inside else 'outside'} the corridor",
-    ])
+    return "\n".join(
+        [
+            f"**Corridor {result.width_m / 1e3:.3f} km wide** (periapsis radius "
+            f"{result.lower_edge_m / 1e3:,.3f} to {result.upper_edge_m / 1e3:,.3f} km, edges to {result.tolerance_m:g} m)",
+            "",
+            f"- below it: **{result.lower_cause}**; above it: **{result.upper_cause}**",
+            f"- the periapsis on screen, {here / 1e3:,.3f} km, is {'inside' if inside else 'outside'} the corridor",
+        ]
+    )
 
 
 def monte_carlo_markdown(result) -> str:
     """The odds of every outcome seen, with their 95 % intervals."""
-    lines = [f"**{result.cases} dispersed maneuvers** (seed {result.table.spec.seed})", "", "| outcome | share | 95 % interval |",
-             "|---|---|---|"]
+    lines = [
+        f"**{result.cases} dispersed maneuvers** (seed {result.table.spec.seed})",
+        "",
+        "| outcome | share | 95 % interval |",
+        "|---|---|---|",
+    ]
     for name, share in result.outcomes.items():
         if share.count:
-            lines.append(f"| {name} | {100 * share.p:.1f} % ({share.count}) | "
-                         f"{100 * share.ci95[0]:.1f} – {100 * share.ci95[1]:.1f} % |")
+            lines.append(
+                f"| {name} | {100 * share.p:.1f} % ({share.count}) | "
+                f"{100 * share.ci95[0]:.1f} – {100 * share.ci95[1]:.1f} % |"
+            )
     return "\n".join(lines)
 
 

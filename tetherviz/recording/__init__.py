@@ -1,8 +1,8 @@
 """Recordings of whole maneuvers as rerun `.rrd` files, for offline replay and for the explorer.
 
-    write_recording(result, "flyby.rrd")   # atomic; `rerun flyby.rrd` replays it
-    recording_bytes(result)                # the same file as bytes (a browser download)
-    load_recording("flyby.rrd")            # -> ManeuverResult, without re-simulating
+write_recording(result, "flyby.rrd")   # atomic; `rerun flyby.rrd` replays it
+recording_bytes(result)                # the same file as bytes (a browser download)
+load_recording("flyby.rrd")            # -> ManeuverResult, without re-simulating
 """
 
 from __future__ import annotations
@@ -17,7 +17,12 @@ if TYPE_CHECKING:
 
 __all__ = ["RecordingError", "check_target", "load_recording", "recording_bytes", "write_recording"]
 
-_LAZY = {"write_recording": "_writer", "recording_bytes": "_writer", "check_target": "_writer", "load_recording": "_reader"}
+_LAZY = {
+    "write_recording": "_writer",
+    "recording_bytes": "_writer",
+    "check_target": "_writer",
+    "load_recording": "_reader",
+}
 
 
 def __getattr__(name: str):

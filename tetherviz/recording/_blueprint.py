@@ -75,7 +75,12 @@ def build_blueprint(result: ManeuverResult) -> rrb.Blueprint:
         ),
         rrb.BlueprintPanel(state="collapsed"),
         rrb.SelectionPanel(state="collapsed"),
-        rrb.TimePanel(state="collapsed", timeline=schema.TIMELINE, play_state="playing", loop_mode="all",
-                      playback_speed=playback_speed(result)),
+        rrb.TimePanel(
+            state="collapsed",
+            timeline=schema.TIMELINE,
+            play_state="playing",
+            loop_mode="all",
+            playback_speed=playback_speed(result),
+        ),
         auto_views=False,
     )

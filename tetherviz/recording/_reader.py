@@ -13,10 +13,10 @@ import pyarrow as pa
 import pyarrow.compute as pc
 from rerun.chunk import RrdReader
 
-from ..core.kepler import OrbitElements
-from ..core.result import History, ManeuverResult, Summary
 from ..core.errors import ParameterError
+from ..core.kepler import OrbitElements
 from ..core.params import from_dict
+from ..core.result import History, ManeuverResult, Summary
 from . import _schema as schema
 
 SCALARS = "Scalars:scalars"
@@ -55,7 +55,9 @@ def _result_document(path: Path, chunks: dict[str, list[pa.RecordBatch]]) -> dic
     except json.JSONDecodeError:
         document = None
     if not isinstance(document, dict) or document.get("format") != schema.FORMAT_NAME:
-        raise schema.RecordingError(f"{path} is a rerun recording but not one made by tetherviz (no /{schema.RESULT_ENTITY})")
+        raise schema.RecordingError(
+            f"{path} is a rerun recording but not one made by tetherviz (no /{schema.RESULT_ENTITY})"
+        )
     if document.get("format_version", 0) > schema.FORMAT_VERSION:
         raise schema.RecordingError(
             f"{path} was made by tetherviz {document.get('software_version')}, whose recording format "
@@ -72,7 +74,9 @@ def _column(path: Path, batches: list[pa.RecordBatch], shape: list[int]) -> np.n
     order = pc.sort_indices(table.column(schema.TIMELINE)).to_numpy()
     values = pc.list_flatten(table.column(SCALARS).take(order)).to_numpy()
     if values.size != int(np.prod(shape)):
-        raise schema.RecordingError(f"{path}: {values.size} values where {int(np.prod(shape))} were recorded (a damaged file?)")
+        raise schema.RecordingError(
+            f"{path}: {values.size} values where {int(np.prod(shape))} were recorded (a damaged file?)"
+        )
     return values.reshape(shape)
 
 
@@ -90,7 +94,8 @@ def load_recording(path: str | os.PathLike) -> ManeuverResult:
         raise schema.RecordingError(f"{path}: the recorded parameters are not valid here: {exc}") from None
     shapes = document["history_shapes"]
     columns = {
-        name: _column(path, chunks.get(schema.history_entity(name), []), shapes[name]) for name in schema.PER_FRAME_FIELDS
+        name: _column(path, chunks.get(schema.history_entity(name), []), shapes[name])
+        for name in schema.PER_FRAME_FIELDS
     }
     static = {name: np.asarray(document["history_static"][name], dtype=float) for name in schema.STATIC_FIELDS}
     return ManeuverResult(

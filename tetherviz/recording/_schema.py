@@ -35,7 +35,9 @@ PROBE_ENTITY = f"{LOCAL_FRAME}/probe"
 FORCES = f"{LOCAL_FRAME}/forces"
 
 PLOTS_ENTITY = "plots"
-PLOTTED_FIELDS = {series.field: f"{PLOTS_ENTITY}/{group.key}/{series.key}" for group in PLOTS for series in group.series}
+PLOTTED_FIELDS = {
+    series.field: f"{PLOTS_ENTITY}/{group.key}/{series.key}" for group in PLOTS for series in group.series
+}
 STATIC_FIELDS = ("station_arclength_m",)  # not per frame: kept in the result document
 PER_FRAME_FIELDS = tuple(f.name for f in fields(History) if f.name not in STATIC_FIELDS)
 

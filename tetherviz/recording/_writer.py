@@ -20,13 +20,13 @@ from ..core.presets import to_toml
 from ..core.result import ManeuverResult, format_summary
 from ..display import (
     ARROW_COLOURS,
-    ORBITER_COLOUR,
-    PROBE_COLOUR,
-    SPRING_COLOUR,
     ARROW_SCALE_GROUP,
     JOINT_COLOUR,
+    ORBITER_COLOUR,
     PLANET_COLOUR,
     PLOTS,
+    PROBE_COLOUR,
+    SPRING_COLOUR,
     TENSION_MEANING,
     TRAJECTORY_AHEAD,
     arrow_kind,
@@ -122,7 +122,10 @@ def overview_markdown(result: ManeuverResult) -> str:
     m = result.maneuver
     atmosphere = m.atmosphere
     shells = _shells(result)
-    scales = ", ".join(f"{group} {scale:.3g} m per N" for group, scale in arrow_scales_m_per_N(result.history, m.tether_length_m).items())
+    scales = ", ".join(
+        f"{group} {scale:.3g} m per N"
+        for group, scale in arrow_scales_m_per_N(result.history, m.tether_length_m).items()
+    )
     rows = "\n".join(f"| `{key}` | {value!r} |" for key, value in m.to_dict().items())
     return (
         f"# {m.name}\n\n{m.description}\n\n"
@@ -138,8 +141,14 @@ def overview_markdown(result: ManeuverResult) -> str:
 
 
 def _log_documents(rec: rr.RecordingStream, result: ManeuverResult) -> None:
-    rec.log(schema.OVERVIEW_ENTITY, rr.TextDocument(overview_markdown(result), media_type=rr.MediaType.MARKDOWN), static=True)
-    rec.log(schema.PARAMETERS_ENTITY, rr.TextDocument(to_toml(result.maneuver), media_type=rr.MediaType.TEXT), static=True)
+    rec.log(
+        schema.OVERVIEW_ENTITY,
+        rr.TextDocument(overview_markdown(result), media_type=rr.MediaType.MARKDOWN),
+        static=True,
+    )
+    rec.log(
+        schema.PARAMETERS_ENTITY, rr.TextDocument(to_toml(result.maneuver), media_type=rr.MediaType.TEXT), static=True
+    )
     rec.log(schema.RESULT_ENTITY, rr.TextDocument(result_document(result), media_type=rr.MediaType.TEXT), static=True)
 
 
@@ -165,15 +174,22 @@ def _log_atmosphere(rec: rr.RecordingStream, result: ManeuverResult) -> None:
     shells = _shells(result)
     rec.log(
         schema.ATMOSPHERE_ENTITY,
-        rr.LineStrips3D([_circle_km(r) for r, _ in shells], colors=[shell_colour(k) for _, k in shells],
-                        radii=rr.Radius.ui_points(1.0)),
+        rr.LineStrips3D(
+            [_circle_km(r) for r, _ in shells],
+            colors=[shell_colour(k) for _, k in shells],
+            radii=rr.Radius.ui_points(1.0),
+        ),
         static=True,
     )
 
 
 def _log_trajectory(rec: rr.RecordingStream, result: ManeuverResult) -> None:
     track = _planar_to_3d(result.history.cm_position_m * KM)
-    rec.log(schema.TRAJECTORY_ENTITY, rr.LineStrips3D([track], colors=[TRAJECTORY_AHEAD], radii=rr.Radius.ui_points(1.0)), static=True)
+    rec.log(
+        schema.TRAJECTORY_ENTITY,
+        rr.LineStrips3D([track], colors=[TRAJECTORY_AHEAD], radii=rr.Radius.ui_points(1.0)),
+        static=True,
+    )
 
 
 def _log_series_styles(rec: rr.RecordingStream, result: ManeuverResult) -> None:
@@ -188,7 +204,9 @@ def _log_series_styles(rec: rr.RecordingStream, result: ManeuverResult) -> None:
                 names, colors = [f"{series.label} {i}" for i in range(1, columns + 1)], series_colours(columns)
             else:
                 names, colors = [series.label], [series.colour]
-            rec.log(schema.PLOTTED_FIELDS[series.field], rr.SeriesLines(names=names, colors=colors, widths=1.5), static=True)
+            rec.log(
+                schema.PLOTTED_FIELDS[series.field], rr.SeriesLines(names=names, colors=colors, widths=1.5), static=True
+            )
 
 
 # Time-varying scene ----------------------------------------------------------------------------
@@ -198,7 +216,9 @@ def _log_local_frame(rec: rr.RecordingStream, time_column: rr.TimeColumn, frame:
     rec.send_columns(
         schema.LOCAL_FRAME,
         indexes=[time_column],
-        columns=rr.Transform3D.columns(translation=_planar_to_3d(frame.centre_m * KM), quaternion=frame.quaternions_xyzw()),
+        columns=rr.Transform3D.columns(
+            translation=_planar_to_3d(frame.centre_m * KM), quaternion=frame.quaternions_xyzw()
+        ),
     )
 
 
@@ -227,7 +247,11 @@ def _log_tether(rec: rr.RecordingStream, time_column: rr.TimeColumn, frame: Loca
         indexes=[time_column],
         columns=rr.Points3D.columns(positions=joints.reshape(-1, 3)).partition([rods + 1] * frames),
     )
-    rec.log(schema.JOINTS_ENTITY, rr.Points3D.from_fields(radii=rr.Radius.ui_points(3.0), colors=[JOINT_COLOUR]), static=True)
+    rec.log(
+        schema.JOINTS_ENTITY,
+        rr.Points3D.from_fields(radii=rr.Radius.ui_points(3.0), colors=[JOINT_COLOUR]),
+        static=True,
+    )
 
 
 def _log_spring(rec: rr.RecordingStream, time_column: rr.TimeColumn, frame: LocalFrame, result: ManeuverResult) -> None:
@@ -237,20 +261,32 @@ def _log_spring(rec: rr.RecordingStream, time_column: rr.TimeColumn, frame: Loca
         return  # locked attachment: the orbiter sits on the last joint
     ends = np.stack([frame.points_km(h.joint_positions_m[:, -1]), frame.points_km(h.orbiter_position_m)], axis=1)
     rec.send_columns(schema.SPRING_ENTITY, indexes=[time_column], columns=rr.LineStrips3D.columns(strips=ends))
-    rec.log(schema.SPRING_ENTITY, rr.LineStrips3D.from_fields(radii=rr.Radius.ui_points(1.5), colors=[SPRING_COLOUR]), static=True)
+    rec.log(
+        schema.SPRING_ENTITY,
+        rr.LineStrips3D.from_fields(radii=rr.Radius.ui_points(1.5), colors=[SPRING_COLOUR]),
+        static=True,
+    )
 
 
-def _log_end_masses(rec: rr.RecordingStream, time_column: rr.TimeColumn, frame: LocalFrame, result: ManeuverResult) -> None:
+def _log_end_masses(
+    rec: rr.RecordingStream, time_column: rr.TimeColumn, frame: LocalFrame, result: ManeuverResult
+) -> None:
     h = result.history
     for entity, positions_m, label, color in (
         (schema.ORBITER_ENTITY, h.orbiter_position_m, "orbiter", ORBITER_COLOUR),
         (schema.PROBE_ENTITY, h.probe_position_m, "probe", PROBE_COLOUR),
     ):
-        rec.send_columns(entity, indexes=[time_column], columns=rr.Points3D.columns(positions=frame.points_km(positions_m)))
-        rec.log(entity, rr.Points3D.from_fields(radii=rr.Radius.ui_points(8.0), colors=[color], labels=[label]), static=True)
+        rec.send_columns(
+            entity, indexes=[time_column], columns=rr.Points3D.columns(positions=frame.points_km(positions_m))
+        )
+        rec.log(
+            entity, rr.Points3D.from_fields(radii=rr.Radius.ui_points(8.0), colors=[color], labels=[label]), static=True
+        )
 
 
-def _log_force_arrows(rec: rr.RecordingStream, time_column: rr.TimeColumn, frame: LocalFrame, result: ManeuverResult) -> None:
+def _log_force_arrows(
+    rec: rr.RecordingStream, time_column: rr.TimeColumn, frame: LocalFrame, result: ManeuverResult
+) -> None:
     """Tension, normal and drag forces on both end masses, drawn from the mass they act on."""
     h = result.history
     scales = arrow_scales_m_per_N(h, result.maneuver.tether_length_m)
@@ -263,9 +299,13 @@ def _log_force_arrows(rec: rr.RecordingStream, time_column: rr.TimeColumn, frame
         rec.send_columns(
             entity,
             indexes=[time_column],
-            columns=rr.Arrows3D.columns(vectors=frame.vectors_km(force * scales[ARROW_SCALE_GROUP[kind]]), origins=origins[end]),
+            columns=rr.Arrows3D.columns(
+                vectors=frame.vectors_km(force * scales[ARROW_SCALE_GROUP[kind]]), origins=origins[end]
+            ),
         )
-        rec.log(entity, rr.Arrows3D.from_fields(colors=[ARROW_COLOURS[kind]], radii=rr.Radius.ui_points(2.0)), static=True)
+        rec.log(
+            entity, rr.Arrows3D.from_fields(colors=[ARROW_COLOURS[kind]], radii=rr.Radius.ui_points(2.0)), static=True
+        )
 
 
 def _log_history(rec: rr.RecordingStream, time_column: rr.TimeColumn, result: ManeuverResult) -> None:

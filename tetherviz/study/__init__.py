@@ -6,27 +6,40 @@ returns a `StudyTable` with one row per case. `corridor` and `monte_carlo` answe
 questions every aerocapture design is judged by.
 """
 
-from ._corridor import CorridorResult, CorridorSweep, corridor, corridor_sweep
-from ._engine import EngineError, StudyProgress, open_engine, run_study
-from ._montecarlo import MonteCarloResult, OutcomeShare, monte_carlo, wilson_interval
-from ._plots import OUTCOME_COLORS, plot_corridor, plot_corridor_sweep, plot_monte_carlo, plot_sweep
-from ._spec import DEFAULT_DISPERSIONS, Axis, Dispersion, StudySpec, load_dispersions, parse_axis
-from ._table import STUDY_OUTCOMES, StudyTable, read_study
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from ._corridor import CorridorResult, CorridorSweep, corridor, corridor_sweep
+    from ._engine import EngineError, StudyProgress, open_engine, run_study
+    from ._montecarlo import MonteCarloResult, OutcomeShare, monte_carlo, wilson_interval
+    from ._plots import (
+        OUTCOME_COLORS,
+        check_sweep_plot,
+        plot_corridor,
+        plot_corridor_sweep,
+        plot_monte_carlo,
+        plot_sweep,
+    )
+    from ._spec import DEFAULT_DISPERSIONS, Axis, Dispersion, StudySpec, load_dispersions, parse_axis
+    from ._table import STUDY_OUTCOMES, StudyTable, read_study
 
 __all__ = [
-    "DEFAULT_DISPERSIONS",
-    "OUTCOME_COLORS",
-    "STUDY_OUTCOMES",
     "Axis",
     "CorridorResult",
     "CorridorSweep",
+    "DEFAULT_DISPERSIONS",
     "Dispersion",
     "EngineError",
     "MonteCarloResult",
+    "OUTCOME_COLORS",
     "OutcomeShare",
+    "STUDY_OUTCOMES",
     "StudyProgress",
     "StudySpec",
     "StudyTable",
+    "check_sweep_plot",
     "corridor",
     "corridor_sweep",
     "load_dispersions",
@@ -41,3 +54,42 @@ __all__ = [
     "run_study",
     "wilson_interval",
 ]
+
+# matplotlib and dask take a second to import: load each part on first use, not with every command
+_LAZY = {
+    "Axis": "_spec",
+    "CorridorResult": "_corridor",
+    "CorridorSweep": "_corridor",
+    "DEFAULT_DISPERSIONS": "_spec",
+    "Dispersion": "_spec",
+    "EngineError": "_engine",
+    "MonteCarloResult": "_montecarlo",
+    "OUTCOME_COLORS": "_plots",
+    "OutcomeShare": "_montecarlo",
+    "STUDY_OUTCOMES": "_table",
+    "StudyProgress": "_engine",
+    "StudySpec": "_spec",
+    "StudyTable": "_table",
+    "check_sweep_plot": "_plots",
+    "corridor": "_corridor",
+    "corridor_sweep": "_corridor",
+    "load_dispersions": "_spec",
+    "monte_carlo": "_montecarlo",
+    "open_engine": "_engine",
+    "parse_axis": "_spec",
+    "plot_corridor": "_plots",
+    "plot_corridor_sweep": "_plots",
+    "plot_monte_carlo": "_plots",
+    "plot_sweep": "_plots",
+    "read_study": "_table",
+    "run_study": "_engine",
+    "wilson_interval": "_montecarlo",
+}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        from importlib import import_module
+
+        return getattr(import_module(f".{_LAZY[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -65,16 +65,23 @@ class PublishedRigid:
 
     def maneuver_fields(self) -> dict:
         """The row as `Maneuver` fields (SI units); alpha0 is not published and is found by trim."""
-        return dict(planet=self.planet, v_inf_m_s=self.v_inf_m_s, probe_area_m2=self.probe_area_m2,
-                    tether_length_m=self.tether_length_m, tether_diameter_m=self.tether_diameter_m,
-                    spin_rate_rad_s=self.spin_rad_s, periapsis_radius_m=self.periapsis_radius_m,
-                    clearance_target_m=self.clearance_target_m)
+        return dict(
+            planet=self.planet,
+            v_inf_m_s=self.v_inf_m_s,
+            probe_area_m2=self.probe_area_m2,
+            tether_length_m=self.tether_length_m,
+            tether_diameter_m=self.tether_diameter_m,
+            spin_rate_rad_s=self.spin_rad_s,
+            periapsis_radius_m=self.periapsis_radius_m,
+            clearance_target_m=self.clearance_target_m,
+        )
 
 
 def _row(planet, area, clearance, length, diameter, mass, spin, periapsis, alpha_min, dv, propellant):
     v_inf = {"Mars": 2.649, "Jupiter": 5.643}[planet]
-    return PublishedRigid(planet, area, clearance, v_inf, length, diameter, mass, spin, periapsis, alpha_min, dv,
-                          propellant)
+    return PublishedRigid(
+        planet, area, clearance, v_inf, length, diameter, mass, spin, periapsis, alpha_min, dv, propellant
+    )
 
 
 PUBLISHED_RIGID = {  # case: body, probe area (m^2), Delta_h_t (km), l (km), d (mm), m_t (kg), Omega (rad/s),
@@ -89,7 +96,7 @@ PUBLISHED_FLEXIBLE_FLIGHT = {  # the published rigid optimum flown with the flex
     "mars-matched": "tension rises slightly; e_f shifts slightly; rod angles indistinguishable (no bending)",
     "mars-unmatched": "tension rises slightly; e_f shifts slightly; visible bending during the pass, gone afterwards",
     "jupiter-matched": "larger tension; large normal forces at the orbiter, much smaller at the probe; "
-                       "small bending with small oscillations left after the pass",
+    "small bending with small oscillations left after the pass",
     "jupiter-unmatched": "large bending; tether forces up by more than 100 %; target eccentricity missed",
 }
 
@@ -98,5 +105,5 @@ PUBLISHED_FLEXIBLE_OPTIMUM = {  # the flexible minimum-mass optimisation, 3 rods
     "mars-unmatched": "close to the rigid optimum, mass increase larger than for the matched probe",
     "jupiter-matched": "higher spin, noticeably larger mass increase",
     "jupiter-unmatched": "turns into an inclined-like maneuver (peak tension at closest approach, alpha_min > 0), "
-                         "bending and orbiter normal forces much reduced",
+    "bending and orbiter normal forces much reduced",
 }

@@ -44,8 +44,11 @@ PARTS = (
 
 def away_from_optimum(m: Maneuver) -> Maneuver:
     """Issue 3's start: length -15 %, spin +15 %, periapsis +5 km (alpha0 is trimmed by optimize)."""
-    return m.replace(tether_length_m=0.85 * m.tether_length_m, spin_rate_rad_s=1.15 * m.spin_rate_rad_s,
-                     periapsis_radius_m=m.periapsis_radius_m + 5e3)
+    return m.replace(
+        tether_length_m=0.85 * m.tether_length_m,
+        spin_rate_rad_s=1.15 * m.spin_rate_rad_s,
+        periapsis_radius_m=m.periapsis_radius_m + 5e3,
+    )
 
 
 def bending(result: ManeuverResult) -> dict:
@@ -55,9 +58,9 @@ def bending(result: ManeuverResult) -> dict:
     q = h.dynamic_pressure_at_probe_Pa
     in_pass = np.flatnonzero(q >= PASS_FRACTION * q.max())
     first, last = in_pass[0], in_pass[-1]
-    after = spread[last + 1:]
+    after = spread[last + 1 :]
     return {
-        "during_deg": float(spread[first:last + 1].max()),
+        "during_deg": float(spread[first : last + 1].max()),
         "after_deg": float(after.max()) if after.size else 0.0,
         "pass_s": (float(h.time_s[first]), float(h.time_s[last])),
     }
@@ -166,12 +169,16 @@ def reproduce(log: Callable[[str], None] | None = None) -> Reproduction:
     started = time.perf_counter()
     system = part(PARTS[0], lambda: build_system(_flexible(published["mars-matched"], 3)))  # settings, no flight
     rigid = part(PARTS[1], lambda: {name: simulate(m) for name, m in published.items()})
-    optima = part(PARTS[2], lambda: {name: optimize(away_from_optimum(m), model="rigid")
-                                     for name, m in published.items()})
+    optima = part(
+        PARTS[2], lambda: {name: optimize(away_from_optimum(m), model="rigid") for name, m in published.items()}
+    )
 
     def flexible_study():
-        flights = {(name, rods, spring): simulate(_flexible(m, rods, spring))
-                   for name, m in published.items() for rods, spring in FLEXIBLE_VARIANTS}
+        flights = {
+            (name, rods, spring): simulate(_flexible(m, rods, spring))
+            for name, m in published.items()
+            for rods, spring in FLEXIBLE_VARIANTS
+        }
         mm = flight_row(rigid["mars-matched"], flights["mars-matched", 3, "unstretched"])
         return flights, _alpha0_equivalent_deg(published["mars-matched"], mm["e_flexible"] - mm["e_rigid"])
 
@@ -179,10 +186,18 @@ def reproduce(log: Callable[[str], None] | None = None) -> Reproduction:
     found, failures = part(PARTS[4], lambda: _flexible_optimisation(published, optima))
     corridors = part(PARTS[5], lambda: _corridors(published, optima, found))
     return Reproduction(
-        published=published, gauss_points_per_rod=len(system.nodes),
-        spring_time_constant_s=system.spring_time_constant_s, rigid_flights=rigid, rigid_optima=optima,
-        flexible_flights=flights, alpha0_equivalent_deg=alpha0_equivalent, flexible_optima=found,
-        corridors=corridors, failures=failures, part_times_s=times, elapsed_s=time.perf_counter() - started,
+        published=published,
+        gauss_points_per_rod=len(system.nodes),
+        spring_time_constant_s=system.spring_time_constant_s,
+        rigid_flights=rigid,
+        rigid_optima=optima,
+        flexible_flights=flights,
+        alpha0_equivalent_deg=alpha0_equivalent,
+        flexible_optima=found,
+        corridors=corridors,
+        failures=failures,
+        part_times_s=times,
+        elapsed_s=time.perf_counter() - started,
     )
 
 
@@ -199,15 +214,39 @@ def _settings(r: Reproduction) -> list[str]:
     rows = []
     for name, m in r.published.items():
         atm = m.body.atmosphere
-        rows.append([name, m.planet, f"{m.body.radius_m / 1e3:,.1f}", f"{m.body.mu_m3_s2 / 1e9:,.2f}",
-                     f"{atm.scale_height_m / 1e3:.1f}", f"{atm.density_ref_kg_m3:.3g}",
-                     f"{atm.radius_ref_m / 1e3:,.1f}",
-                     f"{m.v_inf / 1e3:.3f}", f"{m.probe_area_m2:g}", f"{m.clearance_target_m / 1e3:.1f}"])
+        rows.append(
+            [
+                name,
+                m.planet,
+                f"{m.body.radius_m / 1e3:,.1f}",
+                f"{m.body.mu_m3_s2 / 1e9:,.2f}",
+                f"{atm.scale_height_m / 1e3:.1f}",
+                f"{atm.density_ref_kg_m3:.3g}",
+                f"{atm.radius_ref_m / 1e3:,.1f}",
+                f"{m.v_inf / 1e3:.3f}",
+                f"{m.probe_area_m2:g}",
+                f"{m.clearance_target_m / 1e3:.1f}",
+            ]
+        )
     mars = r.published["mars-matched"]
     return [
-        "Constants of the planets and their atmospheres (atmospheres calibrated to the published rigid optima):", "",
-        *_table(["case", "body", "R (km)", "mu (km^3/s^2)", "H (km)", "rho_ref (kg/m^3)", "r_ref (km)",
-                 "v_inf (km/s)", "probe area (m^2)", "clearance target (km)"], rows),
+        "Constants of the planets and their atmospheres (atmospheres calibrated to the published rigid optima):",
+        "",
+        *_table(
+            [
+                "case",
+                "body",
+                "R (km)",
+                "mu (km^3/s^2)",
+                "H (km)",
+                "rho_ref (kg/m^3)",
+                "r_ref (km)",
+                "v_inf (km/s)",
+                "probe area (m^2)",
+                "clearance target (km)",
+            ],
+            rows,
+        ),
         "",
         f"- graphite tether: sigma_u 3.6 GPa, 1800 kg/m^3, E 240 GPa; m_o = m_p = 1000 kg; C_D = 2; "
         f"e_t = {mars.target_eccentricity}; start {mars.start_before_periapsis_s:g} s "
@@ -227,23 +266,48 @@ def _rigid_check(r: Reproduction) -> list[str]:
     for name in r.published:
         p = PUBLISHED_RIGID[name]
         s = r.rigid_flights[name].summary
-        rows.append([name, f"{p.mass_kg:g} / {s.tether_mass_kg:.1f}", f"{s.max_tension_N / s.breaking_load_N:.3f}",
-                     f"{p.alpha_min_deg:g} / {s.alpha_min_deg:.2f}", f"{s.e_final:.7f}",
-                     f"{s.clearance_m / 1e3:.2f}", f"{s.min_tension_N:.0f}",
-                     f"{p.delta_v_km_s:g} / {s.delta_v_m_s / 1e3:.2f}",
-                     f"{p.propellant_kg:g} / {s.propellant_mass_kg:.0f}"])
+        rows.append(
+            [
+                name,
+                f"{p.mass_kg:g} / {s.tether_mass_kg:.1f}",
+                f"{s.max_tension_N / s.breaking_load_N:.3f}",
+                f"{p.alpha_min_deg:g} / {s.alpha_min_deg:.2f}",
+                f"{s.e_final:.7f}",
+                f"{s.clearance_m / 1e3:.2f}",
+                f"{s.min_tension_N:.0f}",
+                f"{p.delta_v_km_s:g} / {s.delta_v_m_s / 1e3:.2f}",
+                f"{p.propellant_kg:g} / {s.propellant_mass_kg:.0f}",
+            ]
+        )
     broken = [name for name, flight in r.rigid_flights.items() if flight.summary.outcome == "break"]
     return [
         "The published rigid optima flown with the rigid model, alpha0 trimmed (presets under `presets/`). "
-        "Cells are *published / reproduced*.", "",
-        *_table(["case", "m_t (kg)", "F_max / (sigma_u A)", "alpha_min (deg)", "e_f", "clearance (km)", "T_min (N)",
-                 "dV (km/s)", "m_prop (kg)"], rows),
+        "Cells are *published / reproduced*.",
+        "",
+        *_table(
+            [
+                "case",
+                "m_t (kg)",
+                "F_max / (sigma_u A)",
+                "alpha_min (deg)",
+                "e_f",
+                "clearance (km)",
+                "T_min (N)",
+                "dV (km/s)",
+                "m_prop (kg)",
+            ],
+            rows,
+        ),
         "",
         "F_max is within a few per cent of the breaking load of the tabulated diameter, as the calibration of the "
         "atmospheres intends. "
-        + (f"The tabulated diameters are rounded: flown as tabulated, {', '.join(broken)} "
-           f"{'exceeds its' if len(broken) == 1 else 'exceed their'} breaking load (outcome break); "
-           "the optimiser of part 2 sizes every tether to its load. " if broken else "")
+        + (
+            f"The tabulated diameters are rounded: flown as tabulated, {', '.join(broken)} "
+            f"{'exceeds its' if len(broken) == 1 else 'exceed their'} breaking load (outcome break); "
+            "the optimiser of part 2 sizes every tether to its load. "
+            if broken
+            else ""
+        )
         + "Mars unmatched flies 100 m under its 12.4 km clearance target, so the optimiser must move off it.",
     ]
 
@@ -253,23 +317,47 @@ def _rigid_optimisation(r: Reproduction) -> list[str]:
     for name, opt in r.rigid_optima.items():
         p = PUBLISHED_RIGID[name]
         s, o = opt.result.summary, opt.maneuver
-        rows.append([
-            name, f"{p.mass_kg:g} / **{s.tether_mass_kg:.1f}** ({100 * (s.tether_mass_kg / p.mass_kg - 1):+.1f} %)",
-            f"{p.length_km:g} / {o.tether_length_m / 1e3:.2f}", f"{p.diameter_mm:g} / {o.tether_diameter_m * 1e3:.3f}",
-            f"{p.spin_rad_s:.3g} / {o.spin_rate_rad_s:.3g}", f"{p.periapsis_km:,} / {o.periapsis_radius_m / 1e3:,.2f}",
-            f"{p.alpha_min_deg:g} / {s.alpha_min_deg:.2f}", opt.kind,
-            f"{abs(s.e_final - o.target_eccentricity):.0e}", f"{s.clearance_m / 1e3:.3f}", f"{s.min_tension_N:.1f}",
-            f"{opt.message}; {opt.evaluations} points, {opt.simulations} flights, {opt.elapsed_s:.1f} s",
-        ])
+        rows.append(
+            [
+                name,
+                f"{p.mass_kg:g} / **{s.tether_mass_kg:.1f}** ({100 * (s.tether_mass_kg / p.mass_kg - 1):+.1f} %)",
+                f"{p.length_km:g} / {o.tether_length_m / 1e3:.2f}",
+                f"{p.diameter_mm:g} / {o.tether_diameter_m * 1e3:.3f}",
+                f"{p.spin_rad_s:.3g} / {o.spin_rate_rad_s:.3g}",
+                f"{p.periapsis_km:,} / {o.periapsis_radius_m / 1e3:,.2f}",
+                f"{p.alpha_min_deg:g} / {s.alpha_min_deg:.2f}",
+                opt.kind,
+                f"{abs(s.e_final - o.target_eccentricity):.0e}",
+                f"{s.clearance_m / 1e3:.3f}",
+                f"{s.min_tension_N:.1f}",
+                f"{opt.message}; {opt.evaluations} points, {opt.simulations} flights, {opt.elapsed_s:.1f} s",
+            ]
+        )
     spreads = []
     for name, opt in r.rigid_optima.items():
         masses = [run.best.mass_kg for run in opt.runs if run.best is not None]
         spreads.append(f"{name} {100 * (max(masses) / min(masses) - 1):.1f} % ({len(masses)} starts)")
     return [
         "Started away from each published optimum (length -15 %, spin +15 %, periapsis +5 km, alpha0 by trim). "
-        "Cells are *published / reproduced*.", "",
-        *_table(["case", "m_t (kg)", "l (km)", "d (mm)", "spin (rad/s)", "R_p (km)", "alpha_min (deg)", "kind",
-                 "abs(e_f - e_t)", "clearance (km)", "T_min (N)", "run"], rows),
+        "Cells are *published / reproduced*.",
+        "",
+        *_table(
+            [
+                "case",
+                "m_t (kg)",
+                "l (km)",
+                "d (mm)",
+                "spin (rad/s)",
+                "R_p (km)",
+                "alpha_min (deg)",
+                "kind",
+                "abs(e_f - e_t)",
+                "clearance (km)",
+                "T_min (N)",
+                "run",
+            ],
+            rows,
+        ),
         "",
         "Every case reaches the published kind of maneuver (Mars inclined, Jupiter vertical dumbbell) within 10 % "
         "of the published mass with the constraints met. The Mars masses come out below the published ones: the "
@@ -289,14 +377,26 @@ def _outcome(row: dict) -> str:
 
 
 def _fmt_flight(row: dict) -> list:
-    return [f"{row['f_max_change_pct']:+.1f} %", f"{row['e_flexible']:.6f} ({row['e_flexible'] - row['e_rigid']:+.1e})",
-            f"{row['bending_during_deg']:.2f} / {row['bending_after_deg']:.2f}",
-            f"{row['normal_orbiter_N']:.0f} / {row['normal_probe_N']:.0f}", f"{row['t_min_N']:.0f}",
-            f"{row['spin_before_N']:.0f} / {row['spin_after_N']:.0f}", _outcome(row)]
+    return [
+        f"{row['f_max_change_pct']:+.1f} %",
+        f"{row['e_flexible']:.6f} ({row['e_flexible'] - row['e_rigid']:+.1e})",
+        f"{row['bending_during_deg']:.2f} / {row['bending_after_deg']:.2f}",
+        f"{row['normal_orbiter_N']:.0f} / {row['normal_probe_N']:.0f}",
+        f"{row['t_min_N']:.0f}",
+        f"{row['spin_before_N']:.0f} / {row['spin_after_N']:.0f}",
+        _outcome(row),
+    ]
 
 
-FLIGHT_HEADER = ["F_max change", "e_f (shift)", "bending during / after (deg)", "max normal orbiter / probe (N)",
-                 "T_min (N)", "spin tension before / after (N)", "outcome"]
+FLIGHT_HEADER = [
+    "F_max change",
+    "e_f (shift)",
+    "bending during / after (deg)",
+    "max normal orbiter / probe (N)",
+    "T_min (N)",
+    "spin tension before / after (N)",
+    "outcome",
+]
 
 
 def _flexible_study(r: Reproduction) -> list[str]:
@@ -315,8 +415,11 @@ def _flexible_study(r: Reproduction) -> list[str]:
     mars_shift = max(abs(row["e_flexible"] - row["e_rigid"]) for row in (mm, mu))
     flex_spin = {n: row["spin_after_N"] / row["spin_before_N"] - 1.0 for n, row in f.items()}
     pre = {n: flights[n, 3, "prestretched"] for n in published}
-    mars_unstretched = ("both Mars cases end with e_f > 1" if mm["e_flexible"] > 1 and mu["e_flexible"] > 1 else
-                        f"they end at {mm['e_flexible']:.5f} and {mu['e_flexible']:.5f}")
+    mars_unstretched = (
+        "both Mars cases end with e_f > 1"
+        if mm["e_flexible"] > 1 and mu["e_flexible"] > 1
+        else f"they end at {mm['e_flexible']:.5f} and {mu['e_flexible']:.5f}"
+    )
 
     def pct(values: dict) -> str:
         return ", ".join(f"{n} {100 * v:+.0f} %" for n, v in values.items())
@@ -330,13 +433,16 @@ def _flexible_study(r: Reproduction) -> list[str]:
         "Each published rigid optimum (the presets, sized for the rigid model) flown with the flexible tether, "
         f"3 rods, spring unstretched. Bending = largest spread of the rod angles, during the pass (probe dynamic "
         f"pressure above {100 * PASS_FRACTION:g} % of its peak) and after it. Normal forces exclude the spring "
-        "start-up transient.", "",
+        "start-up transient.",
+        "",
         *_table(["case", *FLIGHT_HEADER, "published"], rows),
         "",
-        "### Spring start and number of rods", "",
+        "### Spring start and number of rods",
+        "",
         *_table(["case", "N", "spring start", *FLIGHT_HEADER], variant_rows),
         "",
-        "### Beside the published statements", "",
+        "### Beside the published statements",
+        "",
         f"- **Spin matching** (published: spin tension about equal before and after). Change after/before: rigid "
         f"{pct(rigid_spin)}; flexible 3 rods {pct(flex_spin)}. About equal for the rigid optima, as published; "
         "the flexible tether leaves the pass with a somewhat different spin tension (and, at Jupiter, with "
@@ -396,27 +502,52 @@ def _flexible_optimisation_report(r: Reproduction) -> list[str]:
             s, o = opt.result.summary, opt.maneuver
             bend = bending(opt.result)
             spin_change = 100 * (o.spin_rate_rad_s / optima[name].maneuver.spin_rate_rad_s - 1)
-            rows.append([
-                name, label, f"**{s.tether_mass_kg:.1f}**", f"{100 * (s.tether_mass_kg / rigid - 1):+.1f} % / "
-                f"{100 * (s.tether_mass_kg / published_rigid - 1):+.1f} %",
-                f"{o.spin_rate_rad_s:.4g} ({spin_change:+.0f} %)",
-                f"{o.periapsis_radius_m / 1e3:,.2f}", f"{o.tether_length_m / 1e3:.2f}",
-                f"{s.alpha_min_deg:.2f} ({maneuver_kind(s.alpha_min_deg)})",
-                f"{bend['during_deg']:.1f} / {bend['after_deg']:.1f}",
-                f"{s.max_normal_at_orbiter_N:.0f}", f"{s.tether_mass_kg:.0f} vs {s.propellant_mass_kg:.0f}",
-                f"{opt.message}; {opt.evaluations} points, {opt.elapsed_s:.0f} s",
-                PUBLISHED_FLEXIBLE_OPTIMUM[name] if rods == 3 else "",
-            ])
+            rows.append(
+                [
+                    name,
+                    label,
+                    f"**{s.tether_mass_kg:.1f}**",
+                    f"{100 * (s.tether_mass_kg / rigid - 1):+.1f} % / "
+                    f"{100 * (s.tether_mass_kg / published_rigid - 1):+.1f} %",
+                    f"{o.spin_rate_rad_s:.4g} ({spin_change:+.0f} %)",
+                    f"{o.periapsis_radius_m / 1e3:,.2f}",
+                    f"{o.tether_length_m / 1e3:.2f}",
+                    f"{s.alpha_min_deg:.2f} ({maneuver_kind(s.alpha_min_deg)})",
+                    f"{bend['during_deg']:.1f} / {bend['after_deg']:.1f}",
+                    f"{s.max_normal_at_orbiter_N:.0f}",
+                    f"{s.tether_mass_kg:.0f} vs {s.propellant_mass_kg:.0f}",
+                    f"{opt.message}; {opt.evaluations} points, {opt.elapsed_s:.0f} s",
+                    PUBLISHED_FLEXIBLE_OPTIMUM[name] if rods == 3 else "",
+                ]
+            )
     lines = [
         "Flexible optimisation (spring unstretched, T_min leaving out the spring's start-up transient as "
         "`docs/model.md` says), started "
         "from our rigid optimum of part 2; the 10-rod run starts from the 3-rod optimum (one start) to show whether "
         "3 rods are enough. Increase: over our rigid optimum / over the published rigid mass. Spin change: over our "
-        "rigid optimum.", "",
-        *_table(["case", "N", "m_t (kg)", "increase", "spin (rad/s)", "R_p (km)", "l (km)", "alpha_min (deg)",
-                 "bending during / after (deg)", "max normal orbiter (N)", "tether vs propellant (kg)", "run",
-                 "published"], rows),
-        "", "### Beside the published statements", "",
+        "rigid optimum.",
+        "",
+        *_table(
+            [
+                "case",
+                "N",
+                "m_t (kg)",
+                "increase",
+                "spin (rad/s)",
+                "R_p (km)",
+                "l (km)",
+                "alpha_min (deg)",
+                "bending during / after (deg)",
+                "max normal orbiter (N)",
+                "tether vs propellant (kg)",
+                "run",
+                "published",
+            ],
+            rows,
+        ),
+        "",
+        "### Beside the published statements",
+        "",
     ]
     if r.failures:
         return lines + ["- Some optimisations failed (see the table); no comparison for them."]
@@ -432,8 +563,9 @@ def _flexible_optimisation_report(r: Reproduction) -> list[str]:
     worst = max(published, key=lambda n: abs(increase(n, 10) - increase(n)))
     n_change = abs(increase(worst, 10) - increase(worst))
     others_change = max(abs(increase(n, 10) - increase(n)) for n in published if n != worst)
-    lightest_margin = min(found[n, 3].result.summary.propellant_mass_kg / found[n, 3].result.summary.tether_mass_kg
-                          for n in published)
+    lightest_margin = min(
+        found[n, 3].result.summary.propellant_mass_kg / found[n, 3].result.summary.tether_mass_kg for n in published
+    )
     return lines + [
         "- **Mars** (published: close to rigid, small increase, larger for unmatched). Increase "
         f"{increase('mars-matched'):+.1f} % "
@@ -445,10 +577,14 @@ def _flexible_optimisation_report(r: Reproduction) -> list[str]:
         f"- **Jupiter matched** (published: higher spin, noticeably larger mass increase). Increase "
         f"{increase('jupiter-matched'):+.1f} %, far above Mars: reproduced. "
         f"Spin {spin_change('jupiter-matched'):+.1f} %: "
-        "the published higher spin is " + ("reproduced at 3 rods." if spin_change("jupiter-matched") > 0.5 else
-        "not reproduced at 3 rods, where the optimum instead tilts the dumbbell to alpha_min "
-        f"{found['jupiter-matched', 3].result.summary.alpha_min_deg:.1f} deg; at 10 rods the spin is "
-        f"{spin_change('jupiter-matched', 10):+.1f} % (see the last point)."),
+        "the published higher spin is "
+        + (
+            "reproduced at 3 rods."
+            if spin_change("jupiter-matched") > 0.5
+            else "not reproduced at 3 rods, where the optimum instead tilts the dumbbell to alpha_min "
+            f"{found['jupiter-matched', 3].result.summary.alpha_min_deg:.1f} deg; at 10 rods the spin is "
+            f"{spin_change('jupiter-matched', 10):+.1f} % (see the last point)."
+        ),
         f"- **Jupiter unmatched** (published: becomes inclined-like, alpha_min > 0, bending and orbiter normal forces "
         f"much reduced). alpha_min {ju.result.summary.alpha_min_deg:.2f} deg (rigid optimum "
         f"{optima['jupiter-unmatched'].result.summary.alpha_min_deg:.2f} deg), "
@@ -478,36 +614,62 @@ def _corridor_report(r: Reproduction) -> list[str]:
         if c.lower_edge_m is None:
             rows.append([name, design, f"{here / 1e3:,.3f}", "none", "", f"{c.lower_cause} / {c.upper_cause}"])
             continue
-        rows.append([name, design, f"{here / 1e3:,.3f}",
-                     f"{c.lower_edge_m / 1e3:,.3f} to {c.upper_edge_m / 1e3:,.3f}", f"{c.width_m:,.0f}",
-                     f"{c.lower_cause} / {c.upper_cause}"])
+        rows.append(
+            [
+                name,
+                design,
+                f"{here / 1e3:,.3f}",
+                f"{c.lower_edge_m / 1e3:,.3f} to {c.upper_edge_m / 1e3:,.3f}",
+                f"{c.width_m:,.0f}",
+                f"{c.lower_cause} / {c.upper_cause}",
+            ]
+        )
     optimised = [c for (_, design), c in r.corridors.items() if design != CORRIDOR_DESIGNS[0]]
     widest = max((c.width_m for c in optimised), default=0.0)
     broken_below = sum(c.lower_cause == "break" for c in optimised)
     escape_above = sum(c.upper_cause == "escape" for c in optimised)
     tolerance = max((c.tolerance_m for c in r.corridors.values()), default=10.0)
-    none_published = [name for (name, design), c in r.corridors.items()
-                      if design == CORRIDOR_DESIGNS[0] and c.lower_edge_m is None]
+    none_published = [
+        name for (name, design), c in r.corridors.items() if design == CORRIDOR_DESIGNS[0] and c.lower_edge_m is None
+    ]
     return [
         "The band of periapsis radii in which each design captures with no break, compression or surface impact "
         "(`tetherviz corridor`: everything but the periapsis radius flown as designed, alpha0 not re-trimmed; "
         f"edges found to {tolerance:g} m by a scan, then bisection). Causes: what happens just below the lower "
-        "edge / just above the upper one.", "",
+        "edge / just above the upper one.",
+        "",
         *_table(["case", "design", "design R_p (km)", "corridor R_p (km)", "width (m)", "below / above"], rows),
         "",
         f"- The optimised designs (sized to F_max = sigma_u A with no safety factor, trimmed to e_t): the widest "
         f"corridor is {widest:,.0f} m; {broken_below} of {len(optimised)} break just below their lower edge and "
         f"{escape_above} of {len(optimised)} escape just above their upper edge"
-        + (": a minimum-mass tether has no strength margin, so a deeper pass breaks it and a shallower one "
-           "escapes." if optimised and broken_below == escape_above == len(optimised) else "."),
+        + (
+            ": a minimum-mass tether has no strength margin, so a deeper pass breaks it and a shallower one escapes."
+            if optimised and broken_below == escape_above == len(optimised)
+            else "."
+        ),
         f"- Published diameters flown as tabulated: {', '.join(none_published) or 'none'} "
         f"{'have' if len(none_published) != 1 else 'has'} no corridor at all (over the breaking load wherever "
-        "they capture, part 1)." if none_published else "- Every published design flown as tabulated has a corridor.",
+        "they capture, part 1)."
+        if none_published
+        else "- Every published design flown as tabulated has a corridor.",
     ]
 
 
-_SECTIONS = dict(zip(PARTS, (_settings, _rigid_check, _rigid_optimisation, _flexible_study,
-                             _flexible_optimisation_report, _corridor_report), strict=True))
+_SECTIONS = dict(
+    zip(
+        PARTS,
+        (
+            _settings,
+            _rigid_check,
+            _rigid_optimisation,
+            _flexible_study,
+            _flexible_optimisation_report,
+            _corridor_report,
+        ),
+        strict=True,
+    )
+)
 
 
 def report_markdown(reproduction: Reproduction) -> str:
@@ -521,7 +683,9 @@ def report_markdown(reproduction: Reproduction) -> str:
         f"Published values are those of *{TITLE}* (stored in `tetherviz/study/published.py`); every reproduced "
         "value is computed by this run, with no model parameter tuned to a published number.",
         "",
-        "| part | time (s) |", "|---|---|", *[f"| {k} | {v:.1f} |" for k, v in r.part_times_s.items()],
+        "| part | time (s) |",
+        "|---|---|",
+        *[f"| {k} | {v:.1f} |" for k, v in r.part_times_s.items()],
         "",
     ]
     for title, section in _SECTIONS.items():
