@@ -14,7 +14,11 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
-TESTS = ["tests/explorer/test_screenshots.py", "tests/recording/test_web_viewer.py"]
+TESTS = [
+    "tests/explorer/test_screenshots.py",
+    "tests/explorer/test_study_panel.py::test_study_tab_in_the_browser_shows_the_odds",
+    "tests/recording/test_web_viewer.py",
+]
 
 if __name__ == "__main__":
     env = {**os.environ, "TETHERVIZ_SCREENSHOTS": str(ROOT / "docs" / "screenshots")}

@@ -69,10 +69,12 @@ def test_a_study_can_be_cancelled_and_keeps_what_it_flew(app):
 
 
 @pytest.mark.browser
-def test_study_tab_in_the_browser_shows_the_odds(app, page):
+def test_study_tab_in_the_browser_shows_the_odds(app, page, screenshot_dir):
     open_explorer(page, app)
     page.get_by_role("tab", name="Study").click()
     page.get_by_role("button", name="Monte Carlo (500 cases)").click()
     page.wait_for_selector("text=/500 dispersed maneuvers/", timeout=180_000)
     assert page.locator("text=/95 % interval/").count() >= 1
     page.wait_for_function("() => [...document.images].some(i => i.naturalWidth > 200)", timeout=30_000)
+    page.wait_for_timeout(2000)  # software WebGL: let the scene behind the panel paint
+    page.screenshot(path=str(screenshot_dir / "explorer-study.png"))
