@@ -1,14 +1,29 @@
-"""What every command shares: the maneuver arguments, one-line errors, JSON output."""
+"""What every command shares: the maneuver arguments, one-line errors, JSON output, output files
+(checked before the work, one overwrite rule), Ctrl-C, progress, and exit codes.
+
+Exit codes: 0 ran; 2 bad input (nothing flown, nothing written); 3 with --check, when the
+outcome is not a capture; 130 interrupted (what was kept is said, and marked partial).
+"""
 
 from __future__ import annotations
 
 import json
 import math
+import os
+import sys
+import threading
+import time
+from pathlib import Path
 
-from ..core.errors import TetherVizError
+from ..core.errors import ParameterError, TetherVizError
+from ..core.files import atomic_write, check_target
 from ..core.params import Maneuver, apply_overrides
 from ..core.presets import load_preset
+from ..core.result import BREAK_TOLERANCE, rods_text
 from ..design.model import with_rods
+
+EXIT_OK, EXIT_BAD_INPUT, EXIT_NOT_CAPTURED, EXIT_INTERRUPTED = 0, 2, 3, 130
+STDOUT = "-"
 
 JSON_KEYS = (
     "outcome",
@@ -41,13 +56,162 @@ class CommandError(TetherVizError):
     """An error to print as one line (no traceback)."""
 
 
-def add_maneuver_arguments(parser, rods: bool = True) -> None:
-    """PRESET, --rods N, --set KEY=VALUE and --json: the arguments of every command that flies a maneuver."""
-    parser.add_argument("preset", help="preset file or name (see presets/)")
+class CommandInterrupted(KeyboardInterrupt):
+    """Ctrl-C, caught by a command that says what it kept (`kept`); main() prints it and exits 130."""
+
+    def __init__(self, kept: str):
+        super().__init__(kept)
+        self.kept = kept
+
+
+# --- arguments --------------------------------------------------------------------------------------------------
+
+
+def add_maneuver_arguments(parser, rods: bool = True, check: bool = True) -> None:
+    """PRESET, --rods N, --set KEY=VALUE, --json and --check: the arguments of every command that flies a maneuver."""
+    parser.add_argument("preset", help="preset file or name (`tetherviz presets` lists them)")
     if rods:
         parser.add_argument("--rods", type=int, help="number of rods (> 1 selects the flexible model)")
     parser.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a preset field (repeatable)")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
+    if check:
+        add_check_argument(parser)
+
+
+def add_check_argument(parser) -> None:
+    parser.add_argument(
+        "--check", action="store_true", help="exit with status 3 when the outcome is not a capture (for scripts)"
+    )
+
+
+def add_output(parser, *flags: str, metavar: str, help: str, stdout: bool = False, **options) -> None:
+    """An argument naming a file the command writes. Every such file is checked before the work starts
+    (folder exists and is writable; an existing file only with --force), by main() for every command."""
+    action = parser.add_argument(
+        *flags, metavar=metavar, help=help + (" ('-': standard output)" if stdout else ""), **options
+    )
+    parser.set_defaults(
+        _outputs=[*(parser.get_default("_outputs") or []), (action.option_strings[0], action.dest, stdout)]
+    )
+    if not any(a.dest == "force" for a in parser._actions):
+        parser.add_argument("--force", action="store_true", help="replace output files that already exist")
+
+
+def check_outputs(args) -> None:
+    """Fail before any work when a result could not be written (the same words for every command)."""
+    seen: dict[str, str] = {}
+    for flag, dest, stdout in getattr(args, "_outputs", ()):
+        path = getattr(args, dest, None)
+        if path is None:
+            continue
+        if path == STDOUT:
+            if not stdout:
+                raise CommandError(f"{flag}: cannot write this file to standard output; give a file name")
+            if getattr(args, "json", False):
+                raise CommandError(f"{flag} - and --json both write to standard output; give {flag} a file name")
+        else:
+            check_target(path, force=getattr(args, "force", False))
+        key = path if path == STDOUT else str(Path(path).resolve())
+        if key in seen:
+            raise CommandError(f"{seen[key]} and {flag} name the same file {path!r}")
+        seen[key] = flag
+
+
+def write_output(path: str, text: str) -> str:
+    """Write a checked output: whole or not at all, or to standard output for '-'. Returns where it went."""
+    if path == STDOUT:
+        sys.stdout.write(text)
+        sys.stdout.flush()
+        return "standard output"
+    atomic_write(path, text)
+    return str(path)
+
+
+def check_count(flag: str, value, least: float = 1, whole: bool = True) -> None:
+    """An option that counts or measures something: checked like a preset field, before any work."""
+    if value is None:
+        return
+    if whole:
+        if value < least:
+            raise ParameterError(
+                flag, f"{value} is outside the allowed range: expected a whole number of at least {least}"
+            )
+    elif not (math.isfinite(value) and value > least):
+        raise ParameterError(flag, f"{value:g} is outside the allowed range: expected more than {least:g}")
+
+
+# --- what happens while a command works -------------------------------------------------------------------------
+
+
+def say(command: str, text: str) -> None:
+    """A progress line on stderr (stdout is for results)."""
+    print(f"tetherviz {command}: {text}", file=sys.stderr, flush=True)
+
+
+def kernels_compiled() -> bool:
+    """Whether numba's cache holds the simulation kernels (False on the first run after an install)."""
+    from ..core import _kernels
+
+    source = Path(_kernels.__file__)
+    places = [source.parent / "__pycache__"]
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        places.append(Path(os.environ["NUMBA_CACHE_DIR"]))
+    return any(any(place.rglob(f"{source.stem}.*.nbi")) for place in places if place.is_dir())
+
+
+class Heartbeat:
+    """While a command works: a line saying so at once when it compiles the kernels, then one every
+    `every_s` when nothing else was said (`touch()` after other progress output)."""
+
+    def __init__(self, command: str, doing: str, every_s: float = 10.0, first_s: float = 2.0):
+        self.command, self.doing, self.every_s, self.first_s = command, doing, every_s, first_s
+        self.started = self.last = time.monotonic()
+        self.done = threading.Event()
+        self.thread = threading.Thread(target=self._run, daemon=True)
+
+    def touch(self, doing: str | None = None) -> None:
+        self.last = time.monotonic()
+        if doing is not None:
+            self.doing = doing
+
+    def __enter__(self):
+        if not kernels_compiled():
+            say(self.command, "compiling the simulation kernels (first run only, about 10 s) ...")
+            self.touch()
+        self.thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self.done.set()
+
+    def _run(self):
+        wait = self.first_s
+        while not self.done.wait(max(0.05, self.last + wait - time.monotonic())):
+            if time.monotonic() - self.last >= wait:
+                say(self.command, f"{self.doing} ... {time.monotonic() - self.started:.0f} s")
+                self.last, wait = time.monotonic(), self.every_s
+
+
+def flying(m: Maneuver) -> str:
+    model = "rigid" if m.model == "rigid" else f"flexible, {rods_text(m.rods)}, spring {m.spring}"
+    return f"flying {m.name} ({model})"
+
+
+# --- results and exit codes -------------------------------------------------------------------------------------
+
+
+def outcome_status(command: str, args, result) -> int:
+    """0, or 3 with --check when the maneuver did not end in a capture (said on stderr)."""
+    s = result.summary
+    if getattr(args, "check", False) and s.outcome != "captured":
+        say(command, f"--check: the outcome is {s.outcome}, not a capture (exit status {EXIT_NOT_CAPTURED})")
+        return EXIT_NOT_CAPTURED
+    return EXIT_OK
+
+
+def breaks(summary) -> bool:
+    """F_max above the breaking load (beyond the tolerance a tether sized to its load has)."""
+    return summary.max_tension_N > summary.breaking_load_N * (1.0 + BREAK_TOLERANCE)
 
 
 def maneuver_from_args(args) -> Maneuver:
@@ -66,6 +230,7 @@ def maneuver_from_args(args) -> Maneuver:
 def summary_dict(result) -> dict:
     data = result.summary.as_dict()
     out = {k: data[k] for k in JSON_KEYS}
+    out["breaks"] = breaks(result.summary)
     out["name"] = result.maneuver.name
     out["tolerance"] = result.maneuver.tolerance
     return out

@@ -5,10 +5,23 @@ from __future__ import annotations
 import sys
 import time
 
-from ..core.files import atomic_write
-from ..core.presets import save_preset
-from ..design.optimize import METHOD, OptimizationInterrupted, optimize
-from ._common import CommandError, maneuver_from_args, print_json, summary_dict
+from ..core.errors import ParameterError
+from ..core.presets import to_toml
+from ..core.result import rods_text
+from ..design.optimize import METHOD, optimize
+from ._common import (
+    CommandInterrupted,
+    Heartbeat,
+    add_check_argument,
+    add_output,
+    check_count,
+    maneuver_from_args,
+    outcome_status,
+    print_json,
+    say,
+    summary_dict,
+    write_output,
+)
 
 OPTIMUM_KEYS = (
     "tether_mass_kg",
@@ -30,11 +43,14 @@ OPTIMUM_KEYS = (
 class _TerminalProgress:
     """One status line, rewritten in place on a terminal, every 10th evaluation otherwise."""
 
-    def __init__(self, stream=None):
+    def __init__(self, stream=None, heartbeat=None):
         self.stream = stream or sys.stderr  # looked up per run: sys.stderr may be replaced after import
         self.live = self.stream.isatty()
+        self.heartbeat = heartbeat
 
     def __call__(self, info):
+        if self.heartbeat is not None:
+            self.heartbeat.touch(f"optimising: start {info.start}/{info.starts}, {info.evaluations} points")
         if not self.live and info.evaluations % 10:
             return
         v = info.violations
@@ -98,33 +114,52 @@ def optimum_dict(opt) -> dict:
     return ordered
 
 
+def _partial(opt):
+    """The best point of an interrupted optimisation, named so that nobody takes it for an optimum."""
+    return opt.maneuver.replace(
+        name=f"{opt.start.name} (PARTIAL: optimisation interrupted after {opt.evaluations} points)",
+        description=f"PARTIAL, not an optimum: the best point when tetherviz optimize was interrupted. {opt.maneuver.description}",
+    )
+
+
 def cmd_optimize(args):
+    check_count("--max-evaluations", args.max_evaluations)
+    check_count("--time-budget", args.time_budget, least=0, whole=False)
+    if args.model == "rigid" and args.rods is not None and args.rods != 1:
+        raise ParameterError("--rods", f"the rigid model has 1 rod, got --rods {args.rods}; use --model flexible")
+    check_count("--rods", args.rods)
     maneuver = maneuver_from_args(args)
     model = args.model or ("flexible" if args.rods and args.rods > 1 else "rigid")
     rods = args.rods or (maneuver.rods if maneuver.rods > 1 else 3)
-    reporter = _TerminalProgress()
-    print(
-        f"tetherviz optimize: {METHOD}; model {model}" + (f" ({rods} rods)" if model == "flexible" else ""),
-        file=sys.stderr,
-    )
-    try:
-        opt = optimize(
-            maneuver,
-            model=model,
-            rods=rods,
-            progress=reporter,
-            max_evaluations=args.max_evaluations,
-            time_budget_s=args.time_budget,
-        )
-    except OptimizationInterrupted as exc:
-        raise CommandError(str(exc)) from None
-    finally:
-        reporter.finish()
+    say("optimize", f"{METHOD}; model {model}" + (f" ({rods_text(rods)})" if model == "flexible" else ""))
+    with Heartbeat("optimize", "looking for start points (trimming alpha0 near the preset)") as heartbeat:
+        reporter = _TerminalProgress(heartbeat=heartbeat)
+        try:
+            opt = optimize(
+                maneuver,
+                model=model,
+                rods=rods,
+                progress=reporter,
+                max_evaluations=args.max_evaluations,
+                time_budget_s=args.time_budget,
+            )
+        finally:
+            reporter.finish()
+    interrupted = opt.message.startswith("interrupted")
+    written = _partial(opt) if interrupted else opt.maneuver
     if args.output:
-        save_preset(opt.maneuver, args.output)
+        write_output(args.output, to_toml(written))
     if args.json:
-        print_json(optimum_dict(opt))
-        return
+        print_json({**optimum_dict(opt), "partial": interrupted, "name": written.name})
+    else:
+        _print_optimum(opt, args)
+    if interrupted:
+        where = f"its best point written to {args.output}, marked PARTIAL" if args.output else "nothing written"
+        raise CommandInterrupted(f"after {opt.evaluations} points: {where}")
+    return outcome_status("optimize", args, opt.result)
+
+
+def _print_optimum(opt, args) -> None:
     s, m = opt.result.summary, opt.maneuver
     print(f"{opt.message}: {opt.evaluations} points, {opt.simulations} maneuvers flown in {opt.elapsed_s:.1f} s")
     print(
@@ -138,7 +173,8 @@ def cmd_optimize(args):
             f"    alpha0 {run.alpha0_deg:8.3f} deg ({run.kind}, alpha_min {run.alpha_min_deg:.1f} deg): "
             f"{best} after {run.evaluations} points, {run.message}"
         )
-    print(f"  optimum            {s.tether_mass_kg:.3f} kg, {opt.kind} (alpha_min {s.alpha_min_deg:.2f} deg)")
+    label = "best so far" if opt.message.startswith("interrupted") else "optimum"
+    print(f"  {label.ljust(18)} {s.tether_mass_kg:.3f} kg, {opt.kind} (alpha_min {s.alpha_min_deg:.2f} deg)")
     print(f"  tether             l {m.tether_length_m / 1e3:.3f} km, d {m.tether_diameter_m * 1e3:.4f} mm")
     print(
         f"  spin, periapsis    {m.spin_rate_rad_s:.5e} rad/s, R_p {m.periapsis_radius_m / 1e3:,.3f} km, "
@@ -156,9 +192,22 @@ def cmd_reproduce(args):
     from ..study.reproduce import report_markdown, reproduce
 
     started = time.perf_counter()
-    report = report_markdown(reproduce(log=lambda text: print(text, file=sys.stderr, flush=True)))
+    with Heartbeat("reproduce", "starting", every_s=15.0) as heartbeat:
+
+        def log(text: str) -> None:
+            print(text, file=sys.stderr, flush=True)
+            heartbeat.touch(text.removeprefix("reproduce: ").removesuffix(" ..."))
+
+        try:
+            reproduction = reproduce(log=log)
+        except KeyboardInterrupt:
+            raise CommandInterrupted(
+                f"after {time.perf_counter() - started:.0f} s, during {heartbeat.doing}: no report written "
+                "(it needs every part)"
+            ) from None
+    report = report_markdown(reproduction, output=args.output)
     if args.output:
-        atomic_write(args.output, report)
+        write_output(args.output, report)
         print(f"report written to {args.output} in {time.perf_counter() - started:.0f} s", file=sys.stderr)
     else:
         print(report)
@@ -172,14 +221,15 @@ def register(sub):
     )
     p.add_argument("--rods", type=int, help="rods of the flexible model (default 3)")
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a preset field (repeatable)")
-    p.add_argument("--max-evaluations", type=int, default=200, help="points per start (default 200)")
+    p.add_argument("--max-evaluations", type=int, default=200, help="points per start, at least 1 (default 200)")
     p.add_argument("--time-budget", type=float, metavar="SECONDS", help="stop with the best point after this long")
     p.add_argument("--json", action="store_true", help="print the optimum as JSON")
-    p.add_argument("-o", "--output", metavar="OUT.toml", help="write the optimum as a preset")
+    add_check_argument(p)
+    add_output(p, "-o", "--output", metavar="OUT.toml", help="write the optimum as a preset")
     p.set_defaults(func=cmd_optimize)
 
     from ..study.published import TITLE
 
     p = sub.add_parser("reproduce", help=f"reproduce the published study ({TITLE}) as one Markdown report")
-    p.add_argument("-o", "--output", metavar="REPORT.md", help="write the report here (default: print it)")
+    add_output(p, "-o", "--output", metavar="REPORT.md", help="write the report here (default: print it)")
     p.set_defaults(func=cmd_reproduce)

@@ -2,32 +2,74 @@
 
 from __future__ import annotations
 
+import errno
+import socket
 from pathlib import Path
 
+from ..core.errors import ParameterError
 from ..core.presets import load_preset
 from ..explorer import DEFAULT_PRESET
-from ._common import CommandError
+from ._common import CommandError, say
+
+DEFAULT_PORT = 8080
+PORTS_TRIED = 20  # without --port: the first free one of 8080, 8081, ...
+
+
+def port_free(host: str, port: int) -> bool:
+    with socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET, socket.SOCK_STREAM) as s:
+        try:
+            s.bind((host, port))
+        except OSError as exc:
+            if exc.errno == errno.EADDRINUSE:
+                return False
+            raise CommandError(f"--host: cannot listen on {host}:{port}: {exc.strerror or exc}") from None
+    return True
+
+
+def choose_port(host: str, port: int | None) -> int:
+    """The port to serve on: --port as given (an error when it is busy), else the first free one from 8080."""
+    if port is not None:
+        if not 0 < port < 65536:
+            raise ParameterError("--port", f"{port} is outside the allowed range [1, 65535]")
+        if not port_free(host, port):
+            raise CommandError(f"--port: port {port} is in use (stop what uses it, or give another --port)")
+        return port
+    for candidate in range(DEFAULT_PORT, DEFAULT_PORT + PORTS_TRIED):
+        if port_free(host, candidate):
+            if candidate != DEFAULT_PORT:
+                say("serve", f"port {DEFAULT_PORT} is in use; using {candidate}")
+            return candidate
+    raise CommandError(f"ports {DEFAULT_PORT} to {DEFAULT_PORT + PORTS_TRIED - 1} are all in use; give one with --port")
+
+
+def check_replay(path: str) -> None:
+    """A recording that cannot be replayed fails here, as one line, before the server starts."""
+    if not Path(path).is_file():
+        raise CommandError(f"--replay: no such recording {path!r}")
+    try:
+        from ..recording import load_recording
+    except ImportError:
+        raise CommandError("--replay: recordings unavailable (tetherviz.recording is not installed)") from None
+    load_recording(path)  # RecordingError: "... cannot be read as a rerun recording"
 
 
 def cmd_serve(args) -> None:
     from ..explorer import serve  # viser loads on first use
 
     if args.replay is not None:
-        if not Path(args.replay).is_file():
-            raise CommandError(f"--replay: no such recording {args.replay!r}")
-        try:
-            import tetherviz.recording  # noqa: F401  (recordings are optional in a build)
-        except ImportError:
-            raise CommandError("--replay: recordings unavailable (tetherviz.recording is not installed)") from None
+        if args.preset is not None:
+            raise CommandError("--replay shows the recorded maneuver: give --replay or --preset, not both")
+        check_replay(args.replay)
     else:
-        load_preset(args.preset)  # a bad name fails here, as one line, before the server starts
-    serve(preset=args.preset, host=args.host, port=args.port, replay=args.replay)
+        load_preset(args.preset or DEFAULT_PRESET)  # a bad name fails here, as one line, before the server starts
+    port = choose_port(args.host, args.port)
+    serve(preset=args.preset or DEFAULT_PRESET, host=args.host, port=port, replay=args.replay)
 
 
 def register(sub) -> None:
     p = sub.add_parser("serve", help="start the browser explorer (prints its URL)")
-    p.add_argument("--preset", default=DEFAULT_PRESET, help=f"preset to open (default {DEFAULT_PRESET})")
+    p.add_argument("--preset", help=f"preset to open (default {DEFAULT_PRESET})")
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1: this machine only)")
-    p.add_argument("--port", type=int, default=8080, help="port (default 8080)")
+    p.add_argument("--port", type=int, help=f"port (default: {DEFAULT_PORT}, or the next free one when it is in use)")
     p.add_argument("--replay", metavar="FILE.rrd", help="replay a recording instead of simulating")
     p.set_defaults(func=cmd_serve)

@@ -18,7 +18,14 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
 
 from .. import study as studies  # its parts load on first use (matplotlib, dask)
 from ..core.errors import ParameterError
-from ._common import CommandError, add_maneuver_arguments, maneuver_from_args, print_json
+from ._common import (
+    CommandError,
+    CommandInterrupted,
+    add_maneuver_arguments,
+    add_output,
+    maneuver_from_args,
+    print_json,
+)
 
 PLAIN_PROGRESS_EVERY_S = 5.0  # without a terminal (CI logs, pipes), one progress line this often
 TEXT_ROWS = 30  # rows of a sweep printed as text; the table file has them all
@@ -70,10 +77,7 @@ def _duration(seconds: float) -> str:
 
 
 def _check_outputs(args) -> None:
-    """Fail before flying anything when a result could not be written."""
-    for flag, path in (("-o", args.output), ("--csv", args.csv), ("--plot", args.plot)):
-        if path and not Path(path).resolve().parent.is_dir():
-            raise CommandError(f"{flag}: the folder of {path!r} does not exist")
+    """Fail before flying anything when a result could not be written (folders and --force: main())."""
     if args.plot and Path(args.plot).suffix.lower() != ".png":
         raise CommandError(f"--plot: expected a file name ending in .png, got {args.plot!r}")
     if args.chunk_size is not None and args.chunk_size < 1:
@@ -97,12 +101,7 @@ def _finish(command: str, table, args) -> None:
     if table.stopped == "interrupted":
         written = [p for p in (args.output, args.csv) if p]
         where = f" to {', '.join(written)}" if written else " (no -o: nothing written)"
-        print(
-            f"tetherviz {command}: interrupted: {len(table)} of {table.cases_total} cases written{where}, "
-            "marked incomplete",
-            file=sys.stderr,
-        )
-        raise KeyboardInterrupt
+        raise CommandInterrupted(f"{len(table)} of {table.cases_total} cases written{where}, marked incomplete")
 
 
 def _footer(table, args) -> list[str]:
@@ -243,14 +242,15 @@ def cmd_montecarlo(args):
 
 
 def _add_study_arguments(p) -> None:
-    p.add_argument(
+    add_output(
+        p,
         "-o",
         "--output",
         metavar="FILE.parquet",
         help="write the table as Parquet (base preset, spec, seed and version in its metadata)",
     )
-    p.add_argument("--csv", metavar="FILE", help="write the table as CSV too")
-    p.add_argument("--plot", metavar="FILE.png", help="draw the study's figure")
+    add_output(p, "--csv", metavar="FILE", help="write the table as CSV too")
+    add_output(p, "--plot", metavar="FILE.png", help="draw the study's figure")
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on an existing Dask cluster (e.g. tcp://127.0.0.1:8786)")
     p.add_argument(
         "--workers",
@@ -264,7 +264,7 @@ def _add_study_arguments(p) -> None:
 
 def register(sub) -> None:
     p = sub.add_parser("sweep", help="fly a full-factorial grid of varied keys")
-    add_maneuver_arguments(p)
+    add_maneuver_arguments(p, check=False)
     p.add_argument(
         "--vary",
         action="append",
@@ -278,7 +278,7 @@ def register(sub) -> None:
     p.set_defaults(func=cmd_sweep)
 
     p = sub.add_parser("corridor", help="the band of periapsis radii in which the design captures intact")
-    add_maneuver_arguments(p)
+    add_maneuver_arguments(p, check=False)
     p.add_argument("--vary", metavar="KEY=START:STOP:COUNT", help="draw the corridor against a second key")
     p.add_argument("--span-m", type=float, metavar="M", help="half-width of the first scan (default: 5 scale heights)")
     p.add_argument("--scan-points", type=int, default=41, metavar="N", help="radii in the first scan (default: 41)")
@@ -289,7 +289,7 @@ def register(sub) -> None:
     p.set_defaults(func=cmd_corridor)
 
     p = sub.add_parser("montecarlo", help="odds of each outcome under dispersions of the inputs")
-    add_maneuver_arguments(p)
+    add_maneuver_arguments(p, check=False)
     p.add_argument("--cases", type=int, default=1000, metavar="N", help="number of random cases (default: 1000)")
     p.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the random streams (default: 0)")
     p.add_argument(

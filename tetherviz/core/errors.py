@@ -21,3 +21,7 @@ class SimulationError(TetherVizError, RuntimeError):
 
 class SimulationCancelled(TetherVizError, RuntimeError):
     """A newer request or the user stopped the run."""
+
+
+class OutputError(TetherVizError, OSError):
+    """A result could not be written where asked (missing folder, existing file without --force)."""

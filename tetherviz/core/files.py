@@ -6,6 +6,8 @@ import os
 import tempfile
 from pathlib import Path
 
+from .errors import OutputError
+
 
 def _read_umask() -> int:
     mask = os.umask(0)
@@ -14,6 +16,22 @@ def _read_umask() -> int:
 
 
 _UMASK = _read_umask()  # read once: os.umask is process-wide, not safe to flip from threads
+
+
+def check_target(path: str | os.PathLike, force: bool = False) -> Path:
+    """Fail early, in one line, if a result cannot be written to `path` (before the work, not after it)."""
+    path = Path(path)
+    if path.is_dir():
+        raise OutputError(f"cannot write {path}: it is a directory")
+    if path.exists() and not force:
+        raise OutputError(f"{path} already exists (use --force to replace it)")
+    parent = path.parent
+    if not parent.is_dir():
+        what = "is not a directory" if parent.exists() else "does not exist"
+        raise OutputError(f"cannot write {path}: directory {parent} {what}")
+    if not os.access(parent, os.W_OK):
+        raise OutputError(f"cannot write {path}: directory {parent} is not writable")
+    return path
 
 
 def atomic_write(path: str | os.PathLike, data: bytes | str) -> Path:

@@ -116,6 +116,56 @@ class Maneuver:
 
 FIELDS = {f.name: f for f in fields(Maneuver)}
 
+# What a preset file must name itself (or inherit with `extends = "other-preset"`): the fields whose
+# defaults above describe one particular maneuver at Mars, not a neutral choice.
+REQUIRED_FIELDS = (
+    "planet",
+    "orbiter_mass_kg",
+    "probe_mass_kg",
+    "probe_area_m2",
+    "tether_length_m",
+    "tether_diameter_m",
+    "alpha0_deg",
+    "spin_rate_rad_s",
+    "periapsis_radius_m",
+    "clearance_target_m",
+)
+
+
+def field_rows() -> list[dict]:
+    """Every field as {name, unit, default, allowed}: what `tetherviz fields` prints."""
+    rows = []
+    for f in fields(Maneuver):
+        meta = f.metadata
+        unit = meta.get("unit", "") if meta else ""
+        if meta:
+            allowed = _describe_range({**meta, "unit": ""})
+        elif f.name == "planet":
+            allowed = "one of " + ", ".join(bodies())
+        elif f.name == "material":
+            allowed = "one of " + ", ".join(materials())
+        elif f.name == "spring":
+            allowed = "one of " + ", ".join(SPRING_STATES)
+        elif f.name == "periapsis_radius_m":
+            unit, allowed = "m", "(planet radius, 20 planet radii]"
+        elif f.type in ("bool", bool):
+            allowed = "true or false"
+        else:
+            allowed = "text"
+        if f.name == "v_inf_m_s":
+            allowed += " (0: the Hohmann value from Earth)"
+        default = "required" if f.name in REQUIRED_FIELDS else _default_text(f.default)
+        rows.append({"name": f.name, "unit": unit, "default": default, "allowed": allowed})
+    return rows
+
+
+def _default_text(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return f'"{value}"'
+    return f"{value:g}"
+
 
 def _describe_range(meta) -> str:
     lo = "(" if meta["lo_open"] else "["
@@ -154,9 +204,11 @@ def validate(m: Maneuver) -> None:
         elif f.type in ("str", str) and not isinstance(value, str):
             raise ParameterError(f.name, f"expected text, got {value!r}")
         if f.metadata:
-            _check_number(f.name, float(getattr(m, f.name)), f.metadata)
-    if m.planet.lower() not in {b.lower() for b in bodies()}:
+            _check_number(f.name, getattr(m, f.name), f.metadata)  # whole numbers stay whole in the message
+    canonical = {b.lower(): b for b in bodies()}
+    if m.planet.lower() not in canonical:
         raise ParameterError("planet", f"unknown body {m.planet!r}; allowed: {', '.join(bodies())}")
+    object.__setattr__(m, "planet", canonical[m.planet.lower()])  # "mars" is Mars, and is echoed so
     if m.material.lower() not in materials():
         raise ParameterError("material", f"unknown material {m.material!r}; allowed: {', '.join(materials())}")
     if m.spring not in SPRING_STATES:

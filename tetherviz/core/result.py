@@ -161,7 +161,12 @@ def model_label(summary: Summary) -> str:
     """The model in words: "rigid", or "flexible, 3 rods, spring unstretched"."""
     if summary.model == "rigid":
         return "rigid"
-    return f"flexible, {summary.rods} rods, spring {summary.spring_start}"
+    spring = "locked" if summary.spring_start == "rigid" else summary.spring_start  # the field's own word
+    return f"flexible, {rods_text(summary.rods)}, spring {spring}"
+
+
+def rods_text(rods: int) -> str:
+    return f"{rods} rod" if rods == 1 else f"{rods} rods"
 
 
 def summary_rows(result: ManeuverResult) -> list[tuple[str, str]]:

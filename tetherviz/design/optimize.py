@@ -35,7 +35,7 @@ from scipy.optimize import brentq, minimize
 from ..core.errors import ParameterError, SimulationError, TetherVizError
 from ..core.maneuver import simulate
 from ..core.params import Maneuver, wrap_deg
-from ..core.result import ManeuverResult
+from ..core.result import ManeuverResult, rods_text
 from .acceptance import CLEARANCE_SLACK_M, acceptable, shortfalls
 from .model import with_model
 from .sizing import sized_diameter
@@ -327,10 +327,11 @@ class _Branch:
                 method="COBYLA",
                 constraints=[{"type": "ineq", "fun": self.clearance}, {"type": "ineq", "fun": self.tension}],
                 bounds=[(0.2, 5.0), (-15.0, 15.0), (0.2, 5.0)],
-                options={"rhobeg": 0.05, "tol": 2e-5, "maxiter": self.budget + 1},
+                # scipy raises a smaller maxiter to 5 itself, with a warning: the budget bounds the run anyway
+                options={"rhobeg": 0.05, "tol": 2e-5, "maxiter": max(self.budget + 1, 5)},
             )
             if not solution.success:  # status 2 is COBYLA's own iteration limit, i.e. the budget
-                return "budget exhausted" if solution.status == 2 else f"not converged ({solution.message})"
+                return "budget exhausted" if solution.status == 2 else f"not converged ({_plain(solution.message)})"
             best = self.best()
             if best is None or best.mass_kg > previous_mass * (1 - RESTART_GAIN):
                 return "converged"
@@ -474,7 +475,7 @@ def _conclusion(best: Evaluation, runs: list[StartRun], stop_reason: str) -> str
 
 def _as_preset(best: Evaluation, base: Maneuver, start: Maneuver) -> Maneuver:
     """The optimum named and described as a preset that says where it came from."""
-    model_label = f"flexible, {base.rods} rods" if base.model == "flexible" else "rigid"
+    model_label = f"flexible, {rods_text(base.rods)}" if base.model == "flexible" else "rigid"
     return best.maneuver.replace(
         name=f"{base.name.split(' (optimised')[0]} (optimised, {model_label})",
         description=f"Minimum-mass maneuver found by tetherviz optimize: {METHOD}. Started from: {start.name}.",
@@ -518,7 +519,11 @@ def optimize(
     if best is None and stop_reason == "interrupted":
         raise OptimizationInterrupted("interrupted before any point was trimmed and sized")
     if best is None:
-        raise TrimError("no point could be trimmed and sized: " + "; ".join(sorted({e.error for e in log.evaluations})))
+        reasons = "; ".join(sorted({e.error for e in log.evaluations if e.error}))
+        raise TrimError(
+            "no point could be trimmed and sized: "
+            + (reasons or f"{len(log.evaluations)} points tried, none reached e_t with its load sized")
+        )
     message = _conclusion(best, runs, stop_reason)
     elapsed = log.elapsed_s()
     return OptimizationResult(
@@ -546,6 +551,12 @@ class _StartBudgetExhausted(Exception):
 
 class _TimeBudgetExhausted(Exception):
     """The time budget of the whole call ran out."""
+
+
+def _plain(message: str) -> str:
+    """scipy's stop message without its pointers into the result object ("See `maxcv` for ...")."""
+    head = message.split(" See ")[0].rstrip(".")
+    return head[:1].lower() + head[1:]
 
 
 def _violation_score(ev: Evaluation) -> float:

@@ -15,6 +15,8 @@ from pathlib import Path
 import numpy as np
 import rerun as rr
 
+from ..core import files
+from ..core.errors import OutputError
 from ..core.files import atomic_write
 from ..core.presets import to_toml
 from ..core.result import ManeuverResult, format_summary
@@ -354,18 +356,12 @@ def recording_bytes(result: ManeuverResult) -> bytes:
 
 
 def check_target(path: str | os.PathLike, force: bool = False) -> Path:
-    """Fail early, with a clear message, if a recording cannot be written to `path`."""
-    path = Path(path)
-    if path.is_dir():
-        raise schema.RecordingError(f"cannot write {path}: it is a directory")
-    if path.exists() and not force:
-        raise schema.RecordingError(f"{path} already exists (use --force to replace it)")
-    parent = path.parent
-    if not parent.is_dir():
-        raise schema.RecordingError(f"cannot write {path}: directory {parent} does not exist")
-    if not os.access(parent, os.W_OK):
-        raise schema.RecordingError(f"cannot write {path}: directory {parent} is not writable")
-    return path
+    """Fail early, with a clear message, if a recording cannot be written to `path` (the wording of every
+    command's outputs: `tetherviz.core.files.check_target`)."""
+    try:
+        return files.check_target(path, force)
+    except OutputError as exc:
+        raise schema.RecordingError(str(exc)) from None
 
 
 def write_recording(result: ManeuverResult, path: str | os.PathLike, force: bool = False) -> Path:

@@ -9,11 +9,13 @@ model.
 
 from __future__ import annotations
 
+import hashlib
 import platform
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
+from pathlib import Path
 
 import numpy as np
 
@@ -24,7 +26,7 @@ from ..core.params import Maneuver
 from ..core.presets import load_preset
 from ..core.result import ManeuverResult
 from ..design.model import with_model
-from ..design.optimize import METHOD, OptimizationInterrupted, OptimizationResult, maneuver_kind, optimize
+from ..design.optimize import METHOD, OptimizationResult, maneuver_kind, optimize
 from ..design.trim import TrimError
 from ._corridor import CorridorResult, corridor
 from ._engine import open_engine
@@ -117,6 +119,7 @@ class Reproduction:
     part_times_s: dict[str, float] = field(default_factory=dict)  # by part title (PARTS)
     elapsed_s: float = 0.0
     version: str = __version__
+    code_fingerprint: str = field(default_factory=lambda: code_fingerprint())
     python_version: str = field(default_factory=platform.python_version)
     generated_utc: datetime = field(default_factory=lambda: datetime.now(UTC))
 
@@ -125,16 +128,38 @@ class Reproduction:
         return flight_row(self.rigid_flights[case], self.flexible_flights[case, rods, spring])
 
 
+def _optimize(maneuver: Maneuver, **options) -> OptimizationResult:
+    """optimize(), except that Ctrl-C, which one optimisation takes as "stop with the best point",
+    stops the whole reproduction."""
+    found = optimize(maneuver, **options)
+    if found.message.startswith("interrupted"):
+        raise KeyboardInterrupt
+    return found
+
+
 def _flexible_optimisation(published: dict[str, Maneuver], rigid_optima: dict) -> tuple[dict, dict]:
     found, failures = {}, {}
     for name in published:
         try:
-            found[name, 3] = optimize(rigid_optima[name].maneuver, model="flexible", rods=3)
-            found[name, 10] = optimize(found[name, 3].maneuver, model="flexible", rods=10, max_starts=1)
-        except (TrimError, OptimizationInterrupted) as exc:
+            found[name, 3] = _optimize(rigid_optima[name].maneuver, model="flexible", rods=3)
+            found[name, 10] = _optimize(found[name, 3].maneuver, model="flexible", rods=10, max_starts=1)
+        except TrimError as exc:
             failures[name] = str(exc)
             found.pop((name, 3), None)
     return found, failures
+
+
+# What decides the report's numbers: a change to any of these makes the committed report stale.
+FINGERPRINTED = ("core/*.py", "design/*.py", "study/*.py", "data/*.toml", "presets/*.toml")
+
+
+def code_fingerprint() -> str:
+    """A short hash of the code and data the report is computed from (`FINGERPRINTED`)."""
+    package = Path(__file__).resolve().parent.parent
+    digest = hashlib.sha256()
+    for path in sorted(p for pattern in FINGERPRINTED for p in package.glob(pattern)):
+        digest.update(path.relative_to(package).as_posix().encode() + b"\0" + path.read_bytes() + b"\0")
+    return digest.hexdigest()[:16]
 
 
 CORRIDOR_DESIGNS = ("published rigid optimum", "rigid optimum (part 2)", "3-rod flexible optimum (part 4)")
@@ -149,7 +174,12 @@ def _corridors(published: dict[str, Maneuver], rigid_optima: dict, flexible_opti
         if (name, 3) in flexible_optima:
             designs[name, CORRIDOR_DESIGNS[2]] = flexible_optima[name, 3].maneuver
     with open_engine() as engine:
-        return {key: corridor(m, engine=engine) for key, m in designs.items()}
+        found = {}
+        for key, m in designs.items():
+            found[key] = corridor(m, engine=engine)
+            if found[key].table.stopped == "interrupted":  # Ctrl-C stops the reproduction, not one corridor
+                raise KeyboardInterrupt
+        return found
 
 
 def reproduce(log: Callable[[str], None] | None = None) -> Reproduction:
@@ -170,7 +200,7 @@ def reproduce(log: Callable[[str], None] | None = None) -> Reproduction:
     system = part(PARTS[0], lambda: build_system(_flexible(published["mars-matched"], 3)))  # settings, no flight
     rigid = part(PARTS[1], lambda: {name: simulate(m) for name, m in published.items()})
     optima = part(
-        PARTS[2], lambda: {name: optimize(away_from_optimum(m), model="rigid") for name, m in published.items()}
+        PARTS[2], lambda: {name: _optimize(away_from_optimum(m), model="rigid") for name, m in published.items()}
     )
 
     def flexible_study():
@@ -672,13 +702,15 @@ _SECTIONS = dict(
 )
 
 
-def report_markdown(reproduction: Reproduction) -> str:
-    """The Markdown report of a `Reproduction` (docs/reproduction.md); formatting only."""
+def report_markdown(reproduction: Reproduction, output: str | None = None) -> str:
+    """The Markdown report of a `Reproduction` (docs/reproduction.md); formatting only. `output`
+    is the file it is written to, named in its header."""
     r = reproduction
+    command = f"tetherviz reproduce -o {output}" if output else "tetherviz reproduce"
     lines = [
-        "# tetherviz: reproduction of the published study",
+        f"# tetherviz: reproduction of *{TITLE}*",
         "",
-        f"Generated by `tetherviz reproduce -o docs/reproduction.md` (tetherviz {r.version}, Python "
+        f"Generated by `{command}` (tetherviz {r.version}, code fingerprint `{r.code_fingerprint}`, Python "
         f"{r.python_version}, {r.generated_utc:%Y-%m-%d %H:%M} UTC) in {r.elapsed_s:.0f} s.",
         f"Published values are those of *{TITLE}* (stored in `tetherviz/study/published.py`); every reproduced "
         "value is computed by this run, with no model parameter tuned to a published number.",
