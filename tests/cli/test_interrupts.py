@@ -28,7 +28,7 @@ def test_simulate_stops_and_writes_nothing(interrupt, tmp_path):
 
 def test_reproduce_stops_at_the_first_ctrl_c(interrupt, tmp_path):
     target = tmp_path / "r.md"
-    code, out, err, took = interrupt("Rigid optimisation", "reproduce", "-o", target)
+    code, out, err, took = interrupt("2. Rigid minimum-mass optimisation", "reproduce", "-o", target)
     assert code == 130, err
     assert "Traceback" not in err and "no report written" in err
     assert "reproduce: 3." not in err  # it did not carry on with the next part

@@ -21,7 +21,9 @@ WRITERS = [
 def test_a_missing_folder_is_one_line_before_any_work(cli, tmp_path, command):
     done = cli(*command, "nodir/out.file", cwd=tmp_path)
     assert done.returncode == 2, done.stderr
-    assert done.stderr == f"tetherviz {command[0]}: error: cannot write nodir/out.file: directory nodir does not exist\n"
+    assert (
+        done.stderr == f"tetherviz {command[0]}: error: cannot write nodir/out.file: directory nodir does not exist\n"
+    )
     assert "tmp" not in done.stderr and not list(tmp_path.iterdir())
 
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from explorer_page import free_port, open_explorer
+from explorer_page import dismiss_notifications, free_port, open_explorer
 from test_jobs import _wait_for
 
 from tetherviz.study import read_study
@@ -77,4 +77,5 @@ def test_study_tab_in_the_browser_shows_the_odds(app, page, screenshot_dir):
     assert page.locator("text=/95 % interval/").count() >= 1
     page.wait_for_function("() => [...document.images].some(i => i.naturalWidth > 200)", timeout=30_000)
     page.wait_for_timeout(2000)  # software WebGL: let the scene behind the panel paint
+    dismiss_notifications(page)
     page.screenshot(path=str(screenshot_dir / "explorer-study.png"))

@@ -8,7 +8,7 @@ import time
 from ..core.errors import ParameterError
 from ..core.presets import to_toml
 from ..core.result import rods_text
-from ..design.optimize import METHOD, optimize
+from ..design.optimize import METHOD, OptimizationInterrupted, optimize
 from ._common import (
     CommandInterrupted,
     Heartbeat,
@@ -200,7 +200,7 @@ def cmd_reproduce(args):
 
         try:
             reproduction = reproduce(log=log)
-        except KeyboardInterrupt:
+        except (KeyboardInterrupt, OptimizationInterrupted):
             raise CommandInterrupted(
                 f"after {time.perf_counter() - started:.0f} s, during {heartbeat.doing}: no report written "
                 "(it needs every part)"

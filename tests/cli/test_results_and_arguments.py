@@ -1,0 +1,83 @@
+"""Exit codes, --check, the JSON outcome, and arguments checked like parameters (one line, before work)."""
+
+from __future__ import annotations
+
+import json
+import socket
+
+import pytest
+
+FAST = ["--set", "output_step_s=10"]
+
+
+def test_check_exits_3_when_not_captured_and_json_says_why(cli):
+    done = cli("simulate", "mars-matched", "--set", "output_step_s=1", "--check", "--json")  # F_max 101 %: break
+    data = json.loads(done.stdout)
+    assert done.returncode == 3 and data["outcome"] == "break" and data["breaks"] is True
+    assert "--check: the outcome is break, not a capture" in done.stderr
+    done = cli("simulate", "mars-matched", "--set", "output_step_s=1", "--json")  # without --check: it ran
+    assert done.returncode == 0
+
+
+@pytest.mark.parametrize(
+    "args, line",
+    [
+        (["optimize", "mars-matched", "--max-evaluations", "0"], "--max-evaluations: 0 is outside the allowed range"),
+        (["optimize", "mars-matched", "--max-evaluations", "-3"], "--max-evaluations: -3 is outside"),
+        (["optimize", "mars-matched", "--time-budget", "-5"], "--time-budget: -5 is outside the allowed range"),
+        (["optimize", "mars-matched", "--model", "rigid", "--rods", "3"], "--rods: the rigid model has 1 rod"),
+        (["serve", "--replay", "h.csv", "--preset", "mars-matched"], "give --replay or --preset, not both"),
+        (["serve", "--replay", "h.csv"], "h.csv cannot be read as a rerun recording"),
+        (["simulate", "mars-matched", "--rods", "0"], "rods: 0 is outside the allowed range [1, 100]"),
+        (["simulate", "Mars-Matchd"], "(did you mean 'mars-matched'?)"),
+    ],
+)
+def test_bad_arguments_are_one_line_before_any_work(cli, tmp_path, args, line):
+    (tmp_path / "h.csv").write_text("time_s,x\n0,1\n")
+    done = cli(*args, cwd=tmp_path)
+    assert done.returncode == 2, done.stderr
+    assert done.stderr.count("\n") == 1 and line in done.stderr and "Traceback" not in done.stderr
+    assert "Serving" not in done.stdout + done.stderr and "http" not in done.stdout
+
+
+def test_an_explicit_busy_port_is_an_error(cli):
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        port = busy.getsockname()[1]
+        done = cli("serve", "--port", port)
+    assert done.returncode == 2 and f"--port: port {port} is in use" in done.stderr
+
+
+def test_a_busy_default_port_moves_to_the_next(monkeypatch, capsys):
+    from tetherviz.cli import serve
+
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        port = busy.getsockname()[1]
+        monkeypatch.setattr(serve, "DEFAULT_PORT", port)
+        chosen = serve.choose_port("127.0.0.1", None)
+    assert chosen > port
+    assert f"port {port} is in use; using {chosen}" in capsys.readouterr().err
+
+
+def test_optimize_says_no_internals(cli):
+    done = cli("optimize", "mars-matched", "--max-evaluations", "3")
+    assert done.returncode == 0
+    text = done.stdout + done.stderr
+    assert "Warning" not in text and "maxcv" not in text and "MAXFUN" not in text
+
+
+def test_first_run_says_it_compiles(monkeypatch, capsys):
+    from tetherviz.cli import _common
+
+    monkeypatch.setattr(_common, "kernels_compiled", lambda: False)
+    with _common.Heartbeat("simulate", "flying"):
+        pass
+    assert "compiling the simulation kernels (first run only" in capsys.readouterr().err
+
+
+def test_a_long_run_says_what_it_is_doing(cli):
+    done = cli("simulate", "mars-matched", "--rods", "40", "--set", "output_step_s=1")
+    assert "tetherviz simulate: flying Mars, matched probe (published rigid optimum) (flexible, 40 rods" in done.stderr
