@@ -213,8 +213,8 @@ def summary_notes(result: ManeuverResult) -> list[str]:
     s = result.summary
     if s.outcome == "break":
         notes.append(
-            f"F_max is {100 * s.max_tension_N / s.breaking_load_N:.1f} % of the breaking load: the tether would "
-            "fail (a published diameter is rounded; `tetherviz size` sizes it to its load)"
+            f"F_max is {100 * s.max_tension_N / s.breaking_load_N:.1f} % of the breaking load: this tether would "
+            "fail (`tetherviz size` gives the diameter that carries it; published diameters are rounded)"
         )
     if not m.body.atmosphere.calibrated:
         notes.append(f"the {m.planet} atmosphere is an illustrative exponential fit, not calibrated")
