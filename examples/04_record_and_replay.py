@@ -1,8 +1,9 @@
 """Record a flexible maneuver to a rerun `.rrd`, read it back, and check nothing was lost.
 
 Flies the Mars unmatched optimum with 10 rods (the case that bends visibly during the pass
-and straightens afterwards), writes the recording to a temporary folder, loads it again
-without re-simulating, and compares the summary and the full time history. A file written
+and straightens afterwards), first re-trimmed for the flexible tether (the rigid design's
+alpha0 leaves a flexible tether escaping), writes the recording to a temporary folder, loads
+it again without re-simulating, and compares the summary and the full time history. A file written
 this way replays offline with `rerun FILE.rrd`, or in the explorer with
 `tetherviz serve --replay FILE.rrd`; `tetherviz record` writes one from the command line.
 """
@@ -12,10 +13,12 @@ from pathlib import Path
 
 import numpy as np
 
-from tetherviz import load_preset, simulate
+from tetherviz import load_preset, trim_alpha0
+from tetherviz.core.result import summary_rows
 from tetherviz.recording import load_recording, write_recording
 
-result = simulate(load_preset("mars-unmatched").replace(rods=10, spring="unstretched"))
+result = trim_alpha0(load_preset("mars-unmatched").replace(rods=10, spring="unstretched")).result
+print(f"outcome: {dict(summary_rows(result))['outcome']}")
 with tempfile.TemporaryDirectory() as folder:
     path = write_recording(result, Path(folder) / "mars-unmatched-10-rods.rrd")
     print(f"wrote {path.name}: {path.stat().st_size / 1e6:.1f} MB, {result.history.frames} frames")

@@ -6,7 +6,7 @@ command -v chromium >/dev/null || (apt-get update && apt-get install -y chromium
 pip install -e '.[test]'
 ruff format --check .
 ruff check .
-python -m pytest -m "not browser and not slow and not distributed" -q  # fast lane: physics and units, under a minute
+python -m pytest -m "not browser and not slow and not distributed and not cli" -q  # fast lane: physics and units, under a minute
 # The package as a user installs it: a wheel, in a fresh environment outside the checkout.
 wheel_dir=$(mktemp -d)
 pip wheel --no-deps -q -w "$wheel_dir" .
@@ -14,4 +14,4 @@ python -m venv "$wheel_dir/venv"
 "$wheel_dir/venv/bin/pip" install -q "$wheel_dir"/tetherviz-*.whl
 (cd "$wheel_dir" && "$wheel_dir/venv/bin/tetherviz" simulate mars-matched --json > simulate.json)
 echo "wheel: tetherviz simulate mars-matched --json ran from a fresh environment"
-python -m pytest -m "browser or slow or distributed"                   # browser, cluster and long physics checks
+python -m pytest -m "browser or slow or distributed or cli"  # browser, cluster, command line and long physics checks

@@ -47,3 +47,11 @@ def cli():
 def interrupt():
     """`interrupt(first_line_has, *args)`: run a command and press Ctrl-C at its first progress line."""
     return interrupt_after
+
+
+def pytest_collection_modifyitems(config, items):
+    """Every test here runs the command in a subprocess: the `cli` lane, after the fast one."""
+    here = str(__file__).rsplit("/", 1)[0]
+    for item in items:
+        if str(item.fspath).startswith(here):
+            item.add_marker(pytest.mark.cli)

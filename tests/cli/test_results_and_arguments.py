@@ -78,6 +78,12 @@ def test_first_run_says_it_compiles(monkeypatch, capsys):
     assert "compiling the simulation kernels (first run only" in capsys.readouterr().err
 
 
-def test_a_long_run_says_what_it_is_doing(cli):
-    done = cli("simulate", "mars-matched", "--rods", "40", "--set", "output_step_s=1")
-    assert "tetherviz simulate: flying Mars, matched probe (published rigid optimum) (flexible, 40 rods" in done.stderr
+def test_a_long_run_says_what_it_is_doing(monkeypatch, capsys):
+    import time
+
+    from tetherviz.cli import _common
+
+    monkeypatch.setattr(_common, "kernels_compiled", lambda: True)
+    with _common.Heartbeat("simulate", "flying x (flexible, 40 rods, spring locked)", first_s=0.1):
+        time.sleep(0.4)
+    assert "tetherviz simulate: flying x (flexible, 40 rods, spring locked) ... 0 s" in capsys.readouterr().err

@@ -8,6 +8,8 @@ from test_jobs import _wait_for
 
 from tetherviz.study import read_study
 
+pytestmark = pytest.mark.distributed  # the panel's studies run on an embedded Dask cluster
+
 
 @pytest.fixture(scope="module")
 def app():

@@ -169,6 +169,22 @@ def rods_text(rods: int) -> str:
     return f"{rods} rod" if rods == 1 else f"{rods} rods"
 
 
+# Why a maneuver did not capture intact, and the first thing to try, said beside the outcome.
+WHAT_TO_CHANGE = {
+    "escape": "e_f >= 1, too little drag: trim alpha0 (`tetherviz trim`) or lower the periapsis",
+    "break": "size the tether (`tetherviz size`)",
+    "compression": "the tether goes slack: more spin, or trim alpha0",
+    "surface impact": "a joint reached the surface: raise the periapsis",
+}
+
+
+def _what_to_change(summary: Summary) -> str:
+    hints = [WHAT_TO_CHANGE[summary.outcome]] if summary.outcome in WHAT_TO_CHANGE else []
+    if summary.outcome in ("break", "compression") and not summary.captured:
+        hints.append(WHAT_TO_CHANGE["escape"])
+    return "".join(f"; {hint}" for hint in hints)
+
+
 def summary_rows(result: ManeuverResult) -> list[tuple[str, str]]:
     """(label, value) pairs that describe a result: one wording for the CLI, explorer and recording."""
     s, m = result.summary, result.maneuver
@@ -182,7 +198,7 @@ def summary_rows(result: ManeuverResult) -> list[tuple[str, str]]:
         else (f" — the orbit itself is {'captured' if s.captured else 'not captured'}")
     )
     return [
-        ("outcome", s.outcome + orbit + (f"  ({s.message})" if s.message else "")),
+        ("outcome", s.outcome + orbit + _what_to_change(s) + (f"  ({s.message})" if s.message else "")),
         ("final e_f", f"{s.e_final:.7f}   (target {m.target_eccentricity}){apoapsis}"),
         (
             "F_max",
