@@ -16,6 +16,6 @@ def test_the_committed_report_comes_from_this_code():
     assert found, "docs/reproduction.md names no code fingerprint: regenerate it"
     assert found.group(1) == code_fingerprint(), (
         "docs/reproduction.md is stale (the code it was computed from has changed): "
-        "regenerate it with `tetherviz reproduce -o docs/reproduction.md`"
+        "regenerate it with `tetherviz reproduce -o docs/reproduction.md --force`"
     )
     assert "`tetherviz reproduce -o docs/reproduction.md`" in header
