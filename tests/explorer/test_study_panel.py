@@ -81,3 +81,20 @@ def test_study_tab_in_the_browser_shows_the_odds(app, page, screenshot_dir):
     page.wait_for_timeout(2000)  # software WebGL: let the scene behind the panel paint
     dismiss_notifications(page)
     page.screenshot(path=str(screenshot_dir / "explorer-study.png"))
+
+
+def test_a_study_that_fails_says_so_and_the_panel_stays_usable(app, monkeypatch):
+    from tetherviz.explorer import _study
+
+    def lost_cluster(*args, **kwargs):
+        raise OSError("connection to the scheduler lost")
+
+    monkeypatch.setattr(_study, "corridor", lost_cluster)
+    app.study.start("corridor")
+    assert app.study.wait(60)
+    assert (
+        "corridor failed" in app.study.status.content and "connection to the scheduler lost" in app.study.status.content
+    )
+    monkeypatch.undo()
+    app.study.start("corridor")
+    assert app.study.wait(120) and "done" in app.study.status.content

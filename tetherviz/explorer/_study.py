@@ -102,8 +102,8 @@ class StudyPanel:
             with open_engine() as engine:
                 while (request := self._requests.get()) is not None:
                     self._run(*request, engine)
-        except TetherVizError as exc:  # the engine did not start: say so, and start afresh next time
-            self.status.content = f"**study engine failed**: {exc}"
+        except Exception as exc:  # the engine did not start or died: say so, and start afresh next time
+            self.status.content = f"**study engine failed**: {type(exc).__name__}: {exc}"
             self._thread = None
             self._set_busy(False)
             self._idle.set()
@@ -118,6 +118,8 @@ class StudyPanel:
             self._show(kind, result)
         except TetherVizError as exc:
             self.status.content = f"**{kind} failed**: {exc}"
+        except Exception as exc:  # a lost cluster is not the maneuver's fault: say so, keep the panel alive
+            self.status.content = f"**{kind} failed**: {type(exc).__name__}: {exc}"
         finally:
             self._set_busy(False)
             self._idle.set()
