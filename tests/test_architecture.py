@@ -45,7 +45,8 @@ def imported_modules(path: Path) -> set[str]:
             found.add(target)
             for alias in node.names:  # `from . import _kernels` imports a module
                 candidate = f"{target}.{alias.name}"
-                if (PACKAGE.parent / Path(*candidate.split("."))).with_suffix(".py").exists():
+                where = PACKAGE.parent / Path(*candidate.split("."))
+                if where.with_suffix(".py").exists() or (where / "__init__.py").exists():
                     found.add(candidate)
     return found
 

@@ -5,49 +5,9 @@ optimisation) -> `study` (many maneuvers, the published study) -> front ends (`e
 `recording`, shared `display`) -> `cli`.
 """
 
+from . import core as _core
 from ._version import __version__
-from .core import (
-    OUTCOMES,
-    Atmosphere,
-    Body,
-    History,
-    Maneuver,
-    ManeuverResult,
-    Material,
-    ParameterError,
-    SimulationCancelled,
-    SimulationError,
-    Summary,
-    TetherVizError,
-    get_body,
-    get_material,
-    load_preset,
-    save_preset,
-    simulate,
-)
+from .core import *  # noqa: F403  (the facade is the core's public names and the design's verbs)
 from .design import fly, optimize, size_tether, trim_alpha0
 
-__all__ = [
-    "OUTCOMES",
-    "Atmosphere",
-    "Body",
-    "History",
-    "Maneuver",
-    "ManeuverResult",
-    "Material",
-    "ParameterError",
-    "SimulationCancelled",
-    "SimulationError",
-    "Summary",
-    "TetherVizError",
-    "__version__",
-    "fly",
-    "get_body",
-    "get_material",
-    "load_preset",
-    "optimize",
-    "simulate",
-    "save_preset",
-    "size_tether",
-    "trim_alpha0",
-]
+__all__ = [*_core.__all__, "__version__", "fly", "optimize", "size_tether", "trim_alpha0"]

@@ -84,12 +84,12 @@ def test_study_tab_in_the_browser_shows_the_odds(app, page, screenshot_dir):
 
 
 def test_a_study_that_fails_says_so_and_the_panel_stays_usable(app, monkeypatch):
-    from tetherviz.explorer import _study
+    from tetherviz import study
 
     def lost_cluster(*args, **kwargs):
         raise OSError("connection to the scheduler lost")
 
-    monkeypatch.setattr(_study, "corridor", lost_cluster)
+    monkeypatch.setattr(study, "corridor", lost_cluster)
     app.study.start("corridor")
     assert app.study.wait(60)
     assert (

@@ -140,10 +140,6 @@ class ManeuverResult:
     def summary_json(self) -> str:
         return json.dumps(self.summary.as_dict(), indent=2)
 
-    def text(self) -> str:
-        """The summary as plain text, as the command line prints it."""
-        return format_summary(self)
-
     def to_csv(self) -> str:
         series = self.history.series()
         buffer = io.StringIO()

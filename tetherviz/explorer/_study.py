@@ -17,8 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import study as studies  # dask and matplotlib load with the first study, not with the explorer
 from ..core.errors import TetherVizError
-from ..study import StudyProgress, corridor, monte_carlo, open_engine, plot_corridor, plot_monte_carlo
 
 MONTE_CARLO_CASES = 500
 MONTE_CARLO_SEED = 1  # one seed: the same maneuver gives the same odds every time it is asked
@@ -36,8 +36,7 @@ class StudyPanel:
         self._idle = threading.Event()
         self._idle.set()
         self._cancelled = threading.Event()
-        self.table = None  # the last study's StudyTable
-        self.result = None  # its CorridorResult or MonteCarloResult
+        self.result = None  # the last study's CorridorResult or MonteCarloResult (its .table: every case)
         gui.add_markdown(
             "Many maneuvers around the one on screen. *Corridor*: the band of periapsis radii in which "
             "this tether captures without breaking, going slack or hitting the ground. *Monte Carlo*: "
@@ -99,7 +98,7 @@ class StudyPanel:
 
     def _serve(self) -> None:
         try:
-            with open_engine() as engine:
+            with studies.open_engine() as engine:
                 while (request := self._requests.get()) is not None:
                     self._run(*request, engine)
         except Exception as exc:  # the engine did not start or died: say so, and start afresh next time
@@ -112,9 +111,9 @@ class StudyPanel:
         try:
             options = {"engine": engine, "progress": self._on_progress, "cancel": self._cancelled.is_set}
             if kind == "corridor":
-                result = corridor(maneuver, **options)
+                result = studies.corridor(maneuver, **options)
             else:
-                result = monte_carlo(maneuver, MONTE_CARLO_CASES, MONTE_CARLO_SEED, **options)
+                result = studies.monte_carlo(maneuver, MONTE_CARLO_CASES, MONTE_CARLO_SEED, **options)
             self._show(kind, result)
         except TetherVizError as exc:
             self.status.content = f"**{kind} failed**: {exc}"
@@ -124,7 +123,7 @@ class StudyPanel:
             self._set_busy(False)
             self._idle.set()
 
-    def _on_progress(self, progress: StudyProgress) -> None:
+    def _on_progress(self, progress) -> None:
         self.progress.value = float(100.0 * progress.done / max(progress.total, 1))
         self.status.content = (
             f"{progress.done} / {progress.total} maneuvers, {progress.rate_per_s:.0f} per s, "
@@ -140,20 +139,22 @@ class StudyPanel:
 
     # Showing ---------------------------------------------------------------------------
     def _show(self, kind: str, result) -> None:
-        self.result, self.table = result, result.table
+        self.result = result
         cancelled = "" if result.complete else " (cancelled: the maneuvers finished so far)"
         self.status.content = f"**{kind}** done{cancelled}: {len(result.table)} maneuvers flown"
         self.summary.content = corridor_markdown(result) if kind == "corridor" else monte_carlo_markdown(result)
-        self.figure.image = _figure_pixels(plot_corridor if kind == "corridor" else plot_monte_carlo, result)
+        self.figure.image = _figure_pixels(
+            studies.plot_corridor if kind == "corridor" else studies.plot_monte_carlo, result
+        )
         self.figure.visible = True
         self.progress.value = 100.0
         self.save.disabled = False
 
     def download(self, client) -> None:
-        if self.table is None or client is None:
+        if self.result is None or client is None:
             return
         with tempfile.TemporaryDirectory() as folder:
-            path = self.table.to_parquet(Path(folder) / "study.parquet")
+            path = self.result.table.to_parquet(Path(folder) / "study.parquet")
             client.send_file_download("tetherviz-study.parquet", path.read_bytes(), save_immediately=True)
 
 
