@@ -12,43 +12,65 @@ from dataclasses import dataclass
 
 import numpy as np
 
-# Colours (RGB, 0-255); each means one thing wherever it appears.
-ORBITER_COLOUR = (255, 200, 40)
-PROBE_COLOUR = (255, 110, 60)
+# Colours (RGB, 0-255); each means one thing wherever it appears. End masses, arrows and plot
+# series come from the Okabe-Ito palette, which stays distinguishable under every common colour-vision deficiency.
+ORBITER_COLOUR = (86, 180, 233)  # sky blue
+PROBE_COLOUR = (230, 159, 0)  # orange
 CENTRE_OF_MASS_COLOUR = (200, 200, 200)
-PLANET_COLOUR = (190, 120, 80)
-TRAJECTORY_AHEAD = (120, 190, 120)  # the centre of mass's path still to fly
-TRAJECTORY_DONE = (200, 255, 170)  # and the part already flown
+PLANET_COLOUR = (150, 105, 80)
+TRAJECTORY_AHEAD = (110, 150, 110)  # the centre of mass's path still to fly
+TRAJECTORY_DONE = (200, 230, 180)  # and the part already flown
 JOINT_COLOUR = (230, 230, 230)  # hinges between rods
 SPRING_COLOUR = (200, 200, 200)  # the attachment spring at the orbiter
 CHORD_COLOUR = (255, 255, 255)
-BREAKING_LOAD_COLOUR = (255, 48, 48)
-ARROW_COLOURS = {"tension": (255, 255, 255), "normal": (200, 80, 255), "drag": (255, 60, 60)}
+BREAKING_LOAD_COLOUR = (213, 94, 0)  # vermillion, always drawn dashed
+LOCAL_VERTICAL_COLOUR = (160, 160, 160)
+ARROW_COLOURS = {"tension": (240, 240, 240), "normal": (0, 158, 115), "drag": (204, 121, 167)}
+ARROW_MEANING = {
+    "tension": "tension: the tether pulling on the end mass",
+    "normal": "normal: the sideways push of the tether on the end mass",
+    "drag": "drag: the air pushing back on the probe",
+}
 SERIES_PALETTE = (  # rods and hinges, where more lines than the two end masses are plotted
-    (79, 195, 247),
-    (129, 199, 132),
-    (186, 104, 200),
-    (229, 115, 115),
-    (144, 164, 174),
-    (255, 213, 79),
-    (77, 182, 172),
-    (240, 98, 146),
+    (230, 159, 0),
+    (86, 180, 233),
+    (0, 158, 115),
+    (240, 228, 66),
+    (0, 114, 178),
+    (213, 94, 0),
+    (204, 121, 167),
+    (180, 180, 180),
+    (255, 170, 187),
+    (170, 170, 0),
 )
+SERIES_DASH_FROM = 5  # series beyond the first five are also dashed, so ten rods stay ten lines
 
-# Tension colour map: fraction of the breaking load -> colour.
-TENSION_STOPS = np.array([0.0, 0.25, 0.5, 0.75, 1.0])
-TENSION_COLOURS = np.array([[40, 80, 255], [0, 200, 230], [60, 210, 90], [250, 210, 0], [240, 30, 30]], float)
-OVERLOAD_COLOUR = (255, 0, 255)
-COMPRESSION_COLOUR = (150, 150, 150)
-TENSION_MEANING = "blue at no load, red at the breaking load, magenta above it, grey in compression"
+# Tension colour map: fraction of the breaking load -> colour. viridis (perceptually uniform and
+# colour-blind safe) from its 15 % point, so that no load still shows on the dark scene.
+TENSION_STOPS = np.array([0.0, 0.15, 0.35, 0.5, 0.65, 0.85, 1.0])
+TENSION_COLOURS = np.array(
+    [[70, 52, 128], [59, 82, 139], [44, 114, 142], [33, 145, 140], [39, 173, 129], [121, 209, 81], [253, 231, 37]],
+    float,
+)
+OVERLOAD_COLOUR = (255, 255, 255)  # lighter than any tension, and drawn thick
+COMPRESSION_COLOUR = (150, 150, 150)  # mid grey, and drawn dashed
+OVERLOAD_WIDTH = 2.4  # line width of an overloaded stretch, relative to the tether's
+COMPRESSION_WIDTH = 0.6  # and of a stretch in compression
+TENSION_MEANING = (
+    "dark purple at no load through green to yellow at the breaking load; "
+    "thick white above it; dashed grey in compression"
+)
 
 # Atmosphere shells r_ref + k H: the density falls by e from one to the next.
 TOP_SHELL = 12  # up to r_ref + 12 H, where the density is 6e-6 of the reference
 MAX_SHELLS = 24
 
-# Force arrows: tension and drag share a scale; normal forces, far smaller, get one of their own.
+# Force arrows: one scale per maneuver, set by its breaking load, so that a tether at its
+# breaking load pulls with an arrow a third of its length and paired presets draw alike.
 ARROW_SCALE_GROUP = {"tension": "tension and drag", "drag": "tension and drag", "normal": "normal"}
-LONGEST_ARROW = {"tension and drag": 1 / 3, "normal": 1 / 6}  # of the tether length
+BREAKING_LOAD_ARROW = 1 / 3  # of the tether length
+NORMAL_GAIN = 100.0  # normal forces, far smaller, are always drawn this many times larger
+LONGEST_ARROW = 1.0  # of the tether length: a longer arrow is cut there (and the legend says so)
 
 
 def hex_colour(rgb) -> str:
@@ -64,9 +86,19 @@ def tension_colours(tension_N: np.ndarray, breaking_load_N: float) -> np.ndarray
     return rgb.astype(np.uint8)
 
 
+def tension_widths(tension_N: np.ndarray, breaking_load_N: float) -> np.ndarray:
+    """Line width of each stretch relative to the tether's: overload and compression are told by width too."""
+    frac = np.asarray(tension_N, float) / breaking_load_N
+    return np.where(frac > 1.0, OVERLOAD_WIDTH, np.where(frac < 0.0, COMPRESSION_WIDTH, 1.0))
+
+
 def series_colours(count: int) -> list[tuple[int, int, int]]:
     """One colour per rod or hinge, probe end first."""
     return [SERIES_PALETTE[i % len(SERIES_PALETTE)] for i in range(count)]
+
+
+def series_dashed(index: int) -> bool:
+    return index >= SERIES_DASH_FROM
 
 
 def local_vertical_basis(points_m: np.ndarray) -> np.ndarray:
@@ -127,32 +159,23 @@ def arrow_kind(name: str) -> str:
     return name.split("_", 1)[0]
 
 
-def arrow_scales_m_per_N(history, tether_length_m: float) -> dict[str, float]:
-    """Metres of arrow per newton for each scale group.
-
-    The largest tension or drag gets the longest arrow of its group; normal forces are drawn at
-    that scale magnified by a round power of ten (`normal_gain`), so the two stay comparable.
-    `history` may be the part of a run streamed in so far.
-    """
-    largest = dict.fromkeys(LONGEST_ARROW, 0.0)
-    for name, (_, force) in end_forces(history).items():
-        if len(force):
-            group = ARROW_SCALE_GROUP[arrow_kind(name)]
-            largest[group] = max(largest[group], float(np.max(np.linalg.norm(force, axis=-1))))
-    main = (
-        LONGEST_ARROW["tension and drag"] * tether_length_m / largest["tension and drag"]
-        if largest["tension and drag"] > 0
-        else 0.0
-    )
-    return {"tension and drag": main, "normal": main * normal_gain(largest["tension and drag"], largest["normal"])}
+def arrow_scales_m_per_N(breaking_load_N: float, tether_length_m: float) -> dict[str, float]:
+    """Metres of arrow per newton for each scale group: the breaking load is a third of the tether."""
+    main = BREAKING_LOAD_ARROW * tether_length_m / breaking_load_N
+    return {"tension and drag": main, "normal": main * NORMAL_GAIN}
 
 
-def normal_gain(largest_tension_N: float, largest_normal_N: float) -> float:
-    """The round power of ten by which normal forces are drawn larger than tension."""
-    ratio = (
-        LONGEST_ARROW["normal"] / LONGEST_ARROW["tension and drag"] * largest_tension_N / max(largest_normal_N, 1e-9)
-    )
-    return float(10 ** max(0, math.floor(math.log10(ratio)))) if ratio > 1 else 1.0
+def arrow_vectors_m(force_N: np.ndarray, metres_per_N: float, tether_length_m: float) -> np.ndarray:
+    """Arrow vectors (metres) for forces (..., 2), cut at LONGEST_ARROW tether lengths."""
+    vectors = np.asarray(force_N, float) * metres_per_N
+    length = np.linalg.norm(vectors, axis=-1, keepdims=True)
+    longest = LONGEST_ARROW * tether_length_m
+    return np.where(length > longest, vectors * longest / np.maximum(length, 1e-300), vectors)
+
+
+def newtons_per_tether_length(breaking_load_N: float) -> float:
+    """The stated arrow scale: the force drawn one tether length long."""
+    return breaking_load_N / BREAKING_LOAD_ARROW
 
 
 @dataclass(frozen=True)
@@ -161,6 +184,7 @@ class Series:
     label: str
     field: str  # a History attribute
     colour: tuple[int, int, int] | None  # None: one colour per column (rods, hinges) from series_colours
+    angle: bool = False  # degrees, plotted unwrapped: no jumps of 360 where an angle passes +-180
 
 
 @dataclass(frozen=True)
@@ -201,8 +225,8 @@ PLOTS = (
         "Rod angles alpha (deg)",
         1.0,
         (
-            Series("tether", "chord", "tether_angle_deg", CHORD_COLOUR),
-            Series("rods", "rod", "rod_angles_deg", None),
+            Series("tether", "chord", "tether_angle_deg", CHORD_COLOUR, angle=True),
+            Series("rods", "rod", "rod_angles_deg", None, angle=True),
         ),
     ),
     PlotGroup(
@@ -224,3 +248,11 @@ PLOTS = (
         (Series("probe", "probe", "density_at_probe_kg_m3", PROBE_COLOUR),),
     ),
 )
+
+
+def plotted_values(history, group: PlotGroup, series: Series) -> np.ndarray:
+    """The values of one series as plotted, in the group's unit (angles unwrapped in time)."""
+    values = np.asarray(getattr(history, series.field), float)
+    if series.angle and len(values):
+        values = np.rad2deg(np.unwrap(np.deg2rad(values), axis=0))
+    return values * group.unit_scale

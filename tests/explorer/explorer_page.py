@@ -38,6 +38,16 @@ def plot_titles(page) -> list[str]:
     return titles
 
 
+def open_advanced(page):
+    """Unfold the Advanced section and its More design folder (closed on the first screen; a replay has
+    no design folder)."""
+    for folder, inside in (("Advanced", "Reset camera"), ("More design", "Set field")):
+        heading = page.get_by_text(folder, exact=True).first
+        if heading.count() and heading.is_visible() and not page.get_by_text(inside, exact=True).first.is_visible():
+            heading.click()
+            page.get_by_text(inside, exact=True).first.wait_for(state="visible", timeout=5_000)
+
+
 def dismiss_notifications(page):
     """The 'software WebGL' notice of headless Chromium covers part of the scene."""
     for button in page.locator(".mantine-Notification-closeButton").all():

@@ -8,6 +8,7 @@ from explorer_page import (
     control,
     fill,
     nudge_slider,
+    open_advanced,
     open_explorer,
     plot_titles,
     readouts_text,
@@ -28,7 +29,7 @@ def test_page_connects_and_shows_a_complete_maneuver(fresh, page):
     assert "captured" in text and "e_f" in text and "breaking" in text and "propellant" in text
     assert page.locator("canvas").count() >= 1
     assert plot_titles(page) == ["Tension (kN)", "Normal force (N)", "Rod angles alpha (deg)", "Altitude (km)"]
-    assert page.get_by_text("Tether tension").count() == 1  # the colour legend
+    assert page.get_by_text("Tether colour = tension").count() == 1  # the colour legend
 
 
 AXIS_LABELS_JS = """() => Object.values(window.__viserTestpoints.uplots).map(
@@ -38,8 +39,10 @@ AXIS_LABELS_JS = """() => Object.values(window.__viserTestpoints.uplots).map(
 def test_plots_keep_their_axes_while_playing(fresh, page):
     fresh.toggle_playing()  # the cursor moves while the charts are first drawn
     open_explorer(page, fresh)
+    page.locator(".uplot").first.scroll_into_view_if_needed()  # a chart out of view is not drawn
     page.wait_for_timeout(3000)
-    assert all(labels > 0 for chart in page.evaluate(AXIS_LABELS_JS) for labels in chart)
+    labels_per_axis = page.evaluate(AXIS_LABELS_JS)
+    assert all(labels > 0 for chart in labels_per_axis for labels in chart), labels_per_axis
 
 
 def test_moving_a_slider_updates_readouts_and_scene(fresh, page):
@@ -59,11 +62,13 @@ def test_switching_presets(fresh, page):
     wait_for_run(page, fresh.run_number)
     assert fresh.maneuver.planet == "Jupiter"
     assert page.locator("text=/apoapsis/").count() >= 1
+    open_advanced(page)
     assert control(page, "Planet").input_value() == "Jupiter"
 
 
 def test_flexible_model_with_rods(fresh, page):
     open_explorer(page, fresh)
+    open_advanced(page)
     choose(page, "Model", "flexible")
     settle(page, fresh, lambda app: app.maneuver.rods == 3)
     page.wait_for_selector("text=/flexible, 3 rods, spring unstretched/", timeout=20_000)
@@ -82,6 +87,7 @@ STATUS_LOG_JS = """() => {
 
 def test_a_long_run_streams_into_the_page(fresh, page):
     open_explorer(page, fresh)
+    open_advanced(page)
     page.evaluate(STATUS_LOG_JS)
     fill(page, "Set field", "rods=50", submit=False)
     settle(page, fresh, lambda app: app.controls.override.value == "rods=50")
@@ -97,8 +103,9 @@ def test_a_long_run_streams_into_the_page(fresh, page):
 def test_invalid_value_shows_error_and_keeps_last_good(fresh, page):
     open_explorer(page, fresh)
     good = fresh.result
+    open_advanced(page)
     fill(page, "Diameter (mm)", "0")
-    page.wait_for_selector("text=/tether_diameter_m: 0.0 is outside the allowed range/", timeout=10_000)
+    page.wait_for_selector("text=/Diameter: 0 mm is not allowed/", timeout=10_000)  # the control's words and unit
     assert fresh.result is good  # nothing re-simulated, last good maneuver still on screen
     assert "captured" in readouts_text(page)
     fill(page, "Set field", "rods=500", submit=False)
@@ -127,16 +134,17 @@ def test_two_tabs_see_the_same_state(fresh, browser):
 def test_trim_action_reports_its_root(fresh, page):
     open_explorer(page, fresh)
     page.get_by_role("button", name="Trim alpha0").click()
-    page.wait_for_selector("text=/trimmed alpha0 = /", timeout=30_000)
+    page.wait_for_selector("text=/Trim: alpha0 = /", timeout=30_000)
     assert abs(fresh.result.summary.e_final - 0.9999) < 1e-6
 
 
-def test_the_maneuver_on_screen_downloads_as_preset_and_time_history(fresh, page, tmp_path):
+def test_the_maneuver_on_screen_downloads_as_preset_time_history_and_scene(fresh, page, tmp_path):
     from tetherviz import load_preset
 
     open_explorer(page, fresh)
     nudge_slider(page, "Length (km)", steps=3)  # a design that is in no preset file
     settle(page, fresh, lambda app: app.maneuver.tether_length_m == pytest.approx(19_300.0))
+    open_advanced(page)
     with page.expect_download() as preset_download:
         page.get_by_role("button", name="Save preset (.toml)").click()
     assert preset_download.value.suggested_filename == "Mars-matched-probe-published-rigid-optimum.toml"
@@ -147,3 +155,45 @@ def test_the_maneuver_on_screen_downloads_as_preset_and_time_history(fresh, page
     history_download.value.save_as(tmp_path / "history.csv")
     rows = (tmp_path / "history.csv").read_text().splitlines()
     assert rows[0].startswith("time_s,") and len(rows) == fresh.result.history.frames + 1
+    with page.expect_download(timeout=60_000) as scene_download:
+        page.get_by_role("button", name="Save scene (.html)").click()
+    assert scene_download.value.suggested_filename.endswith(".html")
+    scene_download.value.save_as(tmp_path / "scene.html")
+    assert "window.__VISER_EMBED_DATA__" in (tmp_path / "scene.html").read_text()  # plays offline: test_offline.py
+
+
+def test_the_time_box_follows_a_preset_load(fresh, page):
+    open_explorer(page, fresh)
+    page.get_by_role("button", name="Jump to closest approach").click()
+    closest = fresh.result.summary.time_of_closest_approach_s
+    page.wait_for_function(
+        f"() => [...document.querySelectorAll('input')].some(i => i.value === '{int(closest)}')", timeout=10_000
+    )
+    assert fresh.time_s == pytest.approx(closest)
+    choose(page, "Preset", "mars-unmatched")
+    settle(page, fresh, lambda app: app.maneuver.name.startswith("Mars, unmatched"))
+    time_box = control(page, "Time (s)", "input[not(@role)]")
+    page.wait_for_function("(box) => box.value === '0'", arg=time_box.element_handle(), timeout=10_000)
+    assert fresh.time_s == 0.0
+
+
+def test_every_listed_planet_flies(fresh, page):
+    open_explorer(page, fresh)
+    open_advanced(page)
+    planets = fresh.controls.planet.options
+    for planet in planets:
+        if planet == fresh.maneuver.planet:
+            continue
+        choose(page, "Planet", planet)
+        settle(page, fresh, lambda app, planet=planet: app.result.maneuver.planet == planet, timeout_s=60.0)
+        assert not fresh.error.visible, (planet, fresh.error.content)
+        assert control(page, "Planet").input_value() == planet
+
+
+def test_an_edited_preset_is_marked_modified_and_reset_restores_it(fresh, page):
+    open_explorer(page, fresh)
+    nudge_slider(page, "Length (km)", steps=2)
+    page.wait_for_selector("text=/Modified: the text above describes the preset/", timeout=10_000)
+    page.get_by_role("button", name="Reset").click()
+    settle(page, fresh, lambda app: app.maneuver == app.preset_maneuver)
+    assert page.get_by_text("Modified:", exact=False).count() == 0

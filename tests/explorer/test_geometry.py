@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from tetherviz import get_body, load_preset, simulate
+from tetherviz.display import COMPRESSION_COLOUR, ORBITER_COLOUR, OVERLOAD_COLOUR, PROBE_COLOUR, tension_widths
 from tetherviz.explorer._plots import with_cursor
 from tetherviz.explorer._scene import (
     ARC_MAX_SAMPLES,
@@ -16,6 +17,8 @@ from tetherviz.explorer._scene import (
     ViewFrame,
     arc_relative_to_surface,
     arc_samples,
+    bending_cap,
+    drawn_tether,
     exaggerate_bending,
     orbit_frame,
     tension_colours,
@@ -57,7 +60,7 @@ def test_tether_polyline_follows_joints_and_tension_profile():
     np.testing.assert_allclose(points[-1], h.joint_positions_m[100, -1])
     assert tension.min() >= h.tension_profile_N[100].min() - 1e-9
     colours = tension_colours(np.array([-1.0, 0.0, 1.0, 2.0]), 1.0)
-    assert colours.dtype == np.uint8 and tuple(colours[3]) == (255, 0, 255)
+    assert colours.dtype == np.uint8 and tuple(colours[3]) == OVERLOAD_COLOUR
 
 
 def test_plot_cursor_is_a_vertical_line_without_gaps():
@@ -101,3 +104,62 @@ def test_orbit_view_centres_closest_approach_and_frames_the_flythrough():
     closest = int(np.argmin(np.hypot(*h.cm_position_m.T)))
     np.testing.assert_allclose(scene[closest], 0.0, atol=1e-6)
     assert np.max(np.abs(scene[:, :2])) == pytest.approx(ORBIT_UNITS, rel=1e-6)
+
+
+def _lightness(rgb) -> float:
+    """CIELAB L* of an sRGB colour (0-255)."""
+    c = np.asarray(rgb, float) / 255.0
+    linear = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    y = linear @ [0.2126, 0.7152, 0.0722]
+    return float(116 * np.cbrt(y) - 16 if y > 216 / 24389 else 24389 / 27 * y)
+
+
+def _deuteranopia(rgb) -> np.ndarray:
+    """Machado et al. (2009), severity 1, applied in linear RGB."""
+    c = np.asarray(rgb, float) / 255.0
+    linear = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    matrix = np.array(
+        [[0.367322, 0.860646, -0.227968], [0.280085, 0.672501, 0.047413], [-0.011820, 0.042940, 0.968881]]
+    )
+    out = np.clip(matrix @ linear, 0, 1)
+    return 255 * np.where(out <= 0.0031308, 12.92 * out, 1.055 * out ** (1 / 2.4) - 0.055)
+
+
+def test_the_tension_map_reads_without_colour_vision():
+    """Lightness alone tells low tension, compression, the breaking load and overload apart, also under
+    deuteranopia; lightness rises steadily with tension; overload and compression also change the width."""
+    fractions = np.linspace(0.0, 1.0, 21)
+    ramp = tension_colours(fractions, 1.0)
+    for simulate_vision in (lambda c: c, _deuteranopia):
+        lightness = [_lightness(simulate_vision(c)) for c in ramp]
+        assert np.all(np.diff(lightness) > 0), lightness  # monotonic: a perceptual order
+        low, top = lightness[0], lightness[-1]
+        overload = _lightness(simulate_vision(OVERLOAD_COLOUR))
+        compression = _lightness(simulate_vision(COMPRESSION_COLOUR))
+        assert overload - low > 50 and compression - low > 15 and overload - compression > 20
+        assert overload > top  # overload is lighter than any tension
+    assert list(tension_widths(np.array([-1.0, 0.5, 2.0]), 1.0)) == [0.6, 1.0, 2.4]
+    end_masses = [_lightness(_deuteranopia(c)) for c in (ORBITER_COLOUR, PROBE_COLOUR)]
+    hue_gap = np.abs(_deuteranopia(ORBITER_COLOUR) - _deuteranopia(PROBE_COLOUR)).max()
+    assert hue_gap > 60, end_masses  # orbiter and probe do not both look yellow
+
+
+@pytest.mark.parametrize("preset", ["teach-matched-vs-unmatched-unmatched", "teach-jupiter-bending"])
+def test_bending_stays_smooth_at_the_largest_factor(preset):
+    """At the largest 'Bending x' the drawn tether turns by a few degrees between segments at
+    every time (no zig-zag), and stays within 0.3 tether lengths of its chord (no fold)."""
+    from tetherviz.design import fly
+    from tetherviz.explorer._controls import EXAGGERATIONS
+
+    h = fly(load_preset(preset)).history
+    factor = min(float(EXAGGERATIONS[-1]), bending_cap(h))
+    assert factor > 5  # still a visible magnification
+    for frame in range(0, h.frames, 4):
+        start, end = h.probe_position_m[frame], h.orbiter_position_m[frame]
+        points = drawn_tether(h.joint_positions_m[frame], start, end, factor)
+        steps = np.diff(points, axis=0)
+        turning = np.abs(np.diff(np.unwrap(np.arctan2(steps[:, 1], steps[:, 0]))))
+        assert np.degrees(turning.max()) < 5.0, frame
+        chord = (end - start) / np.hypot(*(end - start))
+        across = np.abs((points - start) @ [-chord[1], chord[0]])
+        assert across.max() <= 0.3 * np.hypot(*(end - start)), frame

@@ -34,10 +34,12 @@ def test_cancelled_optimisation_keeps_its_best_point():
     with idle_explorer("jupiter-matched") as app:
         start = app.maneuver
         app.optimise()
-        assert _wait_for(lambda: "best" in app.status.content and "none feasible" not in app.status.content, 120)
+        assert _wait_for(lambda: "lightest" in app.status.content and "none feasible" not in app.status.content, 120)
         app.cancel()
         assert app.wait_until_idle(60)
-        assert "interrupted" in app.status.content
+        assert "Optimise cancelled" in app.status.content and "Optimise cancelled" in app.controls.feedback.content
+        assert "Minimum-mass maneuver found" not in app.controls.description.content
+        assert "Modified" in app.controls.description.content
         shown = app.result.maneuver.replace(name=app.maneuver.name, description=app.maneuver.description)
         assert app.maneuver != start and shown == app.maneuver
         assert app.result.summary.outcome == "captured"

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from explorer_page import free_port, open_explorer, plot_titles, readouts_text
+from explorer_page import free_port, open_advanced, open_explorer, plot_titles, readouts_text
 
 from tetherviz import load_preset, simulate
 
@@ -26,6 +26,7 @@ def test_replay_shows_the_recorded_maneuver_without_simulating(tmp_path, page):
         assert f"{result.summary.e_final:.6f}" in text
         assert plot_titles(page) == ["Tension (kN)", "Normal force (N)", "Rod angles alpha (deg)", "Altitude (km)"]
         assert page.get_by_role("button", name="Trim alpha0").count() == 0  # design controls hidden
+        open_advanced(page)
         with page.expect_download() as download:
             page.get_by_role("button", name="Save recording (.rrd)").click()
         assert download.value.suggested_filename.endswith(".rrd")

@@ -10,8 +10,9 @@ pytestmark = pytest.mark.browser
 
 SHOTS = [
     # file name, preset, view, bending exaggeration, seconds after closest approach
-    ("explorer-mars-follow.png", "mars-matched", "follow", 1.0, 0.0),
+    ("explorer-mars-follow.png", "mars-matched", "follow", 1.0, 0.0),  # the first screen
     ("explorer-jupiter-bending.png", "teach-jupiter-bending", "follow", 10.0, 0.0),
+    ("explorer-bending-closeup.png", "teach-matched-vs-unmatched-unmatched", "follow", 100.0, 60.0),  # capped
     ("explorer-orbit-view.png", "mars-unmatched", "orbit", 1.0, 60.0),
 ]
 

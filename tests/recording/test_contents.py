@@ -151,7 +151,9 @@ def test_tension_arrow_on_the_probe_points_up_the_tether_in_proportion(entities,
     length_N = (
         np.linalg.norm(np.array(vectors)[:, 0], axis=1)
         * 1e3
-        / arrow_scales_m_per_N(flexible_result.history, flexible_result.maneuver.tether_length_m)["tension and drag"]
+        / arrow_scales_m_per_N(flexible_result.maneuver.breaking_load_N, flexible_result.maneuver.tether_length_m)[
+            "tension and drag"
+        ]
     )
     np.testing.assert_allclose(length_N, np.abs(flexible_result.history.tension_at_probe_N), rtol=1e-5, atol=1e-3)
 

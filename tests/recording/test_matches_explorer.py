@@ -15,6 +15,7 @@ from test_web_viewer import free_port
 from tetherviz import display
 from tetherviz.core.result import format_summary, summary_rows
 from tetherviz.explorer._plots import plot_definitions
+from tetherviz.explorer._scene import vertex_colours
 
 
 @pytest.fixture(scope="module")
@@ -73,7 +74,16 @@ def test_end_masses_and_their_plot_lines_have_one_colour_each(shown, entities):
 def test_force_arrows_have_the_same_colour(shown, entities, arrow):
     recorded = _rgb(static(entities[f"/world/tether_frame/forces/{arrow}"], "Arrows3D:colors")[0])
     drawn = shown.scene._nodes[f"/forces/{arrow}"].colors
-    assert {tuple(int(c) for c in row) for row in np.asarray(drawn).reshape(-1, 3)} == {recorded}
+    assert {tuple(int(c) for c in row) for row in np.asarray(drawn).reshape(-1, 3)} == {
+        tuple(int(c) for c in vertex_colours(recorded))  # sent decoded, so that the browser shows `recorded`
+    }
+
+
+def _as_sent(sent) -> np.ndarray:
+    """The colour a sent (decoded) vertex colour shows as: the inverse of `vertex_colours`."""
+    linear = np.asarray(sent, float) / 255.0
+    encoded = np.where(linear <= 0.0031308, 12.92 * linear, 1.055 * linear ** (1 / 2.4) - 0.055)
+    return np.round(255.0 * encoded).astype(int)
 
 
 def test_the_tether_is_coloured_by_one_tension_map(shown, entities, flexible_result):
@@ -83,6 +93,7 @@ def test_the_tether_is_coloured_by_one_tension_map(shown, entities, flexible_res
     frame = int(np.argmin(np.abs(times - flexible_result.summary.time_of_closest_approach_s)))
     recorded = [_rgb(c) for c in colours[frame]]
     drawn = np.asarray(shown.scene._nodes["/tether"].colors)[:, 0]
+    drawn = np.array([_as_sent(c) for c in drawn])
     rods = flexible_result.maneuver.rods
     breaking = flexible_result.maneuver.breaking_load_N
     for rod, colour in enumerate(recorded):

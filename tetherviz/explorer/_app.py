@@ -22,10 +22,10 @@ from ..core.presets import load_preset as read_preset
 from ..core.presets import to_toml
 from ..design import fly, optimize, trim_alpha0, with_model
 from . import DEFAULT_PRESET
-from ._controls import Controls
+from ._controls import PAUSE_ICON, PLAY_ICON, Controls
 from ._plots import Plots
 from ._readouts import readouts_markdown
-from ._scene import TETHER_UNITS, SceneView, legend_html
+from ._scene import CAMERA, SceneView, legend_html
 from ._study import StudyPanel
 from ._worker import Job, Worker
 
@@ -33,7 +33,32 @@ PLAYBACK_HZ = 20.0
 PLOT_CURSOR_HZ = 5.0
 STREAM_AFTER_S = 0.1  # a run done sooner appears whole: one browser frame, not a partial one and then the rest
 STREAM_INTERVAL_S = 0.05  # at most this often does a streaming run repaint
-CAMERA = {"position": (0.0, 0.0, 1.6 * TETHER_UNITS), "look_at": (0.0, 0.0, 0.0), "up": (0.0, 1.0, 0.0)}
+# A planet with no Hohmann approach speed from Earth (Earth itself) is approached as on the way home
+# from Mars: the Hohmann transfer's arrival excess speed at Earth.
+APPROACH_SPEED_M_S = {"Earth": 2_945.0}
+WHAT_AM_I_SEEING = """\
+- **The tether** joins the **orbiter** (blue ball, above) to the **probe** (orange ball, below),
+  spinning as it dips through the top of the planet's air. Its **colour** is its tension.
+- **Follow view**: you ride with the tether; straight up (dashed line) points away from the planet.
+  The blue lines are the air: each one higher is e = 2.7 times thinner.
+- **Arrows** are forces on the two ends, all drawn to one scale (see the key below).
+- **Orbit view**: the whole pass; the green line is the path, bright where already flown.
+- The **plots** show the same quantities over time; the grey line marks *now*.
+"""
+# Fields that have a control: an error names the control, in its unit, not the preset field in SI.
+CONTROL_UNITS = {
+    "tether_diameter_m": ("Diameter", "mm", 1e3),
+    "tether_length_m": ("Length", "km", 1e-3),
+    "periapsis_radius_m": ("Periapsis radius", "km", 1e-3),
+    "spin_rate_rad_s": ("Spin", "mrad/s", 1e3),
+    "probe_area_m2": ("Probe area", "m²", 1.0),
+    "alpha0_deg": ("alpha0", "deg", 1.0),
+}
+PROJECTOR_CSS = """<style>
+.mantine-Slider-markLabel { font-size: 13px !important; }
+.u-legend, .u-legend * { font-size: 14px !important; }
+.u-title { font-size: 16px !important; }
+</style>"""  # viser's sizes are made for a laptop screen; these read on a projector
 
 
 @dataclass
@@ -51,6 +76,7 @@ class Explorer:
         self.server = viser.ViserServer(host=host, port=port, verbose=False)
         self.replay = replay is not None
         self.maneuver = None
+        self.preset_maneuver = None  # as loaded: the maneuver is "modified" once it differs
         self.result = None  # last good, complete result
         self.history = None  # on screen: the result's, or a partial one while streaming
         self.streaming = False
@@ -70,6 +96,7 @@ class Explorer:
             titlebar_content=None,
             brand_color=(255, 170, 40),
         )
+        gui.add_html(PROJECTOR_CSS)
         self.status = gui.add_markdown("Starting…")
         self.progress = gui.add_progress_bar(0.0, animated=False)
         self.error = gui.add_markdown("", visible=False)
@@ -78,6 +105,8 @@ class Explorer:
         with self.results_panel.add_tab("Results"):
             self.readouts = gui.add_markdown("")
             self.legend = gui.add_html("")
+            with gui.add_folder("What am I seeing?", expand_by_default=False):  # one click away, plots stay in view
+                gui.add_markdown(WHAT_AM_I_SEEING)
             self.plots = Plots(gui)
         self.study = None
         if not self.replay:
@@ -124,6 +153,7 @@ class Explorer:
         result = load_recording(path)
         self.maneuver = result.maneuver
         self.controls.sync(result.maneuver)
+        self._describe()
         self.run_number = 1
         self._show_result(
             result, f"Run 1: complete · Replaying {path} (recorded by tetherviz {result.software_version})"
@@ -138,19 +168,26 @@ class Explorer:
             except ParameterError as exc:
                 self._show_error(str(exc))
                 return
-            self.maneuver = maneuver
+            self.maneuver = self.preset_maneuver = maneuver
             self.controls.sync(maneuver, preset_name=name)
+            self._describe()
             self.time_s = 0.0
             self._simulate()
+
+    def _describe(self) -> None:
+        """The preset's text, marked "modified" once the maneuver on screen is not the preset."""
+        preset = self.preset_maneuver or self.maneuver
+        self.controls.describe(preset.name, preset.description, modified=self.maneuver != preset)
 
     def change(self, **fields) -> None:
         with self._lock:
             try:
                 maneuver = self.maneuver.replace(**fields)
             except ParameterError as exc:
-                self._show_error(str(exc))
+                self._show_error(_in_control_units(exc, fields))
                 return
             self.maneuver = maneuver
+            self._describe()
             self._simulate()
 
     def change_model(self, model=None, rods=None, spring=None) -> None:
@@ -159,10 +196,8 @@ class Explorer:
             self.change(**_design_fields(with_model(self.maneuver, "rigid")))
         else:
             spring = spring or self.controls.spring.value
-            flexible = with_model(
-                self.maneuver.replace(spring=spring), "flexible", int(rods or self.controls.rods.value)
-            )
-            self.change(**_design_fields(flexible))
+            chosen = with_model(self.maneuver.replace(spring=spring), model, int(rods or self.controls.rods.value))
+            self.change(**_design_fields(chosen))
         with self._lock:
             self.controls.sync(self.maneuver)
 
@@ -171,7 +206,11 @@ class Explorer:
         with self._lock:
             old, new = self.maneuver.body.atmosphere, get_body(planet).atmosphere
             depth = (self.maneuver.periapsis_radius_m - old.radius_ref_m) / old.scale_height_m
-            self.change(planet=planet, v_inf_m_s=0.0, periapsis_radius_m=new.radius_ref_m + depth * new.scale_height_m)
+            self.change(
+                planet=planet,
+                v_inf_m_s=APPROACH_SPEED_M_S.get(planet, 0.0),  # 0: the planet's Hohmann speed
+                periapsis_radius_m=new.radius_ref_m + depth * new.scale_height_m,
+            )
             self.controls.sync(self.maneuver)
 
     def apply_override(self, text: str) -> None:
@@ -183,6 +222,7 @@ class Explorer:
                 return
             self.maneuver = maneuver
             self.controls.sync(maneuver)
+            self._describe()
             self._simulate()
 
     # Background jobs -----------------------------------------------------------------
@@ -224,10 +264,12 @@ class Explorer:
                     )
 
                 trimmed = trim_alpha0(maneuver, simulate_fn=fly_cancellable, progress=progress)
+                choices = len(trimmed.roots)
                 return Outcome(
                     trimmed.result,
                     trimmed.maneuver,
-                    f"trimmed alpha0 = {trimmed.alpha0_deg:.4f}° ({trimmed.rule}; {len(trimmed.roots)} roots)",
+                    f"Trim: alpha0 = {trimmed.alpha0_deg:.2f}°, the starting angle that ends in the target orbit"
+                    + (f" (one of {choices} that do)" if choices > 1 else ""),
                 )
 
             job = self._submit("trim", run)
@@ -242,7 +284,7 @@ class Explorer:
                     best = f"{info.best_mass_kg:.2f} kg" if info.best_mass_kg is not None else "none feasible yet"
                     self._set_status(
                         f"Run {job.generation}: optimising, start {info.start}/{info.starts}, "
-                        f"{info.evaluations} evaluations, best {best} ({info.elapsed_s:.0f} s)",
+                        f"{info.evaluations} designs tried, lightest {best} ({info.elapsed_s:.0f} s)",
                         None,
                     )
 
@@ -250,11 +292,7 @@ class Explorer:
                 optimum = optimize(
                     maneuver, model=maneuver.model, rods=rods, progress=progress, cancel=lambda: job.cancelled
                 )
-                return Outcome(
-                    optimum.result,
-                    optimum.maneuver,
-                    f"optimiser ({optimum.method}): {optimum.message}, {optimum.evaluations} evaluations",
-                )
+                return Outcome(optimum.result, optimum.maneuver, _optimise_message(optimum))
 
             job = self._submit("optimise", run, keeps_best_on_cancel=True)
             self._set_status(f"Run {job.generation}: optimising…", None)
@@ -285,6 +323,8 @@ class Explorer:
             if outcome.adopt is not None:
                 self.maneuver = outcome.adopt
                 self.controls.sync(outcome.adopt)
+                self._describe()
+            self.controls.feedback.content = f"**{outcome.message}**" if outcome.message else ""
             summary = outcome.result.summary
             note = f" · {outcome.message}" if outcome.message else ""
             self._show_result(
@@ -308,6 +348,7 @@ class Explorer:
             if job.generation == self.run_number:  # cancelled by the button, not superseded
                 self.streaming = False
                 self._set_status(f"Run {job.generation}: cancelled", 0.0)
+                self.controls.feedback.content = "**Cancelled**: the maneuver on screen is unchanged"
                 if self.result is not None:
                     self._paint(self.result.maneuver, self.result.history, self._frame_index(), complete=True)
                 self._finish_job()
@@ -323,6 +364,7 @@ class Explorer:
         history = result.history
         self.time_s = min(self.time_s, float(history.time_s[-1]))
         self.controls.time.max = float(np.floor(history.time_s[-1]))
+        self.controls.time.value = float(min(np.floor(self.time_s), self.controls.time.max))  # never stale
         with self.server.atomic():
             self.readouts.content = readouts_markdown(result)
             self._paint(result.maneuver, history, self._frame_index(), complete=True)
@@ -338,7 +380,7 @@ class Explorer:
         breaking = maneuver.breaking_load_N
         self.history = history
         self.scene.set_result(maneuver, history, provisional=not complete)
-        legend = legend_html(breaking, self.scene.normal_gain, self.scene.exaggeration)
+        legend = legend_html(breaking, self.scene.exaggeration, self.scene.exaggeration_drawn, self.scene.view)
         if legend != self.legend.content:
             self.legend.content = legend
         self.scene.show(history, frame)
@@ -355,10 +397,12 @@ class Explorer:
     def _show_error(self, message: str) -> None:
         self.error.content = f"**Error** — {message}"
         self.error.visible = True
+        self.controls.feedback.content = self.error.content  # also beside the buttons, where the eye is
 
     def _clear_error(self) -> None:
         self.error.visible = False
         self.error.content = ""
+        self.controls.feedback.content = ""
 
     # Playback and view -------------------------------------------------------------
     def _frame_index(self) -> int:
@@ -394,6 +438,12 @@ class Explorer:
         with self._lock:
             self.playing = not self.playing
             self.controls.play.label = "Pause" if self.playing else "Play"
+            self.controls.play.icon = PAUSE_ICON if self.playing else PLAY_ICON
+
+    def jump_to_closest_approach(self) -> None:
+        with self._lock:
+            if self.result is not None:
+                self.seek(self.result.summary.time_of_closest_approach_s)
 
     def set_speed(self, speed: float) -> None:
         self.speed = speed
@@ -411,7 +461,7 @@ class Explorer:
 
     def set_exaggeration(self, factor: float) -> None:
         with self._lock:
-            self.scene.exaggeration = factor
+            self.scene.set_exaggeration(factor)
             self._repaint()
 
     def set_show_forces(self, show: bool) -> None:
@@ -431,8 +481,8 @@ class Explorer:
         client.camera.position, client.camera.look_at = CAMERA["position"], CAMERA["look_at"]
 
     def download(self, client, kind: str) -> None:
-        """Send the maneuver on screen to one browser: a recording ("rrd"), its preset ("toml")
-        or its time history ("csv"), named after the maneuver."""
+        """Send the maneuver on screen to one browser: a recording ("rrd"), its preset ("toml"),
+        its time history ("csv") or its scene as an offline page ("html"), named after the maneuver."""
         with self._lock:
             result = self.result
         if result is None or client is None:
@@ -446,6 +496,10 @@ class Explorer:
             data = recording_bytes(result)
         elif kind == "toml":
             data = to_toml(result.maneuver).encode()
+        elif kind == "html":
+            from ._offline import scene_html  # the scene as it is drawn now: view and bending kept
+
+            data = scene_html(result, view=self.scene.view, exaggeration=self.scene.exaggeration).encode()
         else:
             data = result.to_csv().encode()
         stem = re.sub(r"[^A-Za-z0-9_]+", "-", result.maneuver.name).strip("-") or "maneuver"
@@ -469,3 +523,28 @@ def serve(preset: str = DEFAULT_PRESET, host: str = "127.0.0.1", port: int = 808
 def _design_fields(maneuver) -> dict:
     """The model fields of a maneuver, as `change` takes them."""
     return {"rods": maneuver.rods, "spring": maneuver.spring}
+
+
+def _optimise_message(optimum) -> str:
+    """What Optimise did, in plain words (a cancelled search shows its lightest design so far)."""
+    tried = f"{optimum.evaluations} designs tried"
+    mass = f"{optimum.result.summary.tether_mass_kg:.1f} kg"
+    if optimum.message == "interrupted":
+        return f"Optimise cancelled: showing the lightest tether found so far, {mass} ({tried})"
+    if optimum.converged:
+        return f"Optimise: the lightest tether that captures, {mass} ({tried})"
+    return f"Optimise stopped before it converged: the lightest tether found, {mass} ({tried})"
+
+
+def _in_control_units(exc: ParameterError, fields: dict) -> str:
+    """A field's error as its control says it: "Diameter: 0 mm is not allowed (allowed: above 0 mm, up to 100 mm)"."""
+    if exc.field not in CONTROL_UNITS or exc.field not in fields:
+        return str(exc)
+    label, unit, factor = CONTROL_UNITS[exc.field]
+    allowed = re.search(r"range ([\[(])([-\d.e+]+), ([-\d.e+]+)([\])])", str(exc))
+    bounds = ""
+    if allowed:
+        low, high = (float(allowed.group(i)) * factor for i in (2, 3))
+        above = "above" if allowed.group(1) == "(" else "from"
+        bounds = f" (allowed: {above} {low:g} {unit}, up to {high:g} {unit})"
+    return f"{label}: {fields[exc.field] * factor:g} {unit} is not allowed{bounds}"

@@ -10,12 +10,14 @@ from __future__ import annotations
 import math
 
 from ..core.environment import bodies, get_body
+from ..core.params import MODELS
 from ..core.presets import PRESET_DIR
 from ._scene import VIEWS
 
 SPEEDS = ("1x", "5x", "10x", "20x", "50x", "100x")
 EXAGGERATIONS = ("1", "3", "10", "30", "100")
 SPRING_STARTS = ("unstretched", "prestretched")
+PAUSE_ICON, PLAY_ICON, RESET_ICON = "player-pause", "player-play", "refresh"
 
 
 def preset_names() -> list[str]:
@@ -44,83 +46,160 @@ def _user(callback):
 class Controls:
     def __init__(self, gui, app, replay: bool):
         self.gui = gui
-        with gui.add_folder("Playback"):
-            self.play = gui.add_button("Pause")
-            self.play.on_click(lambda event: app.toggle_playing())
-            self.speed = gui.add_dropdown("Speed", SPEEDS, initial_value="20x")
-            self.speed.on_update(_user(lambda v: app.set_speed(float(v.rstrip("x")))))
-            self.time = gui.add_slider("Time (s)", min=0.0, max=1.0, step=1.0, initial_value=0.0)
-            self.time.on_update(_user(app.seek))
+        self.play = gui.add_button("Pause", color="green", icon=PAUSE_ICON)
+        self.play.on_click(lambda event: app.toggle_playing())
+        self.closest = gui.add_button(
+            "Jump to closest approach", color="gray", hint="show the moment the tether is deepest in the air"
+        )
+        self.closest.on_click(lambda event: app.jump_to_closest_approach())
+        self.time = gui.add_slider(
+            "Time (s)", min=0.0, max=1.0, step=1.0, initial_value=0.0, hint="seconds since the start of the flythrough"
+        )
+        self.time.on_update(_user(app.seek))
+
+        self.design = gui.add_folder("Maneuver", visible=not replay)
+        with self.design:
+            names = preset_names()
+            self.preset = gui.add_dropdown(
+                "Preset",
+                names,
+                initial_value=names[0],
+                hint="a ready-made maneuver; teach-* presets come with a lesson",
+            )
+            self.preset.on_update(_user(app.load_preset))
+            self.description = gui.add_markdown("")
+            self.reset = gui.add_button(
+                "Reset", color="gray", hint="load the preset again, as published", icon=RESET_ICON
+            )
+            self.reset.on_click(lambda event: app.load_preset(self.preset.value))
+        with gui.add_folder("View"):
             self.view = gui.add_dropdown(
                 "View",
                 VIEWS,
                 initial_value="follow",
-                hint="follow: local-vertical frame of the CM; orbit: the whole flythrough",
+                hint="follow: ride along with the tether, straight up is away from the planet; "
+                "orbit: the whole pass past the planet",
             )
             self.view.on_update(_user(app.set_view))
             self.exaggeration = gui.add_dropdown(
                 "Bending x",
                 EXAGGERATIONS,
                 initial_value="1",
-                hint="magnify the rods' departure from the straight chord",
+                hint="draw the tether's bend magnified sideways (1: true to scale); capped so it never folds",
             )
             self.exaggeration.on_update(_user(lambda v: app.set_exaggeration(float(v))))
-            self.forces = gui.add_checkbox("Force arrows", True)
-            self.forces.on_update(_user(app.set_show_forces))
-            self.reset_camera = gui.add_button("Reset camera")
-            self.reset_camera.on_click(lambda event: app.reset_camera(event.client))
-
-        self.design = gui.add_folder("Maneuver", visible=not replay)
-        with self.design:
-            names = preset_names()
-            self.preset = gui.add_dropdown("Preset", names, initial_value=names[0])
-            self.preset.on_update(_user(app.load_preset))
-            self.description = gui.add_markdown("")
-            self.planet = gui.add_dropdown("Planet", tuple(bodies()), initial_value="Mars")
-            self.planet.on_update(_user(app.change_planet))
-            self.model = gui.add_dropdown("Model", ("rigid", "flexible"), initial_value="rigid")
-            self.model.on_update(_user(lambda v: app.change_model(model=v)))
-            self.rods = gui.add_slider("Rods", min=1, max=50, step=1, initial_value=3)
-            self.rods.on_update(_user(lambda v: app.change_model(rods=int(v))))
-            self.spring = gui.add_dropdown("Spring start", SPRING_STARTS, initial_value="unstretched")
-            self.spring.on_update(_user(lambda v: app.change_model(spring=v)))
-            self.spin = gui.add_slider("Spin (mrad/s)", min=0.0, max=40.0, step=0.01, initial_value=17.4)
+        with gui.add_folder("Design", visible=not replay):
+            self.spin = gui.add_slider(
+                "Spin (mrad/s)",
+                min=0.0,
+                max=40.0,
+                step=0.01,
+                initial_value=17.4,
+                hint="how fast the tether turns end over end; spin keeps it taut",
+            )
             self.spin.on_update(_user(lambda v: app.change(spin_rate_rad_s=v / 1e3)))
             lo, hi = periapsis_range_km("Mars")
-            self.periapsis = gui.add_slider("Periapsis (km)", min=lo, max=hi, step=0.1, initial_value=3484.0)
+            self.periapsis = gui.add_slider(
+                "Periapsis radius (km)",
+                min=lo,
+                max=hi,
+                step=0.1,
+                initial_value=3484.0,
+                hint="closest approach of the centre of mass, as a radius from the planet's centre",
+            )
             self.periapsis.on_update(_user(lambda v: app.change(periapsis_radius_m=v * 1e3)))
-            self.length = gui.add_slider("Length (km)", min=1.0, max=100.0, step=0.1, initial_value=19.0)
+            self.length = gui.add_slider(
+                "Length (km)",
+                min=1.0,
+                max=100.0,
+                step=0.1,
+                initial_value=19.0,
+                hint="the tether's length; the probe at its lower end dips deeper into the air",
+            )
             self.length.on_update(_user(lambda v: app.change(tether_length_m=v * 1e3)))
-            self.alpha0 = gui.add_slider("alpha0 (deg)", min=-180.0, max=180.0, step=0.01, initial_value=0.0)
-            self.alpha0.on_update(_user(lambda v: app.change(alpha0_deg=v)))
-            self.area = gui.add_slider("Probe area (m²)", min=0.0, max=3000.0, step=1.0, initial_value=560.0)
-            self.area.on_update(_user(lambda v: app.change(probe_area_m2=v)))
-            self.diameter = gui.add_number(
-                "Diameter (mm)", 1.52, step=0.001, hint="tether diameter; ignored when auto-size is on"
-            )
-            self.diameter.on_update(_user(lambda v: app.change(tether_diameter_m=v / 1e3)))
-            self.auto_size = gui.add_checkbox(
-                "Auto-size", False, hint="size the diameter so that F_max = breaking load"
-            )
-            self.auto_size.on_update(_user(lambda v: app.change(auto_size=v)))
-            self.damper = gui.add_checkbox("Damper", True, hint="the spring-damper's damping (flexible model)")
-            self.damper.on_update(_user(lambda v: app.change(damper=v)))
-            self.override = gui.add_text("Set field", "", hint="any preset field: KEY=VALUE, e.g. v_inf_m_s=3000")
-            self.apply_override = gui.add_button("Apply")
-            self.apply_override.on_click(lambda event: app.apply_override(self.override.value))
 
         self.actions = gui.add_folder("Actions")
         with self.actions:
-            self.trim = gui.add_button("Trim alpha0", hint="find alpha0 so that e_f = target", visible=not replay)
+            self.trim = gui.add_button(
+                "Trim alpha0",
+                hint="find the starting angle alpha0 that ends in the target orbit",
+                visible=not replay,
+            )
             self.trim.on_click(lambda event: app.trim())
             self.optimise = gui.add_button(
                 "Optimise",
-                hint="find the lightest tether that captures: spin, periapsis and length varied, each point trimmed and sized",
+                hint="search spin, periapsis and length for the lightest tether that captures (can take minutes)",
                 visible=not replay,
             )
             self.optimise.on_click(lambda event: app.optimise())
-            self.cancel = gui.add_button("Cancel", disabled=True)
+            self.cancel = gui.add_button("Cancel", disabled=True, color="red")
             self.cancel.on_click(lambda event: app.cancel())
+            self.feedback = gui.add_markdown("")  # what the last action did, next to its button
+
+        self.advanced = gui.add_folder("Advanced", expand_by_default=False)
+        with self.advanced:
+            self.speed = gui.add_dropdown(
+                "Speed", SPEEDS, initial_value="20x", hint="playback, simulated seconds per second"
+            )
+            self.speed.on_update(_user(lambda v: app.set_speed(float(v.rstrip("x")))))
+            self.forces = gui.add_checkbox("Force arrows", True, hint="draw the forces on the two end masses")
+            self.forces.on_update(_user(app.set_show_forces))
+            self.reset_camera = gui.add_button("Reset camera")
+            self.reset_camera.on_click(lambda event: app.reset_camera(event.client))
+            with gui.add_folder("More design", visible=not replay):
+                self.planet = gui.add_dropdown(
+                    "Planet", tuple(bodies()), initial_value="Mars", hint="the planet whose air brakes the tether"
+                )
+                self.planet.on_update(_user(app.change_planet))
+                self.model = gui.add_dropdown(
+                    "Model",
+                    MODELS,
+                    initial_value="rigid",
+                    hint="rigid: one straight rod; flexible: hinged rods that can bend; pinned-chain: hinged rods, no spring",
+                )
+                self.model.on_update(_user(lambda v: app.change_model(model=v)))
+                self.rods = gui.add_slider("Rods", min=1, max=100, step=1, initial_value=3)
+                self.rods.on_update(_user(lambda v: app.change_model(rods=int(v))))
+                self.spring = gui.add_dropdown(
+                    "Spring start",
+                    SPRING_STARTS,
+                    initial_value="unstretched",
+                    hint="the spring at the orbiter end: starting unstretched or already stretched by the spin",
+                )
+                self.spring.on_update(_user(lambda v: app.change_model(spring=v)))
+                self.alpha0 = gui.add_slider(
+                    "alpha0 (deg)",
+                    min=-180.0,
+                    max=180.0,
+                    step=0.01,
+                    initial_value=0.0,
+                    hint="the tether's angle from the local vertical at the start (Trim sets it)",
+                )
+                self.alpha0.on_update(_user(lambda v: app.change(alpha0_deg=v)))
+                self.area = gui.add_slider(
+                    "Probe area (m²)",
+                    min=0.0,
+                    max=3000.0,
+                    step=1.0,
+                    initial_value=560.0,
+                    hint="the probe's drag area: larger brakes harder",
+                )
+                self.area.on_update(_user(lambda v: app.change(probe_area_m2=v)))
+                self.diameter = gui.add_number(
+                    "Diameter (mm)", 1.52, step=0.001, hint="the tether's thickness; ignored when Auto-size is on"
+                )
+                self.diameter.on_update(_user(lambda v: app.change(tether_diameter_m=v / 1e3)))
+                self.auto_size = gui.add_checkbox(
+                    "Auto-size", False, hint="make the tether just thick enough to carry its peak tension"
+                )
+                self.auto_size.on_update(_user(lambda v: app.change(auto_size=v)))
+                self.damper = gui.add_checkbox(
+                    "Damper", True, hint="damping in the orbiter's spring (flexible model), calms oscillations"
+                )
+                self.damper.on_update(_user(lambda v: app.change(damper=v)))
+                self.override = gui.add_text("Set field", "", hint="any preset field: KEY=VALUE, e.g. v_inf_m_s=3000")
+                self.apply_override = gui.add_button("Apply")
+                self.apply_override.on_click(lambda event: app.apply_override(self.override.value))
             self.save = gui.add_button("Save recording (.rrd)", hint="replay offline: rerun FILE.rrd")
             self.save.on_click(lambda event: app.download(event.client, "rrd"))
             self.save_preset = gui.add_button(
@@ -129,19 +208,22 @@ class Controls:
             self.save_preset.on_click(lambda event: app.download(event.client, "toml"))
             self.save_history = gui.add_button("Save time history (.csv)", hint="every output time, every force")
             self.save_history.on_click(lambda event: app.download(event.client, "csv"))
+            self.save_scene = gui.add_button(
+                "Save scene (.html)", hint="the scene as one page that plays in any browser, with no Python or network"
+            )
+            self.save_scene.on_click(lambda event: app.download(event.client, "html"))
 
     def sync(self, maneuver, preset_name: str | None = None) -> None:
         """Show `maneuver` in the widgets (callbacks ignore these programmatic updates)."""
         if preset_name is not None and preset_name in self.preset.options:
             self.preset.value = preset_name
-        self.description.content = f"**{maneuver.name}**: {maneuver.description}" if maneuver.description else ""
         self.planet.value = maneuver.body.name
         self.model.value = maneuver.model
-        self.rods.value = maneuver.rods if maneuver.model == "flexible" else max(self.rods.value, 1)
+        self.rods.value = maneuver.rods if maneuver.model != "rigid" else max(self.rods.value, 1)
         self.rods.disabled = maneuver.model == "rigid"
         if maneuver.spring in SPRING_STARTS:
             self.spring.value = maneuver.spring
-        self.spring.disabled = maneuver.model == "rigid"
+        self.spring.disabled = maneuver.model != "flexible"
         self.spin.value = _clamped(self.spin, maneuver.spin_rate_rad_s * 1e3)
         lo, hi = periapsis_range_km(maneuver.planet)
         self.periapsis.min, self.periapsis.max = lo, hi
@@ -152,6 +234,11 @@ class Controls:
         self.diameter.value = round(maneuver.tether_diameter_m * 1e3, 6)
         self.auto_size.value = maneuver.auto_size
         self.damper.value = maneuver.damper
+
+    def describe(self, name: str, description: str, modified: bool) -> None:
+        """The preset's name and lesson; once the maneuver is edited, marked so (Reset restores it)."""
+        marker = "  \n*Modified: the text above describes the preset, not what is on screen; Reset restores it.*"
+        self.description.content = f"**{name}**: {description}" + (marker if modified else "")
 
     def set_busy(self, busy: bool) -> None:
         self.cancel.disabled = not busy

@@ -8,12 +8,18 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..display import BREAKING_LOAD_COLOUR, PLOTS, hex_colour, series_colours
+from ..display import BREAKING_LOAD_COLOUR, PLOTS, hex_colour, plotted_values, series_colours, series_dashed
 
 MAX_POINTS = 400  # plot samples per series: enough for the eye, light on the websocket
 MAX_ROD_SERIES = 10
-CURSOR = {"label": "now", "stroke": "#ff4040", "width": 1.5, "scale": "cursor", "points": {"show": False}}
+CURSOR = {"label": "now", "stroke": "#d0d0d0", "width": 1.5, "scale": "cursor", "points": {"show": False}}
+CURSOR_RANGE = [0.0, 1.0]  # uPlot stops drawing the axes when a value lies outside it: the baseline stays at 0
 EXPLORER_GROUPS = ("tension", "normal", "angles", "altitude")  # of display.PLOTS; hinges are left to recordings
+AXIS_FONT = "15px sans-serif"  # readable on a projector
+AXES = (
+    {"font": AXIS_FONT, "stroke": "#c8c8c8", "size": 40},
+    {"font": AXIS_FONT, "stroke": "#c8c8c8", "size": 56},
+)
 
 
 def _series(label, colour, dash=None):
@@ -31,7 +37,7 @@ def plot_definitions(history, breaking_load_N: float):
             continue
         series = []
         for s in group.series:
-            values = getattr(history, s.field) * group.unit_scale
+            values = plotted_values(history, group, s)
             if s.colour is not None:
                 series.append((s.label, hex_colour(s.colour), values, [4, 4] if s.field == "altitude_cm_m" else None))
             elif s.field == "rod_angles_deg":  # a spread of at most MAX_ROD_SERIES rods
@@ -39,8 +45,8 @@ def plot_definitions(history, breaking_load_N: float):
                 shown = np.unique(np.linspace(0, rods - 1, min(rods, MAX_ROD_SERIES)).round().astype(int))
                 colours = series_colours(len(shown))
                 series += [
-                    (f"{s.label} {i + 1}", hex_colour(c), values[:, i], None)
-                    for i, c in zip(shown, colours, strict=False)
+                    (f"{s.label} {i + 1}", hex_colour(c), values[:, i], [8, 4] if series_dashed(n) else None)
+                    for n, (i, c) in enumerate(zip(shown, colours, strict=False))
                 ]
         if group.key == "tension":
             series.append(
@@ -53,6 +59,15 @@ def plot_definitions(history, breaking_load_N: float):
             )
         definitions.append((group.tab, group.title, series))
     return definitions
+
+
+def tension_range_kN(history, breaking_load_N: float) -> list[float]:
+    """The tension chart's y range: 0 to 1.5 breaking loads (or the peak), so that presets with one
+    tether (the teaching pairs) read on one scale; below 0 only when the tether is in compression."""
+    ends = np.concatenate([history.tension_at_orbiter_N, history.tension_at_probe_N])
+    peak = max(1.5 * breaking_load_N, 1.05 * float(np.max(ends, initial=0.0)))
+    low = min(0.0, 1.05 * float(np.min(ends, initial=0.0)))
+    return [low / 1e3, peak / 1e3]
 
 
 def with_cursor(time_s: np.ndarray, columns: list[np.ndarray], index: int) -> tuple[np.ndarray, ...]:
@@ -77,7 +92,7 @@ class Plots:
     def __init__(self, gui):
         """Build inside the GUI container the plots belong in; later charts are added to it."""
         self._gui = gui
-        gui.add_markdown("**Time plots** (red line: now)")
+        gui.add_markdown("**Time plots** (grey vertical line: now)")
         self._tab_group = gui.add_tab_group()
         self._tabs = {}
         self._handles = []
@@ -85,12 +100,17 @@ class Plots:
         self._history = None
         self._stride = 1
         self._columns = []
+        self._tension_range = [0.0, 1.0]
 
     def set_history(self, history, breaking_load_N: float, cursor_frame: int) -> None:
         self._history = history
         self._stride = max(1, int(np.ceil(history.frames / MAX_POINTS)))
         definitions = plot_definitions(history, breaking_load_N)
-        signature = tuple((title, tuple(s[0] for s in series)) for _, title, series in definitions)
+        self._tension_range = tension_range_kN(history, breaking_load_N)
+        signature = (
+            tuple((title, tuple(s[0] for s in series)) for _, title, series in definitions),
+            tuple(self._tension_range),
+        )
         self._columns = [[np.asarray(s[2], float)[:: self._stride] for s in series] for _, _, series in definitions]
         if signature != self._signature:
             for handle in self._handles:
@@ -104,6 +124,9 @@ class Plots:
         for (tab, title, series), columns in zip(definitions, self._columns, strict=False):
             if tab not in self._tabs:
                 self._tabs[tab] = self._tab_group.add_tab(tab)
+            scales = {"x": {"time": False}, "cursor": {"range": CURSOR_RANGE}}
+            if tab == "Tension":
+                scales["y"] = {"range": self._tension_range}
             config = (
                 [{"label": "t (s)"}] + [_series(label, colour, dash) for label, colour, _, dash in series] + [CURSOR]
             )
@@ -113,7 +136,9 @@ class Plots:
                         data=with_cursor(self._time(), columns, 0),
                         series=tuple(config),
                         title=title,
-                        scales={"x": {"time": False}, "cursor": {"range": [0.0, 1.0]}},
+                        scales=scales,
+                        axes=AXES,
+                        legend={"live": False},  # names only: values on hover read "--" off the lines
                         aspect=1.5,
                     )
                 )

@@ -22,8 +22,11 @@ from ..display import (
     ARROW_COLOURS,
     ARROW_SCALE_GROUP,
     COMPRESSION_COLOUR,
+    LOCAL_VERTICAL_COLOUR,
+    NORMAL_GAIN,
     ORBITER_COLOUR,
     OVERLOAD_COLOUR,
+    OVERLOAD_WIDTH,
     PLANET_COLOUR,
     PROBE_COLOUR,
     TENSION_COLOURS,
@@ -32,16 +35,19 @@ from ..display import (
     TRAJECTORY_DONE,
     arrow_kind,
     arrow_scales_m_per_N,
+    arrow_vectors_m,
     atmosphere_shells,
     end_forces,
     local_vertical_basis,
+    newtons_per_tether_length,
     shell_colour,
     tension_colours,
 )
 
 VIEWS = ("follow", "orbit")
 TETHER_UNITS = 10.0  # the tether's length in scene units in the follow view
-ORBIT_UNITS = 10.0  # the flythrough's half-extent in scene units in the orbit view
+CAMERA = {"position": (0.0, 0.0, 1.6 * TETHER_UNITS), "look_at": (0.0, 0.0, 0.0), "up": (0.0, 1.0, 0.0)}  # top-down
+ORBIT_UNITS = 6.0  # the flythrough's half-extent in scene units in the orbit view: inside the gap between the panels
 FOLLOW_HALF_WIDTH = 40.0  # how far, in scene units, the limb and shells are drawn either side
 TETHER_SAMPLES = 96  # points along the drawn tether (tension colours, bending)
 ARC_STEP_RAD = math.radians(0.5)  # chord angle: the sagitta stays below 1e-5 of the radius
@@ -49,7 +55,16 @@ ARC_MAX_SAMPLES = 181  # a whole circle in 2-degree chords (orbit view: sagitta 
 TRAJECTORY_CAPACITY = 256  # segments of the drawn trajectory, always: a re-created node costs the browser a frame
 MAX_SHELLS = 24
 TOP_SHELL = 12  # shells drawn up to r_ref + 12 H, where the density is 6e-6 of the reference
-LABEL_X = 4.0  # scene x of the shells' altitude labels: inside any reasonable window
+LABEL_X = -6.5  # scene x of the shells' altitude labels: the left edge of the scene, clear of the tether
+MAX_DEPARTURE = 0.25  # of the tether length: the largest drawn bend, so that no exaggeration folds the tether
+MASS_RADIUS = {"follow": 0.25, "orbit": 0.05}  # end masses, scene units: in the orbit view below the atmosphere band
+DASH_GAP_COLOUR = (20, 20, 20)  # the scene's background: every other stretch in compression, for dashes
+VERTICAL_HALF_LENGTH = 7.0  # scene units of the dashed local vertical either side of the CM
+ALPHA_ARC_RADIUS = 2.0
+ALPHA_ARC_SEGMENTS = 16
+ARROW_HEAD = 0.35  # scene units, at most a third of the arrow
+SCALE_BAR_KM = (0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0)  # the longest that fits in a third of the tether is drawn
+SCALE_BAR_AT = (2.0, -9.0)  # scene units: below the tether, right of the vertical, clear of the shell labels
 
 # z layers keep coplanar things apart (no z-fighting): planet < shells < trajectory < tether < arrows
 Z_PLANET, Z_SHELL, Z_TRAJECTORY, Z_TETHER, Z_ARROW = -0.06, -0.04, -0.02, 0.0, 0.03
@@ -57,35 +72,82 @@ Z_PLANET, Z_SHELL, Z_TRAJECTORY, Z_TETHER, Z_ARROW = -0.06, -0.04, -0.02, 0.0, 0
 SHELL_STYLE = {"thickness": 1.5, "thickness_units": "screen"}
 TRAJECTORY_STYLE = {"thickness": 2.0, "thickness_units": "screen"}
 TETHER_STYLE = {"thickness": 5.0, "thickness_units": "screen"}
-ARROW_STYLE = {"shaft_radius": 0.04, "head_radius": 0.12, "head_length": 0.3}
+OVERLOAD_STYLE = {"thickness": 5.0 * OVERLOAD_WIDTH, "thickness_units": "screen"}
+ARROW_STYLE = {"thickness": 3.0, "thickness_units": "screen"}  # flat lines: drawn in exactly the legend's colour
+GUIDE_STYLE = {"thickness": 1.5, "thickness_units": "screen"}
 
 
-def legend_html(breaking_load_N: float, normal_gain: float, exaggeration: float) -> str:
+def vertex_colours(rgb) -> np.ndarray:
+    """The colours to send for line segments so that they appear as `rgb` (sRGB, 0-255).
+
+    The browser treats per-vertex colours as linear light and encodes them to sRGB on output,
+    which would pale every line (the legend's red drag arrow rendered pink): send them decoded.
+    """
+    c = np.asarray(rgb, float) / 255.0
+    linear = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    return np.round(255.0 * linear).astype(np.uint8)
+
+
+def legend_html(breaking_load_N: float, exaggeration_asked: float, exaggeration_drawn: float, view: str) -> str:
+    """The key to the scene: tension colours, arrows and their one scale, end masses, guides."""
     stops = ", ".join(
         f"rgb({r:.0f},{g:.0f},{b:.0f}) {100 * f:.0f}%"
         for f, (r, g, b) in zip(TENSION_STOPS, TENSION_COLOURS, strict=False)
     )
 
-    def swatch(rgb):
+    def swatch(rgb, style="solid"):
         r, g, b = (int(c) for c in rgb)
-        return f"<span style='display:inline-block;width:10px;height:10px;background:rgb({r},{g},{b});margin:0 4px'></span>"
+        border = (
+            f"border:2px dashed rgb({r},{g},{b});background:none"
+            if style == "dashed"
+            else f"background:rgb({r},{g},{b})"
+        )
+        height = 7 if style == "thick" else 4
+        return (
+            f"<span style='display:inline-block;width:22px;height:{height}px;{border};"
+            "vertical-align:middle;margin:0 5px 0 8px'></span>"
+        )
 
+    if view == "follow":
+        bending = (
+            f"Bending drawn &times;{exaggeration_drawn:.3g}"
+            + (
+                f" (asked &times;{exaggeration_asked:g}; capped so the drawn tether does not fold)"
+                if exaggeration_drawn < exaggeration_asked
+                else ""
+            )
+            + ": the curve through the hinges, magnified sideways."
+            if exaggeration_asked != 1
+            else "Bending drawn true to scale."
+        )
+        arrows = (
+            f"<b>Arrows</b> (one tether length = {newtons_per_tether_length(breaking_load_N) / 1e3:.2f} kN, "
+            f"3 &times; the breaking load):<br>{swatch(ARROW_COLOURS['tension'])}tension "
+            f"{swatch(ARROW_COLOURS['normal'])}sideways (normal) force, drawn &times;{NORMAL_GAIN:g}, from the "
+            f"tension arrow's tip {swatch(ARROW_COLOURS['drag'])}drag on the probe (cut at one tether length)<br>"
+            f"{swatch(LOCAL_VERTICAL_COLOUR, 'dashed')}local vertical; &alpha; = the tether's angle from it<br>"
+            f"{bending}"
+        )
+    else:
+        arrows = "Orbit view: the whole flythrough; the tether is far too small to see, its place is marked."
     return (
-        "<div style='font-size:0.8em;line-height:1.5'>"
-        "<b>Tether tension</b> (fraction of the breaking load)"
-        f"<div style='height:12px;border-radius:3px;background:linear-gradient(to right, {stops})'></div>"
+        "<div style='font-size:15px;line-height:1.6'>"
+        "<b>Tether colour = tension</b>, as a fraction of the breaking load"
+        f"<div style='height:14px;border-radius:3px;background:linear-gradient(to right, {stops})'></div>"
         "<div style='display:flex;justify-content:space-between'>"
-        f"<span>0</span><span>{breaking_load_N / 2e3:.2f} kN</span><span>{breaking_load_N / 1e3:.2f} kN</span></div>"
-        f"{swatch(OVERLOAD_COLOUR)}above breaking load"
-        f"{swatch(COMPRESSION_COLOUR)}compression<br>"
-        f"<b>Arrows</b>: {swatch(ARROW_COLOURS['tension'])}tension "
-        f"{swatch(ARROW_COLOURS['normal'])}normal (drawn &times;{normal_gain:g}) "
-        f"{swatch(ARROW_COLOURS['drag'])}drag on probe<br>"
-        f"{swatch(ORBITER_COLOUR)}orbiter {swatch(PROBE_COLOUR)}probe; "
-        "atmosphere shells one scale height apart"
-        + (f"; bending drawn &times;{exaggeration:g}" if exaggeration != 1 else "")
-        + "</div>"
+        f"<span>0</span><span>{breaking_load_N / 2e3:.2f} kN</span><span>{breaking_load_N / 1e3:.2f} kN (breaks)</span>"
+        "</div>"
+        f"{swatch(OVERLOAD_COLOUR, 'thick')}thick white: above the breaking load"
+        f"{swatch(COMPRESSION_COLOUR, 'dashed')}dashed grey: compression<br>"
+        f"<span style='color:{_css(ORBITER_COLOUR)}'>&#9679;</span> orbiter "
+        f"<span style='color:{_css(PROBE_COLOUR)}'>&#9679;</span> probe; "
+        "blue lines: the air, each one scale height (density &divide; e) above the last<br>"
+        f"{arrows}</div>"
     )
+
+
+def _css(rgb) -> str:
+    return "rgb({},{},{})".format(*(int(c) for c in rgb))
 
 
 @dataclass(frozen=True)
@@ -125,6 +187,64 @@ def exaggerate_bending(points_m: np.ndarray, start_m: np.ndarray, end_m: np.ndar
     along = rel @ unit
     foot = start_m + along[..., None] * unit
     return foot + factor * (points_m - foot)
+
+
+def bending_cap(history) -> float:
+    """The largest exaggeration that keeps every hinge, at every time, within MAX_DEPARTURE tether
+    lengths of the chord probe -> orbiter: one factor for the whole maneuver."""
+    chord = history.orbiter_position_m - history.probe_position_m  # (F, 2)
+    length = np.hypot(*chord.T)
+    rel = history.joint_positions_m - history.probe_position_m[:, None, :]
+    cross = np.abs(rel[..., 0] * chord[:, None, 1] - rel[..., 1] * chord[:, None, 0])
+    departure = np.max(cross, axis=1) / length**2  # in tether lengths
+    largest = float(np.max(departure, initial=0.0))
+    return max(1.0, MAX_DEPARTURE / largest) if largest > 0 else math.inf
+
+
+def catmull_rom(points: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """The smooth curve through `points` (n, 2) at parameters `u` in [0, n - 1] (point i at u = i)."""
+    padded = np.concatenate([2 * points[:1] - points[1:2], points, 2 * points[-1:] - points[-2:-1]])
+    i = np.minimum(u.astype(int), len(points) - 2)
+    t = (u - i)[:, None]
+    p0, p1, p2, p3 = padded[i], padded[i + 1], padded[i + 2], padded[i + 3]
+    return 0.5 * (2 * p1 + (p2 - p0) * t + (2 * p0 - 5 * p1 + 4 * p2 - p3) * t**2 + (3 * p1 - p0 - 3 * p2 + p3) * t**3)
+
+
+def drawn_tether(
+    joints_m: np.ndarray, start_m: np.ndarray, end_m: np.ndarray, factor: float, samples: int = TETHER_SAMPLES
+) -> np.ndarray:
+    """Points along the tether as drawn (metres, probe -> end of rod N), bending magnified by `factor`.
+
+    At 1 the rods are drawn straight, as flown. Magnified, the hinges' departures from the chord
+    are multiplied and a smooth curve is drawn through them, so the picture shows the bend, not
+    kinks of rods that are straight in truth (keep `factor` within `bending_cap`).
+    """
+    rods = len(joints_m) - 1
+    u = np.linspace(0.0, rods, max(samples, 2 * rods + 1))
+    if factor == 1.0 or rods < 2:
+        i = np.minimum(u.astype(int), rods - 1)
+        f = (u - i)[:, None]
+        return joints_m[i] * (1.0 - f) + joints_m[i + 1] * f
+    return catmull_rom(exaggerate_bending(joints_m, start_m, end_m, factor), u)
+
+
+def rotate(vectors: np.ndarray, angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    return vectors @ np.array([[c, s], [-s, c]])
+
+
+def direction_angle(vector) -> float:
+    return math.atan2(float(vector[1]), float(vector[0]))
+
+
+def arrow_segments(start: np.ndarray, vector: np.ndarray, z: float) -> np.ndarray:
+    """(3, 2, 3): shaft and two head strokes of a flat arrow from `start` (scene units)."""
+    length = float(np.hypot(*vector))
+    tip = start + vector
+    back = -vector / length * min(ARROW_HEAD, length / 3)
+    heads = [tip + rotate(back[None], a)[0] for a in (math.radians(28), -math.radians(28))]
+    segments = np.array([[start, tip], [tip, heads[0]], [tip, heads[1]]], float)
+    return np.concatenate([segments, np.full((3, 2, 1), z)], axis=2)
 
 
 def arc_samples(half_angle: float, minimum: int = 9) -> int:
@@ -210,8 +330,8 @@ def build_backdrop(body, atmosphere, scale: float, half_width_units: float) -> B
         arc3 = np.concatenate([arc, np.full((len(arc), 1), Z_SHELL)], axis=1)
         segments.append(polyline_segments(arc3))
         colours.append(np.broadcast_to(np.array(shell_colour(k), np.uint8), (len(arc) - 1, 2, 3)))
-        label_at = arc[np.argmin(np.abs(arc[:, 0] - LABEL_X))]
-        labels.append((f"{(radius - body.radius_m) / 1e3:.0f} km", np.array([label_at[0], label_at[1], Z_SHELL])))
+        label_y = np.interp(LABEL_X, arc[:, 0], arc[:, 1])  # on the line, between its few chords
+        labels.append((f"{(radius - body.radius_m) / 1e3:.0f} km", np.array([LABEL_X, label_y, Z_SHELL])))
     if segments:
         shell_segments = np.concatenate(segments).astype(np.float32)
         shell_colours = np.concatenate(colours).astype(np.uint8)
@@ -256,20 +376,44 @@ class SceneView:
         self._labels = []
         self._arrow_m_per_N = {"tension and drag": 0.0, "normal": 0.0}
         self._orbit_frame = None
-        self.normal_gain = 1.0
+        self.exaggeration_drawn = 1.0  # the factor the tether is drawn with: `exaggeration`, capped by geometry
+        self._bending_cap = math.inf
         scene.set_up_direction("+y")
         scene.configure_default_lights(cast_shadow=False)  # a flat, top-down scene needs no shadows
         self._backdrop = scene.add_frame("/backdrop", show_axes=False)
         self._planet = None
         self._nodes = {}
-        self._orbiter = scene.add_icosphere("/orbiter", radius=0.25, color=ORBITER_COLOUR, subdivisions=3)
-        self._probe = scene.add_icosphere("/probe", radius=0.25, color=PROBE_COLOUR, subdivisions=3)
+        self._mass_view = None
+        self._orbiter = self._probe = None
+        self._add_masses()
+        self._alpha_label = scene.add_label("/guides/alpha", "", font_screen_scale=1.1, anchor="bottom-left")
+        self._scale_label = scene.add_label("/guides/scale_label", "", font_screen_scale=1.1, anchor="bottom-left")
+        self._surface_label = scene.add_label("/guides/surface", "", font_screen_scale=1.1, anchor="top-center")
+        self._tether_marker = scene.add_label(
+            "/guides/tether_here", "◀ tether (too small to see here)", font_screen_scale=1.1, anchor="center-left"
+        )
 
-    def _set_segments(self, name: str, points: np.ndarray, colours: np.ndarray, arrows: bool = False, **style) -> None:
-        """Update a line-segments or arrows node in place; re-create it when the number of
-        segments changes, so that points and colours never disagree in length."""
+    def set_exaggeration(self, factor: float) -> None:
+        self.exaggeration = factor
+        self.exaggeration_drawn = min(factor, self._bending_cap)
+
+    def _add_masses(self) -> None:
+        """The end masses, sized for the view (re-created only when the view changes)."""
+        if self._mass_view == self.view:
+            return
+        for node in (self._orbiter, self._probe):
+            if node is not None:
+                node.remove()
+        radius = MASS_RADIUS[self.view]
+        self._orbiter = self._scene.add_icosphere("/orbiter", radius=radius, color=ORBITER_COLOUR, subdivisions=3)
+        self._probe = self._scene.add_icosphere("/probe", radius=radius, color=PROBE_COLOUR, subdivisions=3)
+        self._mass_view = self.view
+
+    def _set_segments(self, name: str, points: np.ndarray, colours: np.ndarray, **style) -> None:
+        """Update a line-segments node in place; re-create it when the number of segments
+        changes, so that points and colours never disagree in length."""
         points = np.asarray(points, np.float32)
-        colours = np.asarray(colours, np.uint8)
+        colours = vertex_colours(colours)
         node = self._nodes.get(name)
         if node is not None and node.points.shape == points.shape:
             node.points = points
@@ -277,36 +421,33 @@ class SceneView:
             return
         if node is not None:
             node.remove()
-        add = self._scene.add_arrows if arrows else self._scene.add_line_segments
-        self._nodes[name] = add(name, points, colours, **style)
+        self._nodes[name] = self._scene.add_line_segments(name, points, colours, **style)
 
     # Per maneuver ------------------------------------------------------------------
     def set_result(self, maneuver, history, provisional: bool = False) -> None:
-        """Scales that stay fixed through one maneuver (arrow lengths, colour range). A
-        `provisional` history is the part of a run streamed in so far: its arrow scales only grow,
-        so arrows do not shrink and jump while the rest streams in."""
+        """Scales that stay fixed through one maneuver (arrow lengths, colour range), set by the
+        maneuver alone; a `provisional` history (the part of a run streamed in so far) keeps the
+        orbit view's framing of the last complete one."""
         self._maneuver = maneuver
         self._breaking_load_N = maneuver.breaking_load_N
-        scales = arrow_scales_m_per_N(history, maneuver.tether_length_m)
-        if provisional and self._arrow_m_per_N["tension and drag"] > 0:
-            scales = {k: min(v, self._arrow_m_per_N[k]) if v > 0 else self._arrow_m_per_N[k] for k, v in scales.items()}
-        self._arrow_m_per_N = scales
-        main = self._arrow_m_per_N["tension and drag"]
-        self.normal_gain = self._arrow_m_per_N["normal"] / main if main > 0 else 1.0
-        self._orbit_frame = None
+        self._arrow_m_per_N = arrow_scales_m_per_N(maneuver.breaking_load_N, maneuver.tether_length_m)
+        self._bending_cap = bending_cap(history)
+        self.set_exaggeration(self.exaggeration)
+        if not provisional:  # the whole flythrough is known: frame it
+            self._orbit_frame = None
 
     def _frame_for(self, history, frame: int) -> ViewFrame:
         length_m = self._maneuver.tether_length_m
         if self.view == "follow":
             return ViewFrame.local_vertical(history.cm_position_m[frame], TETHER_UNITS / length_m)
-        if self._orbit_frame is None:  # fixed for the whole maneuver: not recomputed every playback frame
+        if self._orbit_frame is None or len(history.cm_position_m) <= 1:  # fixed for the whole maneuver
             self._orbit_frame = orbit_frame(history.cm_position_m, length_m)
         return self._orbit_frame
 
     def _update_backdrop(self, frame: ViewFrame) -> None:
         body = self._maneuver.body
         origin_radius = float(np.hypot(*frame.origin))
-        half_width = FOLLOW_HALF_WIDTH if self.view == "follow" else 2.5 * ORBIT_UNITS
+        half_width = FOLLOW_HALF_WIDTH if self.view == "follow" else 8.0 * ORBIT_UNITS  # a whole limb, not a wedge
         # Drawn relative to the sub-origin surface point, the backdrop only changes with the
         # view, planet and scale; from frame to frame it just slides vertically.
         key = (self.view, body.name, self._maneuver.atmosphere, frame.scale)
@@ -336,7 +477,7 @@ class SceneView:
                         f"/backdrop/labels/{i}",
                         text,
                         position=tuple(float(c) for c in pos),
-                        font_screen_scale=0.7,
+                        font_screen_scale=1.2,
                         anchor="bottom-left",
                     )
                     for i, (text, pos) in enumerate(backdrop.labels)
@@ -350,6 +491,7 @@ class SceneView:
             return
         frame = int(np.clip(frame, 0, history.frames - 1))
         view = self._frame_for(history, frame)
+        self._add_masses()
         self._update_backdrop(view)
         self._show_trajectory(history, frame, view)
         self._show_tether(history, frame, view)
@@ -360,41 +502,99 @@ class SceneView:
         self._set_segments("/trajectory", *trajectory_segments(points, frame, window), **TRAJECTORY_STYLE)
 
     def _show_tether(self, history, frame: int, view: ViewFrame) -> None:
-        points_m, tension = tether_polyline(history, frame)
+        _, tension = tether_polyline(history, frame)
+        joints = history.joint_positions_m[frame]
         probe_m = history.probe_position_m[frame]
         orbiter_m = history.orbiter_position_m[frame]
-        factor = self.exaggeration
-        points_m = exaggerate_bending(points_m, probe_m, orbiter_m, factor)
-        orbiter_drawn = exaggerate_bending(orbiter_m[None], probe_m, orbiter_m, factor)[0]
-        line = view.to_scene(np.concatenate([points_m, orbiter_drawn[None]]), Z_TETHER)
+        factor = self.exaggeration_drawn if self.view == "follow" else 1.0
+        points_m = drawn_tether(joints, probe_m, orbiter_m, factor, len(tension))
+        line = view.to_scene(np.concatenate([points_m, orbiter_m[None]]), Z_TETHER)
+        segments = polyline_segments(line)
         segment_tension = np.append(0.5 * (tension[1:] + tension[:-1]), tension[-1])
         colours = tension_colours(segment_tension, self._breaking_load_N)
+        compressed = np.flatnonzero(segment_tension < 0)
+        colours[compressed[compressed % 2 == 1]] = DASH_GAP_COLOUR  # dashes
+        self._set_segments("/tether", segments, np.repeat(colours[:, None, :], 2, axis=1), **TETHER_STYLE)
+        overloaded = segment_tension > self._breaking_load_N
+        # always as many segments as the tether (padding repeats an overloaded one): the node is never re-created
+        overlay = segments[np.where(overloaded, np.arange(len(segments)), np.argmax(overloaded))]
         self._set_segments(
-            "/tether", polyline_segments(line), np.repeat(colours[:, None, :], 2, axis=1), **TETHER_STYLE
+            "/tether_overload", overlay + [0, 0, 0.005], np.full(overlay.shape, OVERLOAD_COLOUR), **OVERLOAD_STYLE
         )
+        self._nodes["/tether_overload"].visible = bool(overloaded.any())
         probe_scene, orbiter_scene = line[0], line[-1]
         self._probe.position = tuple(float(c) for c in probe_scene)
         self._orbiter.position = tuple(float(c) for c in orbiter_scene)
-        self._show_forces(history, frame, view, probe_scene, orbiter_scene)
+        self._show_guides(history, frame, line)
+        drawn_turn = {
+            "probe": direction_angle(line[1] - line[0]) - direction_angle(view.vectors_to_scene(joints[1] - joints[0])),
+            "orbiter": direction_angle(line[-2] - line[-3])
+            - direction_angle(view.vectors_to_scene(joints[-1] - joints[-2])),
+        }
+        self._show_forces(history, frame, view, {"probe": probe_scene, "orbiter": orbiter_scene}, drawn_turn)
 
-    def _show_forces(self, history, frame, view, probe_scene, orbiter_scene) -> None:
-        """One arrow node per force, hidden rather than removed: the browser keeps its shaders."""
+    def _show_guides(self, history, frame: int, line: np.ndarray) -> None:
+        """Follow view: the dashed local vertical through the CM and the angle alpha from it to the
+        tether's upper half. Orbit view: a marker where the (invisible) tether is."""
+        follow = self.view == "follow"
+        dashes = np.linspace(-VERTICAL_HALF_LENGTH, VERTICAL_HALF_LENGTH, 29)
+        vertical = np.zeros((14, 2, 3))
+        vertical[:, 0, 1], vertical[:, 1, 1] = dashes[0:-1:2], dashes[1::2]
+        vertical[:, :, 2] = Z_TRAJECTORY
+        upper = line[-1] if line[-1][1] >= line[0][1] else line[0]
+        angle = math.atan2(float(upper[0]), float(upper[1]))  # from the vertical, toward the flight direction
+        phi = np.linspace(0.0, angle, ALPHA_ARC_SEGMENTS + 1)
+        arc = np.stack([ALPHA_ARC_RADIUS * np.sin(phi), ALPHA_ARC_RADIUS * np.cos(phi), np.full_like(phi, Z_ARROW)], 1)
+        length_km = self._maneuver.tether_length_m / 1e3
+        bar_km = max([km for km in SCALE_BAR_KM if km <= length_km / 3] or [SCALE_BAR_KM[0]])
+        bar_units = bar_km / length_km * TETHER_UNITS
+        x0, y0 = SCALE_BAR_AT
+        bar = np.array(
+            [[[x0, y0, Z_ARROW], [x0 + bar_units, y0, Z_ARROW]]]
+            + [[[x, y0 - 0.2, Z_ARROW], [x, y0 + 0.2, Z_ARROW]] for x in (x0, x0 + bar_units)]
+        )
+        guides = np.concatenate([vertical, polyline_segments(arc), bar])
+        self._set_segments(
+            "/guides/vertical", guides, np.full(guides.shape, LOCAL_VERTICAL_COLOUR, np.uint8), **GUIDE_STYLE
+        )
+        self._nodes["/guides/vertical"].visible = follow
+        self._alpha_label.visible = self._scale_label.visible = self._surface_label.visible = follow
+        if follow:
+            self._scale_label.text = f"{bar_km:g} km"
+            self._scale_label.position = (x0, y0 + 0.25, Z_ARROW)
+            self._surface_label.text = (
+                f"▼ the ground: {history.altitude_cm_m[frame] / 1e3:,.0f} km below the tether's centre"
+            )
+            self._surface_label.position = (0.0, -VERTICAL_HALF_LENGTH - 0.3, Z_ARROW)
+            self._alpha_label.text = f"α = {abs(float(history.tether_angle_deg[frame])):.0f}°"
+            middle = arc[len(arc) // 2]
+            self._alpha_label.position = (float(middle[0]) * 1.15, float(middle[1]) * 1.15, Z_ARROW)
+        self._tether_marker.visible = not follow
+        if not follow:
+            centre = 0.5 * (line[0] + line[-1])
+            self._tether_marker.position = (float(centre[0]) + 0.15, float(centre[1]), Z_ARROW)
+
+    def _show_forces(self, history, frame, view, at, drawn_turn) -> None:
+        """One node per force, hidden rather than removed: the browser keeps its shaders. Arrows
+        turn with the drawn tether's ends; a normal force starts at its tension arrow's tip."""
         shown = self.show_forces and self.view == "follow"
-        at = {"orbiter": orbiter_scene, "probe": probe_scene}
-        forces = [
-            (name, at[end], force, kind)
-            for name, (end, force) in end_forces(history, frame).items()
-            if (kind := arrow_kind(name)) != "drag" or end == "probe"
-        ]
-        for name, at_scene, force_N, kind in forces:
-            vec = view.vectors_to_scene(force_N) * self._arrow_m_per_N[ARROW_SCALE_GROUP[kind]] * view.scale
-            colour = ARROW_COLOURS[kind]
+        length_m = self._maneuver.tether_length_m
+        tips = {}
+        for name, (end, force_N) in sorted(end_forces(history, frame).items(), key=lambda item: "normal" in item[0]):
+            kind = arrow_kind(name)
+            if kind == "drag" and end != "probe":
+                continue
+            vector_m = arrow_vectors_m(force_N, self._arrow_m_per_N[ARROW_SCALE_GROUP[kind]], length_m)
+            vec = view.vectors_to_scene(vector_m) * view.scale
+            if kind != "drag":
+                vec = rotate(vec[None], drawn_turn[end])[0]
+            start = tips.get(end, at[end][:2]) if kind == "normal" else at[end][:2]
+            if kind == "tension":
+                tips[end] = at[end][:2] + vec
             visible = shown and bool(np.hypot(*vec) >= 1e-3)
             path = f"/forces/{name}"
             if visible:  # viser skips assignments that change nothing
-                points = np.array(
-                    [[[at_scene[0], at_scene[1], Z_ARROW], [at_scene[0] + vec[0], at_scene[1] + vec[1], Z_ARROW]]]
-                )
-                self._set_segments(path, points, np.array([colour]), arrows=True, **ARROW_STYLE)
+                segments = arrow_segments(start, vec, Z_ARROW)
+                self._set_segments(path, segments, np.full(segments.shape, ARROW_COLOURS[kind]), **ARROW_STYLE)
             if path in self._nodes:
                 self._nodes[path].visible = visible

@@ -19,7 +19,7 @@ from ..core import files
 from ..core.errors import OutputError
 from ..core.files import atomic_write
 from ..core.presets import to_toml
-from ..core.result import ManeuverResult, format_summary
+from ..core.result import ManeuverResult, format_summary, model_label
 from ..display import (
     ARROW_COLOURS,
     ARROW_SCALE_GROUP,
@@ -33,18 +33,21 @@ from ..display import (
     TRAJECTORY_AHEAD,
     arrow_kind,
     arrow_scales_m_per_N,
+    arrow_vectors_m,
     atmosphere_shells,
     end_forces,
     local_vertical_basis,
     series_colours,
     shell_colour,
     tension_colours,
+    tension_widths,
 )
 from . import _schema as schema
 from ._blueprint import build_blueprint
 
 KM = 1e-3
 CIRCLE_POINTS = 6_000  # chord error < 10 m on Jupiter: under a pixel in the close-up view
+TETHER_POINTS = 3.0  # the tether's line radius, in UI points, before tension_widths
 LOWEST_SHELL = -1  # shells from r_ref - H up: a whole planet's worth would hide it
 
 
@@ -126,7 +129,7 @@ def overview_markdown(result: ManeuverResult) -> str:
     shells = _shells(result)
     scales = ", ".join(
         f"{group} {scale:.3g} m per N"
-        for group, scale in arrow_scales_m_per_N(result.history, m.tether_length_m).items()
+        for group, scale in arrow_scales_m_per_N(m.breaking_load_N, m.tether_length_m).items()
     )
     rows = "\n".join(f"| `{key}` | {value!r} |" for key, value in m.to_dict().items())
     return (
@@ -237,13 +240,14 @@ def _log_tether(rec: rr.RecordingStream, time_column: rr.TimeColumn, frame: Loca
     joints = frame.points_km(result.history.joint_positions_m)  # (F, rods + 1, 3)
     frames, rods = joints.shape[0], joints.shape[1] - 1
     segments = np.stack([joints[:, :-1], joints[:, 1:]], axis=2).reshape(frames * rods, 2, 3)
-    colors = tension_colours(_rod_tensions(result), result.maneuver.breaking_load_N).reshape(frames * rods, 3)
+    tensions, breaking = _rod_tensions(result), result.maneuver.breaking_load_N
+    colors = tension_colours(tensions, breaking).reshape(frames * rods, 3)
+    radii = [rr.Radius.ui_points(TETHER_POINTS * w) for w in tension_widths(tensions, breaking).reshape(-1)]
     rec.send_columns(
         schema.TETHER_ENTITY,
         indexes=[time_column],
-        columns=rr.LineStrips3D.columns(strips=segments, colors=colors).partition([rods] * frames),
+        columns=rr.LineStrips3D.columns(strips=segments, colors=colors, radii=radii).partition([rods] * frames),
     )
-    rec.log(schema.TETHER_ENTITY, rr.LineStrips3D.from_fields(radii=rr.Radius.ui_points(3.0)), static=True)
     rec.send_columns(
         schema.JOINTS_ENTITY,
         indexes=[time_column],
@@ -291,7 +295,8 @@ def _log_force_arrows(
 ) -> None:
     """Tension, normal and drag forces on both end masses, drawn from the mass they act on."""
     h = result.history
-    scales = arrow_scales_m_per_N(h, result.maneuver.tether_length_m)
+    length_m = result.maneuver.tether_length_m
+    scales = arrow_scales_m_per_N(result.maneuver.breaking_load_N, length_m)
     origins = {"orbiter": frame.points_km(h.orbiter_position_m), "probe": frame.points_km(h.probe_position_m)}
     for name, (end, force) in end_forces(h).items():
         if not np.any(force):
@@ -302,7 +307,8 @@ def _log_force_arrows(
             entity,
             indexes=[time_column],
             columns=rr.Arrows3D.columns(
-                vectors=frame.vectors_km(force * scales[ARROW_SCALE_GROUP[kind]]), origins=origins[end]
+                vectors=frame.vectors_km(arrow_vectors_m(force, scales[ARROW_SCALE_GROUP[kind]], length_m)),
+                origins=origins[end],
             ),
         )
         rec.log(
@@ -331,7 +337,7 @@ def _log_history(rec: rr.RecordingStream, time_column: rr.TimeColumn, result: Ma
 def _log_maneuver(rec: rr.RecordingStream, result: ManeuverResult) -> None:
     time_column = rr.TimeColumn(schema.TIMELINE, duration=result.history.time_s)
     frame = LocalFrame(result.history.cm_position_m)
-    rec.send_recording_name(f"{result.maneuver.name} ({result.summary.model}, {result.maneuver.rods} rods)")
+    rec.send_recording_name(f"{result.maneuver.name} ({model_label(result.summary)})")
     _log_documents(rec, result)
     _log_planet(rec, result)
     _log_atmosphere(rec, result)
