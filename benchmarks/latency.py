@@ -2,6 +2,8 @@
 
     python benchmarks/latency.py [--trials 15] [--preset mars-matched] [--playing]
 
+Rows: the rigid model, 3 rods and 50 rods, each at both paces below.
+
 Starts the explorer in its own process (as `tetherviz serve` would run), opens it in
 headless Debian Chromium, clicks the alpha0 slider's track a few pixels either side of its
 thumb and times, in the page, from the pointer press to the next painted frame after (a)
@@ -37,6 +39,7 @@ from playwright.sync_api import sync_playwright
 PIXELS_PER_CHANGE = 3.0  # about 4 degrees of alpha0
 PACES = {"isolated": 0.6, "back-to-back": 0.0}  # seconds from one change shown to the next change
 SETTLE_S = 8.0  # playback before measuring: viser's adaptive resolution decides every 2.5 s of frames
+ALPHA0_FOLDER = "Advanced"  # the explorer folder holding the alpha0 slider (collapsed at start)
 CHROMIUM_ARGS = [
     "--no-sandbox",
     "--use-angle=swiftshader",
@@ -110,7 +113,7 @@ def serve(connection, preset: str, port: int) -> None:
             connection.send(None)
             return
         if command == "model":
-            app.change_model(model=args[0], rods=3)
+            app.change_model(model=args[0], rods=args[1])
             app.wait_until_idle(60)
         elif command == "pause" and app.playing:
             app.toggle_playing()
@@ -142,9 +145,18 @@ class Server:
         self._process.join(timeout=10)
 
 
-def measure(server: Server, page, label: str, trials: int, gap_s: float) -> dict[str, list[float]]:
+def alpha0_thumb(page):
+    """The alpha0 slider's thumb, its folder opened first if it starts collapsed."""
     thumb = page.locator("xpath=//label[normalize-space(.)='alpha0 (deg)']/ancestor::p/../..//*[@role='slider']").first
-    box = thumb.bounding_box()
+    if not thumb.is_visible():
+        page.get_by_text(ALPHA0_FOLDER, exact=True).first.click()
+        thumb.wait_for(state="visible", timeout=10_000)
+        page.wait_for_timeout(1000)  # the folder animates open: the thumb moves until it has
+    return thumb
+
+
+def measure(server: Server, page, label: str, trials: int, gap_s: float) -> dict[str, list[float]]:
+    box = alpha0_thumb(page).bounding_box()
     x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
     times = {"first": [], "complete": [], "server first": [], "server complete": []}
     for i in range(trials + 1):  # the first trial warms up
@@ -193,8 +205,8 @@ def main(argv=None) -> int:
                 server.ask("pause")
             page.wait_for_timeout(1500)
             page.evaluate(OBSERVER_JS)
-            for label, model in (("rigid", "rigid"), ("3 rods", "flexible")):
-                server.ask("model", model)
+            for label, model, rods in (("rigid", "rigid", 1), ("3 rods", "flexible", 3), ("50 rods", "flexible", 50)):
+                server.ask("model", model, rods)
                 for pace, gap_s in PACES.items():
                     page.wait_for_timeout(1500)
                     times = measure(server, page, f"{label}, {pace}", args.trials, gap_s)
@@ -214,7 +226,7 @@ def main(argv=None) -> int:
             f"{label:<8} {pace:<13} {first:>12.0f} {complete:>10.0f} {worst:>15.0f} {server_first:>13.1f} {server_complete:>16.1f}"
         )
     print("browser columns: pointer press -> painted; server columns: change received -> frame painted / result queued")
-    print("targets: first frame <= 200 ms, complete <= 500 ms with 3 rods")
+    print("targets: first frame <= 200 ms, complete <= 500 ms with 3 rods and with 50 rods")
     return 0
 
 

@@ -1,15 +1,16 @@
-"""Benchmark of the minimum-mass optimiser (issue 3): median wall time of one rigid and one
-3-rod flexible optimisation, evaluations per second, and where the time goes.
+"""Benchmark of the minimum-mass optimiser (issues 3 and 10): median wall time of rigid and 3-rod
+flexible optimisations, evaluations per second, and where the time goes.
 
     python benchmarks/optimize.py [--repeats 3]
 
-Targets on the 2-core CI machine: rigid <= 60 s, 3-rod flexible <= 5 min. The rigid run starts
-away from the Mars matched optimum (issue 3's start); the flexible one from the published
-Jupiter unmatched rigid optimum (the hardest flexible case: the rigid design bends).
+Targets on the 2-core CI machine (issue 10): rigid <= 10 s, 3-rod flexible <= 15 s. The rigid runs
+start away from the optimum (the reproduction's start); the flexible ones from the published rigid
+optimum of Mars unmatched (the issue's case) and of Jupiter unmatched (the hardest flexible case:
+the rigid design bends).
 
-Trim and sizing are not separate loops in the optimiser: each point solves both at once
-(Broyden on alpha0 and the diameter); full trim scans run only to find the starts. The
-breakdown below is of cumulative times, so the nested lines overlap their parents.
+Every point is trimmed (Newton on alpha0); the diameter is a variable of SLSQP's, and only its
+answers are sized (Broyden on alpha0 and the diameter); full trim scans run only to find the
+starts. The breakdown below is of cumulative times, so the nested lines overlap their parents.
 """
 
 from __future__ import annotations
@@ -25,29 +26,40 @@ from tetherviz import load_preset, simulate
 from tetherviz.design import optimize, with_model
 from tetherviz.study.reproduce import away_from_optimum
 
+RIGID_TARGET_S, FLEXIBLE_TARGET_S = 10.0, 15.0
 CASES = {  # title: (start maneuver, model, target seconds)
     "rigid (Mars matched, from -15 % l, +15 % spin, +5 km R_p)": (
         lambda: away_from_optimum(load_preset("mars-matched")),
         "rigid",
-        60.0,
+        RIGID_TARGET_S,
+    ),
+    "rigid (Jupiter unmatched, from -15 % l, +15 % spin, +5 km R_p)": (
+        lambda: away_from_optimum(load_preset("jupiter-unmatched")),
+        "rigid",
+        RIGID_TARGET_S,
+    ),
+    "flexible 3 rods (Mars unmatched, from the rigid optimum)": (
+        lambda: load_preset("mars-unmatched"),
+        "flexible",
+        FLEXIBLE_TARGET_S,
     ),
     "flexible 3 rods (Jupiter unmatched, from the rigid optimum)": (
         lambda: load_preset("jupiter-unmatched"),
         "flexible",
-        300.0,
+        FLEXIBLE_TARGET_S,
     ),
 }
 
 # Where the time goes: cumulative time of these functions in one profiled run.
 BREAKDOWN = {
     "simulate (all maneuvers)": ("maneuver.py", "simulate"),
-    "  integrator (numba)": ("_dynamics.py", "integrate"),
-    "  force recovery, history (numba + numpy)": ("maneuver.py", "add"),
-    "  summary (F_max, T_min, e_f ...)": ("maneuver.py", "summarise"),
+    "  integrator (numba)": ("dynamics.py", "advance"),
+    "  force recovery, history (numba + numpy)": ("recovery.py", "add"),
+    "  summary (F_max, T_min, e_f ...)": ("summary.py", "summarise"),
     "restoration: trim scans for the starts": ("optimize.py", "_restore"),
-    "points: trim + sizing together (Broyden)": ("optimize.py", "solve"),
-    "start points: trim, then size (nested)": ("optimize.py", "solve_nested"),
-    "seed Jacobians (2 extra maneuvers)": ("optimize.py", "jacobian"),
+    "points: trim (Newton on alpha0)": ("optimize.py", "trim"),
+    "gradients (5 extra maneuvers a point)": ("optimize.py", "gradients"),
+    "answers: trim + sizing together (Broyden)": ("optimize.py", "sized"),
 }
 
 
@@ -63,7 +75,7 @@ def _profile_breakdown(make, model) -> dict[str, float]:
 
     out = {label: cumulative(*where) for label, where in BREAKDOWN.items()}
     total = cumulative("optimize.py", "optimize")
-    out["optimiser (COBYLA) and bookkeeping"] = total - out["simulate (all maneuvers)"]
+    out["optimiser (SLSQP) and bookkeeping"] = total - out["simulate (all maneuvers)"]
     return {"total (profiled)": total, **out}
 
 

@@ -1,40 +1,111 @@
-"""Speed of whole maneuvers: the fast core against a straightforward solve_ivp baseline.
+"""Speed of whole maneuvers against the number of rods, and the straightforward solve_ivp baseline.
 
-    python benchmarks/simulate.py [--repeats 7] [--preset mars-matched]
+    python benchmarks/simulate.py [--repeats 7] [--preset mars-matched] [--rods 1 3 20 50 100]
 
-For the full Mars matched maneuver (start to exit, whole time history at 1 s output) it
-times the numba core with a rigid, a 3-rod and a 20-rod tether (medians of several runs,
-after one warm-up run that loads the compiled kernels), times the independent rigid model of
-`tetherviz.core.reference` on scipy's solve_ivp (DOP853) at the loosest tolerance that is at
-least as accurate as the fast path, prints the ratio, and checks the fast path against a
-tight-tolerance run of itself: forces within 1e-5 relative, e_f within 1e-7.
-Targets (2-core machine): rigid <= 20 ms, 3 rods <= 60 ms, 20 rods <= 600 ms.
+For the full maneuver (start to exit, whole time history at the preset's output step) it times
+the numba core with a rigid tether and with 3, 20, 50 and 100 rods (the spring free), medians of
+several runs after a warm-up run that loads the compiled kernels, and says where the time goes:
+integration (which samples every accepted step), force recovery of the output frames, and the
+summary; the integrator's accepted and rejected steps and right-hand sides, and the cost of one
+right-hand side (timed alone, in a compiled loop). Every run is checked against a tight-tolerance
+run of itself: forces within 1e-5 relative, e_f within 1e-7. In the same run it times the
+independent rigid model of `tetherviz.core.reference` on scipy's solve_ivp (DOP853, numpy
+right-hand side) at the loosest tolerance that is at least as accurate as the fast rigid path.
+The machine is shared and noisy: compare the ratios, which a busy machine moves less.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import statistics
 import time
+from collections import defaultdict
+from contextlib import contextmanager
 
 import numpy as np
+from numba import njit
 
-from tetherviz import load_preset, simulate
-from tetherviz.core.reference import fly_rigid_reference
+from tetherviz import load_preset, simulate, with_rods
+from tetherviz.core import _kernels, maneuver, recovery
+from tetherviz.core import reference as rigid_reference
+from tetherviz.core.dynamics import TetherSystem, build_system, initial_state
 
-TARGET_MS = {1: 20.0, 3: 60.0, 20: 600.0}
+TARGET_MS = {1: 4.0, 3: 8.0, 20: 40.0, 50: 120.0, 100: 300.0}
 FORCE_COLUMNS = ("tension_at_orbiter_N", "tension_at_probe_N", "normal_at_orbiter_N", "normal_at_probe_N")
+PHASES = ("integration", "recovery", "summary")
 
 
-def median_seconds(run, repeats: int):
-    """The median wall time of `run()` over `repeats` calls after a warm-up, and its last result."""
+@contextmanager
+def phase_clock(patches):
+    """Time the patched callables while inside: {phase: seconds}, summed over calls."""
+    spent = defaultdict(float)
+    originals = [(owner, name, getattr(owner, name)) for owner, name, _ in patches]
+
+    def timed(function, phase):
+        def wrapper(*args, **kwargs):
+            started = time.perf_counter()
+            try:
+                return function(*args, **kwargs)
+            finally:
+                spent[phase] += time.perf_counter() - started
+
+        return wrapper
+
+    for (owner, name, original), (_, _, phase) in zip(originals, patches, strict=True):
+        setattr(owner, name, timed(original, phase))
+    try:
+        yield spent
+    finally:
+        for owner, name, original in originals:
+            setattr(owner, name, original)
+
+
+CORE_PHASES = [
+    (TetherSystem, "advance", "integration"),
+    (recovery.Recovery, "add", "recovery"),
+    (recovery.Recovery, "history", "recovery"),
+    (maneuver, "summarise", "summary"),
+]
+BASELINE_PHASES = [(rigid_reference.RigidDumbbell, "end_tensions", "recovery")]
+
+
+def timed_runs(run, repeats: int, patches):
+    """Median wall time of `run()` over `repeats` calls after a warm-up, the median of every
+    phase, and the last result."""
     result = run()  # warm-up: loads the cached numba kernels
-    samples = []
+    totals, phases = [], defaultdict(list)
     for _ in range(repeats):
+        with phase_clock(patches) as spent:
+            started = time.perf_counter()
+            result = run()
+            totals.append(time.perf_counter() - started)
+        for phase in {p for _, _, p in patches}:
+            phases[phase].append(spent[phase])
+    return statistics.median(totals), {p: statistics.median(v) for p, v in phases.items()}, result
+
+
+@njit
+def _repeat_rhs(times, y, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, dydt):
+    for _ in range(times):
+        _kernels.derivative(y, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, dydt)
+
+
+def rhs_seconds(m) -> float:
+    """Wall time of one right-hand side at the start state (best of a few compiled loops)."""
+    system = build_system(m)
+    y = initial_state(system)
+    n, rods = system.n_dof, system.n_rods
+    scratch = (np.empty((n, n)), np.empty((rods, 2)), np.empty((rods, 2)), np.empty(2), np.empty(2), np.empty(2 * n))
+    args = (y, system.par, rods, system.spring_free, system.nodes, system.weights, *scratch)
+    _repeat_rhs(1, *args)
+    times = max(1, 200_000 // rods)
+    best = math.inf
+    for _ in range(5):
         started = time.perf_counter()
-        result = run()
-        samples.append(time.perf_counter() - started)
-    return statistics.median(samples), result
+        _repeat_rhs(times, *args)
+        best = min(best, (time.perf_counter() - started) / times)
+    return best
 
 
 def force_error(history, reference_history, columns=FORCE_COLUMNS) -> float:
@@ -46,14 +117,16 @@ def force_error(history, reference_history, columns=FORCE_COLUMNS) -> float:
     )
 
 
-def rigid_baseline(maneuver, tight, fast_error: float, repeats: int):
-    """The loosest solve_ivp tolerance whose orbiter tension is as accurate as the fast path's."""
+def rigid_baseline(m, tight, fast_error: float, repeats: int):
+    """The loosest solve_ivp tolerance whose tensions are as accurate as the fast path's, timed."""
     for rtol in (1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12):
-        ref = fly_rigid_reference(maneuver, rtol=rtol)
+        ref = rigid_reference.fly_rigid_reference(m, rtol=rtol)
         error = force_error(ref, tight.history, ("tension_at_orbiter_N", "tension_at_probe_N"))
         if error <= max(fast_error, 1e-9):
-            seconds, _ = median_seconds(lambda rtol=rtol: fly_rigid_reference(maneuver, rtol=rtol), repeats)
-            return rtol, error, seconds, ref.evaluations
+            seconds, phases, ref = timed_runs(
+                lambda rtol=rtol: rigid_reference.fly_rigid_reference(m, rtol=rtol), repeats, BASELINE_PHASES
+            )
+            return rtol, error, seconds, phases, ref.evaluations
     raise RuntimeError("solve_ivp did not reach the fast path's accuracy")
 
 
@@ -61,39 +134,63 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7)
     parser.add_argument("--preset", default="mars-matched")
+    parser.add_argument("--rods", type=int, nargs="+", default=list(TARGET_MS))
     args = parser.parse_args()
     base = load_preset(args.preset)
     print(
         f"{args.preset}: full maneuver, {base.output_step_s:g} s output, tolerance {base.tolerance:g}, "
-        f"median of {args.repeats} runs\n"
+        f"median of {args.repeats} runs; shares of the total: integration (with its per-step sampling), "
+        "force recovery of the output frames, summary\n"
     )
-    print(
-        f"{'model':>10} {'median ms':>10} {'target ms':>10} {'frames':>7} {'force err':>10} {'e_f err':>9}  within target"
+    header = (
+        f"{'model':>8} {'ms':>8} {'target':>7} {'accepted':>8} {'rejected':>8} {'rhs':>7} {'us/rhs':>7} "
+        f"{'rhs':>5} {'integr':>6} {'recov':>6} {'summ':>5} {'force err':>9} {'e_f err':>8}  ok"
     )
-    rigid_error = None
+    print(header)
     all_ok = True
-    for rods in (1, 3, 20):
-        m = base if rods == 1 else base.replace(rods=rods, spring="unstretched")
-        seconds, run = median_seconds(lambda m=m: simulate(m), args.repeats)
+    medians = {}
+    rigid = None
+    for rods in args.rods:
+        m = with_rods(base, rods)
+        seconds, phases, run = timed_runs(lambda m=m: simulate(m), args.repeats, CORE_PHASES)
         tight = simulate(m, tolerance=1e-13)
         f_err = force_error(run.history, tight.history)
         e_err = abs(run.summary.e_final - tight.summary.e_final)
-        ok = seconds * 1e3 <= TARGET_MS[rods] and f_err <= 1e-5 and e_err <= 1e-7
+        counts = run.extras["integrator"]
+        per_rhs = rhs_seconds(m)
+        target = TARGET_MS.get(rods, math.inf)
+        ok = seconds * 1e3 <= target and f_err <= 1e-5 and e_err <= 1e-7
         all_ok &= ok
+        medians[rods] = seconds
+        shares = " ".join(f"{phases[p] / seconds:6.0%}" for p in PHASES[:2]) + f" {phases['summary'] / seconds:5.0%}"
         label = "rigid" if rods == 1 else f"{rods} rods"
         print(
-            f"{label:>10} {seconds * 1e3:10.2f} {TARGET_MS[rods]:10.0f} {run.history.frames:7d} {f_err:10.2e} {e_err:9.1e}  {'yes' if ok else 'NO'}"
+            f"{label:>8} {seconds * 1e3:8.1f} {target:7.0f} {counts['accepted']:8d} {counts['rejected']:8d} "
+            f"{counts['rhs']:7d} {per_rhs * 1e6:7.2f} {counts['rhs'] * per_rhs / seconds:5.0%} {shares} "
+            f"{f_err:9.1e} {e_err:8.1e}  {'yes' if ok else 'NO'}",
+            flush=True,
         )
         if rods == 1:
-            rigid_error, rigid_seconds, rigid_tight = f_err, seconds, tight
-    rtol, ref_error, ref_seconds, evaluations = rigid_baseline(base, rigid_tight, rigid_error, args.repeats)
-    print(
-        f"\nbaseline: solve_ivp DOP853 rigid model (numpy right-hand side), rtol {rtol:g}: "
-        f"{ref_seconds * 1e3:.1f} ms, {evaluations} evaluations, force error {ref_error:.1e}"
-    )
-    print(
-        f"speed-up of the fast rigid path over the baseline at equal or better accuracy: {ref_seconds / rigid_seconds:.1f}x"
-    )
+            rigid = (f_err, seconds, tight)
+    print("(us/rhs: one right-hand side alone; the rhs share is rhs x us/rhs over the total)")
+    flexible = sorted(r for r in medians if r > 1)
+    for low, high in zip(flexible, flexible[1:], strict=False):
+        exponent = math.log(medians[high] / medians[low]) / math.log(high / low)
+        print(f"scaling {low} -> {high} rods: time x{medians[high] / medians[low]:.1f}, about N^{exponent:.2f}")
+    if rigid is not None:
+        rigid_error, rigid_seconds, rigid_tight = rigid
+        rtol, ref_error, ref_seconds, ref_phases, evaluations = rigid_baseline(
+            base, rigid_tight, rigid_error, args.repeats
+        )
+        print(
+            f"\nbaseline: solve_ivp DOP853 rigid model (numpy right-hand side), rtol {rtol:g}: "
+            f"{ref_seconds * 1e3:.1f} ms, {evaluations} evaluations, {ref_seconds / evaluations * 1e6:.1f} us each, "
+            f"force recovery {ref_phases['recovery'] / ref_seconds:.0%}, force error {ref_error:.1e}"
+        )
+        print(
+            f"speed-up of the fast rigid path over the baseline at equal or better accuracy: "
+            f"{ref_seconds / rigid_seconds:.1f}x"
+        )
     print("all targets met" if all_ok else "SOME TARGETS MISSED")
 
 

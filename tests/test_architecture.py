@@ -1,6 +1,6 @@
 """The layers of the package: each imports only those below it, and the import graph has no cycles.
 
-    core -> design -> study -> front ends (display, explorer, recording) -> cli
+    core -> design -> study -> front ends (display, explorer, recording, notebook) -> cli
 
 Every `import` and `from ... import` in every module is read (including those inside functions,
 which are imports all the same); the package root and `_version` are not layers.
@@ -15,8 +15,18 @@ from pathlib import Path
 import pytest
 
 PACKAGE = Path(__file__).resolve().parent.parent / "tetherviz"
-LAYERS = {"core": 0, "data": 0, "design": 1, "study": 2, "display": 3, "explorer": 3, "recording": 3, "cli": 4}
-FRONT_ENDS = ("display", "explorer", "recording")
+LAYERS = {
+    "core": 0,
+    "data": 0,
+    "design": 1,
+    "study": 2,
+    "display": 3,
+    "explorer": 3,
+    "recording": 3,
+    "notebook": 3,
+    "cli": 4,
+}
+FRONT_ENDS = ("display", "explorer", "recording", "notebook")
 NOT_LAYERS = ("tetherviz", "tetherviz._version")  # the public facade, and the version string
 
 

@@ -37,15 +37,17 @@ def test_published_kinds_of_maneuver(published):
     assert abs(simulate(published["jupiter-matched"]).summary.alpha_min_deg) < 10
 
 
-def test_propellant_comparison_matches_spec():
+@pytest.mark.parametrize("case", PUBLISHED)
+def test_propellant_comparison_matches_the_published_rows(case):
     from tetherviz import Maneuver
 
-    jupiter = Maneuver(planet="Jupiter", periapsis_radius_m=71877e3, v_inf_m_s=5643.0)
-    dv, mass = propellant_comparison(jupiter)
-    assert dv == pytest.approx(270, abs=5) and mass == pytest.approx(96, abs=1.5)
-    mars = Maneuver(planet="Mars", periapsis_radius_m=3484e3, v_inf_m_s=2649.0)
-    dv, mass = propellant_comparison(mars)
-    assert dv == pytest.approx(670 / 1.01, rel=0.01) and mass == pytest.approx(256 / 1.01, rel=0.015)
+    row = PUBLISHED_RIGID[case]
+    dv, mass = propellant_comparison(
+        Maneuver(planet=row.planet, periapsis_radius_m=row.periapsis_radius_m, v_inf_m_s=row.v_inf_m_s)
+    )
+    # dV is tabulated to two significant figures (0.27 km/s: +-1.9 %)
+    assert dv == pytest.approx(1e3 * row.delta_v_km_s, rel=0.02)
+    assert mass == pytest.approx(row.propellant_kg, rel=0.02)
 
 
 def test_history_is_complete_and_consistent(published):

@@ -1,9 +1,11 @@
-"""The minimum-mass optimiser (issue 3): the four published rigid optima reproduced from a
-start away from them, stopping (cancel, Ctrl-C) with the best point so far, and infeasible
-problems that say why."""
+"""The minimum-mass optimiser (issues 3 and 10): the four published rigid optima reproduced from a
+start away from them, the same optimum from every start (rigid and 3 rods), never a flexible optimum
+lighter than the rigid one, no feasible point of a scan lighter than the optimum, stopping (cancel,
+Ctrl-C) with the best point so far, and infeasible problems that say why."""
 
 from __future__ import annotations
 
+import functools
 import json
 
 import pytest
@@ -11,16 +13,92 @@ import pytest
 from tetherviz import load_preset, simulate
 from tetherviz.cli import main
 from tetherviz.design.optimize import OptimizationInterrupted, optimize
+from tetherviz.design.sizing import peak_tensions
 from tetherviz.study.published import PUBLISHED_RIGID
 from tetherviz.study.reproduce import away_from_optimum
 
 PUBLISHED_MASS_KG = {name: row.mass_kg for name, row in PUBLISHED_RIGID.items()}
+SAME_OPTIMUM = 0.005  # optima from different starts, and a scan's lightest point, agree to 0.5 % of mass
+STARTS = {  # how each start differs from the published optimum
+    "published": lambda m: m,
+    "perturbed": away_from_optimum,  # the reproduction's start: -15 % length, +15 % spin, +5 km R_p
+    "length +20 %": lambda m: m.replace(tether_length_m=1.2 * m.tether_length_m),
+    "length -20 %": lambda m: m.replace(tether_length_m=0.8 * m.tether_length_m),
+    "spin +20 %": lambda m: m.replace(spin_rate_rad_s=1.2 * m.spin_rate_rad_s),
+    "spin -20 %": lambda m: m.replace(spin_rate_rad_s=0.8 * m.spin_rate_rad_s),
+}
+# In the slow lane's budget: the issue's two starts and one or two of the +-20 % ones, varied by case.
+STARTS_OF_CASE = {
+    "mars-matched": ("published", "perturbed", "length +20 %", "spin -20 %"),
+    "mars-unmatched": ("published", "perturbed", "length -20 %", "spin +20 %"),
+    "jupiter-matched": ("published", "perturbed", "length +20 %"),
+    "jupiter-unmatched": ("published", "perturbed", "spin -20 %"),
+}
+
+
+@functools.cache
+def optimum(name: str, start: str, model: str = "rigid"):
+    """One optimisation, shared by the tests that look at it."""
+    return optimize(STARTS[start](load_preset(name)), model=model, rods=3)
+
+
+def test_peaks_before_and_after_closest_approach_make_f_max(published):
+    """The strength constraints are the two tension peaks: their larger is F_max, and the lightest
+    designs balance them (so that F_max alone, a maximum of the two, has a ridge there)."""
+    result = simulate(published["mars-matched"])
+    before, after = peak_tensions(result)
+    assert max(before, after) == pytest.approx(result.summary.max_tension_N, rel=1e-4)
+    assert min(before, after) > 0.9 * max(before, after)  # the published optimum nearly balances them
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", list(STARTS_OF_CASE))
+def test_rigid_optimum_does_not_depend_on_the_start(name):
+    masses = {start: optimum(name, start).result.summary.tether_mass_kg for start in STARTS_OF_CASE[name]}
+    lightest = min(masses.values())
+    assert all(mass <= lightest * (1 + SAME_OPTIMUM) for mass in masses.values()), masses
+    assert all(optimum(name, start).converged for start in masses)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["mars-matched", "mars-unmatched"])
+def test_flexible_optimum_is_not_lighter_than_the_rigid_one(name):
+    """Same case, same start: a flexible optimum lighter than the rigid one by more than the tolerance
+    would say that the rigid optimiser missed the minimum (the issue: -0.8 % at Mars unmatched)."""
+    rigid = optimum(name, "published").result.summary.tether_mass_kg
+    flexible = optimum(name, "published", "flexible")
+    assert flexible.converged, flexible.message
+    assert flexible.maneuver.rods == 3 and flexible.result.summary.model == "flexible"
+    assert flexible.result.summary.tether_mass_kg >= rigid * (1 - SAME_OPTIMUM)
+
+
+@pytest.mark.slow
+def test_flexible_optimum_does_not_depend_on_the_start():
+    masses = [
+        optimum("mars-unmatched", start, "flexible").result.summary.tether_mass_kg
+        for start in STARTS_OF_CASE["mars-unmatched"][:2]
+    ]
+    assert max(masses) <= min(masses) * (1 + SAME_OPTIMUM), masses
+
+
+@pytest.mark.slow
+def test_no_point_of_a_scan_is_lighter_than_the_optimum():
+    """A small spin x length grid around the optimum, each point trimmed and sized with its periapsis
+    on the clearance target (on the study engine, serially): nothing feasible is lighter."""
+    from tetherviz.study import design_map
+
+    opt = optimum("mars-matched", "perturbed")
+    scan = design_map(opt.maneuver, span=0.04, points=3, workers=0)
+    assert sum(p.feasible for p in scan.points) >= 5
+    assert scan.lighter_than(opt.result.summary.tether_mass_kg, SAME_OPTIMUM) == []
+    centre = scan.points[4]  # the optimum's own spin and length, solved there by the scan's own method
+    assert centre.mass_kg == pytest.approx(opt.result.summary.tether_mass_kg, rel=1e-4)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", list(PUBLISHED_MASS_KG))
 def test_rigid_optimum_reproduces_published(name, published, tmp_path):
-    opt = optimize(away_from_optimum(published[name]), model="rigid")
+    opt = optimum(name, "perturbed")
     s, m = opt.result.summary, opt.maneuver
     assert opt.converged, opt.message
     assert len(opt.runs) >= 2  # multi-start over alpha0 roots
@@ -120,5 +198,5 @@ def test_optimize_command_json_and_preset(tmp_path, capsys):
         "converged",
     ):
         assert key in data
-    assert "COBYLA" in data["method"]
+    assert "SLSQP" in data["method"]
     assert load_preset(out).tether_mass_kg == pytest.approx(data["tether_mass_kg"])

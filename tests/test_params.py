@@ -7,6 +7,7 @@ import pytest
 from tetherviz import Maneuver, ParameterError, load_preset, save_preset
 from tetherviz.core.params import apply_overrides
 from tetherviz.core.presets import PRESET_DIR, list_presets, to_toml
+from tetherviz.study.published import PUBLISHED_RIGID
 
 REQUIRED_KEYS = [
     "name",
@@ -103,9 +104,11 @@ def test_overrides_parse_toml_values():
 
 def test_derived_quantities():
     m = load_preset("mars-matched")
-    assert m.model == "rigid" and m.replace(rods=3).model == "flexible"
-    assert m.tether_mass_kg == pytest.approx(62.2, abs=0.2)  # the published mass
-    assert m.breaking_load_N == pytest.approx(3.6e9 * 3.14159265 * 1.52e-3**2 / 4)
+    assert m.model == "rigid" and m.replace(rods=3, spring="unstretched").model == "flexible"
+    assert m.replace(rods=3).model == "pinned-chain"
+    published = PUBLISHED_RIGID["mars-matched"]
+    assert m.tether_mass_kg == pytest.approx(published.mass_kg, abs=0.2)
+    assert m.breaking_load_N == pytest.approx(3.6e9 * 3.14159265 * published.tether_diameter_m**2 / 4)
 
 
 def test_saved_files_are_readable_like_any_other(tmp_path):

@@ -2,12 +2,24 @@
 
 Layers, each importing only those below it: `core` (physics) -> `design` (sizing, trim,
 optimisation) -> `study` (many maneuvers, the published study) -> front ends (`explorer`,
-`recording`, shared `display`) -> `cli`.
+`recording`, `notebook`, shared `display`) -> `cli`.
 """
 
 from . import core as _core
 from ._version import __version__
 from .core import *  # noqa: F403  (the facade is the core's public names and the design's verbs)
-from .design import fly, optimize, size_tether, trim_alpha0
+from .core.result import RESULT_VIEWS
 
-__all__ = [*_core.__all__, "__version__", "fly", "optimize", "size_tether", "trim_alpha0"]
+RESULT_VIEWS.update(show="tetherviz.notebook:show", plot="tetherviz.notebook:plot")  # loaded when first asked for
+
+_DESIGN_VERBS = ("fly", "optimize", "size_tether", "trim_alpha0")
+__all__ = [*_core.__all__, "__version__", *_DESIGN_VERBS]
+
+
+def __getattr__(name: str):
+    """The design's verbs load on first use: simulating needs neither the optimiser nor scipy."""
+    if name in _DESIGN_VERBS:
+        from . import design
+
+        return getattr(design, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -35,7 +35,7 @@ def test_extends_gives_only_the_differences(cli, tmp_path):
     (tmp_path / "j.toml").write_text('extends = "jupiter-matched"\nrods = 3\nspring = "locked"\n')
     done = cli("simulate", "j.toml", *FAST, cwd=tmp_path)
     assert done.returncode == 0, done.stderr
-    assert done.stdout.startswith("j: Jupiter, model: flexible, 3 rods, spring locked")  # never "spring rigid"
+    assert done.stdout.startswith("j: Jupiter, model: pinned chain, 3 rods, no spring")  # named as what it is
     assert "36.40 km" in done.stdout  # the tether of jupiter-matched, not 19 km of Mars
 
 

@@ -19,7 +19,7 @@ def test_optimize_keeps_its_best_point_marked_partial(interrupt, tmp_path):
 def test_simulate_stops_and_writes_nothing(interrupt, tmp_path):
     target = tmp_path / "h.csv"
     code, out, err, took = interrupt(
-        "flying", "simulate", "mars-matched", "--rods", "60", "--set", "output_step_s=1", "--csv", target
+        "flying", "simulate", "mars-matched", "--rods", "100", "--set", "tolerance=1e-12", "--csv", target
     )
     assert code == 130, err
     assert err.strip().splitlines()[-1] == "tetherviz simulate: interrupted: stopped; nothing written"

@@ -87,3 +87,19 @@ def test_a_long_run_says_what_it_is_doing(monkeypatch, capsys):
     with _common.Heartbeat("simulate", "flying x (flexible, 40 rods, spring locked)", first_s=0.1):
         time.sleep(0.4)
     assert "tetherviz simulate: flying x (flexible, 40 rods, spring locked) ... 0 s" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    "args, model",
+    [
+        (["--set", "rods=3"], "flexible, 3 rods, spring unstretched"),
+        (["--rods", "3"], "flexible, 3 rods, spring unstretched"),
+        (["--model", "pinned-chain", "--rods", "3"], "pinned chain, 3 rods, no spring"),
+        (["--set", "rods=3", "--set", "spring=locked"], "pinned chain, 3 rods, no spring"),
+        (["--model", "rigid"], "rigid"),
+    ],
+)
+def test_the_model_flown_is_the_model_chosen_and_is_named(cli, args, model):
+    done = cli("simulate", "jupiter-unmatched", *FAST, *args)
+    assert done.returncode == 0, done.stderr
+    assert f"model: {model}\n" in done.stdout or f"({model})" in done.stdout, done.stdout

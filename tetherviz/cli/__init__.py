@@ -1,4 +1,4 @@
-"""The `tetherviz` command line: simulate, trim, size, optimize, reproduce, record, serve, studies.
+"""The `tetherviz` command line: simulate, trim, size, optimize, reproduce, record, export, serve, studies.
 
 Every command takes a PRESET (a path or a name under presets/) and reports bad input as a
 one-line error naming the field and the allowed range, with exit status 2; the files it will
@@ -20,7 +20,7 @@ from ..design.optimize import OptimizationInterrupted
 from ._common import EXIT_BAD_INPUT, EXIT_INTERRUPTED, CommandInterrupted, check_outputs
 
 # One module per command family, each with `register(subparsers)`.
-COMMAND_MODULES = ("simulate", "optimize", "record", "serve", "study", "info")
+COMMAND_MODULES = ("simulate", "optimize", "record", "export", "serve", "study", "info")
 
 
 def build_parser() -> argparse.ArgumentParser:

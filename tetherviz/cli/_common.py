@@ -17,10 +17,9 @@ from pathlib import Path
 
 from ..core.errors import ParameterError, TetherVizError
 from ..core.files import atomic_write, check_target
-from ..core.params import Maneuver, apply_overrides
+from ..core.params import MODELS, Maneuver, apply_overrides, with_model, with_rods
 from ..core.presets import load_preset
-from ..core.result import BREAK_TOLERANCE, rods_text
-from ..design.model import with_rods
+from ..core.result import BREAK_TOLERANCE, describe_model
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_NOT_CAPTURED, EXIT_INTERRUPTED = 0, 2, 3, 130
 STDOUT = "-"
@@ -67,15 +66,24 @@ class CommandInterrupted(KeyboardInterrupt):
 # --- arguments --------------------------------------------------------------------------------------------------
 
 
-def add_maneuver_arguments(parser, rods: bool = True, check: bool = True) -> None:
-    """PRESET, --rods N, --set KEY=VALUE, --json and --check: the arguments of every command that flies a maneuver."""
+def add_maneuver_arguments(parser, check: bool = True) -> None:
+    """PRESET, --model, --rods N, --set KEY=VALUE, --json and --check: the arguments of every command that flies a maneuver."""
     parser.add_argument("preset", help="preset file or name (`tetherviz presets` lists them)")
-    if rods:
-        parser.add_argument("--rods", type=int, help="number of rods (> 1 selects the flexible model)")
+    add_model_arguments(parser)
     parser.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a preset field (repeatable)")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     if check:
         add_check_argument(parser)
+
+
+def add_model_arguments(parser) -> None:
+    parser.add_argument(
+        "--model",
+        choices=MODELS,
+        help="rigid (1 rod), flexible (rods and the tether's spring) or pinned-chain (rods, no spring); "
+        "default: the preset's",
+    )
+    parser.add_argument("--rods", type=int, help="number of rods (more than 1 on a rigid preset: the flexible model)")
 
 
 def add_check_argument(parser) -> None:
@@ -165,6 +173,7 @@ class Heartbeat:
 
     def __init__(self, command: str, doing: str, every_s: float = 10.0, first_s: float = 2.0):
         self.command, self.doing, self.every_s, self.first_s = command, doing, every_s, first_s
+        self.fraction: float | None = None  # of the work done, when the work reports it
         self.started = self.last = time.monotonic()
         self.done = threading.Event()
         self.thread = threading.Thread(target=self._run, daemon=True)
@@ -188,13 +197,13 @@ class Heartbeat:
         wait = self.first_s
         while not self.done.wait(max(0.05, self.last + wait - time.monotonic())):
             if time.monotonic() - self.last >= wait:
-                say(self.command, f"{self.doing} ... {time.monotonic() - self.started:.0f} s")
+                done = f", {self.fraction:.0%} of the maneuver flown" if self.fraction is not None else ""
+                say(self.command, f"{self.doing} ... {time.monotonic() - self.started:.0f} s{done}")
                 self.last, wait = time.monotonic(), self.every_s
 
 
 def flying(m: Maneuver) -> str:
-    model = "rigid" if m.model == "rigid" else f"flexible, {rods_text(m.rods)}, spring {m.spring}"
-    return f"flying {m.name} ({model})"
+    return f"flying {m.name} ({describe_model(m.model, m.rods, m.spring)})"
 
 
 # --- results and exit codes -------------------------------------------------------------------------------------
@@ -219,12 +228,14 @@ def maneuver_from_args(args) -> Maneuver:
     overrides = list(getattr(args, "set", None) or [])
     if overrides:
         maneuver = apply_overrides(maneuver, overrides)
-    rods = getattr(args, "rods", None)
-    if rods is not None and not any(o.strip().startswith("spring") for o in overrides):
-        maneuver = with_rods(maneuver, rods)
-    elif rods is not None:
-        maneuver = maneuver.replace(rods=rods)
-    return maneuver
+    model, rods = getattr(args, "model", None), getattr(args, "rods", None)
+    if model == "rigid" and rods not in (None, 1):
+        raise ParameterError("--rods", f"the rigid model has 1 rod, got --rods {rods}; use --model flexible")
+    if model is not None:
+        return with_model(maneuver, model, rods)
+    if rods is not None and any(o.strip().startswith("spring") for o in overrides):
+        return maneuver.replace(rods=rods)  # the spring was chosen explicitly: keep it
+    return with_rods(maneuver, rods) if rods is not None else maneuver
 
 
 def summary_dict(result) -> dict:

@@ -5,14 +5,14 @@ from __future__ import annotations
 import sys
 import time
 
-from ..core.errors import ParameterError
 from ..core.presets import to_toml
-from ..core.result import rods_text
+from ..core.result import describe_model
 from ..design.optimize import METHOD, OptimizationInterrupted, optimize
 from ._common import (
     CommandInterrupted,
     Heartbeat,
     add_check_argument,
+    add_model_arguments,
     add_output,
     check_count,
     maneuver_from_args,
@@ -125,13 +125,9 @@ def _partial(opt):
 def cmd_optimize(args):
     check_count("--max-evaluations", args.max_evaluations)
     check_count("--time-budget", args.time_budget, least=0, whole=False)
-    if args.model == "rigid" and args.rods is not None and args.rods != 1:
-        raise ParameterError("--rods", f"the rigid model has 1 rod, got --rods {args.rods}; use --model flexible")
-    check_count("--rods", args.rods)
     maneuver = maneuver_from_args(args)
-    model = args.model or ("flexible" if args.rods and args.rods > 1 else "rigid")
-    rods = args.rods or (maneuver.rods if maneuver.rods > 1 else 3)
-    say("optimize", f"{METHOD}; model {model}" + (f" ({rods_text(rods)})" if model == "flexible" else ""))
+    model, rods = maneuver.model, maneuver.rods
+    say("optimize", f"{METHOD}; model {describe_model(model, rods, maneuver.spring)}")
     with Heartbeat("optimize", "looking for start points (trimming alpha0 near the preset)") as heartbeat:
         reporter = _TerminalProgress(heartbeat=heartbeat)
         try:
@@ -189,7 +185,9 @@ def _print_optimum(opt, args) -> None:
 
 
 def cmd_reproduce(args):
-    from ..study.reproduce import report_markdown, reproduce
+    from pathlib import Path
+
+    from ..study.reproduce import report_markdown, reproduce, write_design_map_figures
 
     started = time.perf_counter()
     with Heartbeat("reproduce", "starting", every_s=15.0) as heartbeat:
@@ -207,8 +205,12 @@ def cmd_reproduce(args):
             ) from None
     report = report_markdown(reproduction, output=args.output)
     if args.output:
+        figures = write_design_map_figures(reproduction, Path(args.output).parent)
         write_output(args.output, report)
-        print(f"report written to {args.output} in {time.perf_counter() - started:.0f} s", file=sys.stderr)
+        print(
+            f"report written to {args.output} (and {len(figures)} figures) in {time.perf_counter() - started:.0f} s",
+            file=sys.stderr,
+        )
     else:
         print(report)
 
@@ -216,10 +218,7 @@ def cmd_reproduce(args):
 def register(sub):
     p = sub.add_parser("optimize", help="find the minimum-mass maneuver near a preset (docs/model.md, optimisation)")
     p.add_argument("preset", help="preset file or name (see presets/); its spin, periapsis and length start the search")
-    p.add_argument(
-        "--model", choices=("rigid", "flexible"), help="tether model (default rigid, flexible with --rods > 1)"
-    )
-    p.add_argument("--rods", type=int, help="rods of the flexible model (default 3)")
+    add_model_arguments(p)
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a preset field (repeatable)")
     p.add_argument("--max-evaluations", type=int, default=200, help="points per start, at least 1 (default 200)")
     p.add_argument("--time-budget", type=float, metavar="SECONDS", help="stop with the best point after this long")

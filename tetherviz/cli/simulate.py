@@ -23,8 +23,8 @@ from ._common import (
 
 def cmd_simulate(args):
     maneuver = maneuver_from_args(args)
-    with Heartbeat("simulate", flying(maneuver)):
-        result = fly(maneuver)
+    with Heartbeat("simulate", flying(maneuver), every_s=5.0) as heartbeat:
+        result = fly(maneuver, on_progress=lambda fraction: setattr(heartbeat, "fraction", fraction))
     if args.csv:
         where = write_output(args.csv, result.to_csv())
     if args.json:

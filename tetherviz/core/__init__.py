@@ -4,21 +4,24 @@ It imports nothing above it (no design, study, front end or command line).
 """
 
 from .environment import Atmosphere, Body, Material, get_body, get_material
-from .errors import ParameterError, SimulationCancelled, SimulationError, TetherVizError
-from .maneuver import simulate
-from .params import Maneuver
+from .errors import ParameterError, SimulationBudgetError, SimulationCancelled, SimulationError, TetherVizError
+from .maneuver import Budget, simulate
+from .params import MODELS, Maneuver, with_model, with_rods
 from .presets import load_preset, save_preset
 from .result import OUTCOMES, History, ManeuverResult, Summary
 
 __all__ = [
+    "MODELS",
     "OUTCOMES",
     "Atmosphere",
+    "Budget",
     "Body",
     "History",
     "Maneuver",
     "ManeuverResult",
     "Material",
     "ParameterError",
+    "SimulationBudgetError",
     "SimulationCancelled",
     "SimulationError",
     "Summary",
@@ -28,4 +31,6 @@ __all__ = [
     "load_preset",
     "save_preset",
     "simulate",
+    "with_model",
+    "with_rods",
 ]

@@ -39,6 +39,31 @@ N_PAR = 15
 ) = range(9)
 N_ENDS = 9
 
+# Columns of the samples `integrate` takes after every accepted step: the quantities whose
+# extrema the summary reports, read at the integrator's own steps so that they do not depend
+# on the output grid.
+(
+    SAMPLE_TIME,
+    SAMPLE_TENSION_MAX,  # largest tension along the tether
+    SAMPLE_TENSION_MIN,
+    SAMPLE_NORMAL_AT_ORBITER,
+    SAMPLE_NORMAL_AT_PROBE,
+    SAMPLE_DYNAMIC_PRESSURE_AT_PROBE,
+    SAMPLE_ALTITUDE_PROBE,
+    SAMPLE_CLEARANCE,  # orbiter altitude minus probe altitude
+    SAMPLE_TETHER_ANGLE,  # chord probe -> orbiter from the local vertical through the centre of mass, rad
+    SAMPLE_ACCELERATION_PROBE,  # non-gravitational, m/s^2
+    SAMPLE_ACCELERATION_ORBITER,
+    SAMPLE_ROD_ANGLE_SPREAD,  # largest minus smallest rod angle, rad
+) = range(12)
+N_SAMPLE = 12
+
+MAX_SAMPLES_PER_STEP = 64  # room `integrate` keeps free in `samples` before taking a step
+
+# Counters of an integration, accumulated over calls.
+STAT_ACCEPTED, STAT_REJECTED, STAT_RHS = range(3)
+N_STAT = 3
+
 # Dormand-Prince 5(4) tableau (the stage times are implicit: the equations are autonomous).
 _A = np.array(
     [
@@ -52,10 +77,23 @@ _A = np.array(
     ]
 )
 _B = np.array([35 / 384, 0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84, 0])
+# Its quartic continuous extension (Shampine): y(t + theta h) = y + h sum_i k_i sum_j _P[i, j] theta^(j + 1).
+_P = np.array(
+    [
+        [1, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
+        [0, 0, 0, 0],
+        [0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
+        [0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
+        [0, 127303824393 / 49829197408, -318862633887 / 49829197408, 701980252875 / 199316789632],
+        [0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
+        [0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
+    ]
+)
 _E = _B - np.array([5179 / 57600, 0, 7571 / 16695, 393 / 640, -92097 / 339200, 187 / 2100, 1 / 40])
 
-# Status codes of an integration chunk.
-RUNNING, EXITED, IMPACT, TIME_LIMIT, STEP_FAILURE = 0, 1, 2, 3, 4
+# Status codes of an integration chunk (PAUSED: its `max_steps` were used, call again; OVERSTRETCHED
+# is the driver's: the spring stretched past the tether's length).
+RUNNING, EXITED, IMPACT, TIME_LIMIT, STEP_FAILURE, PAUSED, OVERSTRETCHED = range(7)
 
 
 @njit(cache=True)
@@ -91,9 +129,11 @@ def along_spring(y, n, bx, by, bvx, bvy, c, s, thd):
 
 
 @njit(cache=True)
-def rod_loads(y, par, n_rods, spring_free, nodes, weights, force, moment, orbiter_load, probe_load):
+def rod_loads(
+    y, par, n_rods, spring_free, nodes, weights, force, moment, orbiter_load, probe_load, cos_t=None, sin_t=None
+):
     """Total external force on every rod and its first moment about the rod's probe end,
-    and the external loads on both end masses."""
+    and the external loads on both end masses; every rod's cos and sin into cos_t, sin_t if given."""
     n = n_dof(n_rods, spring_free)
     L = par[L_ROD]
     lam = par[LINEAR_DENSITY]
@@ -110,6 +150,9 @@ def rod_loads(y, par, n_rods, spring_free, nodes, weights, force, moment, orbite
         thd = y[n + 2 + i]
         c = math.cos(th)
         s = math.sin(th)
+        if cos_t is not None:
+            cos_t[i] = c
+            sin_t[i] = s
         fxs = fys = mxs = mys = 0.0
         for k in range(nodes.shape[0]):
             sig = nodes[k] * L
@@ -132,136 +175,111 @@ def rod_loads(y, par, n_rods, spring_free, nodes, weights, force, moment, orbite
 
 
 @njit(cache=True)
-def cholesky_solve(M, b, n):
-    """Solve M x = b in place (M symmetric positive definite); b becomes x."""
-    for j in range(n):
-        d = M[j, j]
-        for k in range(j):
-            d -= M[j, k] * M[j, k]
-        d = math.sqrt(d)
-        M[j, j] = d
-        for i in range(j + 1, n):
-            v = M[i, j]
-            for k in range(j):
-                v -= M[i, k] * M[j, k]
-            M[i, j] = v / d
-    for i in range(n):
-        v = b[i]
-        for k in range(i):
-            v -= M[i, k] * b[k]
-        b[i] = v / M[i, i]
-    for i in range(n - 1, -1, -1):
-        v = b[i]
-        for k in range(i + 1, n):
-            v -= M[k, i] * b[k]
-        b[i] = v / M[i, i]
-
-
-@njit(cache=True)
 def accelerations(y, par, n_rods, spring_free, nodes, weights, work, qdd, force, moment, orbiter_load, probe_load):
-    """Generalised accelerations q'' (into `qdd`) at state y; also leaves the external loads."""
+    """Generalised accelerations q'' (written over `qdd`) at state y; also leaves the external loads.
+
+    Solves M q'' = Q - h in O(N) by the articulated-body recursion. A sweep from the orbiter to
+    the probe reduces everything beyond a joint to the force it exerts there, H = z - K a (K the
+    2x2 articulated inertia, z the bias force, a the joint's acceleration); the probe's 2x2
+    equation gives its acceleration, and a sweep back out every rod's angular acceleration.
+    `work` is scratch of at least 4 * n_rods floats (any C-contiguous shape).
+    """
     n = n_dof(n_rods, spring_free)
     N = n_rods
     L = par[L_ROD]
-    mo = par[M_ORBITER]
     mr = par[M_ROD]
-    M = work
-    rod_loads(y, par, N, spring_free, nodes, weights, force, moment, orbiter_load, probe_load)
-    stretch = y[n - 1] if spring_free else 0.0
-    stretch_rate = y[2 * n - 1] if spring_free else 0.0
-    cos_t = np.empty(N)
-    sin_t = np.empty(N)
-    rate2 = np.empty(N)
-    lever = np.empty(N)  # orbiter's lever arm for each rod angle
-    for j in range(N):
-        cos_t[j] = math.cos(y[2 + j])
-        sin_t[j] = math.sin(y[2 + j])
-        rate2[j] = y[n + 2 + j] ** 2
-        lever[j] = L
-    lever[N - 1] = L + stretch
-    thd_last = y[n + 2 + N - 1]
-    m_total = par[M_PROBE] + N * mr + mo
+    mo = par[M_ORBITER]
+    scratch = work.reshape(work.size)
+    cos_t = scratch[0:N]
+    sin_t = scratch[N : 2 * N]
+    gain_x = scratch[2 * N : 3 * N]  # d(theta_i'') / d(acceleration of the probe end of rod i)
+    gain_y = scratch[3 * N : 4 * N]
+    rod_loads(y, par, N, spring_free, nodes, weights, force, moment, orbiter_load, probe_load, cos_t, sin_t)
+    rod_first_moment = 0.5 * mr * L
+    rod_end_inertia = mr * L * L / 3.0
 
-    for i in range(n):
-        for j in range(n):
-            M[i, j] = 0.0
-    M[0, 0] = m_total
-    M[1, 1] = m_total
-
-    # Generalised forces Q minus velocity-product terms h; start with the translation rows.
-    fx = orbiter_load[0] + probe_load[0]
-    fy = orbiter_load[1] + probe_load[1]
-    for i in range(N):
-        fx += force[i, 0]
-        fy += force[i, 1]
-    rhs0 = fx - 2.0 * mo * stretch_rate * thd_last * (-sin_t[N - 1])
-    rhs1 = fy - 2.0 * mo * stretch_rate * thd_last * cos_t[N - 1]
-
-    beyond_x = orbiter_load[0]
-    beyond_y = orbiter_load[1]
-    for j in range(N - 1, -1, -1):
-        rods_beyond = N - 1 - j
-        b = mr * L * (rods_beyond + 0.5) + mo * lever[j]
-        M[0, 2 + j] = -b * sin_t[j]
-        M[1, 2 + j] = b * cos_t[j]
-        rhs0 += b * rate2[j] * cos_t[j]
-        rhs1 += b * rate2[j] * sin_t[j]
-        # Q_theta_j = n_j . [L * (loads beyond rod j) + first moment of rod j + extra lever on orbiter]
-        qx = L * (beyond_x - orbiter_load[0]) + moment[j, 0] + lever[j] * orbiter_load[0]
-        qy = L * (beyond_y - orbiter_load[1]) + moment[j, 1] + lever[j] * orbiter_load[1]
-        q = -sin_t[j] * qx + cos_t[j] * qy
-        beyond_x += force[j, 0]
-        beyond_y += force[j, 1]
-        for k in range(j, N):
-            if k == j:
-                p = mr * L * L * (N - 1 - k + 1.0 / 3.0) + mo * lever[k] * lever[k]
-            else:
-                p = mr * L * L * (N - 1 - k + 0.5) + mo * L * lever[k]
-            cjk = cos_t[j] * cos_t[k] + sin_t[j] * sin_t[k]
-            M[2 + j, 2 + k] = p * cjk
-            M[2 + k, 2 + j] = p * cjk
-            # n_j . e_k = sin(theta_k - theta_j), n_k . e_j = -that
-            skj = sin_t[k] * cos_t[j] - cos_t[k] * sin_t[j]
-            q += p * rate2[k] * skj
-            if k != j:
-                qdd[2 + k] -= p * rate2[j] * skj
-        qdd[2 + j] += q
-    # qdd[2 + j] was used as an accumulator; add the Coriolis term of the spring.
-    for j in range(N):
-        cjn = cos_t[j] * cos_t[N - 1] + sin_t[j] * sin_t[N - 1]
-        qdd[2 + j] -= 2.0 * mo * lever[j] * stretch_rate * thd_last * cjn
-    qdd[0] = rhs0
-    qdd[1] = rhs1
+    # What the orbiter exerts on rod N (K, z), at its lever from the probe end of rod N.
+    stretch = 0.0
+    spring_force = 0.0  # on the orbiter, along rod N
     if spring_free:
-        s_idx = n - 1
-        M[0, s_idx] = mo * cos_t[N - 1]
-        M[1, s_idx] = mo * sin_t[N - 1]
-        M[s_idx, 0] = M[0, s_idx]
-        M[s_idx, 1] = M[1, s_idx]
-        M[s_idx, s_idx] = mo
-        q = orbiter_load[0] * cos_t[N - 1] + orbiter_load[1] * sin_t[N - 1]
-        q -= par[K_SPRING] * stretch + par[C_SPRING] * stretch_rate
-        for j in range(N):
-            snj = sin_t[N - 1] * cos_t[j] - cos_t[N - 1] * sin_t[j]
-            cjn = cos_t[j] * cos_t[N - 1] + sin_t[j] * sin_t[N - 1]
-            M[2 + j, s_idx] = mo * lever[j] * snj
-            M[s_idx, 2 + j] = M[2 + j, s_idx]
-            q += mo * lever[j] * rate2[j] * cjn
-        qdd[s_idx] = q
-    for j in range(2, n):
-        M[j, 0] = M[0, j]
-        M[j, 1] = M[1, j]
-    cholesky_solve(M, qdd, n)
+        c = cos_t[N - 1]
+        s = sin_t[N - 1]
+        thd = y[n + 1 + N]
+        stretch = y[n - 1]
+        stretch_rate = y[2 * n - 1]
+        spring_force = -par[K_SPRING] * stretch - par[C_SPRING] * stretch_rate
+        # the slider passes on only the orbiter's inertia across rod N
+        inertia_xx, inertia_xy, inertia_yy = mo * s * s, -mo * s * c, mo * c * c
+        normal_load = -s * orbiter_load[0] + c * orbiter_load[1] - 2.0 * mo * stretch_rate * thd
+        bias_x = -s * normal_load - c * spring_force
+        bias_y = c * normal_load - s * spring_force
+    else:
+        inertia_xx, inertia_xy, inertia_yy = mo, 0.0, mo
+        bias_x = orbiter_load[0]
+        bias_y = orbiter_load[1]
+    lever = L + stretch
+
+    for i in range(N - 1, -1, -1):
+        c = cos_t[i]
+        s = sin_t[i]
+        rate2 = y[n + 2 + i] ** 2
+        inertia_n_x = -inertia_xx * s + inertia_xy * c
+        inertia_n_y = -inertia_xy * s + inertia_yy * c
+        inertia_e_x = inertia_xx * c + inertia_xy * s
+        inertia_e_y = inertia_xy * c + inertia_yy * s
+        # rod i's rotation about its probe end, with everything beyond it articulated
+        rotary_inertia = rod_end_inertia + lever * lever * (-s * inertia_n_x + c * inertia_n_y)
+        coupling_x = -rod_first_moment * s + lever * inertia_n_x
+        coupling_y = rod_first_moment * c + lever * inertia_n_y
+        torque = (
+            -s * moment[i, 0]
+            + c * moment[i, 1]
+            + lever * (-s * bias_x + c * bias_y)
+            + lever * lever * rate2 * (-s * inertia_e_x + c * inertia_e_y)
+        )
+        gx = coupling_x / rotary_inertia
+        gy = coupling_y / rotary_inertia
+        free_thdd = torque / rotary_inertia  # theta_i'' if the probe end of rod i did not accelerate
+        gain_x[i] = gx
+        gain_y[i] = gy
+        qdd[2 + i] = free_thdd
+        bias_x += force[i, 0] + rate2 * (lever * inertia_e_x + rod_first_moment * c) - coupling_x * free_thdd
+        bias_y += force[i, 1] + rate2 * (lever * inertia_e_y + rod_first_moment * s) - coupling_y * free_thdd
+        inertia_xx += mr - coupling_x * gx
+        inertia_xy -= coupling_x * gy
+        inertia_yy += mr - coupling_y * gy
+        lever = L
+
+    # The probe: (m_p I + K) a = F_p + z.
+    a_xx = par[M_PROBE] + inertia_xx
+    a_yy = par[M_PROBE] + inertia_yy
+    fx = probe_load[0] + bias_x
+    fy = probe_load[1] + bias_y
+    det = a_xx * a_yy - inertia_xy * inertia_xy
+    ax = (a_yy * fx - inertia_xy * fy) / det
+    ay = (a_xx * fy - inertia_xy * fx) / det
+    qdd[0] = ax
+    qdd[1] = ay
+    for i in range(N):
+        c = cos_t[i]
+        s = sin_t[i]
+        thd = y[n + 2 + i]
+        thdd = qdd[2 + i] - gain_x[i] * ax - gain_y[i] * ay
+        qdd[2 + i] = thdd
+        ax += L * (-thdd * s - thd * thd * c)
+        ay += L * (thdd * c - thd * thd * s)
+    if spring_free:
+        # along rod N only the spring holds the orbiter; (ax, ay) is now the end of rod N
+        along_load = c * orbiter_load[0] + s * orbiter_load[1]
+        qdd[n - 1] = (along_load + spring_force) / mo - (c * ax + s * ay) + stretch * thd * thd
 
 
 @njit(cache=True)
 def derivative(y, par, n_rods, spring_free, nodes, weights, work, force, moment, orbiter_load, probe_load, dydt):
     n = n_dof(n_rods, spring_free)
-    qdd = dydt[n:]
     for i in range(n):
         dydt[i] = y[n + i]
-        qdd[i] = 0.0
-    accelerations(y, par, n_rods, spring_free, nodes, weights, work, qdd, force, moment, orbiter_load, probe_load)
+    accelerations(y, par, n_rods, spring_free, nodes, weights, work, dydt[n:], force, moment, orbiter_load, probe_load)
 
 
 @njit(cache=True)
@@ -356,16 +374,27 @@ def integrate(
     exit_radius,
     t_min_exit,
     max_steps,
+    sub_nodes,
+    sub_weights,
+    subdivisions,
+    samples,
+    n_samples_done,
+    sample_spacing,
+    stats,
 ):
     """Adaptive Dormand-Prince 5(4) from (t, y) up to t_stop, landing exactly on every output time.
 
-    Stops early when the centre of mass climbs back through `exit_radius` (located to 1e-6 s
-    and stored as the last output), on surface impact, or on step-size collapse. Returns
-    (status, t, h, number of outputs written); y is updated in place.
+    After every accepted step the state is sampled into `samples` (columns SAMPLE_*; the start
+    state too when `n_samples_done` is 0), and inside a step longer than `sample_spacing` at
+    evenly spaced points of its dense output. Stops early when the centre of mass climbs back
+    through `exit_radius` (located to 1e-6 s and stored as the last output), on surface impact, on
+    step-size collapse, after `max_steps` steps (PAUSED), or when `samples` has less than
+    MAX_SAMPLES_PER_STEP rows free. Returns (status, t, h, outputs written, samples written);
+    y is updated in place and `stats` (STAT_*) counts steps and right-hand sides.
     """
     m = y.shape[0]
     n = n_dof(n_rods, spring_free)
-    work = np.empty((n, n))
+    work = np.empty(4 * n_rods)
     force = np.empty((n_rods, 2))
     moment = np.empty((n_rods, 2))
     ol = np.empty(2)
@@ -375,31 +404,50 @@ def integrate(
     ynew = np.empty(m)
     err = np.empty(m)
     ysave = np.empty(m)
+    # scratch of the per-step recovery: joints, ends, tension profile, hinge forces, q''
+    frame = (
+        np.empty((n_rods + 1, 2)),
+        np.empty((N_ENDS, 2)),
+        np.empty(n_rods * subdivisions + 1),
+        np.empty((max(n_rods - 1, 0), 2)),
+        np.empty(n),
+    )
+    i_sample = n_samples_done
+    capacity = samples.shape[0]
+    profile = (sub_nodes, sub_weights, subdivisions)
+    if i_sample == 0:
+        sample_state(t, y, par, n_rods, spring_free, nodes, weights, profile, frame, samples[0])
+        i_sample = 1
     derivative(y, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, k[0])
+    stats[STAT_RHS] += 1
     n_out = out_times.shape[0]
     i_out = n_out_done
     steps = 0
-    while i_out < n_out and t < t_stop:
+    while i_out < n_out and t < t_stop and capacity - i_sample >= MAX_SAMPLES_PER_STEP:
         target = min(out_times[i_out], t_stop)
         h_try = min(h, target - t)
         landing = h_try >= target - t - 1e-12 * max(1.0, abs(t))
         if landing:
             h_try = target - t
         _dp_step(y, h_try, k, ytmp, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, ynew, err)
+        stats[STAT_RHS] += 6
         norm = 0.0
         for i in range(m):
             sc = tol * max(abs(y[i]), abs(ynew[i]), scale[i])
             norm += (err[i] / sc) ** 2
         norm = math.sqrt(norm / m)
+        if math.isnan(norm):
+            return STEP_FAILURE, t, h, i_out, i_sample
         steps += 1
-        if steps > max_steps or math.isnan(norm):
-            return STEP_FAILURE, t, h, i_out
+        if steps > max_steps:
+            return PAUSED, t, h, i_out, i_sample
         if norm > 1.0:
+            stats[STAT_REJECTED] += 1
             h = h_try * max(0.2, 0.9 * norm**-0.2)
             if h < 1e-9:
-                return STEP_FAILURE, t, h, i_out
+                return STEP_FAILURE, t, h, i_out, i_sample
             continue
-        # Accepted step.
+        stats[STAT_ACCEPTED] += 1
         x0, y0, _, _ = centre_of_mass(y, par, n_rods, spring_free)
         x1, y1, vx1, vy1 = centre_of_mass(ynew, par, n_rods, spring_free)
         r0 = math.hypot(x0, y0)
@@ -415,6 +463,7 @@ def integrate(
                 _dp_step(
                     ysave, hs, k, ytmp, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, ynew, err
                 )
+                stats[STAT_RHS] += 6
                 xs, ys, _, _ = centre_of_mass(ynew, par, n_rods, spring_free)
                 gs = math.hypot(xs, ys) - exit_radius
                 if abs(gs) < 1e-6:
@@ -428,7 +477,31 @@ def integrate(
             t += hs
             out_times[i_out] = t
             out_states[i_out, :] = y
-            return EXITED, t, h, i_out + 1
+            sample_state(t, y, par, n_rods, spring_free, nodes, weights, profile, frame, samples[i_sample])
+            return EXITED, t, h, i_out + 1, i_sample + 1
+        pieces = min(int(math.ceil(h_try / sample_spacing)), MAX_SAMPLES_PER_STEP)
+        for j in range(1, pieces):
+            dense_output(y, h_try, k, j / pieces, ytmp)
+            sample_state(
+                t + h_try * j / pieces,
+                ytmp,
+                par,
+                n_rods,
+                spring_free,
+                nodes,
+                weights,
+                profile,
+                frame,
+                samples[i_sample],
+            )
+            i_sample += 1
+        # the step's last stage was the right-hand side at ynew: its q'' and end loads are known
+        frame[4][:] = k[6, n:]
+        internal_forces(
+            ynew, par, n_rods, spring_free, sub_nodes, sub_weights, subdivisions, frame[4], ol, pl, *frame[:4]
+        )
+        fill_sample(t + h_try, ynew, par, n_rods, spring_free, frame, samples[i_sample])
+        i_sample += 1
         y[:] = ynew
         k[0, :] = k[6]
         t = target if landing else t + h_try
@@ -443,8 +516,67 @@ def integrate(
                 out_times[i_out] = t
                 out_states[i_out, :] = y
                 i_out += 1
-            return IMPACT, t, h, i_out
-    return RUNNING, t, h, i_out
+            return IMPACT, t, h, i_out, i_sample
+    return RUNNING, t, h, i_out, i_sample
+
+
+@njit(cache=True)
+def dense_output(y, h, k, theta, out):
+    """The state a fraction `theta` into the step of size h from y whose stages are k."""
+    for i in range(y.shape[0]):
+        acc = 0.0
+        for stage in range(7):
+            b = 0.0
+            power = theta
+            for j in range(4):
+                b += _P[stage, j] * power
+                power *= theta
+            acc += b * k[stage, i]
+        out[i] = y[i] + h * acc
+
+
+@njit(cache=True)
+def sample_state(t, y, par, n_rods, spring_free, nodes, weights, profile, frame, row):
+    """Fill one row of SAMPLE_* columns at state y (the forces by `recover_frame`)."""
+    sub_nodes, sub_weights, subdivisions = profile
+    recover_frame(y, par, n_rods, spring_free, nodes, weights, sub_nodes, sub_weights, subdivisions, *frame)
+    fill_sample(t, y, par, n_rods, spring_free, frame, row)
+
+
+@njit(cache=True)
+def fill_sample(t, y, par, n_rods, spring_free, frame, row):
+    """One row of SAMPLE_* columns from a recovered frame at state y."""
+    n = n_dof(n_rods, spring_free)
+    ends = frame[1]
+    profile = frame[2]
+    row[SAMPLE_TIME] = t
+    row[SAMPLE_TENSION_MAX] = profile.max()
+    row[SAMPLE_TENSION_MIN] = profile.min()
+    c_last, s_last = math.cos(y[2 + n_rods - 1]), math.sin(y[2 + n_rods - 1])
+    c_first, s_first = math.cos(y[2]), math.sin(y[2])
+    fo = ends[END_FORCE_ON_ORBITER]
+    fp = ends[END_FORCE_ON_PROBE]
+    row[SAMPLE_NORMAL_AT_ORBITER] = -fo[0] * s_last + fo[1] * c_last
+    row[SAMPLE_NORMAL_AT_PROBE] = -fp[0] * s_first + fp[1] * c_first
+    r_probe = math.hypot(y[0], y[1])
+    ox, oy = ends[END_ORBITER_POSITION]
+    r_orbiter = math.hypot(ox, oy)
+    rho = par[RHO_REF] * math.exp(-(r_probe - par[R_REF]) / par[SCALE_HEIGHT])
+    row[SAMPLE_DYNAMIC_PRESSURE_AT_PROBE] = 0.5 * rho * (y[n] ** 2 + y[n + 1] ** 2)
+    row[SAMPLE_ALTITUDE_PROBE] = r_probe - par[R_PLANET]
+    row[SAMPLE_CLEARANCE] = r_orbiter - r_probe
+    cx, cy = ends[END_CM_POSITION]
+    angle = math.atan2(oy - y[1], ox - y[0]) - math.atan2(cy, cx)
+    row[SAMPLE_TETHER_ANGLE] = math.atan2(math.sin(angle), math.cos(angle))
+    dp = ends[END_DRAG_ON_PROBE]
+    do = ends[END_DRAG_ON_ORBITER]
+    row[SAMPLE_ACCELERATION_PROBE] = math.hypot(fp[0] + dp[0], fp[1] + dp[1]) / par[M_PROBE]
+    row[SAMPLE_ACCELERATION_ORBITER] = math.hypot(fo[0] + do[0], fo[1] + do[1]) / par[M_ORBITER]
+    lo = hi = y[2]
+    for i in range(1, n_rods):
+        lo = min(lo, y[2 + i])
+        hi = max(hi, y[2 + i])
+    row[SAMPLE_ROD_ANGLE_SPREAD] = hi - lo
 
 
 @njit(cache=True)
@@ -471,18 +603,52 @@ def recover_frame(
     the tension along the tether at N*subdivisions+1 stations, the internal force vector at every
     hinge (N-1, 2), and q''.
     """
+    work = np.empty(4 * n_rods)
+    force = np.empty((n_rods, 2))
+    moment = np.empty((n_rods, 2))
+    ol = np.empty(2)
+    pl = np.empty(2)
+    accelerations(y, par, n_rods, spring_free, nodes, weights, work, qdd_out, force, moment, ol, pl)
+    internal_forces(
+        y,
+        par,
+        n_rods,
+        spring_free,
+        sub_nodes,
+        sub_weights,
+        subdivisions,
+        qdd_out,
+        ol,
+        pl,
+        joints,
+        ends,
+        tension_profile,
+        hinge_force,
+    )
+
+
+@njit(cache=True)
+def internal_forces(
+    y,
+    par,
+    n_rods,
+    spring_free,
+    sub_nodes,
+    sub_weights,
+    subdivisions,
+    qdd_out,
+    ol,
+    pl,
+    joints,
+    ends,
+    tension_profile,
+    hinge_force,
+):
+    """`recover_frame` once q'' and the external loads on the end masses (ol, pl) are known."""
     n = n_dof(n_rods, spring_free)
     N = n_rods
     L = par[L_ROD]
     lam = par[LINEAR_DENSITY]
-    work = np.empty((n, n))
-    force = np.empty((N, 2))
-    moment = np.empty((N, 2))
-    ol = np.empty(2)
-    pl = np.empty(2)
-    for i in range(n):
-        qdd_out[i] = 0.0
-    accelerations(y, par, N, spring_free, nodes, weights, work, qdd_out, force, moment, ol, pl)
 
     # Probe: force of the tether = m a - external.
     ax, ay = qdd_out[0], qdd_out[1]

@@ -21,12 +21,51 @@ from .params import Maneuver
 
 QUADRATURE_TOLERANCE = 1e-10
 MAX_STEPS = 10_000_000  # accepted and rejected steps of one integrate call
+PROFILE_STATIONS = 16  # tension is evaluated at >= this many stations along the tether
 
 
 def gauss_legendre_01(points: int):
     """Gauss-Legendre nodes and weights on [0, 1]."""
     x, w = np.polynomial.legendre.leggauss(points)
     return 0.5 * (x + 1.0), 0.5 * w
+
+
+class StepSamples:
+    """What the integrator samples after each of its accepted steps (columns `SAMPLE_*` of the
+    kernels), grown as needed, and its step and right-hand-side counters."""
+
+    def __init__(self, capacity: int = 2048):
+        self.rows = np.empty((capacity, core.N_SAMPLE))
+        self.count = 0
+        self.stats = np.zeros(core.N_STAT, dtype=np.int64)
+
+    @property
+    def table(self) -> np.ndarray:
+        return self.rows[: self.count]
+
+    def column(self, index: int) -> np.ndarray:
+        return self.rows[: self.count, index]
+
+    @property
+    def steps(self) -> int:
+        """Accepted and rejected steps so far."""
+        return int(self.stats[core.STAT_ACCEPTED] + self.stats[core.STAT_REJECTED])
+
+    def counters(self) -> dict[str, int]:
+        return {
+            "accepted": int(self.stats[core.STAT_ACCEPTED]),
+            "rejected": int(self.stats[core.STAT_REJECTED]),
+            "rhs": int(self.stats[core.STAT_RHS]),
+        }
+
+    @property
+    def has_room(self) -> bool:
+        """Whether the integrator can take its next step without running out of rows."""
+        return len(self.rows) - self.count >= core.MAX_SAMPLES_PER_STEP
+
+    def make_room(self):
+        if not self.has_room:
+            self.rows = np.concatenate([self.rows, np.empty_like(self.rows)])
 
 
 def quadrature_points_for(rod_length: float, scale_height: float) -> int:
@@ -45,6 +84,9 @@ def quadrature_points_for(rod_length: float, scale_height: float) -> int:
         if bound < QUADRATURE_TOLERANCE:
             return n
     return 32
+
+
+PROFILE_RULE = gauss_legendre_01(4)  # per piece of rod, for the tension profile
 
 
 @dataclass
@@ -70,6 +112,20 @@ class TetherSystem:
         return m.orbiter_mass_kg + m.probe_mass_kg + m.tether_mass_kg
 
     @property
+    def profile_subdivisions(self) -> int:
+        """Pieces of every rod at whose ends the tension profile is evaluated."""
+        return max(1, math.ceil(PROFILE_STATIONS / self.n_rods))
+
+    @property
+    def sample_spacing_s(self) -> float:
+        """Longest time between the samples peaks are read from: a twentieth of the time the pass
+        takes to sink one scale height below periapsis, sqrt(2 H r_p) / v_p."""
+        m = self.maneuver
+        mu = self.par[core.MU]
+        speed = math.sqrt(m.v_inf**2 + 2.0 * mu / m.periapsis_radius_m)
+        return math.sqrt(2.0 * self.par[core.SCALE_HEIGHT] * m.periapsis_radius_m) / speed / 20.0
+
+    @property
     def reduced_mass_kg(self) -> float:
         m = self.maneuver
         return m.orbiter_mass_kg * m.probe_mass_kg / (m.orbiter_mass_kg + m.probe_mass_kg)
@@ -82,14 +138,19 @@ class TetherSystem:
         return math.sqrt(self.reduced_mass_kg / self.spring_stiffness_N_m)
 
     def state_scale(self) -> np.ndarray:
-        """Floor of the error scale of every state component (the integrator's absolute part)."""
+        """Floor of the error scale of every state component (the integrator's absolute part).
+
+        A rod's angle and rate floors grow with the number of rods: the same error in the angle of
+        a rod N times shorter moves its joints N times less, so the joints are held to the same
+        accuracy relative to the tether whatever N (1 rad and 0.01 rad/s for the whole tether).
+        """
         n = self.n_dof
         length = self.maneuver.tether_length_m
         scale = np.empty(2 * n)
         scale[:n] = length
-        scale[2 : 2 + self.n_rods] = 1.0
+        scale[2 : 2 + self.n_rods] = 1.0 * self.n_rods
         scale[n : n + 2] = 1e3
-        scale[n + 2 : n + 2 + self.n_rods] = 1e-2
+        scale[n + 2 : n + 2 + self.n_rods] = 1e-2 * self.n_rods
         if self.spring_free:
             scale[n - 1] = 1e-2 * length
             scale[2 * n - 1] = 1e-4 * length
@@ -105,34 +166,48 @@ class TetherSystem:
         out_states: np.ndarray,
         done: int,
         tolerance: float,
+        samples: StepSamples,
         exit_radius_m: float = math.inf,
         exit_after_s: float = math.inf,
         max_steps: int = MAX_STEPS,
     ) -> tuple[int, float, float, int]:
         """Integrate from (t, y) to t_stop, storing states at out_times[done:]; y is updated in place.
 
-        Stops early when the centre of mass climbs back through `exit_radius_m` after
-        `exit_after_s`, or at surface impact. Returns (status, t, next step size, outputs done).
+        Every accepted step is sampled into `samples`. Stops early when the centre of mass
+        climbs back through `exit_radius_m` after `exit_after_s`, or at surface impact.
+        Returns (status, t, next step size, outputs done).
         """
-        return core.integrate(
-            t,
-            y,
-            h,
-            t_stop,
-            out_times,
-            out_states,
-            done,
-            self.par,
-            self.n_rods,
-            self.spring_free,
-            self.nodes,
-            self.weights,
-            tolerance,
-            self.state_scale(),
-            exit_radius_m,
-            exit_after_s,
-            max_steps,
-        )
+        sub_nodes, sub_weights = PROFILE_RULE
+        while True:
+            samples.make_room()
+            status, t, h, done, samples.count = core.integrate(
+                t,
+                y,
+                h,
+                t_stop,
+                out_times,
+                out_states,
+                done,
+                self.par,
+                self.n_rods,
+                self.spring_free,
+                self.nodes,
+                self.weights,
+                tolerance,
+                self.state_scale(),
+                exit_radius_m,
+                exit_after_s,
+                max_steps,
+                sub_nodes,
+                sub_weights,
+                self.profile_subdivisions,
+                samples.rows,
+                samples.count,
+                self.sample_spacing_s,
+                samples.stats,
+            )
+            if status != core.RUNNING or samples.has_room:
+                return status, t, h, done
 
     def recover(self, states: np.ndarray, subdivisions: int, sub_nodes: np.ndarray, sub_weights: np.ndarray) -> dict:
         """Kinematics and internal forces for every row of `states` (see `_kernels.recover_frame`)."""
@@ -176,7 +251,7 @@ class TetherSystem:
         states = np.empty((len(out_times), len(y)))
         states[0] = y
         status, t, _, done = self.advance(
-            float(out_times[0]), y, 1.0, float(out_times[-1]), out_times, states, 1, tolerance
+            float(out_times[0]), y, 1.0, float(out_times[-1]), out_times, states, 1, tolerance, StepSamples()
         )
         if status not in (core.RUNNING, core.EXITED) or done < len(out_times):
             raise RuntimeError(f"integration stopped at t = {t} s with status {status}")

@@ -8,6 +8,8 @@ from dataclasses import dataclass
 from functools import cache
 from importlib import resources
 
+from .errors import ParameterError
+
 G0 = 9.80665  # standard gravity, m/s^2 (propellant and deceleration in g)
 MU_SUN = 1.32712440018e20  # m^3/s^2, for Hohmann excess speeds
 
@@ -80,11 +82,11 @@ def get_body(name: str) -> Body:
     for key, body in bodies().items():
         if key.lower() == str(name).lower():
             return body
-    raise ValueError(f"planet: unknown body {name!r}; allowed: {', '.join(bodies())}")
+    raise ParameterError("planet", f"unknown body {name!r}; allowed: {', '.join(bodies())}")
 
 
 def get_material(name: str) -> Material:
     try:
         return materials()[str(name).lower()]
     except KeyError:
-        raise ValueError(f"material: unknown material {name!r}; allowed: {', '.join(materials())}") from None
+        raise ParameterError("material", f"unknown material {name!r}; allowed: {', '.join(materials())}") from None

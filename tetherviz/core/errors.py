@@ -19,6 +19,10 @@ class SimulationError(TetherVizError, RuntimeError):
     """The integrator could not continue (step-size collapse, non-finite state)."""
 
 
+class SimulationBudgetError(SimulationError):
+    """A run took more wall time or steps than its budget; the message says what made it slow."""
+
+
 class SimulationCancelled(TetherVizError, RuntimeError):
     """A newer request or the user stopped the run."""
 

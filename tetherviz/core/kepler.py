@@ -6,7 +6,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 
 def hyperbola_state(mu: float, periapsis_radius: float, v_inf: float, time_from_periapsis: float):
@@ -19,17 +18,29 @@ def hyperbola_state(mu: float, periapsis_radius: float, v_inf: float, time_from_
     mean_motion = math.sqrt(mu / (-a) ** 3)
     mean_anomaly = mean_motion * time_from_periapsis
 
-    def kepler(F):
-        return e * math.sinh(F) - F - mean_anomaly
-
-    bound = math.asinh(abs(mean_anomaly) / e) + 1.0 + abs(mean_anomaly)
-    F = brentq(kepler, -bound, bound, xtol=1e-15, rtol=1e-15, maxiter=200)
+    F = hyperbolic_anomaly(e, mean_anomaly)
     r = a * (1.0 - e * math.cosh(F))
     nu = 2.0 * math.atan(math.sqrt((e + 1.0) / (e - 1.0)) * math.tanh(F / 2.0))
     p = a * (1.0 - e * e)
     position = np.array([r * math.cos(nu), r * math.sin(nu)])
     velocity = math.sqrt(mu / p) * np.array([-math.sin(nu), e + math.cos(nu)])
     return position, velocity
+
+
+def hyperbolic_anomaly(e: float, mean_anomaly: float) -> float:
+    """F with e sinh F - F = M (e > 1), by Newton's method from above the root.
+
+    e sinh F - F is odd and convex for F > 0, so Newton from any point above the root decreases
+    monotonically onto it; asinh(|M| / e) + 1 is such a point, and sinh never overflows there.
+    """
+    target = abs(mean_anomaly)
+    F = math.asinh(target / e) + 1.0
+    for _ in range(100):
+        step = (e * math.sinh(F) - F - target) / (e * math.cosh(F) - 1.0)
+        F -= step
+        if abs(step) <= 1e-15 * max(1.0, F):
+            break
+    return math.copysign(F, mean_anomaly)
 
 
 @dataclass(frozen=True)

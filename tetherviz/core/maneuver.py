@@ -5,20 +5,69 @@ Designing the maneuver (sizing, trim, auto-size) is the design layer's job (`tet
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
 from . import _kernels as kernels
-from .dynamics import TetherSystem, build_system, initial_state
-from .errors import SimulationCancelled, SimulationError
+from .dynamics import StepSamples, TetherSystem, build_system, initial_state
+from .errors import ParameterError, SimulationBudgetError, SimulationCancelled, SimulationError
 from .params import TIME_LIMIT_FACTOR, Maneuver
 from .recovery import Recovery
 from .result import History, ManeuverResult
 from .summary import summarise
 
 CHUNK_S = 40.0  # simulated seconds between progress reports (and streamed frames)
+SLICE_S = 0.2  # wall seconds between checks of the budget and of cancellation
+
+
+@dataclass(frozen=True)
+class Budget:
+    """What one run may take before it is stopped with an error that says what made it slow.
+
+    A run whose pace so far says it would need more than `give_up_factor` times the budget is
+    stopped as soon as that is clear (after `judge_after_s`), not when the budget runs out.
+    """
+
+    wall_s: float = 60.0
+    steps: int = 2_000_000  # accepted and rejected
+    judge_after_s: float = 1.0
+    give_up_factor: float = 5.0
+
+
+def _fastest_motions(system: TetherSystem) -> str:
+    """The tether's shortest time scales, which the integrator's steps have to follow."""
+    m = system.maneuver
+    scales = []
+    if system.spring_free:
+        scales.append(f"the attachment spring's period, {2.0 * math.pi * system.spring_time_constant_s:.3g} s")
+    if system.n_rods > 1:
+        rod = m.tether_length_m / system.n_rods
+        spin_tension = system.reduced_mass_kg * m.spin_rate_rad_s**2 * m.tether_length_m
+        crossing = rod * math.sqrt(m.tether_mass_kg / m.tether_length_m / max(spin_tension, 1e-300))
+        scales.append(f"a bending wave crossing one {rod:.3g} m rod at the spin tension, {crossing:.3g} s")
+    return "; ".join(scales) or "the drag pass at this tolerance"
+
+
+def _over_budget(system: TetherSystem, budget: Budget, elapsed: float, steps: int, t: float, t_expected: float):
+    """The SimulationBudgetError to raise, or None while the run is within its budget."""
+    pace = t_expected / max(t, 1e-9)  # whole run / so far
+    spent = elapsed > budget.wall_s or steps > budget.steps
+    hopeless = elapsed > budget.judge_after_s and (
+        elapsed * pace > budget.give_up_factor * budget.wall_s or steps * pace > budget.give_up_factor * budget.steps
+    )
+    if not (spent or hopeless):
+        return None
+    forecast = f"; at this pace the whole run would take about {elapsed * pace:.3g} s" if hopeless else ""
+    return SimulationBudgetError(
+        f"stopped after {elapsed:.1f} s and {steps:,} steps at t = {t:.3g} s of about {t_expected:.0f} s "
+        f"(budget {budget.wall_s:g} s, {budget.steps:,} steps){forecast}. The steps averaged {t / max(steps, 1):.3g} s; "
+        f"the fastest motions they follow: {_fastest_motions(system)}. Fewer rods, a longer or thicker tether, "
+        "or a looser tolerance make a run faster."
+    )
 
 
 def prestretch(system: TetherSystem) -> float:
@@ -33,6 +82,13 @@ def prestretch(system: TetherSystem) -> float:
     return stretch
 
 
+def _next_slice(steps: int, taken: int, seconds: float) -> int:
+    """Steps for the next integrator call so that it lasts about SLICE_S."""
+    if taken < steps or seconds <= 0.0:  # the call ended early: its pace says nothing
+        return steps
+    return int(min(max(steps * SLICE_S / seconds, 100), 1_000_000))
+
+
 def simulate(
     maneuver: Maneuver,
     on_frames: Callable[[History, float], None] | None = None,
@@ -40,17 +96,29 @@ def simulate(
     quadrature_points: int | None = None,
     tolerance: float | None = None,
     stream_after_s: float = 0.0,
+    budget: Budget = Budget(),
+    on_progress: Callable[[float], None] | None = None,
 ) -> ManeuverResult:
     """Fly the maneuver from its start on the inbound hyperbola until the centre of mass is
     back at the start radius (or the surface is hit, or the time limit passes).
 
     `on_frames(history_so_far, fraction_done)` is called as frames are computed (streaming),
     once the run has lasted `stream_after_s` (a run done sooner skips the per-chunk recovery);
-    `cancel()` returning True raises SimulationCancelled at the next chunk.
+    `on_progress(fraction_done)` is called every SLICE_S or so (cheap: no frames recovered);
+    `cancel()` returning True raises SimulationCancelled within SLICE_S; a run beyond its `budget`
+    raises SimulationBudgetError saying what made it slow. A spring stretched past the tether's own
+    length (a strain no material survives) ends the run as a break.
     """
     started = time.perf_counter()
     system = build_system(maneuver, quadrature_points=quadrature_points)
     stretch = prestretch(system) if system.spring_free and maneuver.spring == "prestretched" else 0.0
+    if stretch > maneuver.tether_length_m:
+        raise ParameterError(
+            "spring",
+            f'"prestretched": the spin tension alone would stretch this tether by {stretch:.3g} m, more than its '
+            f"length ({maneuver.tether_length_m:.3g} m); it is far too thin to carry it (tether_diameter_m "
+            f"{maneuver.tether_diameter_m:.3g} m)",
+        )
     y = initial_state(system, stretch=stretch)
     t_before = maneuver.start_before_periapsis_s
     t_limit = TIME_LIMIT_FACTOR * t_before
@@ -65,19 +133,34 @@ def simulate(
     tol = tolerance or maneuver.tolerance
     recovery = Recovery(system)
     recovery.add(out_times[:1].copy(), out_states[:1])
+    samples = StepSamples()
     done = recovered = 1
     t, h = 0.0, min(1.0, step)
     status = kernels.RUNNING
+    slice_steps = 200
     while status == kernels.RUNNING and t < t_limit:
         if cancel is not None and cancel():
             raise SimulationCancelled("cancelled")
         t_stop = min(t + CHUNK_S, t_limit)
+        sliced = time.perf_counter()
+        steps_before = samples.steps
         status, t, h, new_done = system.advance(
-            t, y, h, t_stop, out_times, out_states, done, tol, exit_radius, t_before
+            t, y, h, t_stop, out_times, out_states, done, tol, samples, exit_radius, t_before, slice_steps
         )
         if status == kernels.STEP_FAILURE:
             raise SimulationError(f"integration failed at t = {t:.3f} s (step size collapsed or state not finite)")
-        if on_frames is not None and time.perf_counter() - started >= stream_after_s:  # recover now, else at the end
+        slice_steps = _next_slice(slice_steps, samples.steps - steps_before, time.perf_counter() - sliced)
+        if status == kernels.PAUSED:
+            status = kernels.RUNNING
+        elapsed = time.perf_counter() - started
+        error = _over_budget(system, budget, elapsed, samples.steps, t, 2.0 * t_before)
+        if error is not None:
+            raise error
+        if on_progress is not None:
+            on_progress(min(1.0, t / (2.0 * t_before)))
+        if system.spring_free and y[system.n_dof - 1] > maneuver.tether_length_m:
+            status = kernels.OVERSTRETCHED
+        if on_frames is not None and elapsed >= stream_after_s:  # recover now, else at the end
             recovery.add(out_times[recovered:new_done].copy(), out_states[recovered:new_done].copy())
             recovered = new_done
             on_frames(recovery.history(), min(1.0, t / (2.0 * t_before)) if status == kernels.RUNNING else 1.0)
@@ -87,7 +170,6 @@ def simulate(
     if recovered < done:
         recovery.add(out_times[recovered:done].copy(), out_states[recovered:done].copy())
     hist = recovery.history()
-    summary, orbit = summarise(system, hist, status, time.perf_counter() - started)
-    return ManeuverResult(
-        maneuver=maneuver, history=hist, summary=summary, final_orbit=orbit, extras={"initial_stretch_m": stretch}
-    )
+    summary, orbit = summarise(system, hist, samples, status, time.perf_counter() - started)
+    extras = {"initial_stretch_m": stretch, "integrator": samples.counters()}
+    return ManeuverResult(maneuver=maneuver, history=hist, summary=summary, final_orbit=orbit, extras=extras)

@@ -13,6 +13,10 @@ from .environment import bodies, get_body, get_material, materials
 from .errors import ParameterError
 
 SPRING_STATES = ("unstretched", "prestretched", "locked")
+# The tether models, one choice: a rigid dumbbell (1 rod, no spring); N hinged rods joined to the
+# orbiter by the axial spring of the tether's stiffness (flexible); N hinged rods pinned to the
+# orbiter with no spring (pinned chain, an idealisation of an inextensible tether).
+MODELS = ("rigid", "flexible", "pinned-chain")
 MAX_FRAMES = 200_000  # time-history rows; beyond this a run is a memory hazard, not a maneuver
 TIME_LIMIT_FACTOR = 4.0  # a run stops at this many times the start-to-periapsis time at the latest
 
@@ -43,7 +47,7 @@ class Maneuver:
     auto_size: bool = False  # size the diameter so that F_max = sigma_u A before flying
     material: str = "graphite"
     rods: int = field(default=1, metadata=_rng(1, 100))
-    spring: str = "locked"  # one of SPRING_STATES; "locked" with rods = 1 is the rigid model
+    spring: str = "locked"  # one of SPRING_STATES; "locked" is the rigid model (1 rod) or a pinned chain
     damper: bool = True
     alpha0_deg: float = field(default=0.0, metadata=_rng(-180, 180, lo_open=True, unit="deg"))
     spin_rate_rad_s: float = field(default=1.74e-2, metadata=_rng(-1, 1, unit="rad/s"))
@@ -75,7 +79,10 @@ class Maneuver:
 
     @property
     def model(self) -> str:
-        return "rigid" if self.rods == 1 and self.spring == "locked" else "flexible"
+        """One of MODELS, from the rods and the spring."""
+        if self.spring != "locked":
+            return "flexible"
+        return "rigid" if self.rods == 1 else "pinned-chain"
 
     @property
     def v_inf(self) -> float:
@@ -242,7 +249,33 @@ def _parse_value(text: str):
         return text
 
 
+def with_model(maneuver: Maneuver, model: str, rods: int | None = None) -> Maneuver:
+    """The maneuver flown with `model` (one of MODELS): rigid is 1 rod with the spring locked; the
+    flexible model keeps its spring start ("unstretched" when it was locked); a pinned chain locks
+    the spring. `rods` defaults to the maneuver's own when it has several, else 3."""
+    if model == "rigid":
+        return maneuver.replace(rods=1, spring="locked")
+    if model not in MODELS:
+        raise ParameterError("model", f"{model!r} is not one of {', '.join(MODELS)}")
+    rods = rods if rods is not None else (maneuver.rods if maneuver.rods > 1 else 3)
+    if model == "pinned-chain":
+        if rods < 2:
+            raise ParameterError("rods", f"a pinned chain has 2 to 100 rods, got {rods}")
+        return maneuver.replace(rods=rods, spring="locked")
+    spring = maneuver.spring if maneuver.spring != "locked" else "unstretched"
+    return maneuver.replace(rods=rods, spring=spring)
+
+
+def with_rods(maneuver: Maneuver, rods: int) -> Maneuver:
+    """`rods` rods under the maneuver's model; more than one rod on the rigid model is the flexible model."""
+    if maneuver.model == "rigid" and rods > 1:
+        return with_model(maneuver, "flexible", rods)
+    return maneuver.replace(rods=rods)
+
+
 def apply_overrides(m: Maneuver, assignments: list[str]) -> Maneuver:
+    """The maneuver with KEY=VALUE assignments applied; setting `rods` without `spring` keeps the model
+    (more rods on a rigid maneuver are the flexible model, never a pinned chain by accident)."""
     changes = {}
     for item in assignments:
         key, sep, text = item.partition("=")
@@ -252,7 +285,12 @@ def apply_overrides(m: Maneuver, assignments: list[str]) -> Maneuver:
         if key not in FIELDS:
             raise ParameterError(key, f"unknown parameter; allowed: {', '.join(FIELDS)}")
         changes[key] = _parse_value(text.strip())
-    return from_dict({**m.to_dict(), **changes})
+    rods = changes.pop("rods", None) if "spring" not in changes else None
+    changed = from_dict({**m.to_dict(), **changes})
+    if rods is None:
+        return changed
+    from_dict({**changed.to_dict(), "rods": rods})  # the value checked as the field, with its range
+    return with_rods(changed, int(rods))
 
 
 def from_dict(data: dict) -> Maneuver:

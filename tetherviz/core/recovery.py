@@ -2,17 +2,13 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from . import _kernels as kernels
-from .dynamics import TetherSystem, gauss_legendre_01
+from .dynamics import PROFILE_RULE, TetherSystem
 from .environment import G0
 from .params import wrap_deg
 from .result import History
-
-PROFILE_STATIONS = 16  # tension is evaluated at >= this many stations along the tether
 
 
 def _turned(directions):
@@ -25,8 +21,8 @@ class Recovery:
 
     def __init__(self, system: TetherSystem):
         self.system = system
-        self.subdivisions = max(1, math.ceil(PROFILE_STATIONS / system.n_rods))
-        self.sub_nodes, self.sub_weights = gauss_legendre_01(4)
+        self.subdivisions = system.profile_subdivisions
+        self.sub_nodes, self.sub_weights = PROFILE_RULE
         self.columns: dict[str, list[np.ndarray]] = {}
 
     def add(self, times: np.ndarray, states: np.ndarray):

@@ -7,6 +7,7 @@ scene and plots, recordings, CSV/JSON export and studies. Nothing downstream rec
 from __future__ import annotations
 
 import csv
+import importlib
 import io
 import json
 from dataclasses import asdict, dataclass, field
@@ -14,6 +15,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from .._version import __version__
+from .errors import TetherVizError
 from .kepler import OrbitElements
 from .params import Maneuver
 
@@ -95,6 +97,8 @@ class Summary:
     time_of_closest_approach_s: float
     min_probe_altitude_m: float
     max_tension_N: float
+    max_tension_before_closest_approach_N: float  # F_max is the larger of these two peaks
+    max_tension_after_closest_approach_N: float
     min_tension_N: float
     breaking_load_N: float
     tension_margin: float  # breaking load / F_max
@@ -124,6 +128,19 @@ class Summary:
         return asdict(self)
 
 
+# Views of a result that front ends provide, as "module:function". The package facade fills this in,
+# so the core names no front end, and `result.show()` loads one only when asked.
+RESULT_VIEWS: dict[str, str] = {}
+
+
+def _view(name: str):
+    target = RESULT_VIEWS.get(name)
+    if target is None:
+        raise TetherVizError(f"result.{name}() needs tetherviz's front ends: `import tetherviz` first")
+    module, _, function = target.partition(":")
+    return getattr(importlib.import_module(module), function)
+
+
 @dataclass
 class ManeuverResult:
     maneuver: Maneuver
@@ -140,6 +157,14 @@ class ManeuverResult:
     def summary_json(self) -> str:
         return json.dumps(self.summary.as_dict(), indent=2)
 
+    def show(self, **options):
+        """The explorer's scene of this maneuver, playing inline in a notebook (`tetherviz.notebook.show`)."""
+        return _view("show")(self, **options)
+
+    def plot(self, **options):
+        """Tension, normal force, rod angles and altitude against time, a matplotlib figure (`tetherviz.notebook.plot`)."""
+        return _view("plot")(self, **options)
+
     def to_csv(self) -> str:
         series = self.history.series()
         buffer = io.StringIO()
@@ -149,16 +174,22 @@ class ManeuverResult:
         return buffer.getvalue()
 
 
-def _km(metres: float) -> str:
-    return f"{metres / 1e3:,.2f} km"
+def _km(metres: float, decimals: int = 2) -> str:
+    return f"{metres / 1e3:,.{decimals}f} km"
 
 
 def model_label(summary: Summary) -> str:
-    """The model in words: "rigid", or "flexible, 3 rods, spring unstretched"."""
-    if summary.model == "rigid":
+    """The model of a flown maneuver in words (see `describe_model`)."""
+    return describe_model(summary.model, summary.rods, summary.spring_start)
+
+
+def describe_model(model: str, rods: int, spring: str) -> str:
+    """The model in words: rigid; flexible, 3 rods, spring unstretched; pinned chain, 3 rods, no spring."""
+    if model == "rigid":
         return "rigid"
-    spring = "locked" if summary.spring_start == "rigid" else summary.spring_start  # the field's own word
-    return f"flexible, {rods_text(summary.rods)}, spring {spring}"
+    if model == "pinned-chain":
+        return f"pinned chain, {rods_text(rods)}, no spring"
+    return f"flexible, {rods_text(rods)}, spring {spring}"
 
 
 def rods_text(rods: int) -> str:
@@ -167,10 +198,10 @@ def rods_text(rods: int) -> str:
 
 # Why a maneuver did not capture intact, and the first thing to try, said beside the outcome.
 WHAT_TO_CHANGE = {
-    "escape": "e_f >= 1, too little drag: trim alpha0 (`tetherviz trim`) or lower the periapsis",
-    "break": "size the tether (`tetherviz size`)",
-    "compression": "the tether goes slack: more spin, or trim alpha0",
-    "surface impact": "a joint reached the surface: raise the periapsis",
+    "escape": "too little drag: trim alpha0 or lower the periapsis",
+    "break": "make the tether thicker (size it to its peak tension)",
+    "compression": "more spin, or trim alpha0",
+    "surface impact": "raise the periapsis",
 }
 
 
@@ -178,31 +209,53 @@ def _what_to_change(summary: Summary) -> str:
     hints = [WHAT_TO_CHANGE[summary.outcome]] if summary.outcome in WHAT_TO_CHANGE else []
     if summary.outcome in ("break", "compression") and not summary.captured:
         hints.append(WHAT_TO_CHANGE["escape"])
-    return "".join(f"; {hint}" for hint in hints)
+    return f"; to fix: {' and '.join(hints)}" if hints else ""
 
 
 def summary_rows(result: ManeuverResult) -> list[tuple[str, str]]:
     """(label, value) pairs that describe a result: one wording for the CLI, explorer and recording."""
     s, m = result.summary, result.maneuver
     load = s.max_tension_N / s.breaking_load_N
-    apoapsis = f", apoapsis {_km(s.apoapsis_radius_m)}" if s.apoapsis_radius_m else ""
+    apoapsis = ""
+    if s.apoapsis_radius_m:
+        altitude = s.apoapsis_radius_m - m.body.radius_m
+        far = "; a long, barely bound orbit" if altitude > 100 * m.body.radius_m else ""
+        apoapsis = f", apoapsis altitude {_km(altitude, 0)}{far}"
     slack = "   SLACK: the tether is in compression" if s.min_tension_N < 0 else ""
-    strength = "   BREAKS: above the breaking load" if load > 1.0 + BREAK_TOLERANCE else ""
+    strength = "   above the breaking load: the tether would fail" if load > 1.0 + BREAK_TOLERANCE else ""
     orbit = (
         ""
         if s.outcome in ("captured", "escape", "surface impact")
-        else (f" — the orbit itself is {'captured' if s.captured else 'not captured'}")
+        else (f" (the orbit itself is {'captured' if s.captured else 'not captured'})")
     )
+    final_orbit = (
+        "none: the flight ended at the surface"
+        if s.outcome == "surface impact"
+        else f"{s.e_final:.7f}   (target {m.target_eccentricity}){apoapsis}"
+    )
+    clearance_decimals = 3 if abs(s.clearance_m - m.clearance_target_m) < 10.0 else 2  # show the difference
+    # What each outcome means, said beside it in plain words.
+    meanings = {
+        "captured": "captured: the planet's gravity keeps it in orbit (e_f < 1)",
+        "escape": "escape: not captured, it flies away from the planet (e_f >= 1)",
+        "break": "break: the tension goes above the breaking load, so this tether would fail",
+        "compression": "compression: the tether is pushed, not pulled, so it would go slack",
+        "surface impact": "surface impact: part of the tether reached the ground",
+    }
+    meaning = meanings.get(s.outcome, s.outcome)
     return [
-        ("outcome", s.outcome + orbit + _what_to_change(s) + (f"  ({s.message})" if s.message else "")),
-        ("final e_f", f"{s.e_final:.7f}   (target {m.target_eccentricity}){apoapsis}"),
+        ("outcome", meaning + orbit + _what_to_change(s) + (f"  ({s.message})" if s.message else "")),
+        ("final e_f", final_orbit),
         (
             "F_max",
             f"{s.max_tension_N / 1e3:.3f} kN   vs breaking load {s.breaking_load_N / 1e3:.3f} kN"
             f"  ({100 * load:.1f} %){strength}",
         ),
         ("T_min", f"{s.min_tension_N / 1e3:.3f} kN{slack}"),
-        ("clearance", f"{_km(s.clearance_m)}   (target {_km(m.clearance_target_m)})"),
+        (
+            "clearance",
+            f"{_km(s.clearance_m, clearance_decimals)}   (target {_km(m.clearance_target_m, clearance_decimals)})",
+        ),
         ("alpha_min", f"{s.alpha_min_deg:.2f} deg at closest approach"),
         (
             "min probe altitude",
@@ -225,8 +278,10 @@ def summary_notes(result: ManeuverResult) -> list[str]:
     s = result.summary
     if s.outcome == "break":
         notes.append(
-            f"F_max is {100 * s.max_tension_N / s.breaking_load_N:.1f} % of the breaking load: this tether would "
-            "fail (`tetherviz size` gives the diameter that carries it; published diameters are rounded)"
+            f"F_max is {100 * s.max_tension_N / s.breaking_load_N:.1f} % of the breaking load: at this load the "
+            "tether would fail. The flight is still shown to the end; a published diameter is rounded, so a "
+            "published design can sit just above its breaking load, and sizing the tether (Auto-size) gives the "
+            "diameter that carries it"
         )
     if not m.body.atmosphere.calibrated:
         notes.append(f"the {m.planet} atmosphere is an illustrative exponential fit, not calibrated")

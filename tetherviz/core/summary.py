@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 from . import _kernels as kernels
-from .dynamics import TetherSystem
+from .dynamics import StepSamples, TetherSystem
 from .environment import G0
 from .kepler import OrbitElements, orbit_elements
 from .params import Maneuver, wrap_deg
@@ -40,6 +40,27 @@ def _peak(t: np.ndarray, values: np.ndarray, index: int) -> tuple[float, float]:
     return float(t[index]), float(values[index])
 
 
+def _side_peak(t: np.ndarray, values: np.ndarray, side: np.ndarray, clamp, split: float) -> float:
+    """The largest value on one side of `split`: the parabola through its sample and the two beside it,
+    at its vertex or at `split` when the vertex lies across it (`clamp` is min before, max after).
+
+    Each side's peak is a smooth function of the design where their maximum, F_max, is not: the
+    optimiser constrains both.
+    """
+    indices = np.flatnonzero(side)
+    if len(indices) == 0:  # a run that stopped at closest approach: its last sample
+        return float(values[-1])
+    i = int(indices[np.argmax(values[indices])])
+    if not 0 < i < len(t) - 1:
+        return float(values[i])
+    window = slice(i - 1, i + 2)
+    curvature, slope, value = np.polyfit(t[window] - t[i], values[window], 2)
+    if curvature >= 0.0:
+        return float(values[i])
+    at = min(max(clamp(-slope / (2.0 * curvature), split - t[i]), t[i - 1] - t[i]), t[i + 1] - t[i])
+    return float(np.polyval([curvature, slope, value], at))
+
+
 def _interp_quadratic(t: np.ndarray, values: np.ndarray, index: int, at: float) -> float:
     lo = min(max(index - 1, 0), len(t) - 3) if len(t) >= 3 else 0
     sl = slice(lo, lo + 3)
@@ -48,35 +69,41 @@ def _interp_quadratic(t: np.ndarray, values: np.ndarray, index: int, at: float) 
     return float(np.polyval(np.polyfit(t[sl] - at, values[sl], 2), 0.0))
 
 
-def summarise(system: TetherSystem, hist: History, status: int, compute_time: float) -> tuple[Summary, OrbitElements]:
-    """The summary of a flown history; `status` is the integrator's (impact, exit, time limit)."""
-    m = system.maneuver
-    t = hist.time_s
-    i_ca = int(np.argmin(hist.altitude_probe_m))
-    t_ca, min_alt = _peak(t, hist.altitude_probe_m, i_ca)
-    alpha_unwrapped = np.degrees(np.unwrap(np.radians(hist.tether_angle_deg)))
-    alpha_min = float(wrap_deg(_interp_quadratic(t, alpha_unwrapped, i_ca, t_ca)))
-    clearance = _interp_quadratic(t, hist.altitude_orbiter_m - hist.altitude_probe_m, i_ca, t_ca)
+def summarise(
+    system: TetherSystem, hist: History, samples: StepSamples, status: int, compute_time: float
+) -> tuple[Summary, OrbitElements]:
+    """The summary of a flown maneuver; `status` is the integrator's (impact, exit, time limit).
 
-    profile = hist.tension_profile_N
-    frame_max = profile.max(axis=1)
-    i_max = int(np.argmax(frame_max))
-    _, f_max = _peak(t, profile[:, int(np.argmax(profile[i_max]))], i_max)
-    f_max = max(f_max, float(frame_max[i_max]))
+    Peaks and the closest approach are read from the integrator's per-step samples, so they do
+    not depend on the output step; the spin tensions and the final orbit from the output frames.
+    """
+    m = system.maneuver
+    t = samples.column(kernels.SAMPLE_TIME)
+    altitude = samples.column(kernels.SAMPLE_ALTITUDE_PROBE)
+    i_ca = int(np.argmin(altitude))
+    t_ca, min_alt = _peak(t, altitude, i_ca)
+    alpha_unwrapped = np.unwrap(samples.column(kernels.SAMPLE_TETHER_ANGLE))
+    alpha_min = float(wrap_deg(math.degrees(_interp_quadratic(t, alpha_unwrapped, i_ca, t_ca))))
+    clearance = _interp_quadratic(t, samples.column(kernels.SAMPLE_CLEARANCE), i_ca, t_ca)
+
+    tension_max = samples.column(kernels.SAMPLE_TENSION_MAX)
+    i_max = int(np.argmax(tension_max))
+    f_max = max(_peak(t, tension_max, i_max)[1], float(tension_max[i_max]))
+    peak_before = _side_peak(t, tension_max, t <= t_ca, min, t_ca)
+    peak_after = _side_peak(t, tension_max, t > t_ca, max, t_ca)
     skip = 5.0 * system.spring_time_constant_s
     after = t >= t[0] + skip
     settled = after if after.any() else np.ones_like(after)  # a run shorter than the transient: use it all
-    frame_min = profile.min(axis=1)
-    if after.any():
-        idx = np.flatnonzero(after)
-        i_min = idx[int(np.argmin(frame_min[after]))]
-        lo_station = int(np.argmin(profile[i_min]))
-        _, t_min = _peak(t, profile[:, lo_station], i_min) if i_min > idx[0] else (0.0, frame_min[i_min])
-        t_min = min(t_min, float(frame_min[i_min]))
-        spin_before = float(hist.tension_at_orbiter_N[idx[0]])
-    else:
-        t_min = float(frame_min.min())
-        spin_before = float(hist.tension_at_orbiter_N[0])
+    tension_min = samples.column(kernels.SAMPLE_TENSION_MIN)
+    idx = np.flatnonzero(settled)
+    i_min = idx[int(np.argmin(tension_min[idx]))]
+    t_min = float(tension_min[i_min])
+    if i_min > idx[0]:
+        t_min = min(t_min, _peak(t, tension_min, i_min)[1])
+    frames_after = np.flatnonzero(hist.time_s >= hist.time_s[0] + skip)
+    spin_before = float(hist.tension_at_orbiter_N[frames_after[0] if len(frames_after) else 0])
+    pressure = samples.column(kernels.SAMPLE_DYNAMIC_PRESSURE_AT_PROBE)
+    _, q_peak = _peak(t, pressure, int(np.argmax(pressure)))
 
     mu = m.body.mu_m3_s2
     orbit = orbit_elements(mu, hist.cm_position_m[-1], hist.cm_velocity_m_s[-1])
@@ -95,9 +122,9 @@ def summarise(system: TetherSystem, hist: History, status: int, compute_time: fl
     messages = {
         kernels.IMPACT: f"surface impact at t = {t[-1]:.1f} s: the run stopped there",
         kernels.TIME_LIMIT: "the centre of mass had not left the atmosphere by the time limit; final orbit read there",
+        kernels.OVERSTRETCHED: f"the spring stretched past the tether's length at t = {hist.time_s[-1]:.1f} s "
+        "(no material survives such a strain): the run stopped there",
     }
-    _, q_peak = _peak(t, hist.dynamic_pressure_at_probe_Pa, int(np.argmax(hist.dynamic_pressure_at_probe_Pa)))
-    angle_spread = hist.rod_angle_spread_deg()
     summary = Summary(
         outcome=outcome,
         captured=captured,
@@ -109,17 +136,19 @@ def summarise(system: TetherSystem, hist: History, status: int, compute_time: fl
         time_of_closest_approach_s=t_ca,
         min_probe_altitude_m=min_alt,
         max_tension_N=f_max,
+        max_tension_before_closest_approach_N=peak_before,
+        max_tension_after_closest_approach_N=peak_after,
         min_tension_N=t_min,
         breaking_load_N=breaking,
         tension_margin=breaking / f_max if f_max > 0 else math.inf,
         spin_tension_before_N=spin_before,
         spin_tension_after_N=float(hist.tension_at_orbiter_N[-1]),
         peak_dynamic_pressure_Pa=q_peak,
-        peak_deceleration_probe_g=float(hist.deceleration_probe_g.max()),
-        peak_deceleration_orbiter_g=float(hist.deceleration_orbiter_g.max()),
-        max_normal_at_orbiter_N=float(np.abs(hist.normal_at_orbiter_N[settled]).max()),
-        max_normal_at_probe_N=float(np.abs(hist.normal_at_probe_N[settled]).max()),
-        max_rod_angle_spread_deg=float(angle_spread.max()),
+        peak_deceleration_probe_g=float(samples.column(kernels.SAMPLE_ACCELERATION_PROBE).max()) / G0,
+        peak_deceleration_orbiter_g=float(samples.column(kernels.SAMPLE_ACCELERATION_ORBITER).max()) / G0,
+        max_normal_at_orbiter_N=float(np.abs(samples.column(kernels.SAMPLE_NORMAL_AT_ORBITER)[settled]).max()),
+        max_normal_at_probe_N=float(np.abs(samples.column(kernels.SAMPLE_NORMAL_AT_PROBE)[settled]).max()),
+        max_rod_angle_spread_deg=math.degrees(float(samples.column(kernels.SAMPLE_ROD_ANGLE_SPREAD).max())),
         tether_mass_kg=m.tether_mass_kg,
         diameter_m=m.tether_diameter_m,
         delta_v_m_s=delta_v,
@@ -127,9 +156,9 @@ def summarise(system: TetherSystem, hist: History, status: int, compute_time: fl
         min_tension_ignores_first_s=skip,
         model=m.model,
         rods=m.rods,
-        spring_start="rigid" if not system.spring_free else m.spring,
-        duration_s=float(t[-1] - t[0]),
-        frames=len(t),
+        spring_start=m.spring,
+        duration_s=float(hist.time_s[-1] - hist.time_s[0]),
+        frames=hist.frames,
         quadrature_points=len(system.nodes),
         compute_time_s=compute_time,
         message=messages.get(status, ""),

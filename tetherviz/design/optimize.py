@@ -2,23 +2,30 @@
 
 Method:
 
-1. The equality e_f = e_t is eliminated: every evaluation at (spin, R_p, l) solves jointly
-   for alpha0 and the diameter (e_f = e_t and the sizing fixed point A = F_max / sigma_u)
-   by Broyden's method, warm-started (alpha0, d and Jacobian) from the nearest point
-   already solved on the same root branch: 2-5 simulations per point instead of a
-   24-point trim scan plus a separate sizing loop.
-2. The tether mass is minimised over the scaled variables [spin / spin_0, (R_p - R_p0) / H,
-   l / l_0] (H the scale height) by COBYLA (scipy), with the inequalities
-   clearance >= target and T_min >= 0 as constraints, restarted from its best point while a
-   restart still gains 0.2 % of mass (COBYLA's trust region shrinks early in the curved
-   valley of trimmed maneuvers). Points where the inner solve fails (no alpha0 root near
-   the branch, sizing diverges, surface impact) are returned to COBYLA as strongly infeasible.
-3. Robustness: when no alpha0 reaches e_t at the start, R_p is first lowered (or raised)
-   in quarter scale-height steps until a full trim scan finds roots, and roots are
-   collected over up to two more scale heights, until a level has an acceptable root
-   ("restoration"). One COBYLA run is started from
-   each of the most nearly feasible roots, the best inclined and the best vertical-dumbbell
-   root first, and the lightest feasible optimum wins.
+1. The mass is minimised over the scaled design [spin / spin_0, (R_p - R_p0) / H, l / l_0,
+   ln (d / d_0)] (H the scale height) with the diameter a variable of its own: the sized mass,
+   rho l pi d^2 / 4 with d sized to F_max, has a ridge wherever the tension peaks before and
+   after closest approach are equal, and the lightest designs lie on that ridge, where a local
+   optimiser stalls. With d free the objective is smooth (rho l pi d^2 / 4, exact) and strength
+   is two smooth constraints, sigma_u A >= each peak (`sizing.peak_tensions`), beside
+   clearance >= target and T_min >= 0.
+2. The equality e_f = e_t is eliminated: every point is trimmed, alpha0 by Newton's method
+   warm-started from the nearest point already trimmed on the same root branch (2-3 flights).
+   The constraints' gradients come from forward differences of the five inputs at the trimmed
+   point, alpha0 eliminated by the implicit function theorem (5 flights).
+3. SLSQP (scipy) runs on that smooth problem inside a box around its start (a trust region: far
+   steps would leave the alpha0 root's branch), the box moved and grown while SLSQP's answers
+   improve, shrunk when they do not. A converged answer is trimmed and sized exactly (alpha0 and
+   d together by Broyden's method), so the optimum flies at F_max = sigma_u A, and SLSQP is
+   started again from it while that still gains. Points where the trim fails (no alpha0 root near
+   the branch, surface impact) are strongly infeasible to SLSQP.
+4. Robustness: when no alpha0 reaches e_t at the start, R_p is first lowered (or raised)
+   in quarter scale-height steps until a full trim scan finds roots, and roots are collected
+   over two more levels, until a level has an acceptable root ("restoration"). One SLSQP run is
+   started from each of the most nearly feasible roots, the best inclined and the best
+   vertical-dumbbell root first; a later start stops when it reaches an earlier start's
+   optimum, or when it neither nears feasibility nor gets lighter, and the lightest feasible
+   optimum wins.
 """
 
 from __future__ import annotations
@@ -30,36 +37,49 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import brentq, minimize
 
 from ..core.errors import ParameterError, SimulationError, TetherVizError
 from ..core.maneuver import simulate
-from ..core.params import Maneuver, wrap_deg
-from ..core.result import ManeuverResult, rods_text
+from ..core.params import Maneuver, with_model, wrap_deg
+from ..core.result import ManeuverResult, describe_model
 from .acceptance import CLEARANCE_SLACK_M, acceptable, shortfalls
-from .model import with_model
-from .sizing import sized_diameter
+from .sizing import peak_tensions, sized_diameter
 from .trim import TrimError, trim_alpha0
 
 METHOD = (
-    "COBYLA (scipy) on trimmed and sized maneuvers (alpha0 and diameter by Broyden root tracking), "
-    "multi-start over alpha0 roots"
+    "SLSQP (scipy) on trimmed maneuvers over spin, R_p, l and the diameter, strength as one constraint per "
+    "tension peak (alpha0 by Newton root tracking, gradients through the trim), multi-start over alpha0 roots"
 )
-E_TOLERANCE = 1e-9  # inner solve: |e_f - e_t|
-DIAMETER_RTOL = 1e-9  # inner solve: relative change of the diameter
+E_TOLERANCE = 1e-9  # trim: |e_f - e_t|
+CLEARANCE_RTOL = 1e-7  # designs on the clearance target: |clearance - target| / max(target, 1 km)
+DIAMETER_RTOL = 1e-9  # final sizing: relative change of the diameter
 MAX_ALPHA_STEP_DEG = 8.0  # largest Newton step: beyond it the tracked root is probably another branch
-INNER_ITERATIONS = 14
-NESTED_ATTEMPTS = 5  # points per start that may fall back to the nested solve before one is solved
-BRACKET_STEPS_DEG = (0.5, 1.0, 2.0, 4.0, 8.0, 16.0)  # nested solve: brackets tried around the warm root
+TRIM_ITERATIONS = 10
+SIZING_ITERATIONS = 14
+MASS_RTOL = 1e-6  # SLSQP stops when the mass changes by less than this fraction
+SIZED_RTOL = 1e-6  # a feasible point's F_max may exceed its breaking load by this fraction (a sized one's rounding)
+STEP = 1e-5  # forward-difference step in the scaled design (flights are smooth to ~1e-10 relative)
+ALPHA_STEP_DEG = 1e-4
+OBJECTIVE_WEIGHT = 0.02  # SLSQP's first step is -gradient: weighted so that it changes the design by a few %
+BOUNDS = [(0.2, 5.0), (-15.0, 15.0), (0.2, 5.0), (-3.0, 3.0)]
 RESTORATION_STEPS = 40  # quarter scale heights: R_p may move 10 H to make e_t reachable
 MAX_STARTS = 3
-RESTART_GAIN = 2e-3  # COBYLA stops early in the curved valley: restart while it gains 0.2 % of mass
-RESTORATION_LEVELS = 8  # quarter scale heights searched for roots beyond the first level with any
+RESTORATION_LEVELS = 2  # quarter scale heights searched for roots beyond the first level with any
+FAILED_CONSTRAINT = -1.0  # what SLSQP sees of every constraint at a point that could not be trimmed
+TRUST_RADIUS = 0.1  # half-width of SLSQP's first box in the scaled design: 10 % of spin and length
+MIN_TRUST_RADIUS = 1e-3
+MAX_TRUST_RADIUS = 0.8
+BOX_ITERATIONS = 12
+FEASIBILITY_TOLERANCE = 1e-6  # summed constraint shortfall below which a point counts as feasible for the box
+STALL_EVALUATIONS = 20  # a start with no feasible point nor 1 % less violation in this many points is given up
+LATER_START_EVALUATIONS = 40
+JOIN_DISTANCE = 0.01  # a start this near (scaled design) an earlier start's optimum, on its alpha0 branch, joins it
+JOIN_ALPHA_DEG = 2.0
 
 
 class OptimizationInterrupted(TetherVizError):
-    """cancel() said stop: unwinds COBYLA from inside the objective; reaches the caller only
-    when no point had been trimmed and sized yet."""
+    """cancel() said stop: unwinds the optimiser from inside a flight; reaches the caller only
+    when no point had been trimmed yet."""
 
 
 @dataclass
@@ -77,12 +97,16 @@ class Progress:
 
 @dataclass
 class Evaluation:
-    """One trimmed and sized maneuver at (spin, R_p, l), or why it could not be made."""
+    """One trimmed maneuver at a design point, or why it could not be trimmed.
+
+    `slope` (d e_f / d alpha0, per degree) and `alpha_gradient` (d alpha0 / d point along the
+    trimmed branch) warm-start the trims of nearby points."""
 
     point: tuple
     maneuver: Maneuver | None
     result: ManeuverResult | None
-    jacobian: np.ndarray  # d (e_f - e_t, ln d_sized - ln d) / d (alpha0 deg, ln d), for warm starts
+    slope: float = 0.0
+    alpha_gradient: np.ndarray | None = None
     error: str = ""
 
     @property
@@ -98,7 +122,11 @@ class Evaluation:
 
     @property
     def feasible(self) -> bool:
-        return self.ok and acceptable(self.result, trimmed=True)
+        """Trimmed, acceptable and strong enough (a tether thicker than its load needs is feasible)."""
+        if not (self.ok and acceptable(self.result, trimmed=True)):
+            return False
+        s = self.result.summary
+        return s.max_tension_N <= s.breaking_load_N * (1.0 + SIZED_RTOL)
 
 
 @dataclass
@@ -119,7 +147,7 @@ class OptimizationResult:
     result: ManeuverResult  # it, flown
     converged: bool
     message: str
-    evaluations: int  # trimmed-and-sized points evaluated
+    evaluations: int  # trimmed points evaluated
     simulations: int  # maneuvers flown in all
     start: Maneuver  # where the optimisation started (as given, before restoration)
     elapsed_s: float
@@ -139,7 +167,7 @@ def maneuver_kind(alpha_min_deg: float) -> str:
 
 
 class _Problem:
-    """The start's maneuver in scaled variables: flies, trims and sizes it, and counts the flights."""
+    """The start's maneuver in scaled variables: flies and trims it, and counts the flights."""
 
     def __init__(self, base: Maneuver, simulate_fn, cancel):
         self.base = base
@@ -148,7 +176,10 @@ class _Problem:
         self.spin0 = base.spin_rate_rad_s
         self.length0 = base.tether_length_m
         self.rp0 = base.periapsis_radius_m
+        self.diameter0 = base.tether_diameter_m
         self.scale_height = base.atmosphere.scale_height_m
+        self.clearance_scale = max(base.clearance_target_m, 1e3)
+        self.tension_scale = 1.0  # set from the first start's F_max: T_min constraints of order 1
         self.simulations = 0
         self.simulate_s = 0.0
 
@@ -167,175 +198,340 @@ class _Problem:
             maneuver.spin_rate_rad_s / self.spin0,
             (maneuver.periapsis_radius_m - self.rp0) / self.scale_height,
             maneuver.tether_length_m / self.length0,
+            math.log(maneuver.tether_diameter_m / self.diameter0),
         )
 
-    def maneuver_at(self, point, alpha0_deg: float, diameter_m: float) -> Maneuver:
-        spin, rp, length = point
+    def maneuver_at(self, point, alpha0_deg: float) -> Maneuver:
+        spin, rp, length, log_diameter = point
         return self.base.replace(
             spin_rate_rad_s=float(spin * self.spin0),
             periapsis_radius_m=float(self.rp0 + rp * self.scale_height),
             tether_length_m=float(length * self.length0),
+            tether_diameter_m=float(self.diameter0 * math.exp(log_diameter)),
             alpha0_deg=wrap_deg(float(alpha0_deg)),
-            tether_diameter_m=float(diameter_m),
         )
 
-    @staticmethod
-    def sized_diameter(result: ManeuverResult) -> float:
-        return sized_diameter(result.maneuver, result.summary.max_tension_N)
+    def mass_at(self, point) -> float:
+        """rho l pi d^2 / 4, without a flight."""
+        return self.base.tether_mass_kg * point[2] * math.exp(2.0 * point[3])
 
-    def residual(self, result: ManeuverResult) -> np.ndarray:
-        """(e_f - e_t, ln d_sized - ln d): both zero at a trimmed and sized maneuver."""
+    def outputs(self, result: ManeuverResult) -> np.ndarray:
+        """(e_f - e_t, then the constraints, each >= 0 when met): strength against the peak before
+        and after closest approach, clearance, T_min."""
         s = result.summary
+        before, after = peak_tensions(result)
+        load = s.breaking_load_N
         return np.array(
             [
                 s.e_final - self.base.target_eccentricity,
-                math.log(self.sized_diameter(result) / result.maneuver.tether_diameter_m),
+                math.log(load / max(before, 1e-9)),
+                math.log(load / max(after, 1e-9)),
+                (s.clearance_m - self.base.clearance_target_m) / self.clearance_scale,
+                s.min_tension_N / self.tension_scale,
             ]
         )
 
-    def jacobian(self, maneuver: Maneuver, result: ManeuverResult) -> np.ndarray:
-        """d residual / d (alpha0 deg, ln d) by forward differences (2 extra maneuvers)."""
-        base = self.residual(result)
-        by_alpha = self.residual(self.fly(maneuver.replace(alpha0_deg=wrap_deg(maneuver.alpha0_deg + 1e-3))))
-        by_diameter = self.residual(self.fly(maneuver.replace(tether_diameter_m=maneuver.tether_diameter_m * 1.001)))
-        return np.column_stack([(by_alpha - base) / 1e-3, (by_diameter - base) / math.log(1.001)])
-
-    def solve(self, point: tuple, warm: Evaluation) -> Evaluation:
-        """Trim and size at `point` together: Broyden's method on (alpha0, ln d), warm-started."""
-        x = np.array([warm.maneuver.alpha0_deg, math.log(warm.maneuver.tether_diameter_m)])
-        jac = warm.jacobian.copy()
-        previous = None
+    def trim(self, point: tuple, warm: Evaluation) -> Evaluation:
+        """alpha0 with e_f = e_t at `point`: Newton's method from the warm point's branch, secant-updated."""
+        offset = np.asarray(point) - np.asarray(warm.point)
+        alpha = warm.maneuver.alpha0_deg + (
+            float(warm.alpha_gradient @ offset) if warm.alpha_gradient is not None else 0.0
+        )
+        slope, previous = warm.slope, None
         try:
-            for _ in range(INNER_ITERATIONS):
-                maneuver = self.maneuver_at(point, x[0], math.exp(x[1]))
+            for _ in range(TRIM_ITERATIONS):
+                maneuver = self.maneuver_at(point, alpha)
                 result = self.fly(maneuver)
                 if result.summary.outcome == "surface impact":
-                    return Evaluation(point, None, None, jac, "surface impact")
-                r = self.residual(result)
-                if abs(r[0]) < E_TOLERANCE and abs(r[1]) < DIAMETER_RTOL:
-                    return Evaluation(point, maneuver, result, jac)
-                if previous is not None:  # Broyden's rank-one update from the last step
-                    dx, dr = x - previous[0], r - previous[1]
-                    jac += np.outer(dr - jac @ dx, dx) / (dx @ dx)
-                step = np.linalg.solve(jac, -r)
-                if abs(step[0]) > MAX_ALPHA_STEP_DEG or abs(step[1]) > 1.0:
-                    return Evaluation(point, None, None, jac, "no alpha0 root on this branch (e_t out of reach)")
-                previous = (x, r)
-                x = x + step
-        except (ParameterError, SimulationError, np.linalg.LinAlgError) as exc:
-            return Evaluation(point, None, None, jac, str(exc) or "singular trim Jacobian")
-        return Evaluation(point, None, None, jac, "trim and sizing did not converge")
-
-    def solve_nested(self, point: tuple, warm: Evaluation) -> Evaluation:
-        """Slower, sturdier: trim alpha0 at a fixed diameter in a bracket grown around the warm
-        root, then resize, until the diameter settles. For a start whose sizing moves far."""
-        alpha, diameter = warm.maneuver.alpha0_deg, warm.maneuver.tether_diameter_m
-        try:
-            for _ in range(INNER_ITERATIONS):
-                result = self.trim_near(point, alpha, diameter)
-                if result is None:
-                    return Evaluation(point, None, None, warm.jacobian, "no alpha0 root near the start root")
-                if result.summary.outcome == "surface impact":
-                    return Evaluation(point, None, None, warm.jacobian, "surface impact")
-                alpha, new_diameter = result.maneuver.alpha0_deg, self.sized_diameter(result)
-                if abs(new_diameter - diameter) < DIAMETER_RTOL * diameter:
-                    return Evaluation(point, result.maneuver, result, self.jacobian(result.maneuver, result))
-                diameter = new_diameter
+                    return Evaluation(point, None, None, slope, warm.alpha_gradient, "surface impact")
+                miss = result.summary.e_final - self.base.target_eccentricity
+                if abs(miss) < E_TOLERANCE:
+                    return Evaluation(point, maneuver, result, slope, warm.alpha_gradient)
+                if previous is not None and alpha != previous[0]:
+                    slope = (miss - previous[1]) / (alpha - previous[0])
+                step = -miss / slope if slope else math.inf
+                if not abs(step) <= MAX_ALPHA_STEP_DEG:
+                    return Evaluation(point, None, None, slope, warm.alpha_gradient, "no alpha0 root on this branch")
+                previous, alpha = (alpha, miss), alpha + step
         except (ParameterError, SimulationError) as exc:
-            return Evaluation(point, None, None, warm.jacobian, str(exc))
-        return Evaluation(point, None, None, warm.jacobian, "trim and sizing did not converge")
+            return Evaluation(point, None, None, slope, warm.alpha_gradient, str(exc))
+        return Evaluation(point, None, None, slope, warm.alpha_gradient, "trim did not converge")
 
-    def trim_near(self, point: tuple, alpha: float, diameter: float) -> ManeuverResult | None:
-        """The e_f = e_t root nearest `alpha` within the widest of BRACKET_STEPS_DEG, flown."""
-        flown: dict[float, ManeuverResult] = {}
+    def gradients(self, ev: Evaluation) -> np.ndarray:
+        """d constraints / d point along the trimmed branch (forward differences, alpha0 eliminated);
+        also refreshes the evaluation's slope and alpha gradient."""
+        base = self.outputs(ev.result)
+        by_alpha = (
+            self.outputs(self.fly(ev.maneuver.replace(alpha0_deg=wrap_deg(ev.maneuver.alpha0_deg + ALPHA_STEP_DEG))))
+            - base
+        ) / ALPHA_STEP_DEG
+        columns = []
+        for axis in range(4):
+            moved = np.array(ev.point)
+            moved[axis] += STEP
+            columns.append((self.outputs(self.fly(self.maneuver_at(moved, ev.maneuver.alpha0_deg))) - base) / STEP)
+        by_point = np.column_stack(columns)
+        ev.slope = float(by_alpha[0])
+        ev.alpha_gradient = -by_point[0] / ev.slope
+        return by_point[1:] + np.outer(by_alpha[1:], ev.alpha_gradient)
 
-        def miss(a: float) -> float:
-            if a not in flown:
-                flown[a] = self.fly(self.maneuver_at(point, a, diameter))
-            return flown[a].summary.e_final - self.base.target_eccentricity
+    def sized(self, ev: Evaluation) -> Evaluation:
+        """The point trimmed and sized exactly (F_max = sigma_u A by the summary's F_max): Broyden's
+        method on (alpha0, ln d) from the trimmed point, spin, R_p and l kept."""
+        x = np.array([ev.maneuver.alpha0_deg, ev.point[3]])
+        jac = np.array([[ev.slope, 0.0], [0.0, -1.0]])  # the load depends little on the diameter: d ln d_sized ~ 0
+        previous = None
+        try:
+            for _ in range(SIZING_ITERATIONS):
+                point = (*ev.point[:3], x[1])
+                maneuver = self.maneuver_at(point, x[0])
+                result = self.fly(maneuver)
+                if result.summary.outcome == "surface impact":
+                    return Evaluation(point, None, None, ev.slope, ev.alpha_gradient, "surface impact")
+                s = result.summary
+                sized = sized_diameter(maneuver, s.max_tension_N)
+                residual = np.array(
+                    [s.e_final - self.base.target_eccentricity, math.log(sized / maneuver.tether_diameter_m)]
+                )
+                if abs(residual[0]) < E_TOLERANCE and abs(residual[1]) < DIAMETER_RTOL:
+                    return Evaluation(point, maneuver, result, ev.slope, ev.alpha_gradient)
+                if previous is not None:  # Broyden's rank-one update from the last step
+                    dx, dr = x - previous[0], residual - previous[1]
+                    jac += np.outer(dr - jac @ dx, dx) / (dx @ dx)
+                step = np.linalg.solve(jac, -residual)
+                if abs(step[0]) > MAX_ALPHA_STEP_DEG or abs(step[1]) > 1.0:
+                    return Evaluation(point, None, None, ev.slope, ev.alpha_gradient, "sizing left the branch")
+                previous, x = (x, residual), x + step
+        except (ParameterError, SimulationError, np.linalg.LinAlgError) as exc:
+            return Evaluation(ev.point, None, None, ev.slope, ev.alpha_gradient, str(exc) or "singular Jacobian")
+        return Evaluation(ev.point, None, None, ev.slope, ev.alpha_gradient, "trim and sizing did not converge")
 
-        here = miss(alpha)
-        bracket = next(
-            (
-                (min(alpha, a), max(alpha, a))
-                for step in BRACKET_STEPS_DEG
-                for a in (alpha - step, alpha + step)
-                if miss(a) * here <= 0
-            ),
-            None,
-        )
-        if bracket is None:
+    def on_clearance(self, start: ManeuverResult) -> ManeuverResult | None:
+        """From a trim root, alpha0, d and R_p together such that e_f = e_t, F_max = sigma_u A and the
+        clearance is on its target, spin and length kept (MINPACK's hybrid Powell method: a trust
+        region, so a root near a fold of e_f(alpha0) does not throw it off). None when it fails."""
+        from scipy.optimize import (
+            root as solve_roots,
+        )  # scipy.optimize loads with the first optimisation, not with the CLI
+
+        m = start.maneuver
+        flights: dict[tuple, ManeuverResult] = {}
+
+        def residual(x) -> np.ndarray:
+            maneuver = m.replace(
+                alpha0_deg=wrap_deg(float(x[0])),
+                tether_diameter_m=float(m.tether_diameter_m * math.exp(x[1])),
+                periapsis_radius_m=float(m.periapsis_radius_m + x[2] * self.scale_height),
+            )
+            result = flights[tuple(x)] = self.fly(maneuver)
+            s = result.summary
+            if s.outcome == "surface impact":
+                return np.array([1.0, 1.0, 1.0])  # far from a root: the trust region shrinks away from it
+            return np.array(
+                [
+                    s.e_final - self.base.target_eccentricity,
+                    math.log(sized_diameter(maneuver, s.max_tension_N) / maneuver.tether_diameter_m),
+                    (s.clearance_m - self.base.clearance_target_m) / self.clearance_scale,
+                ]
+            )
+
+        try:
+            solution = solve_roots(residual, np.array([m.alpha0_deg, 0.0, 0.0]), method="hybr", options={"xtol": 1e-12})
+        except (ParameterError, SimulationError):
             return None
-        root = brentq(miss, *bracket, xtol=1e-8, rtol=1e-13)
-        return flown.get(root) or self.fly(self.maneuver_at(point, root, diameter))
+        found = flights.get(tuple(solution.x))
+        if found is None or not np.all(np.abs(residual(solution.x)) < [E_TOLERANCE, DIAMETER_RTOL, CLEARANCE_RTOL]):
+            return None
+        return flights[tuple(solution.x)]
+
+
+def designs_on_clearance(maneuver: Maneuver, simulate_fn=simulate) -> list[ManeuverResult]:
+    """Every design at `maneuver`'s spin and length that is trimmed, sized and flies with its clearance on
+    the target (R_p, alpha0 and d solved together), one per alpha0 root branch found near its R_p, lightest
+    first. Feasible or not: `acceptable(result, trimmed=True)` says which."""
+    base = maneuver.replace(auto_size=False)
+    problem = _Problem(base, simulate_fn, None)
+    try:
+        roots = _restore(base, problem)
+    except TrimError:
+        return []
+    found: list[ManeuverResult] = []
+    for root in roots:
+        design = problem.on_clearance(root.result)
+        if design is not None and not any(
+            abs(wrap_deg(design.maneuver.alpha0_deg - other.maneuver.alpha0_deg)) < JOIN_ALPHA_DEG
+            and abs(design.maneuver.periapsis_radius_m - other.maneuver.periapsis_radius_m) < 1.0
+            for other in found
+        ):
+            found.append(design)
+    return sorted(found, key=lambda r: r.maneuver.tether_mass_kg)
 
 
 class _Branch:
-    """One start's COBYLA run on one alpha0 root branch: points cached, each warm-started from
-    the nearest point already solved on the branch; `record(ev)` sees every new point."""
+    """One start's SLSQP run on one alpha0 root branch: points cached, each trimmed from the
+    nearest point already trimmed on the branch; `record(ev)` sees every new point."""
 
-    def __init__(self, problem: _Problem, seed: Evaluation, budget: int, record: Callable[[Evaluation], None]):
+    def __init__(
+        self,
+        problem: _Problem,
+        seed: Evaluation,
+        budget: int,
+        record: Callable[[Evaluation], None],
+        known_optima: list[Evaluation],
+    ):
         self.problem, self.seed, self.budget, self.record = problem, seed, budget, record
+        self.known_optima = known_optima  # of the starts before: a start that reaches one need not go on
         self.points: list[Evaluation] = []
+        self.optima: list[Evaluation] = []  # each SLSQP answer, trimmed and sized
         self.cache: dict[tuple, Evaluation] = {}
-        self.mass_scale = seed.maneuver.tether_mass_kg
-        self.tension_scale = max(seed.result.summary.max_tension_N, 1.0)
-        self.clearance_target = problem.base.clearance_target_m
-        self.clearance_scale = max(self.clearance_target, 1e3)
+        self.jacobians: dict[tuple, np.ndarray] = {}
+        self.mass_scale = seed.mass_kg
+        self.least_violation, self.lightest, self.since_less = math.inf, math.inf, 0
+
+    @staticmethod
+    def key(x) -> tuple:
+        return tuple(np.round(np.asarray(x, dtype=float), 10))  # SLSQP's clipping to bounds moves a point by ~1e-15
 
     def evaluate(self, x) -> Evaluation:
-        key = tuple(np.round(np.asarray(x, dtype=float), 12))
+        key = self.key(x)
         if key in self.cache:
             return self.cache[key]
         if len(self.points) >= self.budget:
             raise _StartBudgetExhausted
         solved = [e for e in self.points if e.ok] or [self.seed]
         warm = min(solved, key=lambda e: sum((a - b) ** 2 for a, b in zip(e.point, key, strict=True)))
-        ev = self.problem.solve(key, warm)
-        if not ev.ok and len(self.points) < NESTED_ATTEMPTS and not any(e.ok for e in self.points):
-            # nothing solved on this branch yet (sizing moved the start far): try the sturdier solve
-            ev = self.problem.solve_nested(key, warm)
-        self.cache[key] = ev
+        return self._keep(self.problem.trim(key, warm))
+
+    def _keep(self, ev: Evaluation) -> Evaluation:
+        self.cache[self.key(ev.point)] = ev
         self.points.append(ev)
         self.record(ev)
+        self._check_progress(ev)
         return ev
 
+    def _check_progress(self, ev: Evaluation) -> None:
+        """Give up a start that reaches an earlier start's optimum, or that finds no feasible point and no
+        longer nears one (e.g. a branch in compression)."""
+        if ev.ok and any(
+            np.abs(np.subtract(ev.point, known.point)).max() < JOIN_DISTANCE
+            and abs(wrap_deg(ev.maneuver.alpha0_deg - known.maneuver.alpha0_deg)) < JOIN_ALPHA_DEG
+            for known in self.known_optima
+        ):
+            raise _StartJoined
+        best = min((e.mass_kg for e in self.points if e.feasible), default=None)
+        if best is None:  # not feasible yet: is it nearing feasibility?
+            violation = self.violation(ev)
+            improved = violation < 0.99 * self.least_violation
+            self.least_violation = min(self.least_violation, violation)
+        else:  # feasible, but heavier than an earlier optimum: is it still getting lighter?
+            lightest_known = min((e.mass_kg for e in self.known_optima), default=math.inf)
+            improved = best < 0.999 * self.lightest or best < 1.01 * lightest_known
+            self.lightest = min(self.lightest, best)
+        self.since_less = 0 if improved else self.since_less + 1
+        if self.since_less >= STALL_EVALUATIONS:
+            raise _StartStalled
+
     def objective(self, x) -> float:
-        ev = self.evaluate(x)
-        return ev.mass_kg / self.mass_scale if ev.ok else 10.0
+        return OBJECTIVE_WEIGHT * self.problem.mass_at(x) / self.mass_scale
 
-    def clearance(self, x) -> float:
-        ev = self.evaluate(x)
-        return (ev.result.summary.clearance_m - self.clearance_target) / self.clearance_scale if ev.ok else -1.0
+    def objective_gradient(self, x) -> np.ndarray:
+        return self.objective(x) * np.array([0.0, 0.0, 1.0 / x[2], 2.0])
 
-    def tension(self, x) -> float:
+    def constraints(self, x) -> np.ndarray:
         ev = self.evaluate(x)
-        return ev.result.summary.min_tension_N / self.tension_scale if ev.ok else -1.0
+        return self.problem.outputs(ev.result)[1:] if ev.ok else np.full(4, FAILED_CONSTRAINT)
+
+    def constraint_jacobian(self, x) -> np.ndarray:
+        ev = self.evaluate(x)
+        key = self.key(x)
+        if key not in self.jacobians:
+            if not ev.ok:  # SLSQP seldom asks here; the last gradients known are the best guess
+                return next(reversed(self.jacobians.values()), np.zeros((4, 4)))
+            try:
+                self.jacobians[key] = self.problem.gradients(ev)
+            except (ParameterError, SimulationError):  # a difference step left the allowed range or failed
+                return next(reversed(self.jacobians.values()), np.zeros((4, 4)))
+        return self.jacobians[key]
 
     def best(self) -> Evaluation | None:
-        return min((e for e in self.points if e.feasible), key=lambda e: e.mass_kg, default=None)
+        """The lightest sized optimum, else the lightest feasible point."""
+        return min((e for e in self.optima if e.feasible), key=lambda e: e.mass_kg, default=None) or min(
+            (e for e in self.points if e.feasible), key=lambda e: e.mass_kg, default=None
+        )
+
+    def violation(self, ev: Evaluation) -> float:
+        return -np.minimum(self.problem.outputs(ev.result)[1:], 0.0).sum() if ev.ok else math.inf
+
+    def centre(self) -> Evaluation:
+        """Where a box is centred after a run that failed: the lightest feasible point, else the least violating."""
+        feasible = [e for e in self.points if e.feasible]
+        if feasible:
+            return min(feasible, key=lambda e: e.mass_kg)
+        return min(self.points, key=self.violation, default=self.seed)
+
+    def _slsqp(self, centre: np.ndarray, radius: float):
+        from scipy.optimize import minimize  # scipy.optimize loads with the first optimisation, not with the CLI
+
+        box = [(max(lo, c - radius), min(hi, c + radius)) for c, (lo, hi) in zip(centre, BOUNDS, strict=True)]
+        solution = minimize(
+            self.objective,
+            centre,
+            jac=self.objective_gradient,
+            method="SLSQP",
+            bounds=box,
+            constraints=[{"type": "ineq", "fun": self.constraints, "jac": self.constraint_jacobian}],
+            options={"ftol": OBJECTIVE_WEIGHT * MASS_RTOL, "maxiter": BOX_ITERATIONS},
+        )
+        on_edge = any(
+            min(abs(x - lo), abs(x - hi)) < 1e-9 and not (lo == b_lo or hi == b_hi) and abs(x - c) > radius / 2
+            for x, c, (lo, hi), (b_lo, b_hi) in zip(solution.x, centre, box, BOUNDS, strict=True)
+        )
+        return solution, on_edge
+
+    def merit(self, ev: Evaluation) -> tuple:
+        """Less violation first, then less mass: how a box's answer is judged against its centre."""
+        violation = self.violation(ev)
+        return (violation if violation > FEASIBILITY_TOLERANCE else 0.0, ev.mass_kg)
 
     def minimise(self) -> str:
-        """Run COBYLA, restarted from its best point while a restart still pays; say how it ended.
-        Budget and interrupt exceptions propagate."""
-        self.seed.jacobian = self.problem.jacobian(self.seed.maneuver, self.seed.result)
-        x0, previous_mass = np.array(self.seed.point), math.inf
+        """SLSQP in a box (a trust region) around the sized seed: the box follows its answer while
+        the answer improves (grown when it lies on the box's edge), shrinks around the best point
+        when it does not; a converged answer inside its box is sized, and SLSQP is started again
+        from it while that still gains. Says how it ended. Budget and interrupt exceptions propagate."""
+        try:
+            self.problem.gradients(self.seed)
+        except (ParameterError, SimulationError) as exc:
+            return f"not converged (the start root could not be differenced: {exc})"
+        sized_seed = self.problem.sized(self.seed)
+        if sized_seed.ok:  # strength met from the start: SLSQP's first boxes need not find the diameter
+            self.seed = self._keep(sized_seed)
+        centre, radius, previous_mass = self.seed, TRUST_RADIUS, math.inf
         while True:
-            solution = minimize(
-                self.objective,
-                x0,
-                method="COBYLA",
-                constraints=[{"type": "ineq", "fun": self.clearance}, {"type": "ineq", "fun": self.tension}],
-                bounds=[(0.2, 5.0), (-15.0, 15.0), (0.2, 5.0)],
-                # scipy raises a smaller maxiter to 5 itself, with a warning: the budget bounds the run anyway
-                options={"rhobeg": 0.05, "tol": 2e-5, "maxiter": max(self.budget + 1, 5)},
-            )
-            if not solution.success:  # status 2 is COBYLA's own iteration limit, i.e. the budget
-                return "budget exhausted" if solution.status == 2 else f"not converged ({_plain(solution.message)})"
-            best = self.best()
-            if best is None or best.mass_kg > previous_mass * (1 - RESTART_GAIN):
+            solution, on_edge = self._slsqp(np.array(centre.point), radius)
+            answer = self.evaluate(solution.x)
+            if solution.success and answer.ok and not on_edge:
+                self.constraint_jacobian(solution.x)  # the answer's slope and alpha gradient, for its sizing
+                sized = self.problem.sized(answer)
+                self._keep(sized)
+                if sized.ok:
+                    self.optima.append(sized)
+                best = self.best()
+                if best is None or best.mass_kg > previous_mass * (1 - 10 * MASS_RTOL):
+                    return "converged"
+                centre, radius, previous_mass = best, TRUST_RADIUS / 4.0, best.mass_kg
+            elif answer.ok and self.merit(answer) < self.merit(centre):  # progress: follow it
+                centre, radius = answer, min(2.0 * radius, MAX_TRUST_RADIUS) if on_edge else radius
+            elif self.optima:  # the check from a converged, sized answer found nothing better: it stands
                 return "converged"
-            x0, previous_mass = np.array(best.point), best.mass_kg
+            else:
+                radius /= 4.0
+                if radius < MIN_TRUST_RADIUS:
+                    return _slsqp_message(solution)
+                centre = self.centre()
+
+
+def _slsqp_message(solution) -> str:
+    return f"not converged ({_plain(solution.message)})"
 
 
 def _restore(maneuver: Maneuver, problem: _Problem) -> list:
@@ -434,16 +630,24 @@ class _Log:
 
 
 def _run_starts(problem: _Problem, starts: list, max_evaluations: int, log: _Log) -> tuple[list[StartRun], str]:
-    """One COBYLA run per start root; returns the runs and why the whole call stopped early ("" if it did not)."""
+    """One SLSQP run per start root; returns the runs and why the whole call stopped early ("" if it did not)."""
     runs: list[StartRun] = []
     for index, root in enumerate(starts, 1):
-        seed = Evaluation(problem.point_of(root.result.maneuver), root.result.maneuver, root.result, np.eye(2))
-        branch = _Branch(problem, seed, max_evaluations, functools.partial(log.record, start=index, starts=len(starts)))
+        seed = Evaluation(problem.point_of(root.result.maneuver), root.result.maneuver, root.result)
+        record = functools.partial(log.record, start=index, starts=len(starts))
+        converged = [r.evaluations for r in runs if r.message == "converged"]
+        # a later start is a check for another local optimum: a few times what the first optimum took
+        budget = min(max_evaluations, max(LATER_START_EVALUATIONS, 3 * converged[0])) if converged else max_evaluations
+        branch = _Branch(problem, seed, budget, record, [r.best for r in runs if r.best is not None])
         message, stop_reason = "budget exhausted", ""
         try:
             message = branch.minimise()
         except _StartBudgetExhausted:
             pass  # this start's run ends as "budget exhausted"; the next start runs
+        except _StartStalled:
+            message = "stalled: neither nearer feasible nor lighter"
+        except _StartJoined:
+            message = "joined the optimum of an earlier start"
         except _TimeBudgetExhausted:
             stop_reason = "budget exhausted (time)"
         except (KeyboardInterrupt, OptimizationInterrupted):
@@ -475,9 +679,8 @@ def _conclusion(best: Evaluation, runs: list[StartRun], stop_reason: str) -> str
 
 def _as_preset(best: Evaluation, base: Maneuver, start: Maneuver) -> Maneuver:
     """The optimum named and described as a preset that says where it came from."""
-    model_label = f"flexible, {rods_text(base.rods)}" if base.model == "flexible" else "rigid"
     return best.maneuver.replace(
-        name=f"{base.name.split(' (optimised')[0]} (optimised, {model_label})",
+        name=f"{base.name.split(' (optimised')[0]} (optimised, {describe_model(base.model, base.rods, base.spring)})",
         description=f"Minimum-mass maneuver found by tetherviz optimize: {METHOD}. Started from: {start.name}.",
     )
 
@@ -495,12 +698,12 @@ def optimize(
 ) -> OptimizationResult:
     """Minimise tether mass over [alpha0, spin, R_p, l]; see the module docstring.
 
-    `max_evaluations` bounds each start's COBYLA run, `max_starts` the number of starts,
+    `max_evaluations` bounds each start's trimmed points, `max_starts` the number of starts,
     `time_budget_s` the whole call.
     Returns the lightest feasible point found, or when none is feasible the least violating
     one, with `message` saying why it stopped: "converged", "infeasible: ...",
     "not converged", "budget exhausted" or "interrupted" (cancel() or Ctrl-C). Raises
-    OptimizationInterrupted when stopped before any point was trimmed and sized, and
+    OptimizationInterrupted when stopped before any point was trimmed, and
     TrimError when no start point reaches e_t.
     """
     base = with_model(maneuver, model, rods).replace(auto_size=False)
@@ -514,10 +717,12 @@ def optimize(
     starts = _start_roots(roots, max_starts)
     if not starts:
         raise TrimError("alpha0_deg: every alpha0 root at the start hits the surface")
+    problem.tension_scale = max(starts[0].result.summary.max_tension_N, 1.0)
     runs, stop_reason = _run_starts(problem, starts, max_evaluations, log)
-    best = log.best()
+    # the runs' answers are sized; the log's lightest feasible point is only as good when no run has one
+    best = min((r.best for r in runs if r.best is not None), key=lambda e: e.mass_kg, default=None) or log.best()
     if best is None and stop_reason == "interrupted":
-        raise OptimizationInterrupted("interrupted before any point was trimmed and sized")
+        raise OptimizationInterrupted("interrupted before any point was trimmed")
     if best is None:
         reasons = "; ".join(sorted({e.error for e in log.evaluations if e.error}))
         raise TrimError(
@@ -547,6 +752,14 @@ def optimize(
 
 class _StartBudgetExhausted(Exception):
     """One start's evaluation budget ran out."""
+
+
+class _StartStalled(Exception):
+    """One start found no feasible point and stopped nearing one."""
+
+
+class _StartJoined(Exception):
+    """One start reached the optimum of an earlier one."""
 
 
 class _TimeBudgetExhausted(Exception):

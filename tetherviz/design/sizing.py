@@ -35,6 +35,17 @@ def sized_diameter(maneuver: Maneuver, max_tension_N: float) -> float:
     return math.sqrt(4.0 * maneuver.safety_factor * max_tension_N / (math.pi * strength))
 
 
+def peak_tensions(result: ManeuverResult) -> tuple[float, float]:
+    """The largest tension before and after the probe's closest approach; F_max is the larger.
+
+    Each is a smooth function of the design, their maximum is not: where the two peaks are equal,
+    F_max (and so the sized mass) has a ridge, and the lightest designs lie on it. Read, like every
+    peak, from the integrator's samples (`Summary`), so they do not depend on the output step.
+    """
+    s = result.summary
+    return s.max_tension_before_closest_approach_N, s.max_tension_after_closest_approach_N
+
+
 def size_tether(maneuver: Maneuver, rtol: float = 1e-6, max_iterations: int = 40, simulate_fn=simulate) -> SizingResult:
     """Iterate A = k F_max(A) / sigma_u to a fixed point.
 

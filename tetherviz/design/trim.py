@@ -17,7 +17,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ..core.errors import TetherVizError
 from ..core.params import Maneuver, wrap_deg
@@ -72,6 +71,8 @@ def trim_alpha0(
             evaluations += 1
             cache[key] = simulate_fn(maneuver.replace(alpha0_deg=key))
         return cache[key]
+
+    from scipy.optimize import brentq  # loads with the first trim, not with the CLI
 
     def miss(alpha0: float) -> float:
         return fly(alpha0).summary.e_final - target

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from ._corridor import CorridorResult, CorridorSweep, corridor, corridor_sweep
+    from ._design_map import DesignMap, DesignPoint, design_map, plot_design_map
     from ._engine import EngineError, StudyProgress, open_engine, run_study
     from ._montecarlo import MonteCarloResult, OutcomeShare, monte_carlo, wilson_interval
     from ._plots import (
@@ -30,6 +31,8 @@ __all__ = [
     "CorridorResult",
     "CorridorSweep",
     "DEFAULT_DISPERSIONS",
+    "DesignMap",
+    "DesignPoint",
     "Dispersion",
     "EngineError",
     "MonteCarloResult",
@@ -42,12 +45,14 @@ __all__ = [
     "check_sweep_plot",
     "corridor",
     "corridor_sweep",
+    "design_map",
     "load_dispersions",
     "monte_carlo",
     "open_engine",
     "parse_axis",
     "plot_corridor",
     "plot_corridor_sweep",
+    "plot_design_map",
     "plot_monte_carlo",
     "plot_sweep",
     "read_study",
@@ -61,6 +66,8 @@ _LAZY = {
     "CorridorResult": "_corridor",
     "CorridorSweep": "_corridor",
     "DEFAULT_DISPERSIONS": "_spec",
+    "DesignMap": "_design_map",
+    "DesignPoint": "_design_map",
     "Dispersion": "_spec",
     "EngineError": "_engine",
     "MonteCarloResult": "_montecarlo",
@@ -73,12 +80,14 @@ _LAZY = {
     "check_sweep_plot": "_plots",
     "corridor": "_corridor",
     "corridor_sweep": "_corridor",
+    "design_map": "_design_map",
     "load_dispersions": "_spec",
     "monte_carlo": "_montecarlo",
     "open_engine": "_engine",
     "parse_axis": "_spec",
     "plot_corridor": "_plots",
     "plot_corridor_sweep": "_plots",
+    "plot_design_map": "_design_map",
     "plot_monte_carlo": "_plots",
     "plot_sweep": "_plots",
     "read_study": "_table",

@@ -13,6 +13,7 @@ from matplotlib.ticker import FuncFormatter, ScalarFormatter
 
 from ..core.errors import ParameterError
 from ..core.files import atomic_write
+from ..core.result import describe_model
 from ._table import ERROR, STUDY_OUTCOMES, StudyTable
 
 # One colour per outcome, for every figure of a study.
@@ -51,7 +52,7 @@ def _km(x: float) -> str:
 
 def _title(table: StudyTable) -> str:
     m = table.spec.base
-    model = "rigid model" if m.model == "rigid" else f"{m.model} model, {m.rods} rods"
+    model = f"{describe_model(m.model, m.rods, m.spring)} model"
     margin = f", sized with safety factor {m.safety_factor:g}" if m.safety_factor != 1 else ""
     return f"{m.name} ({m.planet}, {model}{margin})"
 

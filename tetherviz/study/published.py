@@ -92,12 +92,17 @@ PUBLISHED_RIGID = {  # case: body, probe area (m^2), Delta_h_t (km), l (km), d (
     "jupiter-unmatched": _row("Jupiter", 500.0, 36.1, 38.3, 0.587, 18.7, 7.47e-3, 71848, 3.30, 0.27, 96),  # m_t ≈18.7
 }
 
+PUBLISHED_FORCE_RISE_PCT = 100.0  # Jupiter unmatched, flexible flight of the rigid optimum: F_max up by more than this
+
+PUBLISHED_SPIN_MATCHING = "spin tension about equal before and after the pass"  # of the rigid optima
+
 PUBLISHED_FLEXIBLE_FLIGHT = {  # the published rigid optimum flown with the flexible tether, 3 rods
     "mars-matched": "tension rises slightly; e_f shifts slightly; rod angles indistinguishable (no bending)",
     "mars-unmatched": "tension rises slightly; e_f shifts slightly; visible bending during the pass, gone afterwards",
     "jupiter-matched": "larger tension; large normal forces at the orbiter, much smaller at the probe; "
     "small bending with small oscillations left after the pass",
-    "jupiter-unmatched": "large bending; tether forces up by more than 100 %; target eccentricity missed",
+    "jupiter-unmatched": f"large bending; tether forces up by more than {PUBLISHED_FORCE_RISE_PCT:g} %; "
+    "target eccentricity missed",
 }
 
 PUBLISHED_FLEXIBLE_OPTIMUM = {  # the flexible minimum-mass optimisation, 3 rods

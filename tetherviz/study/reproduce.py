@@ -2,14 +2,16 @@
 
 `reproduce()` computes everything into a `Reproduction`: the published rigid optima flown as
 given; rigid optimisations started away from them; the flexible study (3 rods; spring start;
-N = 3, 10, 20); flexible optimisations (3 and 10 rods). `report_markdown()` only formats it,
-published values (`tetherviz.study.published`) beside reproduced ones. Nothing here tunes the
-model.
+N = 3, 10, 20); flexible optimisations (3 and 10 rods). `report_markdown()` formats it without
+flying anything, published values (`tetherviz.study.published`) beside reproduced ones, and
+judges every statement by a stated criterion applied to that run's numbers (`Verdict`): it says
+"reproduced" only where the criterion holds. Nothing here tunes the model.
 """
 
 from __future__ import annotations
 
 import hashlib
+import math
 import platform
 import time
 from collections.abc import Callable
@@ -22,15 +24,24 @@ import numpy as np
 from .._version import __version__
 from ..core.dynamics import build_system
 from ..core.maneuver import simulate
-from ..core.params import Maneuver
+from ..core.params import Maneuver, with_model
 from ..core.presets import load_preset
 from ..core.result import ManeuverResult
-from ..design.model import with_model
+from ..design.acceptance import CLEARANCE_SLACK_M, ECCENTRICITY_TOLERANCE
 from ..design.optimize import METHOD, OptimizationResult, maneuver_kind, optimize
 from ..design.trim import TrimError
 from ._corridor import CorridorResult, corridor
+from ._design_map import DesignMap, design_map, plot_design_map
 from ._engine import open_engine
-from .published import CASES, PUBLISHED_FLEXIBLE_FLIGHT, PUBLISHED_FLEXIBLE_OPTIMUM, PUBLISHED_RIGID, TITLE
+from .published import (
+    CASES,
+    PUBLISHED_FLEXIBLE_FLIGHT,
+    PUBLISHED_FLEXIBLE_OPTIMUM,
+    PUBLISHED_FORCE_RISE_PCT,
+    PUBLISHED_RIGID,
+    PUBLISHED_SPIN_MATCHING,
+    TITLE,
+)
 
 PASS_FRACTION = 0.01  # "during the pass": dynamic pressure at the probe above 1 % of its peak
 FLEXIBLE_VARIANTS = ((3, "unstretched"), (3, "prestretched"), (10, "unstretched"), (20, "unstretched"))
@@ -41,7 +52,10 @@ PARTS = (
     "3. Flexible study: the rigid optima flown with hinged rods",
     "4. Flexible minimum-mass optimisation",
     "5. Capture corridors of the published designs",
+    "6. Design maps: a coarse global scan around the rigid optima",
 )
+DESIGN_MAP_SPAN = 0.2  # spin and length each scanned over the optimum's times 1 +- this
+DESIGN_MAP_POINTS = 5  # per axis
 
 
 def away_from_optimum(m: Maneuver) -> Maneuver:
@@ -111,10 +125,12 @@ class Reproduction:
     spring_time_constant_s: float  # sqrt(m_red / K_s) of that run
     rigid_flights: dict[str, ManeuverResult]  # part 1: the published rigid optima flown as given
     rigid_optima: dict[str, OptimizationResult]  # part 2: rigid optimisation from away_from_optimum
+    rigid_optima_from_published: dict[str, OptimizationResult]  # part 2: the same from the published optimum
     flexible_flights: dict[tuple[str, int, str], ManeuverResult]  # part 3: by (case, rods, spring start)
     alpha0_equivalent_deg: float  # part 3: alpha0 change giving the rigid Mars matched tether its flexible e_f shift
     flexible_optima: dict[tuple[str, int], OptimizationResult]  # part 4: by (case, rods 3 or 10)
     corridors: dict[tuple[str, str], CorridorResult] = field(default_factory=dict)  # part 5: by (case, design)
+    design_maps: dict[str, DesignMap] = field(default_factory=dict)  # part 6: around each rigid optimum of part 2
     failures: dict[str, str] = field(default_factory=dict)  # part 4: case -> why its flexible optimisation failed
     part_times_s: dict[str, float] = field(default_factory=dict)  # by part title (PARTS)
     elapsed_s: float = 0.0
@@ -182,6 +198,31 @@ def _corridors(published: dict[str, Maneuver], rigid_optima: dict, flexible_opti
         return found
 
 
+def _design_maps(rigid_optima: dict) -> dict[str, DesignMap]:
+    """The lightest trimmed, sized design on the clearance target at every spin x length around each optimum."""
+    with open_engine() as engine:
+        return {
+            name: design_map(opt.maneuver, span=DESIGN_MAP_SPAN, points=DESIGN_MAP_POINTS, engine=engine)
+            for name, opt in rigid_optima.items()
+        }
+
+
+def design_map_figure_name(case: str) -> str:
+    """The file (beside the report, under figures/) of a case's design map."""
+    return f"figures/design-map-{case}.png"
+
+
+def write_design_map_figures(r: Reproduction, folder: str | Path) -> list[Path]:
+    """Each case's design map as a PNG under `folder` (the report's own folder)."""
+    (Path(folder) / design_map_figure_name("x")).parent.mkdir(exist_ok=True)
+    return [
+        plot_design_map(
+            found, Path(folder) / design_map_figure_name(name), r.rigid_optima[name].result.summary.tether_mass_kg
+        )
+        for name, found in r.design_maps.items()
+    ]
+
+
 def reproduce(log: Callable[[str], None] | None = None) -> Reproduction:
     """Rerun the published study (about 5 min on 2 cores); `log` gets one line as each part starts and ends."""
     log = log or (lambda text: None)
@@ -199,8 +240,12 @@ def reproduce(log: Callable[[str], None] | None = None) -> Reproduction:
     started = time.perf_counter()
     system = part(PARTS[0], lambda: build_system(_flexible(published["mars-matched"], 3)))  # settings, no flight
     rigid = part(PARTS[1], lambda: {name: simulate(m) for name, m in published.items()})
-    optima = part(
-        PARTS[2], lambda: {name: _optimize(away_from_optimum(m), model="rigid") for name, m in published.items()}
+    optima, from_published = part(
+        PARTS[2],
+        lambda: (
+            {name: _optimize(away_from_optimum(m), model="rigid") for name, m in published.items()},
+            {name: _optimize(m, model="rigid") for name, m in published.items()},
+        ),
     )
 
     def flexible_study():
@@ -215,19 +260,414 @@ def reproduce(log: Callable[[str], None] | None = None) -> Reproduction:
     flights, alpha0_equivalent = part(PARTS[3], flexible_study)
     found, failures = part(PARTS[4], lambda: _flexible_optimisation(published, optima))
     corridors = part(PARTS[5], lambda: _corridors(published, optima, found))
+    maps = part(PARTS[6], lambda: _design_maps(optima))
     return Reproduction(
         published=published,
         gauss_points_per_rod=len(system.nodes),
         spring_time_constant_s=system.spring_time_constant_s,
         rigid_flights=rigid,
         rigid_optima=optima,
+        rigid_optima_from_published=from_published,
         flexible_flights=flights,
         alpha0_equivalent_deg=alpha0_equivalent,
         flexible_optima=found,
         corridors=corridors,
+        design_maps=maps,
         failures=failures,
         part_times_s=times,
         elapsed_s=time.perf_counter() - started,
+    )
+
+
+# --- judging -----------------------------------------------------------------------------------------------------
+# Every verdict of the report is a stated criterion applied to plain numbers of one run: the `*_numbers`
+# functions read those numbers from a `Reproduction`, the `*_verdicts` functions judge them (and fly nothing).
+
+CALIBRATION_TOLERANCE = 0.08  # a published optimum's F_max within this fraction of the breaking load sigma_u A
+ALPHA_MIN_TOLERANCE_DEG = 3.0  # alpha_min at closest approach within this of the tabulated one
+PROPULSION_TOLERANCE = 0.05  # dV and capture propellant within this fraction of the tabulated ones
+MASS_TOLERANCE = 0.10  # a rigid optimum's mass within this fraction of the published one
+SPIN_MATCH_TOLERANCE = 0.10  # "about equal": spin tension after the pass within this fraction of before it
+SLIGHT_RISE_PCT = 10.0  # "rises slightly": F_max up, by at most this
+SLIGHT_SHIFT_ALPHA0_DEG = 5.0  # "shifts slightly": the rigid tether gets the e_f shift from an alpha0 change this small
+NO_BENDING_DEG = 1.0  # "no bending": rod-angle spread during the pass below this
+VISIBLE_BENDING_DEG = 2.0  # "visible bending": rod-angle spread during the pass at least this
+GONE_AFTER_FACTOR = 5.0  # "gone afterwards": spread during the pass at least this many times the spread after it
+LARGER_RISE_FACTOR = 3.0  # "larger tension" at Jupiter: F_max rise at least this many times the largest Mars rise
+NORMAL_FORCE_FACTOR = 2.0  # "large at the orbiter, much smaller at the probe": orbiter at least this many times probe
+OSCILLATIONS_LEFT_DEG = 1.0  # "oscillations left": rod-angle spread after the pass at least this ...
+OSCILLATIONS_LEFT_FRACTION = 0.25  # ... and at least this fraction of the spread during it
+LARGE_BENDING_DEG = 5.0  # "large bending": rod-angle spread during the pass at least this
+E_MISSED = 1e-5  # "e_t missed": e_f off the rigid (trimmed) e_f by at least this, a tenth of e_t's gap to 1
+MASS_RESOLUTION_PCT = 0.5  # mass differences below this are not resolved: the optimiser's starts must agree to it
+SMALL_INCREASE_PCT = 5.0  # "close to the rigid optimum, small mass increase": within this of the rigid mass
+HIGHER_SPIN_PCT = 0.5  # "higher spin": spin up by at least this over the rigid optimum
+INCLINED_LIKE_DEG = 1.0  # "alpha_min > 0": alpha_min at least this
+AT_CLOSEST_APPROACH_S = 20.0  # "peak tension at closest approach": the peak within this of closest approach
+MUCH_REDUCED_FACTOR = 0.5  # "much reduced": at most this fraction of the flexible flight of the rigid design
+LIGHTER_FACTOR = 2.0  # "much lighter than the propellant": capture propellant at least this many times the tether
+RODS_AGREE_POINTS = 1.0  # 3 rods suffice: mass increase at 3 and 10 rods within this many percentage points
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """One statement judged by a stated criterion applied to the numbers of one run."""
+
+    statement: str  # what is judged, in the words of the published study (or of this report, when `published` is off)
+    criterion: str  # the test applied to the numbers, thresholds included
+    measured: str  # the numbers it was applied to; a case that fails the test is marked "(fails)"
+    holds: bool
+    published: bool = True
+
+    @property
+    def word(self) -> str:
+        if self.published:
+            return "reproduced" if self.holds else "not reproduced"
+        return "holds" if self.holds else "does not hold"
+
+
+def _per_case(
+    statement: str,
+    criterion: str,
+    values: dict[str, float],
+    passes: Callable[[str, float], bool],
+    show: Callable[[float], str],
+    published: bool = True,
+) -> Verdict:
+    """A verdict that holds when every case passes; the measured text lists every case."""
+    failing = {name for name, value in values.items() if not passes(name, value)}
+    measured = ", ".join(f"{name} {show(v)}" + (" (fails)" if name in failing else "") for name, v in values.items())
+    return Verdict(statement, criterion, measured, not failing, published)
+
+
+def _pct(value: float) -> str:
+    return f"{value:+.1f} %"
+
+
+def peak_tension_after_closest_approach_s(result: ManeuverResult) -> float:
+    """When the tension peaks anywhere along the tether, in seconds after closest approach (negative: before)."""
+    h = result.history
+    peak = int(np.argmax(h.tension_profile_N.max(axis=1)))
+    return float(h.time_s[peak] - result.summary.time_of_closest_approach_s)
+
+
+def rigid_flight_numbers(r: Reproduction) -> dict[str, dict]:
+    """Part 1's numbers: each published rigid optimum flown, against its tabulated row."""
+    numbers = {}
+    for name, flight in r.rigid_flights.items():
+        s, p = flight.summary, PUBLISHED_RIGID[name]
+        numbers[name] = {
+            "f_max_over_breaking": s.max_tension_N / s.breaking_load_N,
+            "alpha_min_change_deg": s.alpha_min_deg - p.alpha_min_deg,
+            "clearance_over_target_m": s.clearance_m - p.clearance_target_m,
+            "delta_v_change": s.delta_v_m_s / (1e3 * p.delta_v_km_s) - 1.0,
+            "propellant_change": s.propellant_mass_kg / p.propellant_kg - 1.0,
+        }
+    return numbers
+
+
+def rigid_flight_verdicts(flown: dict[str, dict]) -> dict[str, Verdict]:
+    def column(key: str) -> dict[str, float]:
+        return {name: row[key] for name, row in flown.items()}
+
+    return {
+        "calibration": _per_case(
+            "each optimum is sized to its load (F_max = sigma_u A)",
+            f"F_max / (sigma_u A) of the tabulated diameter within {CALIBRATION_TOLERANCE:.0%} of 1",
+            column("f_max_over_breaking"),
+            lambda name, ratio: abs(ratio - 1.0) <= CALIBRATION_TOLERANCE,
+            lambda ratio: f"{ratio:.3f}",
+        ),
+        "alpha_min": _per_case(
+            "alpha_min as tabulated",
+            f"alpha_min within {ALPHA_MIN_TOLERANCE_DEG:g} deg of the tabulated value",
+            column("alpha_min_change_deg"),
+            lambda name, change: abs(change) <= ALPHA_MIN_TOLERANCE_DEG,
+            lambda change: f"{change:+.2f} deg",
+        ),
+        "clearance": _per_case(
+            "each optimum meets its clearance target",
+            f"clearance at least Delta_h_t - {CLEARANCE_SLACK_M:g} m",
+            column("clearance_over_target_m"),
+            lambda name, over: over >= -CLEARANCE_SLACK_M,
+            lambda over: f"{over:+.0f} m",
+        ),
+        "delta_v": _per_case(
+            "dV of the capture burn as tabulated",
+            f"dV within {PROPULSION_TOLERANCE:.0%} of the tabulated value",
+            {name: 100 * change for name, change in column("delta_v_change").items()},
+            lambda name, change: abs(change) <= 100 * PROPULSION_TOLERANCE,
+            _pct,
+        ),
+        "propellant": _per_case(
+            "capture propellant as tabulated",
+            f"m_prop within {PROPULSION_TOLERANCE:.0%} of the tabulated value",
+            {name: 100 * change for name, change in column("propellant_change").items()},
+            lambda name, change: abs(change) <= 100 * PROPULSION_TOLERANCE,
+            _pct,
+        ),
+    }
+
+
+def start_spread_pct(*optima: OptimizationResult) -> float:
+    """How far apart (per cent of mass) optimisations of one case from different starts ended."""
+    masses = [opt.result.summary.tether_mass_kg for opt in optima]
+    return 100 * (max(masses) / min(masses) - 1)
+
+
+def rigid_optimum_numbers(r: Reproduction) -> dict[str, dict]:
+    """Part 2's numbers: each rigid optimum found from away from the published one."""
+    numbers = {}
+    for name, opt in r.rigid_optima.items():
+        s, o = opt.result.summary, opt.maneuver
+        numbers[name] = {
+            "mass_kg": s.tether_mass_kg,
+            "alpha_min_deg": s.alpha_min_deg,
+            "e_miss": abs(s.e_final - o.target_eccentricity),
+            "clearance_over_target_m": s.clearance_m - o.clearance_target_m,
+            "t_min_N": s.min_tension_N,
+            "start_spread_pct": start_spread_pct(opt, r.rigid_optima_from_published[name]),
+        }
+    return numbers
+
+
+def rigid_optimum_verdicts(optima: dict[str, dict]) -> dict[str, Verdict]:
+    def met(row: dict) -> bool:
+        return (
+            row["e_miss"] <= ECCENTRICITY_TOLERANCE
+            and row["clearance_over_target_m"] >= -CLEARANCE_SLACK_M
+            and row["t_min_N"] >= 0.0
+        )
+
+    constraints = ", ".join(
+        f"{name} e miss {row['e_miss']:.0e}, clearance {row['clearance_over_target_m']:+.0f} m, "
+        f"T_min {row['t_min_N']:.1f} N" + ("" if met(row) else " (fails)")
+        for name, row in optima.items()
+    )
+    return {
+        "kind": _per_case(
+            "the published kind of maneuver (Mars inclined, Jupiter vertical dumbbell)",
+            "the kind of the optimum (vertical dumbbell when abs(alpha_min) < 20 deg) is the published row's",
+            {name: row["alpha_min_deg"] for name, row in optima.items()},
+            lambda name, alpha: maneuver_kind(alpha) == maneuver_kind(PUBLISHED_RIGID[name].alpha_min_deg),
+            lambda alpha: f"{alpha:.2f} deg ({maneuver_kind(alpha)})",
+        ),
+        "mass": _per_case(
+            "the published minimum mass",
+            f"m_t within {MASS_TOLERANCE:.0%} of the published m_t",
+            {name: 100 * (row["mass_kg"] / PUBLISHED_RIGID[name].mass_kg - 1) for name, row in optima.items()},
+            lambda name, change: abs(change) <= 100 * MASS_TOLERANCE,
+            _pct,
+        ),
+        "constraints": Verdict(
+            "the constraints met at the optimum",
+            f"abs(e_f - e_t) <= {ECCENTRICITY_TOLERANCE:g}, clearance at least Delta_h_t - {CLEARANCE_SLACK_M:g} m, "
+            "T_min >= 0",
+            constraints,
+            all(met(row) for row in optima.values()),
+        ),
+        "starts agree": _per_case(
+            "the optimiser's starts end at one minimum",
+            f"the optima from the perturbed start and from the published optimum within {MASS_RESOLUTION_PCT:g} % "
+            "of mass of each other",
+            {name: row["start_spread_pct"] for name, row in optima.items()},
+            lambda name, spread: spread <= MASS_RESOLUTION_PCT,
+            lambda spread: f"{spread:.2f} %",
+            published=False,
+        ),
+    }
+
+
+def flexible_flight_verdicts(
+    flights: dict[str, dict], rigid_spin_change: dict[str, float], alpha0_equivalent_deg: float
+) -> dict[str, Verdict]:
+    """Part 3: `flights` are `flight_row`s (3 rods, spring unstretched) by case; `rigid_spin_change` is the
+    rigid flight's spin tension after / before - 1; `alpha0_equivalent_deg` the alpha0 change that gives the
+    rigid Mars matched tether the flexible one's e_f shift."""
+    mm, mu, jm, ju = (flights[name] for name in CASES)
+    mars = {"mars-matched": mm, "mars-unmatched": mu}
+    mars_rise = max(row["f_max_change_pct"] for row in mars.values())
+    e_shift = mm["e_flexible"] - mm["e_rigid"]
+    ju_miss = abs(ju["e_flexible"] - ju["e_rigid"])
+    mu_during, mu_after = mu["bending_during_deg"], mu["bending_after_deg"]
+    jm_during, jm_after = jm["bending_during_deg"], jm["bending_after_deg"]
+    return {
+        "spin matching": _per_case(
+            f"rigid optima: {PUBLISHED_SPIN_MATCHING}",
+            f"spin tension after the pass within {SPIN_MATCH_TOLERANCE:.0%} of before it",
+            {name: 100 * change for name, change in rigid_spin_change.items()},
+            lambda name, change: abs(change) <= 100 * SPIN_MATCH_TOLERANCE,
+            lambda change: f"{change:+.0f} %",
+        ),
+        "mars rise": _per_case(
+            "Mars: tension rises slightly",
+            f"F_max rises, by at most {SLIGHT_RISE_PCT:g} %",
+            {name: row["f_max_change_pct"] for name, row in mars.items()},
+            lambda name, rise: 0.0 < rise <= SLIGHT_RISE_PCT,
+            _pct,
+        ),
+        "mars shift": Verdict(
+            "Mars: e_f shifts slightly",
+            f"the rigid tether gets Mars matched's e_f shift from an alpha0 change of at most "
+            f"{SLIGHT_SHIFT_ALPHA0_DEG:g} deg",
+            f"shift {e_shift:+.1e}, as from {alpha0_equivalent_deg:.2f} deg of alpha0",
+            alpha0_equivalent_deg <= SLIGHT_SHIFT_ALPHA0_DEG,
+        ),
+        "mars matched bending": Verdict(
+            "Mars matched: rod angles indistinguishable (no bending)",
+            f"rod-angle spread during the pass below {NO_BENDING_DEG:g} deg",
+            f"{mm['bending_during_deg']:.2f} deg",
+            mm["bending_during_deg"] < NO_BENDING_DEG,
+        ),
+        "mars unmatched bending": Verdict(
+            "Mars unmatched: visible bending during the pass, gone afterwards",
+            f"spread during the pass at least {VISIBLE_BENDING_DEG:g} deg and at least {GONE_AFTER_FACTOR:g} x "
+            "the spread after it",
+            f"{mu_during:.2f} deg during, {mu_after:.2f} deg after",
+            mu_during >= VISIBLE_BENDING_DEG and mu_during >= GONE_AFTER_FACTOR * mu_after,
+        ),
+        "jupiter matched rise": Verdict(
+            "Jupiter matched: larger tension",
+            f"F_max rise at least {LARGER_RISE_FACTOR:g} x the largest Mars rise",
+            f"{jm['f_max_change_pct']:+.1f} % vs Mars {mars_rise:+.1f} %",
+            jm["f_max_change_pct"] >= LARGER_RISE_FACTOR * mars_rise,
+        ),
+        "jupiter matched normal forces": Verdict(
+            "Jupiter matched: large normal forces at the orbiter, much smaller at the probe",
+            f"largest normal force at the orbiter at least {NORMAL_FORCE_FACTOR:g} x that at the probe",
+            f"orbiter {jm['normal_orbiter_N']:.1f} N, probe {jm['normal_probe_N']:.1f} N",
+            jm["normal_orbiter_N"] >= NORMAL_FORCE_FACTOR * jm["normal_probe_N"],
+        ),
+        "jupiter matched oscillations": Verdict(
+            "Jupiter matched: small oscillations left after the pass",
+            f"rod-angle spread after the pass at least {OSCILLATIONS_LEFT_DEG:g} deg and at least "
+            f"{OSCILLATIONS_LEFT_FRACTION:.0%} of the spread during it",
+            f"{jm_during:.2f} deg during, {jm_after:.2f} deg after",
+            jm_after >= OSCILLATIONS_LEFT_DEG and jm_after >= OSCILLATIONS_LEFT_FRACTION * jm_during,
+        ),
+        "jupiter unmatched bending": Verdict(
+            "Jupiter unmatched: large bending (matched: small bending)",
+            f"spread during the pass at least {LARGE_BENDING_DEG:g} deg and larger than Jupiter matched's",
+            f"unmatched {ju['bending_during_deg']:.2f} deg, matched {jm_during:.2f} deg",
+            ju["bending_during_deg"] >= LARGE_BENDING_DEG and ju["bending_during_deg"] > jm_during,
+        ),
+        "jupiter unmatched rise": Verdict(
+            f"Jupiter unmatched: tether forces up by more than {PUBLISHED_FORCE_RISE_PCT:g} %",
+            f"F_max rise above {PUBLISHED_FORCE_RISE_PCT:g} %",
+            f"{ju['f_max_change_pct']:+.1f} %",
+            ju["f_max_change_pct"] > PUBLISHED_FORCE_RISE_PCT,
+        ),
+        "jupiter unmatched e_t": Verdict(
+            "Jupiter unmatched: target eccentricity missed",
+            f"e_f off the rigid flight's (trimmed to e_t) by at least {E_MISSED:g}",
+            f"{ju['e_flexible']:.6f} vs {ju['e_rigid']:.6f} (off by {ju_miss:.1e})",
+            ju_miss >= E_MISSED,
+        ),
+    }
+
+
+def flexible_optimum_numbers(r: Reproduction) -> dict[str, dict]:
+    """Part 4's numbers: each flexible optimum (3 and 10 rods) against the rigid optimum it started from and
+    against the flexible flight of the published rigid design (part 3)."""
+    numbers = {}
+    for name in r.published:
+        rigid, flown = r.rigid_optima[name], r.flight(name)
+        three, ten = r.flexible_optima[name, 3], r.flexible_optima[name, 10]
+        s = three.result.summary
+        numbers[name] = {
+            "increase_pct": 100 * (s.tether_mass_kg / rigid.result.summary.tether_mass_kg - 1),
+            "increase_10_rods_pct": 100 * (ten.result.summary.tether_mass_kg / rigid.result.summary.tether_mass_kg - 1),
+            "spin_change_pct": 100 * (three.maneuver.spin_rate_rad_s / rigid.maneuver.spin_rate_rad_s - 1),
+            "alpha_min_deg": s.alpha_min_deg,
+            "rigid_alpha_min_deg": rigid.result.summary.alpha_min_deg,
+            "peak_tension_after_closest_approach_s": peak_tension_after_closest_approach_s(three.result),
+            "bending_during_deg": bending(three.result)["during_deg"],
+            "normal_orbiter_N": s.max_normal_at_orbiter_N,
+            "flown_bending_during_deg": flown["bending_during_deg"],
+            "flown_normal_orbiter_N": flown["normal_orbiter_N"],
+            "tether_kg": s.tether_mass_kg,
+            "propellant_kg": s.propellant_mass_kg,
+        }
+    return numbers
+
+
+def flexible_optimum_verdicts(optima: dict[str, dict]) -> dict[str, Verdict]:
+    """Part 4: `optima` from `flexible_optimum_numbers`."""
+    mm, mu, jm, ju = (optima[name] for name in CASES)
+    mars = {"mars-matched": mm, "mars-unmatched": mu}
+    mars_increase = max(row["increase_pct"] for row in mars.values())
+    ju_peak = ju["peak_tension_after_closest_approach_s"]
+    return {
+        "mars increase": _per_case(
+            "Mars: close to the rigid optimum, small mass increase",
+            f"mass within {SMALL_INCREASE_PCT:g} % of the rigid optimum, still inclined",
+            {name: row["increase_pct"] for name, row in mars.items()},
+            lambda name, change: (
+                abs(change) <= SMALL_INCREASE_PCT and maneuver_kind(optima[name]["alpha_min_deg"]) == "inclined"
+            ),
+            _pct,
+        ),
+        "mars ordering": Verdict(
+            "Mars: mass increase larger for the unmatched probe than for the matched",
+            f"unmatched increase above matched by more than the mass resolution, {MASS_RESOLUTION_PCT:g} %",
+            f"unmatched {mu['increase_pct']:+.1f} %, matched {mm['increase_pct']:+.1f} %",
+            mu["increase_pct"] - mm["increase_pct"] > MASS_RESOLUTION_PCT,
+        ),
+        "jupiter matched increase": Verdict(
+            "Jupiter matched: noticeably larger mass increase",
+            f"increase above every Mars increase by more than the mass resolution, {MASS_RESOLUTION_PCT:g} %",
+            f"{jm['increase_pct']:+.1f} % vs Mars up to {mars_increase:+.1f} %",
+            jm["increase_pct"] - mars_increase > MASS_RESOLUTION_PCT,
+        ),
+        "jupiter matched spin": Verdict(
+            "Jupiter matched: higher spin",
+            f"spin above the rigid optimum's by at least {HIGHER_SPIN_PCT:g} % (3 rods)",
+            f"{jm['spin_change_pct']:+.1f} %",
+            jm["spin_change_pct"] >= HIGHER_SPIN_PCT,
+        ),
+        "jupiter unmatched alpha_min": Verdict(
+            "Jupiter unmatched: turns inclined-like, alpha_min > 0",
+            f"alpha_min at least {INCLINED_LIKE_DEG:g} deg",
+            f"{ju['alpha_min_deg']:.2f} deg (rigid optimum {ju['rigid_alpha_min_deg']:.2f} deg)",
+            ju["alpha_min_deg"] >= INCLINED_LIKE_DEG,
+        ),
+        "jupiter unmatched peak": Verdict(
+            "Jupiter unmatched: peak tension at closest approach",
+            f"tension peaks within {AT_CLOSEST_APPROACH_S:g} s of closest approach",
+            f"{ju_peak:+.0f} s",
+            abs(ju_peak) <= AT_CLOSEST_APPROACH_S,
+        ),
+        "jupiter unmatched reduced": Verdict(
+            "Jupiter unmatched: bending and orbiter normal forces much reduced",
+            f"spread during the pass and largest orbiter normal force each at most {MUCH_REDUCED_FACTOR:g} x those "
+            "of the published rigid optimum flown flexibly (part 3)",
+            f"bending {ju['bending_during_deg']:.1f} vs {ju['flown_bending_during_deg']:.1f} deg, normal force "
+            f"{ju['normal_orbiter_N']:.1f} vs {ju['flown_normal_orbiter_N']:.1f} N",
+            ju["bending_during_deg"] <= MUCH_REDUCED_FACTOR * ju["flown_bending_during_deg"]
+            and ju["normal_orbiter_N"] <= MUCH_REDUCED_FACTOR * ju["flown_normal_orbiter_N"],
+        ),
+        "propellant": _per_case(
+            "the tether much lighter than the capture propellant it replaces",
+            f"capture propellant at least {LIGHTER_FACTOR:g} x the flexible tether's mass",
+            {name: row["propellant_kg"] / row["tether_kg"] for name, row in optima.items()},
+            lambda name, ratio: ratio >= LIGHTER_FACTOR,
+            lambda ratio: f"{ratio:.1f} x",
+        ),
+        "rods": _per_case(
+            "3 rods suffice for the flexible optimum",
+            f"mass increase at 3 and at 10 rods within {RODS_AGREE_POINTS:g} percentage point",
+            {name: row["increase_10_rods_pct"] - row["increase_pct"] for name, row in optima.items()},
+            lambda name, gap: abs(gap) <= RODS_AGREE_POINTS,
+            lambda gap: f"{gap:+.2f} points",
+            published=False,
+        ),
+    }
+
+
+def verdict_table(verdicts: dict[str, Verdict]) -> list[str]:
+    return _table(
+        ["statement", "criterion", "measured", "verdict"],
+        [[v.statement, v.criterion, v.measured, f"**{v.word}**"] for v in verdicts.values()],
     )
 
 
@@ -303,7 +743,7 @@ def _rigid_check(r: Reproduction) -> list[str]:
                 f"{s.max_tension_N / s.breaking_load_N:.3f}",
                 f"{p.alpha_min_deg:g} / {s.alpha_min_deg:.2f}",
                 f"{s.e_final:.7f}",
-                f"{s.clearance_m / 1e3:.2f}",
+                f"{p.clearance_target_km:g} / {s.clearance_m / 1e3:.2f}",
                 f"{s.min_tension_N:.0f}",
                 f"{p.delta_v_km_s:g} / {s.delta_v_m_s / 1e3:.2f}",
                 f"{p.propellant_kg:g} / {s.propellant_mass_kg:.0f}",
@@ -312,7 +752,7 @@ def _rigid_check(r: Reproduction) -> list[str]:
     broken = [name for name, flight in r.rigid_flights.items() if flight.summary.outcome == "break"]
     return [
         "The published rigid optima flown with the rigid model, alpha0 trimmed (presets under `presets/`). "
-        "Cells are *published / reproduced*.",
+        "Cells are *published / reproduced* (clearance: target / reproduced).",
         "",
         *_table(
             [
@@ -329,17 +769,20 @@ def _rigid_check(r: Reproduction) -> list[str]:
             rows,
         ),
         "",
-        "F_max is within a few per cent of the breaking load of the tabulated diameter, as the calibration of the "
-        "atmospheres intends. "
+        *verdict_table(rigid_flight_verdicts(rigid_flight_numbers(r))),
+        "",
+        "The atmospheres are calibrated to the published rigid optima, so the first row checks that calibration. "
         + (
             f"The tabulated diameters are rounded: flown as tabulated, {', '.join(broken)} "
             f"{'exceeds its' if len(broken) == 1 else 'exceed their'} breaking load (outcome break); "
-            "the optimiser of part 2 sizes every tether to its load. "
+            "the optimiser of part 2 sizes every tether to its load."
             if broken
-            else ""
-        )
-        + "Mars unmatched flies 100 m under its 12.4 km clearance target, so the optimiser must move off it.",
+            else "Flown as tabulated, no published tether exceeds its breaking load."
+        ),
     ]
+
+
+ACTIVE_SLACK_FRACTION = 0.01  # T_min >= 0 counts as the active constraint when T_min is below this fraction of F_max
 
 
 def _rigid_optimisation(r: Reproduction) -> list[str]:
@@ -363,13 +806,21 @@ def _rigid_optimisation(r: Reproduction) -> list[str]:
                 f"{opt.message}; {opt.evaluations} points, {opt.simulations} flights, {opt.elapsed_s:.1f} s",
             ]
         )
-    spreads = []
-    for name, opt in r.rigid_optima.items():
-        masses = [run.best.mass_kg for run in opt.runs if run.best is not None]
-        spreads.append(f"{name} {100 * (max(masses) / min(masses) - 1):.1f} % ({len(masses)} starts)")
+    lighter = [
+        name
+        for name, opt in r.rigid_optima.items()
+        if opt.result.summary.tether_mass_kg < PUBLISHED_RIGID[name].mass_kg
+    ]
+    calibration = max(abs(row["f_max_over_breaking"] - 1.0) for row in rigid_flight_numbers(r).values())
+    slack = [
+        name
+        for name, opt in r.rigid_optima.items()
+        if opt.result.summary.min_tension_N < ACTIVE_SLACK_FRACTION * opt.result.summary.max_tension_N
+    ]
     return [
-        "Started away from each published optimum (length -15 %, spin +15 %, periapsis +5 km, alpha0 by trim). "
-        "Cells are *published / reproduced*.",
+        "Started away from each published optimum (length -15 %, spin +15 %, periapsis +5 km, alpha0 by trim), and "
+        "once more from the published optimum itself (compared in the last verdict). Cells are *published / "
+        "reproduced*, the reproduced optimum being the one from the perturbed start.",
         "",
         *_table(
             [
@@ -389,13 +840,16 @@ def _rigid_optimisation(r: Reproduction) -> list[str]:
             rows,
         ),
         "",
-        "Every case reaches the published kind of maneuver (Mars inclined, Jupiter vertical dumbbell) within 10 % "
-        "of the published mass with the constraints met. The Mars masses come out below the published ones: the "
-        "optimum valley is flat: the best points of the different alpha0-root starts differ by "
-        f"{'; '.join(spreads)}, at different spin/length pairs. The calibrated atmosphere reproduces the "
-        "published F_max only to a few "
-        "per cent, which moves the constrained optimum by as much. At Jupiter T_min >= 0 is the active constraint "
-        "(the rigid dumbbell just avoids going slack at closest approach).",
+        *verdict_table(rigid_optimum_verdicts(rigid_optimum_numbers(r))),
+        "",
+        f"Lighter than published: {', '.join(lighter) or 'none'}. The calibrated atmosphere reproduces the published F_max only to within "
+        f"{100 * calibration:.1f} % (part 1), and the optimum, sized to F_max, moves with it. "
+        + (
+            f"T_min >= 0 is the active constraint at {', '.join(slack)} (T_min below "
+            f"{ACTIVE_SLACK_FRACTION:.0%} of F_max: the tether just avoids going slack at closest approach)."
+            if slack
+            else "T_min >= 0 is active nowhere."
+        ),
     ]
 
 
@@ -429,36 +883,66 @@ FLIGHT_HEADER = [
 ]
 
 
+def rigid_spin_change(r: Reproduction) -> dict[str, float]:
+    """Spin tension after the pass / before it - 1, of each published rigid optimum flown."""
+    return {
+        name: flight.summary.spin_tension_after_N / flight.summary.spin_tension_before_N - 1.0
+        for name, flight in r.rigid_flights.items()
+    }
+
+
 def _flexible_study(r: Reproduction) -> list[str]:
     published = r.published
     flights = {key: r.flight(*key) for key in r.flexible_flights}
-    rows, variant_rows, rigid_spin = [], [], {}
+    rows, variant_rows = [], []
     for name in published:
-        rigid = r.rigid_flights[name].summary
-        rigid_spin[name] = rigid.spin_tension_after_N / rigid.spin_tension_before_N - 1.0
         for rods, spring in FLEXIBLE_VARIANTS:
             variant_rows.append([name, rods, spring, *_fmt_flight(flights[name, rods, spring])])
         rows.append([name, *_fmt_flight(flights[name, 3, "unstretched"]), PUBLISHED_FLEXIBLE_FLIGHT[name]])
     f = {name: flights[name, 3, "unstretched"] for name in published}
     mm, mu, jm, ju = (f[n] for n in CASES)
-    mars_rise = max(mm["f_max_change_pct"], mu["f_max_change_pct"])
-    mars_shift = max(abs(row["e_flexible"] - row["e_rigid"]) for row in (mm, mu))
+    rigid_spin = rigid_spin_change(r)
+    judged = flexible_flight_verdicts(f, rigid_spin, r.alpha0_equivalent_deg)
     flex_spin = {n: row["spin_after_N"] / row["spin_before_N"] - 1.0 for n, row in f.items()}
     pre = {n: flights[n, 3, "prestretched"] for n in published}
+    mars = {"mars-matched": mm, "mars-unmatched": mu}
+    mars_shift = max(abs(row["e_flexible"] - row["e_rigid"]) for row in mars.values())
+    e_target = published["mars-matched"].target_eccentricity
+    mars_outcomes = ", ".join(f"{n} {_outcome(row)}" for n, row in mars.items())
     mars_unstretched = (
         "both Mars cases end with e_f > 1"
         if mm["e_flexible"] > 1 and mu["e_flexible"] > 1
         else f"they end at {mm['e_flexible']:.5f} and {mu['e_flexible']:.5f}"
+    )
+    sign_follows_spring = all(
+        (f[n]["e_flexible"] - f[n]["e_rigid"]) * (pre[n]["e_flexible"] - pre[n]["e_rigid"]) < 0 for n in mars
     )
 
     def pct(values: dict) -> str:
         return ", ".join(f"{n} {100 * v:+.0f} %" for n, v in values.items())
 
     rods_gap = max(abs(flights[n, 20, "unstretched"]["f_max_change_pct"] - f[n]["f_max_change_pct"]) for n in published)
+    e_gap = max(abs(flights[n, 20, "unstretched"]["e_flexible"] - f[n]["e_flexible"]) for n in published)
 
     def by_rods(name: str, key: str) -> str:
         return " -> ".join(f"{flights[name, n, 'unstretched'][key]:.3g}" for n in (3, 10, 20))
 
+    def grows_with_rods(key: str) -> bool:
+        return all(
+            flights[n, 3, "unstretched"][key] < flights[n, 10, "unstretched"][key] < flights[n, 20, "unstretched"][key]
+            for n in published
+        )
+
+    def falls_with_rods(key: str) -> bool:
+        return all(
+            flights[n, 3, "unstretched"][key] > flights[n, 10, "unstretched"][key] > flights[n, 20, "unstretched"][key]
+            for n in published
+        )
+
+    largest_rigid, largest_flexible = max(map(abs, rigid_spin.values())), max(map(abs, flex_spin.values()))
+    jupiter_matched_bends_more = jm["bending_during_deg"] > ju["bending_during_deg"]
+    jupiter_matched_rises_more = jm["f_max_change_pct"] > ju["f_max_change_pct"]
+    normals_fall = falls_with_rods("normal_orbiter_N") and falls_with_rods("normal_probe_N")
     return [
         "Each published rigid optimum (the presets, sized for the rigid model) flown with the flexible tether, "
         f"3 rods, spring unstretched. Bending = largest spread of the rod angles, during the pass (probe dynamic "
@@ -473,37 +957,54 @@ def _flexible_study(r: Reproduction) -> list[str]:
         "",
         "### Beside the published statements",
         "",
-        f"- **Spin matching** (published: spin tension about equal before and after). Change after/before: rigid "
-        f"{pct(rigid_spin)}; flexible 3 rods {pct(flex_spin)}. About equal for the rigid optima, as published; "
-        "the flexible tether leaves the pass with a somewhat different spin tension (and, at Jupiter, with "
-        "oscillations on it), because it was designed with the rigid model.",
-        f"- **Mars** (published: tension rises slightly, e_f shifts slightly). F_max rises by up to {mars_rise:.1f} %, "
-        "so the rigid-designed tether would break: reproduced. e_f shifts by up to "
-        f"{mars_shift:.1e}, what the rigid tether gets from a {r.alpha0_equivalent_deg:.1f} deg change of alpha0: a "
-        "slight change of the maneuver, but large against e_t = 0.9999 (1e-4 below parabolic): unstretched, "
+        *verdict_table(judged),
+        "",
+        f"- **Spin tension** change after/before: rigid {pct(rigid_spin)}; flexible 3 rods {pct(flex_spin)}. "
+        + (
+            f"The flexible tether, designed with the rigid model, leaves the pass with a larger change (up to "
+            f"{100 * largest_flexible:.0f} % against {100 * largest_rigid:.0f} %)."
+            if largest_flexible > largest_rigid
+            else "The flexible tether leaves the pass with no larger change than the rigid one."
+        ),
+        f"- **Mars**: flown flexibly, the rigid-designed tethers end {mars_outcomes}. e_f shifts by up to "
+        f"{mars_shift:.1e}, large against e_t = {e_target} ({1 - e_target:.0e} below parabolic): unstretched, "
         f"{mars_unstretched}, prestretched they end at {pre['mars-matched']['e_flexible']:.5f} and "
-        f"{pre['mars-unmatched']['e_flexible']:.5f}. The sign of the shift follows the spring start, so the flexible "
-        "tether must be re-trimmed (part 4 does).",
-        f"- **Mars bending** (published: matched none, unmatched visible during the pass, gone afterwards). Matched "
-        f"{mm['bending_during_deg']:.2f} deg during / {mm['bending_after_deg']:.2f} deg after; unmatched "
-        f"{mu['bending_during_deg']:.2f} / {mu['bending_after_deg']:.2f} deg: reproduced. The matched probe has the "
-        "tether's ballistic coefficient, so drag decelerates every part of the tether alike and does not bend it.",
-        f"- **Jupiter matched** (published: larger tension, large orbiter normal forces, small bending with "
-        f"oscillations left). F_max {jm['f_max_change_pct']:+.0f} %, far above Mars' {mars_rise:.1f} %: reproduced. "
-        f"Bending {jm['bending_during_deg']:.1f} deg during the pass and {jm['bending_after_deg']:.1f} deg after "
-        f"(oscillations left): reproduced. Normal force {jm['normal_orbiter_N']:.0f} N at the orbiter and "
-        f"{jm['normal_probe_N']:.0f} N at the probe: the large orbiter normal forces are *not* reproduced. In this "
-        "model (`docs/model.md`) the only lateral load on the orbiter comes through the massless spring attachment "
-        "along rod N, which carries little across the rod; the published authors could not explain their "
-        "forces themselves, so they need not appear.",
-        f"- **Jupiter unmatched** (published: large bending, forces up by more than 100 %, e_t missed). "
-        f"F_max {ju['f_max_change_pct']:+.0f} %, bending {ju['bending_during_deg']:.1f} deg during / "
-        f"{ju['bending_after_deg']:.1f} deg after, e_f {ju['e_flexible']:.6f} vs 0.9999: e_t missed and bending "
-        "reproduced, but the rise is about a fifth of the published one, and here the matched case bends and "
-        "rises more than the unmatched. The size of the rise depends steeply on how close the rigid solution "
-        "comes to going slack at closest approach (the rigid T_min of the published rows is 21 N for the matched "
-        "and about 300 N for the unmatched probe, with our calibrated atmosphere) and on the spring start: "
-        f"prestretched, F_max rises {pre['jupiter-matched']['f_max_change_pct']:+.0f} % (matched) and "
+        f"{pre['mars-unmatched']['e_flexible']:.5f}. "
+        + (
+            "The sign of the shift follows the spring start, so the flexible tether must be re-trimmed (part 4 does)."
+            if sign_follows_spring
+            else "The flexible tether must be re-trimmed (part 4 does)."
+        )
+        + (
+            " The matched probe has the tether's ballistic coefficient, so drag decelerates every part of the "
+            "tether alike and does not bend it."
+            if judged["mars matched bending"].holds
+            else ""
+        ),
+        *(
+            [
+                f"- **Jupiter matched normal forces**: {judged['jupiter matched normal forces'].word}. In this model "
+                "(`docs/model.md`) the only "
+                "lateral load on the orbiter comes through the massless spring attachment along rod N, which "
+                "carries little across the rod; the published authors could not explain their forces themselves, "
+                "so they need not appear."
+            ]
+            if not judged["jupiter matched normal forces"].holds
+            else []
+        ),
+        f"- **Jupiter unmatched**: F_max {ju['f_max_change_pct']:+.0f} %, "
+        f"{ju['f_max_change_pct'] / PUBLISHED_FORCE_RISE_PCT:.2f} of the published lower bound of the rise"
+        + (
+            f"; here the matched case {'bends and rises' if jupiter_matched_rises_more else 'bends'} more than the "
+            "unmatched"
+            if jupiter_matched_bends_more
+            else ""
+        )
+        + ". The size of the rise depends on how close the rigid solution comes to going slack at closest "
+        f"approach (the rigid T_min of the published rows is {r.rigid_flights['jupiter-matched'].summary.min_tension_N:.0f}"
+        f" N for the matched and {r.rigid_flights['jupiter-unmatched'].summary.min_tension_N:.0f} N for the unmatched "
+        f"probe, with our calibrated atmosphere) and on the spring start: prestretched, F_max rises "
+        f"{pre['jupiter-matched']['f_max_change_pct']:+.0f} % (matched) and "
         f"{pre['jupiter-unmatched']['f_max_change_pct']:+.0f} % (unmatched). Neither the atmosphere constants "
         "nor the start state were published; we report what the model gives and do not tune it.",
         "- **Number of rods** (N = 3 -> 10 -> 20). F_max change, Mars unmatched: "
@@ -512,9 +1013,14 @@ def _flexible_study(r: Reproduction) -> list[str]:
         f"{by_rods('jupiter-unmatched', 'f_max_change_pct')} %; bending during the pass, Mars unmatched: "
         f"{by_rods('mars-unmatched', 'bending_during_deg')} deg, Jupiter unmatched: "
         f"{by_rods('jupiter-unmatched', 'bending_during_deg')} deg. 3 rods get the tension rise to within "
-        f"{rods_gap:.1f} percentage points of 20 rods and e_f to its fifth decimal; the rod-angle spread grows "
-        "with N because finer rods resolve the curved shape, and "
-        "the end normal forces fall because the end rods get shorter and lighter.",
+        f"{rods_gap:.1f} percentage points of 20 rods and e_f to within {e_gap:.0e}"
+        + (
+            "; the rod-angle spread grows with N because finer rods resolve the curved shape"
+            if grows_with_rods("bending_during_deg")
+            else ""
+        )
+        + ("; the end normal forces fall with N because the end rods get shorter and lighter" if normals_fall else "")
+        + ".",
     ]
 
 
@@ -581,59 +1087,48 @@ def _flexible_optimisation_report(r: Reproduction) -> list[str]:
     ]
     if r.failures:
         return lines + ["- Some optimisations failed (see the table); no comparison for them."]
-
-    def increase(name: str, rods: int = 3) -> float:
-        return 100 * (found[name, rods].result.summary.tether_mass_kg / optima[name].result.summary.tether_mass_kg - 1)
-
-    def spin_change(name: str, rods: int = 3) -> float:
-        return 100 * (found[name, rods].maneuver.spin_rate_rad_s / optima[name].maneuver.spin_rate_rad_s - 1)
-
-    ju, ju_flown = found["jupiter-unmatched", 3], r.flight("jupiter-unmatched")
-    ju_bend = bending(ju.result)
-    worst = max(published, key=lambda n: abs(increase(n, 10) - increase(n)))
-    n_change = abs(increase(worst, 10) - increase(worst))
-    others_change = max(abs(increase(n, 10) - increase(n)) for n in published if n != worst)
-    lightest_margin = min(
-        found[n, 3].result.summary.propellant_mass_kg / found[n, 3].result.summary.tether_mass_kg for n in published
-    )
+    numbers = flexible_optimum_numbers(r)
+    judged = flexible_optimum_verdicts(numbers)
+    mars = [numbers[n] for n in ("mars-matched", "mars-unmatched")]
+    jm, ju = numbers["jupiter-matched"], numbers["jupiter-unmatched"]
+    gaps = {n: row["increase_10_rods_pct"] - row["increase_pct"] for n, row in numbers.items()}
+    worst = max(gaps, key=lambda n: abs(gaps[n]))
+    worst_spin = 100 * (found[worst, 10].maneuver.spin_rate_rad_s / optima[worst].maneuver.spin_rate_rad_s - 1)
+    mars_unresolved = all(abs(row["increase_pct"]) <= MASS_RESOLUTION_PCT for row in mars)
     return lines + [
-        "- **Mars** (published: close to rigid, small increase, larger for unmatched). Increase "
-        f"{increase('mars-matched'):+.1f} % "
-        f"(matched) and {increase('mars-unmatched'):+.1f} % (unmatched), still inclined. Close to the rigid optima, "
-        "as published; the increase is within the flatness of the optimum valley (part 2: the starts of the rigid "
-        "optimiser end up to a few per cent apart), so its sign and the matched/unmatched ordering are not "
-        "resolved here. "
-        "In this model the flexible Mars tether costs essentially nothing.",
-        f"- **Jupiter matched** (published: higher spin, noticeably larger mass increase). Increase "
-        f"{increase('jupiter-matched'):+.1f} %, far above Mars: reproduced. "
-        f"Spin {spin_change('jupiter-matched'):+.1f} %: "
-        "the published higher spin is "
+        *verdict_table(judged),
+        "",
+        f"- **Mars**: increase {mars[0]['increase_pct']:+.1f} % (matched) and {mars[1]['increase_pct']:+.1f} % "
+        "(unmatched)"
         + (
-            "reproduced at 3 rods."
-            if spin_change("jupiter-matched") > 0.5
-            else "not reproduced at 3 rods, where the optimum instead tilts the dumbbell to alpha_min "
-            f"{found['jupiter-matched', 3].result.summary.alpha_min_deg:.1f} deg; at 10 rods the spin is "
-            f"{spin_change('jupiter-matched', 10):+.1f} % (see the last point)."
+            f", both within the mass resolution ({MASS_RESOLUTION_PCT:g} %), so their sign and ordering are not "
+            "resolved here: in this model the flexible Mars tether costs essentially nothing."
+            if mars_unresolved
+            else "."
         ),
-        f"- **Jupiter unmatched** (published: becomes inclined-like, alpha_min > 0, bending and orbiter normal forces "
-        f"much reduced). alpha_min {ju.result.summary.alpha_min_deg:.2f} deg (rigid optimum "
-        f"{optima['jupiter-unmatched'].result.summary.alpha_min_deg:.2f} deg), "
-        f"increase {increase('jupiter-unmatched'):+.1f} %; "
-        f"bending {ju_bend['during_deg']:.1f} deg during the pass vs {ju_flown['bending_during_deg']:.1f} deg for the "
-        "published rigid optimum flown flexibly; orbiter normal force "
-        f"{ju.result.summary.max_normal_at_orbiter_N:.0f} N vs "
-        f"{ju_flown['normal_orbiter_N']:.0f} N. The move to alpha_min > 0 is reproduced (a tilt of a few degrees, "
-        "not a Mars-like inclination). The much reduced bending and normal forces are not: the flexible flight "
-        "of the rigid design bent less in this model than published and its orbiter normal forces were already "
-        "small (part 3), so there is little left to reduce.",
-        f"- **Propellant**: every flexible tether is at least {lightest_margin:.1f} times lighter than the orbiter's "
-        "capture propellant, as published.",
+        *(
+            []
+            if judged["jupiter matched spin"].holds
+            else [
+                f"- **Jupiter matched spin**: {jm['spin_change_pct']:+.1f} % at 3 rods, where the optimum instead "
+                f"tilts the dumbbell to alpha_min {jm['alpha_min_deg']:.1f} deg; at 10 rods the spin is "
+                f"{100 * (found['jupiter-matched', 10].maneuver.spin_rate_rad_s / optima['jupiter-matched'].maneuver.spin_rate_rad_s - 1):+.1f} %."
+            ]
+        ),
+        f"- **Jupiter unmatched**: alpha_min {ju['alpha_min_deg']:.2f} deg, a {maneuver_kind(ju['alpha_min_deg'])} "
+        f"by this report's kinds (inclined from 20 deg)"
+        + (
+            "; the flexible flight of the published rigid design already had orbiter normal forces of only "
+            f"{ju['flown_normal_orbiter_N']:.0f} N (part 3), so there was little left to reduce."
+            if not judged["jupiter unmatched reduced"].holds
+            else "."
+        ),
         "- **3 rods enough?** Mass increase over the rigid optimum at 3 -> 10 rods: "
-        + "; ".join(f"{n} {increase(n):+.1f} % -> {increase(n, 10):+.1f} %" for n in published)
-        + f". The largest difference, {n_change:.1f} points, is at {worst}, where the 10-rod optimiser (starting "
-        f"from the 3-rod optimum) ends with a spin {spin_change(worst, 10):+.1f} % over the rigid optimum; "
-        f"elsewhere 3 and 10 rods agree within {others_change:.1f} points. So 3 rods "
-        f"suffice to the latter accuracy except at {worst}.",
+        + "; ".join(
+            f"{n} {row['increase_pct']:+.1f} % -> {row['increase_10_rods_pct']:+.1f} %" for n, row in numbers.items()
+        )
+        + f". The largest difference, {abs(gaps[worst]):.1f} points, is at {worst}, where the 10-rod optimiser "
+        f"(starting from the 3-rod optimum) ends with a spin {worst_spin:+.1f} % over the rigid optimum.",
     ]
 
 
@@ -662,6 +1157,11 @@ def _corridor_report(r: Reproduction) -> list[str]:
     none_published = [
         name for (name, design), c in r.corridors.items() if design == CORRIDOR_DESIGNS[0] and c.lower_edge_m is None
     ]
+    broken_throughout = all(
+        c.lower_cause == c.upper_cause == "break"
+        for (name, design), c in r.corridors.items()
+        if design == CORRIDOR_DESIGNS[0] and name in none_published
+    )
     return [
         "The band of periapsis radii in which each design captures with no break, compression or surface impact "
         "(`tetherviz corridor`: everything but the periapsis radius flown as designed, alpha0 not re-trimmed; "
@@ -679,10 +1179,61 @@ def _corridor_report(r: Reproduction) -> list[str]:
             else "."
         ),
         f"- Published diameters flown as tabulated: {', '.join(none_published) or 'none'} "
-        f"{'have' if len(none_published) != 1 else 'has'} no corridor at all (over the breaking load wherever "
-        "they capture, part 1)."
+        f"{'have' if len(none_published) != 1 else 'has'} no corridor at all"
+        + (" (over the breaking load wherever they capture, part 1)." if broken_throughout else ".")
         if none_published
         else "- Every published design flown as tabulated has a corridor.",
+    ]
+
+
+def design_map_numbers(r: Reproduction) -> dict[str, dict]:
+    """Per case: the optimum's mass and the lightest feasible point of its map."""
+    out = {}
+    for name, found in r.design_maps.items():
+        lightest = found.lightest_feasible()
+        out[name] = {
+            "optimum_kg": r.rigid_optima[name].result.summary.tether_mass_kg,
+            "lightest_kg": lightest.mass_kg if lightest is not None else math.inf,
+            "feasible": sum(p.feasible for p in found.points),
+            "points": len(found.points),
+        }
+    return out
+
+
+def design_map_verdicts(maps: dict[str, dict]) -> dict[str, Verdict]:
+    return {
+        "none lighter": _per_case(
+            "the optimiser's answer is the minimum of its problem",
+            f"no feasible point of the scan lighter than the optimum by more than {MASS_RESOLUTION_PCT} %",
+            {name: 100 * (row["lightest_kg"] / row["optimum_kg"] - 1) for name, row in maps.items()},
+            lambda name, pct: pct >= -MASS_RESOLUTION_PCT,
+            lambda pct: f"lightest of the scan {pct:+.2f} %",
+            published=False,
+        )
+    }
+
+
+def _design_map_report(r: Reproduction) -> list[str]:
+    numbers = design_map_numbers(r)
+    rows = [
+        [
+            name,
+            f"{row['optimum_kg']:.2f}",
+            f"{row['lightest_kg']:.2f}",
+            f"{row['feasible']} of {row['points']}",
+            f"![design map of {name}]({design_map_figure_name(name)})",
+        ]
+        for name, row in numbers.items()
+    ]
+    return [
+        f"Around each rigid optimum of part 2, spin and length over ±{DESIGN_MAP_SPAN:.0%} on a "
+        f"{DESIGN_MAP_POINTS} × {DESIGN_MAP_POINTS} grid; at every point alpha0, the diameter and the periapsis are "
+        "solved together so that the design is trimmed to e_t, sized to F_max = sigma_u A and on the clearance target "
+        "(`tetherviz.study.design_map`), and the lightest such design is kept.",
+        "",
+        *_table(["case", "optimum (kg)", "lightest of the scan (kg)", "feasible points", "map"], rows),
+        "",
+        *verdict_table(design_map_verdicts(numbers)),
     ]
 
 
@@ -696,6 +1247,7 @@ _SECTIONS = dict(
             _flexible_study,
             _flexible_optimisation_report,
             _corridor_report,
+            _design_map_report,
         ),
         strict=True,
     )
