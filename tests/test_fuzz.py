@@ -79,6 +79,9 @@ def test_hostile_parameter_sets_are_rejected_flown_or_stopped():
         started = time.perf_counter()
         try:
             result = simulate(maneuver, budget=BUDGET)
+        except ParameterError as error:  # a combination of fields found impossible before the run
+            assert error.field in FIELDS, f"case {case}: {error}"
+            counts["rejected"] += 1
         except SimulationError as error:
             assert "fastest motions" in str(error) or "integration failed" in str(error), f"case {case}: {error}"
             counts["stopped"] += 1
