@@ -19,7 +19,8 @@ from ..core.errors import ParameterError, TetherVizError
 from ..core.files import atomic_write, check_target
 from ..core.params import MODELS, Maneuver, apply_overrides, with_model, with_rods
 from ..core.presets import load_preset
-from ..core.result import BREAK_TOLERANCE, describe_model
+from ..core.result import BREAK_TOLERANCE, describe_model, format_summary
+from ..design import fly
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_NOT_CAPTURED, EXIT_INTERRUPTED = 0, 2, 3, 130
 STDOUT = "-"
@@ -204,6 +205,21 @@ class Heartbeat:
 
 def flying(m: Maneuver) -> str:
     return f"flying {m.name} ({describe_model(m.model, m.rods, m.spring)})"
+
+
+def fly_with_progress(command: str, maneuver: Maneuver):
+    """`design.fly`, saying on stderr what is flying and, past 2 s, how much of the maneuver is flown."""
+    with Heartbeat(command, flying(maneuver), every_s=5.0) as heartbeat:
+        return fly(maneuver, on_progress=lambda fraction: setattr(heartbeat, "fraction", fraction))
+
+
+def print_result(args, result, file_line: str, **json_extra) -> None:
+    """The summary (or, with --json, its JSON with `json_extra`), then a line about the file written."""
+    if args.json:
+        print_json({**summary_dict(result), **json_extra})
+    else:
+        print(format_summary(result))
+        print(f"  {file_line}")
 
 
 # --- results and exit codes -------------------------------------------------------------------------------------

@@ -5,17 +5,13 @@ from __future__ import annotations
 import argparse
 
 from ..core.errors import ParameterError
-from ..core.result import format_summary
-from ..design import fly
 from ._common import (
-    Heartbeat,
     add_maneuver_arguments,
     add_output,
-    flying,
+    fly_with_progress,
     maneuver_from_args,
     outcome_status,
-    print_json,
-    summary_dict,
+    print_result,
 )
 
 VIEWS = ("follow", "orbit")
@@ -27,16 +23,11 @@ def cmd_export(args: argparse.Namespace) -> int:
 
     if not 1.0 <= args.bending <= MAX_BENDING:
         raise ParameterError("--bending", f"{args.bending:g} is outside the allowed range [1, {MAX_BENDING:g}]")
-    maneuver = maneuver_from_args(args)
-    with Heartbeat("export", flying(maneuver)) as heartbeat:
-        result = fly(maneuver)
-        heartbeat.touch("drawing the scene")
-        path = save_scene_html(result, args.output, view=args.view, exaggeration=args.bending)
-    if args.json:
-        print_json({**summary_dict(result), "scene": path})
-    else:
-        print(format_summary(result))
-        print(f"  scene written to {path}: open it in any browser (no Python, no network needed)")
+    result = fly_with_progress("export", maneuver_from_args(args))
+    path = save_scene_html(result, args.output, view=args.view, exaggeration=args.bending)
+    print_result(
+        args, result, f"scene written to {path}: open it in any browser (no Python, no network needed)", scene=path
+    )
     return outcome_status("export", args, result)
 
 

@@ -4,17 +4,13 @@ from __future__ import annotations
 
 import argparse
 
-from ..core.result import format_summary
-from ..design import fly
 from ._common import (
-    Heartbeat,
     add_maneuver_arguments,
     add_output,
-    flying,
+    fly_with_progress,
     maneuver_from_args,
     outcome_status,
-    print_json,
-    summary_dict,
+    print_result,
 )
 
 
@@ -22,15 +18,15 @@ def cmd_record(args: argparse.Namespace) -> None:
     from ..recording import check_target, write_recording  # rerun loads on first use
 
     check_target(args.output, force=args.force)  # before the simulation, not after it (main() checks it too)
-    maneuver = maneuver_from_args(args)
-    with Heartbeat("record", flying(maneuver)):
-        result = fly(maneuver)
+    result = fly_with_progress("record", maneuver_from_args(args))
     path = write_recording(result, args.output, force=args.force)
-    if args.json:
-        print_json({**summary_dict(result), "recording": str(path)})
-    else:
-        print(format_summary(result))
-        print(f"  recording written to {path} ({path.stat().st_size / 1e6:.1f} MB); replay it with: rerun {path}")
+    size_mb = path.stat().st_size / 1e6
+    print_result(
+        args,
+        result,
+        f"recording written to {path} ({size_mb:.1f} MB); replay it with: rerun {path}",
+        recording=str(path),
+    )
     return outcome_status("record", args, result)
 
 

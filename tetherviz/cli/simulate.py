@@ -6,13 +6,13 @@ import sys
 
 from ..core.presets import to_toml
 from ..core.result import format_summary
-from ..design import fly, size_tether, trim_alpha0
+from ..design import size_tether, trim_alpha0
 from ._common import (
     STDOUT,
     Heartbeat,
     add_maneuver_arguments,
     add_output,
-    flying,
+    fly_with_progress,
     maneuver_from_args,
     outcome_status,
     print_json,
@@ -22,9 +22,7 @@ from ._common import (
 
 
 def cmd_simulate(args):
-    maneuver = maneuver_from_args(args)
-    with Heartbeat("simulate", flying(maneuver), every_s=5.0) as heartbeat:
-        result = fly(maneuver, on_progress=lambda fraction: setattr(heartbeat, "fraction", fraction))
+    result = fly_with_progress("simulate", maneuver_from_args(args))
     if args.csv:
         where = write_output(args.csv, result.to_csv())
     if args.json:
