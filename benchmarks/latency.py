@@ -18,6 +18,8 @@ updated in the same message batch as the scene, so its appearance marks the scen
   how much).
 - The page is polled every 50 ms, never per animation frame, so that the measuring does not
   add frames of its own.
+- Every change is flown: the explorer's cache of results (which would serve the value the
+  trials come back to) is bypassed, so "complete" is a whole maneuver computed, streamed and shown.
 - Two paces: "isolated" changes (the next one 0.6 s after the last was shown, a person
   nudging a slider) and "back-to-back" (the next one as soon as the last was shown). viser
   keeps rendering for 250 ms after every scene update; in software WebGL those frames are
@@ -78,7 +80,7 @@ def free_port() -> int:
 class ServerClock:
     """Server-side timestamps of the latest change, its first painted frame and its result."""
 
-    def __init__(self, app):
+    def __init__(self, app):  # the session of the measured tab
         self.marks = {}
         for name, key in (("change", "change"), ("_paint", "first"), ("_show_result", "complete")):
             setattr(app, name, self._wrap(getattr(app, name), key))
@@ -98,29 +100,47 @@ class ServerClock:
         return 1e3 * (self.marks[key] - self.marks["change"]) if key in self.marks else float("nan")
 
 
+def browser_session(app, timeout_s: float = 60.0):
+    """The session of the (one) browser tab, once it has connected."""
+    deadline = time.monotonic() + timeout_s
+    while not app.all_sessions():
+        if time.monotonic() > deadline:
+            raise RuntimeError("no browser tab connected to the explorer")
+        time.sleep(0.05)
+    return app.all_sessions()[0]
+
+
 def serve(connection, preset: str, port: int) -> None:
-    """The explorer's process: answers the benchmark's few commands over a pipe."""
+    """The explorer's process: answers the benchmark's few commands over a pipe, about the session
+    of the browser tab (the explorer gives every tab its own)."""
     from tetherviz.explorer import Explorer
 
     app = Explorer(preset=preset, port=port)
     app.wait_until_idle(120)
-    clock = ServerClock(app)
+    # The trials go back and forth between two values: without this, every change after the first
+    # two would be served from the explorer's cache of results instead of flown.
+    app.known_result = lambda maneuver: None
     connection.send(app.url)
+    session = clock = None
     while True:
         command, *args = connection.recv()
         if command == "stop":
             app.stop()
             connection.send(None)
             return
+        if session is None:  # the first command after the page has loaded
+            session = browser_session(app)
+            session.wait_until_idle(120)
+            clock = ServerClock(session)
         if command == "model":
-            app.change_model(model=args[0], rods=args[1])
-            app.wait_until_idle(60)
-        elif command == "pause" and app.playing:
-            app.toggle_playing()
+            session.change_model(model=args[0], rods=args[1])
+            session.wait_until_idle(60)
+        elif command == "pause" and session.playing:
+            session.toggle_playing()
         connection.send(
             {
-                "run": app.run_number,
-                "busy": app.worker.busy,
+                "run": session.run_number,
+                "busy": not session.wait_until_idle(0),
                 "server first": clock.since_change_ms("first"),
                 "server complete": clock.since_change_ms("complete"),
             }
@@ -152,6 +172,8 @@ def alpha0_thumb(page):
         page.get_by_text(ALPHA0_FOLDER, exact=True).first.click()
         thumb.wait_for(state="visible", timeout=10_000)
         page.wait_for_timeout(1000)  # the folder animates open: the thumb moves until it has
+    thumb.scroll_into_view_if_needed()  # a click outside the viewport would reach nothing
+    page.wait_for_timeout(300)
     return thumb
 
 

@@ -6,8 +6,9 @@ For the full maneuver (start to exit, whole time history at the preset's output 
 the numba core with a rigid tether and with 3, 20, 50 and 100 rods (the spring free), medians of
 several runs after a warm-up run that loads the compiled kernels, and says where the time goes:
 integration (which samples every accepted step), force recovery of the output frames, and the
-summary; the integrator's accepted and rejected steps and right-hand sides, and the cost of one
-right-hand side (timed alone, in a compiled loop). Every run is checked against a tight-tolerance
+summary; the integrator's accepted and rejected steps and right-hand sides, the cost of one
+right-hand side (timed alone, in a compiled loop), and the mean step against the fastest motion
+(h |lambda|, from the Jacobian at the start), which says whether stability or accuracy sets it. Every run is checked against a tight-tolerance
 run of itself: forces within 1e-5 relative, e_f within 1e-7. In the same run it times the
 independent rigid model of `tetherviz.core.reference` on scipy's solve_ivp (DOP853, numpy
 right-hand side) at the loosest tolerance that is at least as accurate as the fast rigid path.
@@ -108,6 +109,27 @@ def rhs_seconds(m) -> float:
     return best
 
 
+def fastest_mode(m) -> float:
+    """|lambda| of the fastest motion at the start: the largest eigenvalue of the right-hand side's
+    Jacobian (central differences), rad/s. With many rods it is an undamped bending mode."""
+    system = build_system(m)
+    y = initial_state(system)
+    n, rods = system.n_dof, system.n_rods
+    scratch = (np.empty(4 * rods), np.empty((rods, 2)), np.empty((rods, 2)), np.empty(2), np.empty(2))
+
+    def f(state):
+        out = np.empty(len(state))
+        _kernels.derivative(state, system.par, rods, system.spring_free, system.nodes, system.weights, *scratch, out)
+        return out
+
+    jacobian = np.empty((2 * n, 2 * n))
+    for j in range(2 * n):
+        step = np.zeros(2 * n)
+        step[j] = 1e-7 * max(abs(y[j]), 1.0)
+        jacobian[:, j] = (f(y + step) - f(y - step)) / (2 * step[j])
+    return float(np.abs(np.linalg.eigvals(jacobian)).max())
+
+
 def force_error(history, reference_history, columns=FORCE_COLUMNS) -> float:
     """Largest force difference over the common output grid, relative to the largest tension."""
     frames = min(len(history.time_s), len(reference_history.time_s)) - 1  # the exit frames differ slightly
@@ -144,7 +166,7 @@ def main():
     )
     header = (
         f"{'model':>8} {'ms':>8} {'target':>7} {'accepted':>8} {'rejected':>8} {'rhs':>7} {'us/rhs':>7} "
-        f"{'rhs':>5} {'integr':>6} {'recov':>6} {'summ':>5} {'force err':>9} {'e_f err':>8}  ok"
+        f"{'rhs':>5} {'integr':>6} {'recov':>6} {'summ':>5} {'h|lam|':>6} {'force err':>9} {'e_f err':>8}  ok"
     )
     print(header)
     all_ok = True
@@ -158,6 +180,7 @@ def main():
         e_err = abs(run.summary.e_final - tight.summary.e_final)
         counts = run.extras["integrator"]
         per_rhs = rhs_seconds(m)
+        mean_step = run.summary.duration_s / counts["accepted"]
         target = TARGET_MS.get(rods, math.inf)
         ok = seconds * 1e3 <= target and f_err <= 1e-5 and e_err <= 1e-7
         all_ok &= ok
@@ -167,12 +190,17 @@ def main():
         print(
             f"{label:>8} {seconds * 1e3:8.1f} {target:7.0f} {counts['accepted']:8d} {counts['rejected']:8d} "
             f"{counts['rhs']:7d} {per_rhs * 1e6:7.2f} {counts['rhs'] * per_rhs / seconds:5.0%} {shares} "
-            f"{f_err:9.1e} {e_err:8.1e}  {'yes' if ok else 'NO'}",
+            f"{mean_step * fastest_mode(m):6.2f} {f_err:9.1e} {e_err:8.1e}  {'yes' if ok else 'NO'}",
             flush=True,
         )
         if rods == 1:
             rigid = (f_err, seconds, tight)
-    print("(us/rhs: one right-hand side alone; the rhs share is rhs x us/rhs over the total)")
+    print(
+        "(us/rhs: one right-hand side alone; the rhs share is rhs x us/rhs over the total; h|lam|: the mean\n"
+        " accepted step times the fastest motion's |lambda| at the start, an undamped bending mode with many rods;\n"
+        " DOP853 is stable on the imaginary axis up to about 6, Dormand-Prince 5(4) only up to about 1: well\n"
+        " below 6 the step is set by following that mode to the tolerance, not by stability)"
+    )
     flexible = sorted(r for r in medians if r > 1)
     for low, high in zip(flexible, flexible[1:], strict=False):
         exponent = math.log(medians[high] / medians[low]) / math.log(high / low)

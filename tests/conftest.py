@@ -19,6 +19,11 @@ CHROMIUM_ARGS = [
     "--enable-unsafe-swiftshader",
     "--disable-component-update",
     "--no-first-run",
+    # many tabs at once: a tab in the background keeps its timers, so viser's throttled sender (one
+    # pending message for all widgets) does not drop a change
+    "--disable-background-timer-throttling",
+    "--disable-renderer-backgrounding",
+    "--disable-backgrounding-occluded-windows",
 ]
 
 

@@ -20,7 +20,7 @@ LAYERS = {
     "data": 0,
     "design": 1,
     "study": 2,
-    "display": 3,
+    "display": 2,  # what a picture means: shared by the studies' figures and the front ends
     "explorer": 3,
     "recording": 3,
     "notebook": 3,

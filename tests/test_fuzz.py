@@ -18,7 +18,7 @@ from tetherviz.core.params import FIELDS, SPRING_STATES, from_dict
 
 CASES = 400
 SEED = 20261215
-BUDGET = Budget(wall_s=2.0, steps=300_000)
+BUDGET = Budget(wall_s=0.25, steps=300_000, judge_after_s=0.1)  # tight: a few of the heaviest draws are stopped
 SLACK_S = 3.0  # the final recovery and summary come after the last budget check
 PUBLISHED = ("mars-matched", "mars-unmatched", "jupiter-matched", "jupiter-unmatched")
 CHOICES = {

@@ -25,7 +25,7 @@ def test_peaks_do_not_depend_on_the_output_step(preset, model):
 def test_integrator_counts_its_work():
     result = simulate(load_preset("mars-matched"))
     counts = result.extras["integrator"]
-    assert counts["accepted"] > 100
+    assert counts["accepted"] > 10  # DOP853 steps follow the accuracy demand, not the 1 s output grid
     assert counts["rhs"] >= 6 * (counts["accepted"] + counts["rejected"])
 
 
@@ -38,16 +38,17 @@ def test_dense_output_between_steps_matches_a_tight_integration():
     y0 = initial_state(system)
     h = 20.0
     n = len(y0)
-    k, ytmp, ynew, err = np.empty((7, n)), np.empty(n), np.empty(n), np.empty(n)
+    k, ytmp, ynew = np.empty((kernels.N_STAGES_EXTENDED, n)), np.empty(n), np.empty(n)
+    coefficients = np.empty((kernels.INTERPOLATOR_POWER, n))
     scratch = (np.empty((system.n_dof, system.n_dof)), np.empty((1, 2)), np.empty((1, 2)), np.empty(2), np.empty(2))
-    work, force, moment, ol, pl = scratch
-    args = (system.par, system.n_rods, system.spring_free, system.nodes, system.weights)
-    kernels.derivative(y0, *args, work, force, moment, ol, pl, k[0])
-    kernels._dp_step(y0, h, k, ytmp, *args, work, force, moment, ol, pl, ynew, err)
+    args = (system.par, system.n_rods, system.spring_free, system.nodes, system.weights, *scratch)
+    kernels.derivative(y0, *args, k[0])
+    kernels._dop853_step(y0, h, k, ytmp, *args, ynew)
+    kernels.prepare_dense_output(y0, h, k, ynew, ytmp, *args, coefficients)
     dense = np.empty(n)
-    kernels.dense_output(y0, h, k, 1.0, dense)
+    kernels.dense_output(y0, coefficients, 1.0, dense)
     np.testing.assert_allclose(dense, ynew, rtol=1e-12, atol=1e-9)
-    kernels.dense_output(y0, h, k, 0.5, dense)
+    kernels.dense_output(y0, coefficients, 0.5, dense)
     truth = system.integrate(y0, np.array([0.0, h / 2]), 1e-12)[-1]
     position_error = np.abs(dense[:2] - truth[:2]).max()
     assert position_error < 1e-3 * system.maneuver.tether_length_m * 1e-3, position_error

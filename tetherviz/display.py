@@ -12,10 +12,21 @@ from dataclasses import dataclass
 
 import numpy as np
 
-# Colours (RGB, 0-255); each means one thing wherever it appears. End masses, arrows and plot
-# series come from the Okabe-Ito palette, which stays distinguishable under every common colour-vision deficiency.
-ORBITER_COLOUR = (86, 180, 233)  # sky blue
-PROBE_COLOUR = (230, 159, 0)  # orange
+# Colours (RGB, 0-255); each means one thing wherever it appears. End masses, arrows, plot series and
+# study outcomes come from the Okabe-Ito palette, which stays distinguishable under every common
+# colour-vision deficiency.
+OKABE_ITO = {
+    "orange": (230, 159, 0),
+    "sky blue": (86, 180, 233),
+    "bluish green": (0, 158, 115),
+    "yellow": (240, 228, 66),
+    "blue": (0, 114, 178),
+    "vermillion": (213, 94, 0),
+    "reddish purple": (204, 121, 167),
+    "black": (0, 0, 0),
+}
+ORBITER_COLOUR = OKABE_ITO["sky blue"]
+PROBE_COLOUR = OKABE_ITO["orange"]
 CENTRE_OF_MASS_COLOUR = (200, 200, 200)
 PLANET_COLOUR = (150, 105, 80)
 TRAJECTORY_AHEAD = (110, 150, 110)  # the centre of mass's path still to fly
@@ -23,22 +34,16 @@ TRAJECTORY_DONE = (200, 230, 180)  # and the part already flown
 JOINT_COLOUR = (230, 230, 230)  # hinges between rods
 SPRING_COLOUR = (200, 200, 200)  # the attachment spring at the orbiter
 CHORD_COLOUR = (255, 255, 255)
-BREAKING_LOAD_COLOUR = (213, 94, 0)  # vermillion, always drawn dashed
+BREAKING_LOAD_COLOUR = OKABE_ITO["vermillion"]  # always drawn dashed
 LOCAL_VERTICAL_COLOUR = (160, 160, 160)
-ARROW_COLOURS = {"tension": (240, 240, 240), "normal": (0, 158, 115), "drag": (204, 121, 167)}
+ARROW_COLOURS = {"tension": (240, 240, 240), "normal": OKABE_ITO["bluish green"], "drag": OKABE_ITO["reddish purple"]}
 ARROW_MEANING = {
     "tension": "tension: the tether pulling on the end mass",
     "normal": "normal: the sideways push of the tether on the end mass",
     "drag": "drag: the air pushing back on the probe",
 }
 SERIES_PALETTE = (  # rods and hinges, where more lines than the two end masses are plotted
-    (230, 159, 0),
-    (86, 180, 233),
-    (0, 158, 115),
-    (240, 228, 66),
-    (0, 114, 178),
-    (213, 94, 0),
-    (204, 121, 167),
+    *(OKABE_ITO[name] for name in OKABE_ITO if name != "black"),  # black would not show on the dark scene
     (180, 180, 180),
     (255, 170, 187),
     (170, 170, 0),
@@ -256,3 +261,14 @@ def plotted_values(history, group: PlotGroup, series: Series) -> np.ndarray:
     if series.angle and len(values):
         values = np.rad2deg(np.unwrap(np.deg2rad(values), axis=0))
     return values * group.unit_scale
+
+
+# A pinned reference maneuver is drawn in its own colours made pale (mixed toward white) and thin:
+# in the explorer's scene (its tether and end masses) and in its plots (its curves).
+BACKGROUND_COLOUR = (20, 20, 20)
+REFERENCE_WHITENESS = 0.5
+
+
+def pale(rgb, whiteness: float = REFERENCE_WHITENESS) -> np.ndarray:
+    """`rgb` (any shape ending in 3) mixed toward white: light on the dark background whatever its hue."""
+    return np.round((1.0 - whiteness) * np.asarray(rgb, float) + whiteness * 255.0)

@@ -16,6 +16,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 TESTS = [
     "tests/explorer/test_screenshots.py",
+    "tests/explorer/test_compare.py::test_screenshot_of_a_comparison",
     "tests/explorer/test_offline.py",
     "tests/explorer/test_study_panel.py::test_study_tab_in_the_browser_shows_the_odds",
     "tests/recording/test_web_viewer.py",

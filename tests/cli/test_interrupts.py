@@ -19,7 +19,17 @@ def test_optimize_keeps_its_best_point_marked_partial(interrupt, tmp_path):
 def test_simulate_stops_and_writes_nothing(interrupt, tmp_path):
     target = tmp_path / "h.csv"
     code, out, err, took = interrupt(
-        "flying", "simulate", "mars-matched", "--rods", "100", "--set", "tolerance=1e-12", "--csv", target
+        "flying",
+        "simulate",
+        "mars-matched",
+        "--rods",
+        "100",
+        "--set",
+        "tolerance=1e-13",
+        "--set",
+        "start_before_periapsis_s=1000",  # a run of several seconds: long enough to interrupt
+        "--csv",
+        target,
     )
     assert code == 130, err
     assert err.strip().splitlines()[-1] == "tetherviz simulate: interrupted: stopped; nothing written"

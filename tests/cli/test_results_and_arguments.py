@@ -30,6 +30,7 @@ def test_check_exits_3_when_not_captured_and_json_says_why(cli):
         (["serve", "--replay", "h.csv"], "h.csv cannot be read as a rerun recording"),
         (["simulate", "mars-matched", "--rods", "0"], "rods: 0 is outside the allowed range [1, 100]"),
         (["simulate", "Mars-Matchd"], "(did you mean 'mars-matched'?)"),
+        (["serve", "--budget", "0"], "--budget: 0 s is outside the allowed range [0.1, 3600] s"),
     ],
 )
 def test_bad_arguments_are_one_line_before_any_work(cli, tmp_path, args, line):
@@ -47,6 +48,21 @@ def test_an_explicit_busy_port_is_an_error(cli):
         port = busy.getsockname()[1]
         done = cli("serve", "--port", port)
     assert done.returncode == 2 and f"--port: port {port} is in use" in done.stderr
+
+
+@pytest.mark.parametrize("host", ["0.0.0.0", "192.168.1.20", "::", "teacher-laptop.local"])
+def test_listening_beyond_this_machine_warns_that_anyone_there_can_use_it(host):
+    from tetherviz.cli.serve import exposure_warning
+
+    warning = exposure_warning(host, 8080)
+    assert warning.startswith("warning:") and host in warning and "anyone" in warning and "8080" in warning
+
+
+@pytest.mark.parametrize("host", ["127.0.0.1", "localhost", "::1", "127.0.0.2"])
+def test_loopback_needs_no_warning(host):
+    from tetherviz.cli.serve import exposure_warning
+
+    assert exposure_warning(host, 8080) is None
 
 
 def test_a_busy_default_port_moves_to_the_next(monkeypatch, capsys):

@@ -10,10 +10,11 @@ from explorer_page import free_port
 def explorer():
     from tetherviz.explorer import Explorer
 
-    app = Explorer(preset="mars-matched", port=free_port())
+    server = Explorer(preset="mars-matched", port=free_port(), shared=True)  # one session, driven from here
+    app = server.session
     assert app.wait_until_idle(120), "the first maneuver did not finish"
     yield app
-    app.stop()
+    server.stop()
 
 
 @pytest.fixture

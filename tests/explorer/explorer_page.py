@@ -94,9 +94,9 @@ def fill(page, label: str, value: str, submit: bool = True):
 
 
 def settle(page, app, done, timeout_s: float = 20.0):
-    """Wait until `done(app)` holds and the worker is idle, then until the page shows that run."""
+    """Wait until `done(app)` holds and the session's runs are done, then until the page shows that run."""
     deadline = time.monotonic() + timeout_s
-    while not (done(app) and not app.worker.busy):
+    while not (done(app) and not app.lane.busy):
         assert time.monotonic() < deadline, "the explorer did not settle"
         page.wait_for_timeout(50)
     wait_for_run(page, app.run_number)

@@ -89,10 +89,10 @@ def test_a_long_run_streams_into_the_page(fresh, page):
     open_explorer(page, fresh)
     open_advanced(page)
     page.evaluate(STATUS_LOG_JS)
-    fill(page, "Set field", "rods=50", submit=False)
-    settle(page, fresh, lambda app: app.controls.override.value == "rods=50")
+    fill(page, "Set field", "rods=80", submit=False)
+    settle(page, fresh, lambda app: app.controls.override.value == "rods=80")
     page.get_by_role("button", name="Apply").click()
-    settle(page, fresh, lambda app: app.result.summary.rods == 50)
+    settle(page, fresh, lambda app: app.result.summary.rods == 80)
     statuses = page.evaluate("() => window.__statuses")
     run = f"Run {fresh.run_number}: "
     streamed = [i for i, s in enumerate(statuses) if s.startswith(run + "streaming")]

@@ -7,7 +7,6 @@ import pytest
 
 from tetherviz import get_body, load_preset, simulate
 from tetherviz.display import COMPRESSION_COLOUR, ORBITER_COLOUR, OVERLOAD_COLOUR, PROBE_COLOUR, tension_widths
-from tetherviz.explorer._plots import with_cursor
 from tetherviz.explorer._scene import (
     ARC_MAX_SAMPLES,
     ORBIT_UNITS,
@@ -61,14 +60,6 @@ def test_tether_polyline_follows_joints_and_tension_profile():
     assert tension.min() >= h.tension_profile_N[100].min() - 1e-9
     colours = tension_colours(np.array([-1.0, 0.0, 1.0, 2.0]), 1.0)
     assert colours.dtype == np.uint8 and tuple(colours[3]) == OVERLOAD_COLOUR
-
-
-def test_plot_cursor_is_a_vertical_line_without_gaps():
-    t = np.arange(5.0)
-    x, y, cursor = with_cursor(t, [t**2], 2)
-    assert np.all(np.diff(x) >= 0) and np.all(np.isfinite(cursor))
-    assert list(x[2:5]) == [2.0, 2.0, 2.0] and list(cursor[2:5]) == [0.0, 1.0, 0.0]
-    assert list(y[2:5]) == [4.0, 4.0, 4.0]
 
 
 def test_arcs_get_few_chords_when_nearly_straight_and_stay_on_the_circle():

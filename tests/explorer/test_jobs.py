@@ -13,12 +13,12 @@ def idle_explorer(preset: str):
     """An explorer on its own port, its first maneuver done; stopped afterwards."""
     from tetherviz.explorer import Explorer
 
-    app = Explorer(preset=preset, port=free_port())
+    server = Explorer(preset=preset, port=free_port(), shared=True)
     try:
-        assert app.wait_until_idle(120)
-        yield app
+        assert server.wait_until_idle(120)
+        yield server.session
     finally:
-        app.stop()
+        server.stop()
 
 
 def _wait_for(condition, timeout_s: float) -> bool:
@@ -33,10 +33,15 @@ def _wait_for(condition, timeout_s: float) -> bool:
 def test_cancelled_optimisation_keeps_its_best_point():
     with idle_explorer("jupiter-matched") as app:
         start = app.maneuver
+        show_best = app._show_best_so_far
+
+        def cancel_once_a_best_is_shown(job, result, status):  # from inside the search: it cannot have ended
+            show_best(job, result, status)
+            app.cancel()
+
+        app._show_best_so_far = cancel_once_a_best_is_shown
         app.optimise()
-        assert _wait_for(lambda: "lightest" in app.status.content and "none feasible" not in app.status.content, 120)
-        app.cancel()
-        assert app.wait_until_idle(60)
+        assert app.wait_until_idle(120)
         assert "Optimise cancelled" in app.status.content and "Optimise cancelled" in app.controls.feedback.content
         assert "Minimum-mass maneuver found" not in app.controls.description.content
         assert "Modified" in app.controls.description.content
@@ -73,7 +78,7 @@ def test_long_runs_stream_in_and_short_ones_appear_whole():
         assert app.wait_until_idle(60)
         assert painted == [(app.result.history.frames, True)]
         painted.clear()
-        app.change(rods=40, spring="unstretched")  # about half a second
+        app.change(rods=80, spring="unstretched")  # about half a second
         assert app.wait_until_idle(120)
         partial = [frames for frames, complete in painted if not complete]
         assert partial and partial == sorted(partial) and partial[-1] < app.result.history.frames

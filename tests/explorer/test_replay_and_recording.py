@@ -16,10 +16,11 @@ def test_replay_shows_the_recorded_maneuver_without_simulating(tmp_path, page):
 
     result = simulate(load_preset("mars-unmatched"))
     path = write_recording(result, tmp_path / "flyby.rrd")
-    app = Explorer(port=free_port(), replay=path)
+    server = Explorer(port=free_port(), replay=path, shared=True)
+    app = server.session
     try:
         assert app.wait_until_idle(30)
-        assert app.run_number == 1 and not app.worker.busy  # nothing was re-simulated
+        assert app.run_number == 1 and not app.lane.busy  # nothing was re-simulated
         open_explorer(page, app)
         page.wait_for_selector("text=/Replaying/")
         text = readouts_text(page)
@@ -31,4 +32,4 @@ def test_replay_shows_the_recorded_maneuver_without_simulating(tmp_path, page):
             page.get_by_role("button", name="Save recording (.rrd)").click()
         assert download.value.suggested_filename.endswith(".rrd")
     finally:
-        app.stop()
+        server.stop()

@@ -15,9 +15,9 @@ pytestmark = pytest.mark.distributed  # the panel's studies run on an embedded D
 def app():
     from tetherviz.explorer import Explorer
 
-    explorer = Explorer(preset="mars-unmatched", port=free_port())
+    explorer = Explorer(preset="mars-unmatched", port=free_port(), shared=True)
     assert explorer.wait_until_idle(120)
-    yield explorer
+    yield explorer.session
     explorer.stop()
 
 

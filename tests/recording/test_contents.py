@@ -10,7 +10,7 @@ import pytest
 from rerun.chunk import RrdReader
 from rrd_contents import read_rrd, static, temporal
 
-from tetherviz import __version__
+from tetherviz import __version__, display
 from tetherviz.core.params import from_dict
 
 FLOAT32_EPS = float(np.finfo(np.float32).eps)
@@ -35,6 +35,8 @@ TEMPORAL_ENTITIES = {
     "/plots/normal/hinges": "Scalars:scalars",
     "/plots/angles/rods": "Scalars:scalars",
     "/plots/angles/tether": "Scalars:scalars",
+    "/history/rod_angles_deg": "Scalars:scalars",
+    "/history/tether_angle_deg": "Scalars:scalars",
     "/plots/altitude/orbiter": "Scalars:scalars",
     "/plots/altitude/probe": "Scalars:scalars",
     "/plots/density/probe": "Scalars:scalars",
@@ -99,8 +101,8 @@ def test_every_time_series_has_every_frame_on_the_simulation_timeline(entities, 
         ("/plots/normal/probe", "normal_at_probe_N"),
         ("/plots/tension/hinges", "hinge_tension_N"),
         ("/plots/normal/hinges", "hinge_normal_N"),
-        ("/plots/angles/rods", "rod_angles_deg"),
-        ("/plots/angles/tether", "tether_angle_deg"),
+        ("/history/rod_angles_deg", "rod_angles_deg"),
+        ("/history/tether_angle_deg", "tether_angle_deg"),
         ("/plots/altitude/orbiter", "altitude_orbiter_m"),
         ("/plots/altitude/probe", "altitude_probe_m"),
         ("/plots/density/probe", "density_at_probe_kg_m3"),
@@ -112,6 +114,22 @@ def test_time_series_equal_the_result(entities, flexible_result, entity, field):
     _, values = temporal(entities[entity], "Scalars:scalars")
     expected = getattr(flexible_result.history, field).reshape(flexible_result.history.frames, -1)
     np.testing.assert_allclose(np.array(values), expected, rtol=FLOAT32_EPS)
+
+
+@pytest.mark.parametrize(
+    "entity, field", [("/plots/angles/rods", "rod_angles_deg"), ("/plots/angles/tether", "tether_angle_deg")]
+)
+def test_angles_are_plotted_unwrapped_as_in_the_explorer(entities, flexible_result, entity, field):
+    """This maneuver turns the tether past -180 deg: plotted, the angle runs on instead of jumping by 360."""
+    history = flexible_result.history
+    assert np.max(np.abs(np.diff(getattr(history, field), axis=0))) > 180.0  # the raw angle does wrap
+    _, values = temporal(entities[entity], "Scalars:scalars")
+    plotted = np.array(values)
+    assert np.max(np.abs(np.diff(plotted, axis=0))) < 90.0
+    group = next(g for g in display.PLOTS if g.key == "angles")
+    series = next(s for s in group.series if s.field == field)
+    expected = display.plotted_values(history, group, series).reshape(history.frames, -1)
+    np.testing.assert_allclose(plotted, expected, rtol=FLOAT32_EPS)
 
 
 def test_tether_polyline_runs_through_every_joint(entities, flexible_result):

@@ -22,13 +22,14 @@ from tetherviz.explorer._scene import vertex_colours
 def shown(flexible_recording):
     from tetherviz.explorer import Explorer
 
-    app = Explorer(replay=str(flexible_recording), port=free_port())
+    server = Explorer(replay=str(flexible_recording), port=free_port(), shared=True)
     try:
+        app = server.session
         assert app.wait_until_idle(60)
         app.seek(app.result.summary.time_of_closest_approach_s)  # every arrow drawn (drag is zero far out)
         yield app
     finally:
-        app.stop()
+        server.stop()
 
 
 @pytest.fixture(scope="module")

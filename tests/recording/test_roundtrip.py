@@ -8,6 +8,7 @@ import numpy as np
 
 from tetherviz import History
 from tetherviz.recording import load_recording, recording_bytes, write_recording
+from tetherviz.recording._schema import history_entity
 
 
 def assert_same_result(back, result):
@@ -52,3 +53,10 @@ def test_output_times_that_are_not_whole_nanoseconds_survive(tmp_path):
     result = simulate(load_preset("mars-matched").replace(output_step_s=0.37, start_before_periapsis_s=20.0))
     back = load_recording(write_recording(result, tmp_path / "odd-step.rrd"))
     np.testing.assert_array_equal(back.history.time_s, result.history.time_s)
+
+
+def test_format_1_recordings_are_read_where_they_kept_the_angles():
+    """Format 1 stored the angles as simulated under plots/; format 2 plots them unwrapped there."""
+    assert history_entity("rod_angles_deg", format_version=1) == "plots/angles/rods"
+    assert history_entity("rod_angles_deg") == "history/rod_angles_deg"
+    assert history_entity("tension_at_probe_N") == history_entity("tension_at_probe_N", format_version=1)

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import errno
+import ipaddress
 import socket
 from pathlib import Path
 
 from ..core.errors import ParameterError
 from ..core.presets import load_preset
-from ..explorer import DEFAULT_PRESET
+from ..explorer import DEFAULT_PRESET, RUN_BUDGET_S
 from ._common import CommandError, say
 
 DEFAULT_PORT = 8080
@@ -42,6 +43,20 @@ def choose_port(host: str, port: int | None) -> int:
     raise CommandError(f"ports {DEFAULT_PORT} to {DEFAULT_PORT + PORTS_TRIED - 1} are all in use; give one with --port")
 
 
+def exposure_warning(host: str, port: int) -> str | None:
+    """What to say when the explorer listens beyond this machine (None for loopback)."""
+    try:
+        loopback = host == "localhost" or ipaddress.ip_address(host).is_loopback
+    except ValueError:  # a host name: it may resolve to any interface
+        loopback = False
+    if loopback:
+        return None
+    return (
+        f"warning: listening on {host}, so anyone who can reach this machine on port {port} can use the "
+        "explorer (and its CPU); no password protects it. Use it on a class network, not the open internet."
+    )
+
+
 def check_replay(path: str) -> None:
     """A recording that cannot be replayed fails here, as one line, before the server starts."""
     if not Path(path).is_file():
@@ -62,8 +77,20 @@ def cmd_serve(args) -> None:
         check_replay(args.replay)
     else:
         load_preset(args.preset or DEFAULT_PRESET)  # a bad name fails here, as one line, before the server starts
+    if not 0.1 <= args.budget <= 3600:
+        raise ParameterError("--budget", f"{args.budget:g} s is outside the allowed range [0.1, 3600] s")
     port = choose_port(args.host, args.port)
-    serve(preset=args.preset or DEFAULT_PRESET, host=args.host, port=port, replay=args.replay)
+    warning = exposure_warning(args.host, port)
+    if warning:
+        say("serve", warning)
+    serve(
+        preset=args.preset or DEFAULT_PRESET,
+        host=args.host,
+        port=port,
+        replay=args.replay,
+        shared=args.shared,
+        run_budget_s=args.budget,
+    )
 
 
 def register(sub) -> None:
@@ -72,4 +99,18 @@ def register(sub) -> None:
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1: this machine only)")
     p.add_argument("--port", type=int, help=f"port (default: {DEFAULT_PORT}, or the next free one when it is in use)")
     p.add_argument("--replay", metavar="FILE.rrd", help="replay a recording instead of simulating")
+    p.add_argument(
+        "--shared",
+        action="store_true",
+        help="one maneuver shown to every tab (a projector, a presenter); prints a read-only address for the "
+        "audience. Default: each tab has its own maneuver",
+    )
+    p.add_argument(
+        "--budget",
+        type=float,
+        default=RUN_BUDGET_S,
+        metavar="SECONDS",
+        help=f"wall time one simulation may take before it is stopped, so no tab holds the machine "
+        f"(default {RUN_BUDGET_S:g})",
+    )
     p.set_defaults(func=cmd_serve)

@@ -20,6 +20,13 @@ import math
 import numpy as np
 from numba import njit
 
+from . import _dop853
+
+# Floating-point licence of every kernel: reassociation, contraction (FMA), reciprocals and no signed
+# zeros, which let the compiler vectorise the sums; never "no NaNs" or "no infinities", so a state
+# that blows up is still seen as NaN and reported (STEP_FAILURE).
+FASTMATH = {"reassoc", "contract", "arcp", "nsz"}
+
 # Layout of the parameter vector `par`.
 MU, RHO_REF, R_REF, SCALE_HEIGHT, M_ORBITER, M_PROBE, M_ROD, L_ROD, LINEAR_DENSITY = range(9)
 DRAG_ORBITER, DRAG_PROBE, DRAG_PER_LENGTH, K_SPRING, C_SPRING, R_PLANET = range(9, 15)
@@ -64,39 +71,25 @@ MAX_SAMPLES_PER_STEP = 64  # room `integrate` keeps free in `samples` before tak
 STAT_ACCEPTED, STAT_REJECTED, STAT_RHS = range(3)
 N_STAT = 3
 
-# Dormand-Prince 5(4) tableau (the stage times are implicit: the equations are autonomous).
-_A = np.array(
-    [
-        [0, 0, 0, 0, 0, 0],
-        [1 / 5, 0, 0, 0, 0, 0],
-        [3 / 40, 9 / 40, 0, 0, 0, 0],
-        [44 / 45, -56 / 15, 32 / 9, 0, 0, 0],
-        [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729, 0, 0],
-        [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656, 0],
-        [35 / 384, 0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84],
-    ]
-)
-_B = np.array([35 / 384, 0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84, 0])
-# Its quartic continuous extension (Shampine): y(t + theta h) = y + h sum_i k_i sum_j _P[i, j] theta^(j + 1).
-_P = np.array(
-    [
-        [1, -8048581381 / 2820520608, 8663915743 / 2820520608, -12715105075 / 11282082432],
-        [0, 0, 0, 0],
-        [0, 131558114200 / 32700410799, -68118460800 / 10900136933, 87487479700 / 32700410799],
-        [0, -1754552775 / 470086768, 14199869525 / 1410260304, -10690763975 / 1880347072],
-        [0, 127303824393 / 49829197408, -318862633887 / 49829197408, 701980252875 / 199316789632],
-        [0, -282668133 / 205662961, 2019193451 / 616988883, -1453857185 / 822651844],
-        [0, 40617522 / 29380423, -110615467 / 29380423, 69997945 / 29380423],
-    ]
-)
-_E = _B - np.array([5179 / 57600, 0, 7571 / 16695, 393 / 640, -92097 / 339200, 187 / 2100, 1 / 40])
+# The integrator is DOP853 (`_dop853`, 8th order, 12 stages): it is stable along the imaginary axis
+# up to h |lambda| of about 6, where Dormand-Prince 5(4) (6 stages) reaches only about 1. The chain's
+# fastest motions are undamped bending modes, lambda imaginary and |lambda| growing with the number
+# of rods (about 0.17 N to 0.25 N rad/s on the Mars cases): with many rods they set the step.
+_A = np.ascontiguousarray(_dop853.A)
+_B = np.ascontiguousarray(_dop853.B)
+_E3 = np.ascontiguousarray(_dop853.E3)
+_E5 = np.ascontiguousarray(_dop853.E5)
+_D = np.ascontiguousarray(_dop853.D)
+N_STAGES = _dop853.N_STAGES  # k[0] = f(y), k[1..11] the stages, k[12] = f(y_new)
+N_STAGES_EXTENDED = _dop853.N_STAGES_EXTENDED  # k[13..15]: the dense output's extra stages
+INTERPOLATOR_POWER = _dop853.INTERPOLATOR_POWER
 
 # Status codes of an integration chunk (PAUSED: its `max_steps` were used, call again; OVERSTRETCHED
 # is the driver's: the spring stretched past the tether's length).
 RUNNING, EXITED, IMPACT, TIME_LIMIT, STEP_FAILURE, PAUSED, OVERSTRETCHED = range(7)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
 def point_load(x, y, vx, vy, mass, drag_factor, par):
     """Gravity plus drag on a point (or, per unit length, on a rod element)."""
     r2 = x * x + y * y
@@ -108,18 +101,30 @@ def point_load(x, y, vx, vy, mass, drag_factor, par):
     return g * x + d * vx, g * y + d * vy
 
 
-@njit(cache=True)
+SHORT_ROD_SCALE_HEIGHTS = 0.1  # rods shorter than this many scale heights take `exp_small` along them
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
+def exp_small(x):
+    """exp(x) for |x| <= SHORT_ROD_SCALE_HEIGHTS by its Taylor series (remainder below 3e-17 relative)."""
+    acc = 1.0
+    for j in range(9, 0, -1):
+        acc = 1.0 + x * acc * (1.0 / j)
+    return acc
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
 def n_dof(n_rods, spring_free):
     return n_rods + 2 + spring_free
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
 def along_rod(bx, by, bvx, bvy, c, s, thd, length):
     """Position and velocity of the point `length` along a rod from (bx, by), (bvx, bvy)."""
     return bx + length * c, by + length * s, bvx - length * thd * s, bvy + length * thd * c
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
 def along_spring(y, n, bx, by, bvx, bvy, c, s, thd):
     """Orbiter position and velocity from the end of rod N: stretch s along rod N."""
     st = y[n - 1]
@@ -128,7 +133,7 @@ def along_spring(y, n, bx, by, bvx, bvy, c, s, thd):
     return px, py, pvx + sd * c, pvy + sd * s
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
 def rod_loads(
     y, par, n_rods, spring_free, nodes, weights, force, moment, orbiter_load, probe_load, cos_t=None, sin_t=None
 ):
@@ -138,6 +143,12 @@ def rod_loads(
     L = par[L_ROD]
     lam = par[LINEAR_DENSITY]
     cdl = par[DRAG_PER_LENGTH]
+    gravity = -par[MU] * lam
+    rho_ref = par[RHO_REF]
+    r_ref = par[R_REF]
+    inv_h = 1.0 / par[SCALE_HEIGHT]
+    # along a short rod the density follows from its value at the first node by a short series
+    short = L * inv_h <= SHORT_ROD_SCALE_HEIGHTS
     bx, by, bvx, bvy = y[0], y[1], y[n], y[n + 1]
     fx, fy = point_load(bx, by, bvx, bvy, par[M_PROBE], par[DRAG_PROBE], par)
     probe_load[0] = fx
@@ -154,10 +165,27 @@ def rod_loads(
             cos_t[i] = c
             sin_t[i] = s
         fxs = fys = mxs = mys = 0.0
+        r_first = rho_first = 0.0
         for k in range(nodes.shape[0]):
             sig = nodes[k] * L
             w = weights[k] * L
-            fx, fy = point_load(bx + sig * c, by + sig * s, bvx - sig * thd * s, bvy + sig * thd * c, lam, cdl, par)
+            # point_load, per unit length, with the density along a short rod by exp_small
+            px = bx + sig * c
+            py = by + sig * s
+            vx = bvx - sig * thd * s
+            vy = bvy + sig * thd * c
+            r2 = px * px + py * py
+            r = math.sqrt(r2)
+            if k == 0 or not short:
+                rho = rho_ref * math.exp(-(r - r_ref) * inv_h)
+                r_first = r
+                rho_first = rho
+            else:
+                rho = rho_first * exp_small(-(r - r_first) * inv_h)
+            g = gravity / (r2 * r)
+            d = -cdl * rho * math.sqrt(vx * vx + vy * vy)
+            fx = g * px + d * vx
+            fy = g * py + d * vy
             fxs += w * fx
             fys += w * fy
             mxs += w * sig * fx
@@ -174,7 +202,7 @@ def rod_loads(
     orbiter_load[1] = fy
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
 def accelerations(y, par, n_rods, spring_free, nodes, weights, work, qdd, force, moment, orbiter_load, probe_load):
     """Generalised accelerations q'' (written over `qdd`) at state y; also leaves the external loads.
 
@@ -237,9 +265,10 @@ def accelerations(y, par, n_rods, spring_free, nodes, weights, work, qdd, force,
             + lever * (-s * bias_x + c * bias_y)
             + lever * lever * rate2 * (-s * inertia_e_x + c * inertia_e_y)
         )
-        gx = coupling_x / rotary_inertia
-        gy = coupling_y / rotary_inertia
-        free_thdd = torque / rotary_inertia  # theta_i'' if the probe end of rod i did not accelerate
+        inverse_inertia = 1.0 / rotary_inertia
+        gx = coupling_x * inverse_inertia
+        gy = coupling_y * inverse_inertia
+        free_thdd = torque * inverse_inertia  # theta_i'' if the probe end of rod i did not accelerate
         gain_x[i] = gx
         gain_y[i] = gy
         qdd[2 + i] = free_thdd
@@ -274,7 +303,7 @@ def accelerations(y, par, n_rods, spring_free, nodes, weights, work, qdd, force,
         qdd[n - 1] = (along_load + spring_force) / mo - (c * ax + s * ay) + stretch * thd * thd
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
 def derivative(y, par, n_rods, spring_free, nodes, weights, work, force, moment, orbiter_load, probe_load, dydt):
     n = n_dof(n_rods, spring_free)
     for i in range(n):
@@ -282,9 +311,10 @@ def derivative(y, par, n_rods, spring_free, nodes, weights, work, force, moment,
     accelerations(y, par, n_rods, spring_free, nodes, weights, work, dydt[n:], force, moment, orbiter_load, probe_load)
 
 
-@njit(cache=True)
-def centre_of_mass(y, par, n_rods, spring_free):
-    """Centre-of-mass position and velocity of the whole system."""
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
+def centre_of_mass(y, par, n_rods, spring_free, cos_t=None, sin_t=None):
+    """Centre-of-mass position and velocity of the whole system (every rod's cos and sin from
+    cos_t, sin_t if given)."""
     n = n_dof(n_rods, spring_free)
     L = par[L_ROD]
     mr = par[M_ROD]
@@ -297,10 +327,13 @@ def centre_of_mass(y, par, n_rods, spring_free):
     s = 0.0
     thd = 0.0
     for i in range(n_rods):
-        th = y[2 + i]
         thd = y[n + 2 + i]
-        c = math.cos(th)
-        s = math.sin(th)
+        if cos_t is not None:
+            c = cos_t[i]
+            s = sin_t[i]
+        else:
+            c = math.cos(y[2 + i])
+            s = math.sin(y[2 + i])
         sx += mr * (bx + 0.5 * L * c)
         sy += mr * (by + 0.5 * L * s)
         svx += mr * (bvx - 0.5 * L * thd * s)
@@ -316,9 +349,10 @@ def centre_of_mass(y, par, n_rods, spring_free):
     return sx / m_total, sy / m_total, svx / m_total, svy / m_total
 
 
-@njit(cache=True)
-def lowest_radius(y, par, n_rods, spring_free):
-    """Smallest distance from the planet centre of the probe, every joint and the orbiter."""
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
+def lowest_radius(y, par, n_rods, spring_free, cos_t, sin_t):
+    """Smallest distance from the planet centre of the probe, every joint and the orbiter (every
+    rod's cos and sin in cos_t, sin_t)."""
     n = n_dof(n_rods, spring_free)
     L = par[L_ROD]
     bx, by = y[0], y[1]
@@ -326,8 +360,8 @@ def lowest_radius(y, par, n_rods, spring_free):
     c = 1.0
     s = 0.0
     for i in range(n_rods):
-        c = math.cos(y[2 + i])
-        s = math.sin(y[2 + i])
+        c = cos_t[i]
+        s = sin_t[i]
         bx += L * c
         by += L * s
         low = min(low, math.hypot(bx, by))
@@ -336,26 +370,85 @@ def lowest_radius(y, par, n_rods, spring_free):
     return low
 
 
-@njit(cache=True)
-def _dp_step(y, h, k, ytmp, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, ynew, err):
-    """One Dormand-Prince step from y (k[0] holds f(y)); fills ynew, err and k[6] = f(ynew)."""
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
+def _combine(y, h, k, row, stages, out):
+    """out = y + h sum_j _A[row, j] k[j] over the first `stages` rows of k."""
+    out[:] = y
+    for j in range(stages):
+        a = h * _A[row, j]
+        if a != 0.0:
+            for i in range(y.shape[0]):
+                out[i] += a * k[j, i]
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
+def _dop853_step(y, h, k, ytmp, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, ynew):
+    """One DOP853 step from y (k[0] holds f(y)): fills k[1..11], ynew and k[12] = f(ynew). The
+    last right-hand side is the one at ynew: `work` (rod cos, sin), force, moment, ol, pl are its."""
+    for stage in range(1, N_STAGES):
+        _combine(y, h, k, stage, stage, ytmp)
+        derivative(ytmp, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, k[stage])
+    _combine(y, h, k, N_STAGES, N_STAGES, ynew)
+    derivative(ynew, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, k[N_STAGES])
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
+def _error_norm(y, ynew, h, k, tol, scale):
+    """DOP853's error measure of the step (its 5th-order estimate, damped by the 3rd-order one where
+    that is the larger), each component relative to tol * max(|y|, |ynew|, scale); accept if <= 1."""
     m = y.shape[0]
-    for stage in range(1, 7):
-        for i in range(m):
-            acc = y[i]
-            for j in range(stage):
-                acc += h * _A[stage, j] * k[j, i]
-            ytmp[i] = acc
+    e5 = 0.0
+    e3 = 0.0
+    for i in range(m):
+        sc = tol * max(abs(y[i]), abs(ynew[i]), scale[i])
+        a5 = 0.0
+        a3 = 0.0
+        for j in range(N_STAGES + 1):
+            a5 += _E5[j] * k[j, i]
+            a3 += _E3[j] * k[j, i]
+        e5 += (a5 / sc) ** 2
+        e3 += (a3 / sc) ** 2
+    if e5 == 0.0 and e3 == 0.0:
+        return 0.0
+    return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * m)
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
+def prepare_dense_output(
+    y, h, k, ynew, ytmp, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, coefficients
+):
+    """DOP853's 7th-order dense output of the step from y to ynew (k[0..12] its stages): three more
+    right-hand sides into k[13..15], then the INTERPOLATOR_POWER rows of `coefficients`."""
+    m = y.shape[0]
+    for stage in range(N_STAGES + 1, N_STAGES_EXTENDED):
+        _combine(y, h, k, stage, stage, ytmp)
         derivative(ytmp, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, k[stage])
     for i in range(m):
-        ynew[i] = ytmp[i]  # stage 7 is evaluated at the 5th-order solution (FSAL)
-        e = 0.0
-        for j in range(7):
-            e += _E[j] * k[j, i]
-        err[i] = h * e
+        delta = ynew[i] - y[i]
+        coefficients[0, i] = delta
+        coefficients[1, i] = h * k[0, i] - delta
+        coefficients[2, i] = 2.0 * delta - h * (k[N_STAGES, i] + k[0, i])
+    for row in range(INTERPOLATOR_POWER - 3):
+        coefficients[3 + row, :] = 0.0
+        for j in range(N_STAGES_EXTENDED):
+            d = h * _D[row, j]
+            if d != 0.0:
+                for i in range(m):
+                    coefficients[3 + row, i] += d * k[j, i]
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
+def dense_output(y, coefficients, theta, out):
+    """The state a fraction `theta` into the step from y whose dense output is `coefficients`."""
+    for i in range(y.shape[0]):
+        acc = 0.0
+        for j in range(INTERPOLATOR_POWER - 1, -1, -1):
+            acc += coefficients[j, i]
+            acc *= theta if (INTERPOLATOR_POWER - 1 - j) % 2 == 0 else 1.0 - theta
+        out[i] = y[i] + acc
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
 def integrate(
     t,
     y,
@@ -382,11 +475,13 @@ def integrate(
     sample_spacing,
     stats,
 ):
-    """Adaptive Dormand-Prince 5(4) from (t, y) up to t_stop, landing exactly on every output time.
+    """Adaptive DOP853 from (t, y) until t reaches t_stop, the states at the output times read from
+    every step's dense output (the steps follow the accuracy demand alone, not the output grid;
+    only the last output time is landed on exactly).
 
-    After every accepted step the state is sampled into `samples` (columns SAMPLE_*; the start
-    state too when `n_samples_done` is 0), and inside a step longer than `sample_spacing` at
-    evenly spaced points of its dense output. Stops early when the centre of mass climbs back
+    The state is sampled into `samples` (columns SAMPLE_*) from the dense output every
+    `sample_spacing` seconds after the first sample (the start state, taken when `n_samples_done`
+    is 0), whatever the steps, and at the exit or impact state that ends the run. Stops early when the centre of mass climbs back
     through `exit_radius` (located to 1e-6 s and stored as the last output), on surface impact, on
     step-size collapse, after `max_steps` steps (PAUSED), or when `samples` has less than
     MAX_SAMPLES_PER_STEP rows free. Returns (status, t, h, outputs written, samples written);
@@ -399,10 +494,10 @@ def integrate(
     moment = np.empty((n_rods, 2))
     ol = np.empty(2)
     pl = np.empty(2)
-    k = np.empty((7, m))
+    k = np.empty((N_STAGES_EXTENDED, m))
+    coefficients = np.empty((INTERPOLATOR_POWER, m))
     ytmp = np.empty(m)
     ynew = np.empty(m)
-    err = np.empty(m)
     ysave = np.empty(m)
     # scratch of the per-step recovery: joints, ends, tension profile, hinge forces, q''
     frame = (
@@ -415,27 +510,33 @@ def integrate(
     i_sample = n_samples_done
     capacity = samples.shape[0]
     profile = (sub_nodes, sub_weights, subdivisions)
+    sampling = (par, n_rods, spring_free, nodes, weights, profile, frame)
     if i_sample == 0:
-        sample_state(t, y, par, n_rods, spring_free, nodes, weights, profile, frame, samples[0])
+        sample_state(t, y, *sampling, samples[0])
         i_sample = 1
+    # the samples lie on a grid of times `sample_spacing` apart from the first: the same for any
+    # step sequence, so peaks read from them are smooth functions of the maneuver
+    next_sample = samples[i_sample - 1, SAMPLE_TIME] + sample_spacing
     derivative(y, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, k[0])
     stats[STAT_RHS] += 1
+    # after a right-hand side, `work` holds every rod's cos and sin at its state
+    cos_t = work[0:n_rods]
+    sin_t = work[n_rods : 2 * n_rods]
+    x0, y0, _, _ = centre_of_mass(y, par, n_rods, spring_free, cos_t, sin_t)
+    r0 = math.hypot(x0, y0)
     n_out = out_times.shape[0]
     i_out = n_out_done
+    t_end = out_times[n_out - 1]
     steps = 0
+    scratch = (par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl)
     while i_out < n_out and t < t_stop and capacity - i_sample >= MAX_SAMPLES_PER_STEP:
-        target = min(out_times[i_out], t_stop)
-        h_try = min(h, target - t)
-        landing = h_try >= target - t - 1e-12 * max(1.0, abs(t))
+        h_try = min(h, t_end - t, (MAX_SAMPLES_PER_STEP - 1) * sample_spacing)
+        landing = h_try >= t_end - t - 1e-12 * max(1.0, abs(t))
         if landing:
-            h_try = target - t
-        _dp_step(y, h_try, k, ytmp, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, ynew, err)
-        stats[STAT_RHS] += 6
-        norm = 0.0
-        for i in range(m):
-            sc = tol * max(abs(y[i]), abs(ynew[i]), scale[i])
-            norm += (err[i] / sc) ** 2
-        norm = math.sqrt(norm / m)
+            h_try = t_end - t
+        _dop853_step(y, h_try, k, ytmp, *scratch, ynew)
+        stats[STAT_RHS] += N_STAGES
+        norm = _error_norm(y, ynew, h_try, k, tol, scale)
         if math.isnan(norm):
             return STEP_FAILURE, t, h, i_out, i_sample
         steps += 1
@@ -443,14 +544,13 @@ def integrate(
             return PAUSED, t, h, i_out, i_sample
         if norm > 1.0:
             stats[STAT_REJECTED] += 1
-            h = h_try * max(0.2, 0.9 * norm**-0.2)
+            h = h_try * max(0.2, 0.9 * norm**-0.125)
             if h < 1e-9:
                 return STEP_FAILURE, t, h, i_out, i_sample
             continue
         stats[STAT_ACCEPTED] += 1
-        x0, y0, _, _ = centre_of_mass(y, par, n_rods, spring_free)
-        x1, y1, vx1, vy1 = centre_of_mass(ynew, par, n_rods, spring_free)
-        r0 = math.hypot(x0, y0)
+        # the step's last right-hand side was at ynew: its rod directions, loads and q'' are at hand
+        x1, y1, vx1, vy1 = centre_of_mass(ynew, par, n_rods, spring_free, cos_t, sin_t)
         r1 = math.hypot(x1, y1)
         if t + h_try > t_min_exit and r1 >= exit_radius and r0 < exit_radius and x1 * vx1 + y1 * vy1 > 0:
             # Locate the exit by secant iteration on the step size (Illinois variant).
@@ -460,11 +560,9 @@ def integrate(
             hs = h_try
             for _ in range(60):
                 hs = hb - gb * (hb - ha) / (gb - ga)
-                _dp_step(
-                    ysave, hs, k, ytmp, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, ynew, err
-                )
-                stats[STAT_RHS] += 6
-                xs, ys, _, _ = centre_of_mass(ynew, par, n_rods, spring_free)
+                _dop853_step(ysave, hs, k, ytmp, *scratch, ynew)
+                stats[STAT_RHS] += N_STAGES
+                xs, ys, _, _ = centre_of_mass(ynew, par, n_rods, spring_free, cos_t, sin_t)
                 gs = math.hypot(xs, ys) - exit_radius
                 if abs(gs) < 1e-6:
                     break
@@ -473,69 +571,73 @@ def integrate(
                 else:
                     ga *= 0.5
                 hb, gb = hs, gs
+            # the samples and outputs before the exit from the dense output of the step that reaches it
+            if next_sample < t + hs or (i_out < n_out and out_times[i_out] < t + hs):
+                prepare_dense_output(ysave, hs, k, ynew, ytmp, *scratch, coefficients)
+                stats[STAT_RHS] += N_STAGES_EXTENDED - N_STAGES - 1
+                i_out = dense_outputs(t, ysave, hs, coefficients, ynew, out_times, out_states, i_out, False)
+                while next_sample < t + hs:
+                    dense_output(ysave, coefficients, (next_sample - t) / hs, ytmp)
+                    sample_state(next_sample, ytmp, *sampling, samples[i_sample])
+                    i_sample += 1
+                    next_sample += sample_spacing
             y[:] = ynew
             t += hs
             out_times[i_out] = t
             out_states[i_out, :] = y
-            sample_state(t, y, par, n_rods, spring_free, nodes, weights, profile, frame, samples[i_sample])
+            sample_state(t, y, *sampling, samples[i_sample])
             return EXITED, t, h, i_out + 1, i_sample + 1
-        pieces = min(int(math.ceil(h_try / sample_spacing)), MAX_SAMPLES_PER_STEP)
-        for j in range(1, pieces):
-            dense_output(y, h_try, k, j / pieces, ytmp)
-            sample_state(
-                t + h_try * j / pieces,
-                ytmp,
-                par,
-                n_rods,
-                spring_free,
-                nodes,
-                weights,
-                profile,
-                frame,
-                samples[i_sample],
-            )
-            i_sample += 1
-        # the step's last stage was the right-hand side at ynew: its q'' and end loads are known
-        frame[4][:] = k[6, n:]
-        internal_forces(
-            ynew, par, n_rods, spring_free, sub_nodes, sub_weights, subdivisions, frame[4], ol, pl, *frame[:4]
-        )
-        fill_sample(t + h_try, ynew, par, n_rods, spring_free, frame, samples[i_sample])
-        i_sample += 1
+        impact = lowest_radius(ynew, par, n_rods, spring_free, cos_t, sin_t) <= par[R_PLANET]
+        t_new = t_end if landing else t + h_try
+        eps = 1e-12 * max(1.0, abs(t_new))
+        if next_sample <= t_new + eps or (i_out < n_out and out_times[i_out] < t_new - eps):
+            prepare_dense_output(y, h_try, k, ynew, ytmp, *scratch, coefficients)
+            stats[STAT_RHS] += N_STAGES_EXTENDED - N_STAGES - 1
+            while next_sample <= t_new + eps:
+                dense_output(y, coefficients, min((next_sample - t) / h_try, 1.0), ytmp)
+                sample_state(next_sample, ytmp, *sampling, samples[i_sample])
+                i_sample += 1
+                next_sample += sample_spacing
+        i_out = dense_outputs(t, y, h_try, coefficients, ynew, out_times, out_states, i_out, True)
         y[:] = ynew
-        k[0, :] = k[6]
-        t = target if landing else t + h_try
-        h_next = h_try * min(5.0, max(0.2, 0.9 * max(norm, 1e-10) ** -0.2))
+        k[0, :] = k[N_STAGES]
+        r0 = r1
+        t = t_new
+        h_next = h_try * min(5.0, max(0.2, 0.9 * max(norm, 1e-10) ** -0.125))
         h = max(h_next, h) if landing else h_next
-        stored = landing and t >= out_times[i_out] - 1e-12 * max(1.0, abs(t))
-        if stored:
-            out_states[i_out, :] = y
-            i_out += 1
-        if lowest_radius(y, par, n_rods, spring_free) <= par[R_PLANET]:
-            if not stored:
+        if impact:
+            if i_out == 0 or out_times[i_out - 1] < t:
                 out_times[i_out] = t
                 out_states[i_out, :] = y
                 i_out += 1
+            if samples[i_sample - 1, SAMPLE_TIME] < t:
+                sample_state(t, y, *sampling, samples[i_sample])
+                i_sample += 1
             return IMPACT, t, h, i_out, i_sample
     return RUNNING, t, h, i_out, i_sample
 
 
-@njit(cache=True)
-def dense_output(y, h, k, theta, out):
-    """The state a fraction `theta` into the step of size h from y whose stages are k."""
-    for i in range(y.shape[0]):
-        acc = 0.0
-        for stage in range(7):
-            b = 0.0
-            power = theta
-            for j in range(4):
-                b += _P[stage, j] * power
-                power *= theta
-            acc += b * k[stage, i]
-        out[i] = y[i] + h * acc
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
+def dense_outputs(t, y, h, coefficients, y_end, out_times, out_states, i_out, include_end):
+    """Store the states at the output times from i_out on that fall in the step of size h from
+    (t, y) with dense output `coefficients` and end state y_end: up to and including t + h if
+    `include_end`, else only those before it. Returns the next output index."""
+    n_out = out_times.shape[0]
+    t_new = t + h
+    eps = 1e-12 * max(1.0, abs(t_new))
+    while i_out < n_out:
+        at = out_times[i_out]
+        if at >= t_new - eps:
+            if not include_end or at > t_new + eps:
+                break
+            out_states[i_out, :] = y_end
+        else:
+            dense_output(y, coefficients, (at - t) / h, out_states[i_out])
+        i_out += 1
+    return i_out
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
 def sample_state(t, y, par, n_rods, spring_free, nodes, weights, profile, frame, row):
     """Fill one row of SAMPLE_* columns at state y (the forces by `recover_frame`)."""
     sub_nodes, sub_weights, subdivisions = profile
@@ -543,7 +645,7 @@ def sample_state(t, y, par, n_rods, spring_free, nodes, weights, profile, frame,
     fill_sample(t, y, par, n_rods, spring_free, frame, row)
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
 def fill_sample(t, y, par, n_rods, spring_free, frame, row):
     """One row of SAMPLE_* columns from a recovered frame at state y."""
     n = n_dof(n_rods, spring_free)
@@ -579,7 +681,7 @@ def fill_sample(t, y, par, n_rods, spring_free, frame, row):
     row[SAMPLE_ROD_ANGLE_SPREAD] = hi - lo
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
 def recover_frame(
     y,
     par,
@@ -618,8 +720,11 @@ def recover_frame(
         sub_weights,
         subdivisions,
         qdd_out,
+        force,
         ol,
         pl,
+        work[0:n_rods],
+        work[n_rods : 2 * n_rods],
         joints,
         ends,
         tension_profile,
@@ -627,7 +732,7 @@ def recover_frame(
     )
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
 def internal_forces(
     y,
     par,
@@ -637,14 +742,20 @@ def internal_forces(
     sub_weights,
     subdivisions,
     qdd_out,
+    force,
     ol,
     pl,
+    cos_t,
+    sin_t,
     joints,
     ends,
     tension_profile,
     hinge_force,
 ):
-    """`recover_frame` once q'' and the external loads on the end masses (ol, pl) are known."""
+    """`recover_frame` once the right-hand side at y is known: q'', the external force on every
+    rod (`force`, from the equations' own quadrature), on the end masses (ol, pl), and every rod's
+    cos and sin. Every piece of a rod but its last is integrated by the sub-rule; the last takes
+    the rest of the rod's load, so the hinge and end forces balance the equations of motion."""
     n = n_dof(n_rods, spring_free)
     N = n_rods
     L = par[L_ROD]
@@ -672,11 +783,12 @@ def internal_forces(
     thdd = 0.0
     seg = L / subdivisions
     for i in range(N):
-        th = y[2 + i]
         thd = y[n + 2 + i]
         thdd = qdd_out[2 + i]
-        c = math.cos(th)
-        s = math.sin(th)
+        c = cos_t[i]
+        s = sin_t[i]
+        rest_x = force[i, 0]  # the external load on the rod not yet assigned to a piece
+        rest_y = force[i, 1]
         # Point acceleration along the rod: a0 + sigma * (thdd n - thd^2 e).
         ux = -thdd * s - thd * thd * c
         uy = thdd * c - thd * thd * s
@@ -688,23 +800,33 @@ def internal_forces(
             # inertia of the segment minus the external loads on it
             ix = lam * (seg * ax + 0.5 * (s1 * s1 - s0 * s0) * ux)
             iy = lam * (seg * ay + 0.5 * (s1 * s1 - s0 * s0) * uy)
-            for kk in range(sub_nodes.shape[0]):
-                sig = s0 + sub_nodes[kk] * seg
-                w = sub_weights[kk] * seg
-                fx, fy = point_load(
-                    bx + sig * c, by + sig * s, bvx - sig * thd * s, bvy + sig * thd * c, lam, par[DRAG_PER_LENGTH], par
-                )
-                ix -= w * fx
-                iy -= w * fy
+            if kseg == subdivisions - 1:
+                ix -= rest_x
+                iy -= rest_y
+            else:
+                for kk in range(sub_nodes.shape[0]):
+                    sig = s0 + sub_nodes[kk] * seg
+                    w = sub_weights[kk] * seg
+                    fx, fy = point_load(
+                        bx + sig * c,
+                        by + sig * s,
+                        bvx - sig * thd * s,
+                        bvy + sig * thd * c,
+                        lam,
+                        par[DRAG_PER_LENGTH],
+                        par,
+                    )
+                    ix -= w * fx
+                    iy -= w * fy
+                    rest_x -= w * fx
+                    rest_y -= w * fy
             nx += ix
             ny += iy
             station += 1
             if kseg == subdivisions - 1 and i < N - 1:
                 # hinge: project on the bisector of the two rods
-                c2 = math.cos(y[3 + i])
-                s2 = math.sin(y[3 + i])
-                bxn = c + c2
-                byn = s + s2
+                bxn = c + cos_t[i + 1]
+                byn = s + sin_t[i + 1]
                 norm = math.hypot(bxn, byn)
                 tension_profile[station] = (nx * bxn + ny * byn) / norm
                 hinge_force[i, 0] = nx
@@ -737,11 +859,11 @@ def internal_forces(
     ends[END_DRAG_ON_ORBITER, 0] = -par[DRAG_ORBITER] * rho * speed * ovx
     ends[END_DRAG_ON_ORBITER, 1] = -par[DRAG_ORBITER] * rho * speed * ovy
     ends[END_CM_POSITION, 0], ends[END_CM_POSITION, 1], ends[END_CM_VELOCITY, 0], ends[END_CM_VELOCITY, 1] = (
-        centre_of_mass(y, par, N, spring_free)
+        centre_of_mass(y, par, N, spring_free, cos_t, sin_t)
     )
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
 def recover_frames(
     states,
     par,

@@ -10,6 +10,7 @@ rigid model on solve_ivp.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from dataclasses import dataclass
 
@@ -24,10 +25,16 @@ MAX_STEPS = 10_000_000  # accepted and rejected steps of one integrate call
 PROFILE_STATIONS = 16  # tension is evaluated at >= this many stations along the tether
 
 
-def gauss_legendre_01(points: int):
-    """Gauss-Legendre nodes and weights on [0, 1]."""
+@functools.cache
+def _gauss_legendre_01(points: int):
     x, w = np.polynomial.legendre.leggauss(points)
     return 0.5 * (x + 1.0), 0.5 * w
+
+
+def gauss_legendre_01(points: int):
+    """Gauss-Legendre nodes and weights on [0, 1] (fresh copies of a cached rule)."""
+    nodes, weights = _gauss_legendre_01(points)
+    return nodes.copy(), weights.copy()
 
 
 class StepSamples:
@@ -86,7 +93,7 @@ def quadrature_points_for(rod_length: float, scale_height: float) -> int:
     return 32
 
 
-PROFILE_RULE = gauss_legendre_01(4)  # per piece of rod, for the tension profile
+PROFILE_RULE = gauss_legendre_01(2)  # per piece of rod, for the tension profile (4 points: within 1e-9)
 
 
 @dataclass
@@ -118,12 +125,14 @@ class TetherSystem:
 
     @property
     def sample_spacing_s(self) -> float:
-        """Longest time between the samples peaks are read from: a twentieth of the time the pass
-        takes to sink one scale height below periapsis, sqrt(2 H r_p) / v_p."""
+        """Time between the samples peaks are read from: a sixtieth of the time the pass takes to
+        sink one scale height below periapsis, sqrt(2 H r_p) / v_p (fine enough that the sharp
+        tension peaks of a flexible tether read from them are smooth in the design to about 1e-5,
+        which the optimiser's differences need)."""
         m = self.maneuver
         mu = self.par[core.MU]
         speed = math.sqrt(m.v_inf**2 + 2.0 * mu / m.periapsis_radius_m)
-        return math.sqrt(2.0 * self.par[core.SCALE_HEIGHT] * m.periapsis_radius_m) / speed / 20.0
+        return math.sqrt(2.0 * self.par[core.SCALE_HEIGHT] * m.periapsis_radius_m) / speed / 60.0
 
     @property
     def reduced_mass_kg(self) -> float:
@@ -171,7 +180,8 @@ class TetherSystem:
         exit_after_s: float = math.inf,
         max_steps: int = MAX_STEPS,
     ) -> tuple[int, float, float, int]:
-        """Integrate from (t, y) to t_stop, storing states at out_times[done:]; y is updated in place.
+        """Integrate from (t, y) until t reaches t_stop (the steps do not land on it, except on the
+        last output time), storing states at out_times[done:]; y is updated in place.
 
         Every accepted step is sampled into `samples`. Stops early when the centre of mass
         climbs back through `exit_radius_m` after `exit_after_s`, or at surface impact.
@@ -258,10 +268,18 @@ class TetherSystem:
         return states
 
     def centre_of_mass(self, y: np.ndarray):
-        x, yy, vx, vy = core.centre_of_mass(
-            np.ascontiguousarray(y, dtype=float), self.par, self.n_rods, self.spring_free
-        )
-        return np.array([x, yy]), np.array([vx, vy])
+        """Centre-of-mass position and velocity (plain numpy: no compiled kernel to load)."""
+        m = self.maneuver
+        half = 0.5 * self.par[core.L_ROD]
+        rods, orbiter, orbiter_v = self._chain(np.asarray(y, dtype=float))
+        position = m.probe_mass_kg * rods[0][0] + m.orbiter_mass_kg * orbiter
+        velocity = m.probe_mass_kg * rods[0][1] + m.orbiter_mass_kg * orbiter_v
+        rod_mass = self.par[core.M_ROD]
+        for base, base_v, e, n_vec, thd in rods:
+            position = position + rod_mass * (base + half * e)
+            velocity = velocity + rod_mass * (base_v + half * thd * n_vec)
+        total = m.probe_mass_kg + m.orbiter_mass_kg + self.n_rods * rod_mass
+        return position / total, velocity / total
 
     def _chain(self, y: np.ndarray):
         """Every rod's start point, its velocity, direction, normal and rate; then the orbiter's

@@ -20,7 +20,7 @@ from .recovery import Recovery
 from .result import History, ManeuverResult
 from .summary import summarise
 
-CHUNK_S = 40.0  # simulated seconds between progress reports (and streamed frames)
+CHUNK_S = 40.0  # simulated seconds between streamed frames (an unstreamed run goes by SLICE_S alone)
 SLICE_S = 0.2  # wall seconds between checks of the budget and of cancellation
 
 
@@ -141,7 +141,7 @@ def simulate(
     while status == kernels.RUNNING and t < t_limit:
         if cancel is not None and cancel():
             raise SimulationCancelled("cancelled")
-        t_stop = min(t + CHUNK_S, t_limit)
+        t_stop = t_limit if on_frames is None else min(t + CHUNK_S, t_limit)  # unstreamed: slices only
         sliced = time.perf_counter()
         steps_before = samples.steps
         status, t, h, new_done = system.advance(

@@ -53,20 +53,30 @@ def _side_peak(t: np.ndarray, values: np.ndarray, side: np.ndarray, clamp, split
     i = int(indices[np.argmax(values[indices])])
     if not 0 < i < len(t) - 1:
         return float(values[i])
-    window = slice(i - 1, i + 2)
-    curvature, slope, value = np.polyfit(t[window] - t[i], values[window], 2)
+    x0, x2 = float(t[i - 1] - t[i]), float(t[i + 1] - t[i])
+    v0, value, v2 = (float(v) for v in values[i - 1 : i + 2])
+    # the parabola through the three samples, in time from the middle one
+    left, right = (value - v0) / -x0, (v2 - value) / x2
+    curvature = (right - left) / (x2 - x0)
+    slope = left - curvature * x0
     if curvature >= 0.0:
-        return float(values[i])
-    at = min(max(clamp(-slope / (2.0 * curvature), split - t[i]), t[i - 1] - t[i]), t[i + 1] - t[i])
-    return float(np.polyval([curvature, slope, value], at))
+        return value
+    at = min(max(clamp(-slope / (2.0 * curvature), split - t[i]), x0), x2)
+    return (curvature * at + slope) * at + value
 
 
 def _interp_quadratic(t: np.ndarray, values: np.ndarray, index: int, at: float) -> float:
-    lo = min(max(index - 1, 0), len(t) - 3) if len(t) >= 3 else 0
-    sl = slice(lo, lo + 3)
+    """The parabola through three samples around `index` (Lagrange form), at time `at`."""
     if len(t) < 3:
         return float(np.interp(at, t, values))
-    return float(np.polyval(np.polyfit(t[sl] - at, values[sl], 2), 0.0))
+    lo = min(max(index - 1, 0), len(t) - 3)
+    x = [float(v) - at for v in t[lo : lo + 3]]
+    v = [float(v) for v in values[lo : lo + 3]]
+    return (
+        v[0] * x[1] * x[2] / ((x[0] - x[1]) * (x[0] - x[2]))
+        + v[1] * x[0] * x[2] / ((x[1] - x[0]) * (x[1] - x[2]))
+        + v[2] * x[0] * x[1] / ((x[2] - x[0]) * (x[2] - x[1]))
+    )
 
 
 def summarise(

@@ -93,6 +93,7 @@ class Progress:
     elapsed_s: float
     start: int  # which multi-start run (1-based)
     starts: int
+    best_result: ManeuverResult | None = None  # the lightest feasible design's flight so far
 
 
 @dataclass
@@ -623,6 +624,7 @@ class _Log:
                     self.elapsed_s(),
                     start,
                     starts,
+                    best.result if best is not None and best.feasible else None,
                 )
             )
         if self.time_budget_s is not None and self.elapsed_s() > self.time_budget_s:

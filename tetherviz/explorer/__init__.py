@@ -5,8 +5,9 @@ viser is imported on first use, so the rest of the command line stays quick to s
 """
 
 DEFAULT_PRESET = "mars-matched"
+RUN_BUDGET_S = 15.0  # wall seconds one simulation may take: no tab holds a core for long
 
-__all__ = ["DEFAULT_PRESET", "Explorer", "serve"]
+__all__ = ["DEFAULT_PRESET", "RUN_BUDGET_S", "Explorer", "serve"]
 
 
 def __getattr__(name):

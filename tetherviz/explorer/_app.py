@@ -1,8 +1,12 @@
-"""The explorer: one shared maneuver, simulated in the background, shown to every tab.
+"""The explorer: a viser server whose every tab has its own maneuver, or (shared) one for all.
 
-State lives here and nowhere else: the design (`maneuver`), the last good result, the
-history on screen (partial while a run streams in) and the playback time. The GUI and the
-scene are the server's broadcast ones, so every connected tab shows the same state.
+`Explorer` owns the server, the pool that runs every session's simulations, the study engine and
+the playback clock. A `Session` is one maneuver and everything that shows it: the design
+(`maneuver`), the last good result, the history on screen (partial while a run streams in), the
+playback time, and its controls, readouts, plots and scene. By default each browser tab gets a
+session of its own (viser's per-client GUI and scene) that ends when the tab closes; in shared
+mode one session draws on the server's broadcast GUI and scene, so every tab shows the same,
+and tabs opened at the watch address follow it without controls.
 """
 
 from __future__ import annotations
@@ -16,23 +20,29 @@ import numpy as np
 import viser
 
 from ..core.environment import get_body
-from ..core.errors import ParameterError
+from ..core.errors import ParameterError, SimulationBudgetError
+from ..core.maneuver import Budget
 from ..core.params import apply_overrides
 from ..core.presets import load_preset as read_preset
 from ..core.presets import to_toml
 from ..design import fly, optimize, trim_alpha0, with_model
-from . import DEFAULT_PRESET
-from ._controls import PAUSE_ICON, PLAY_ICON, Controls
+from . import DEFAULT_PRESET, RUN_BUDGET_S
+from ._controls import PAUSE_ICON, PLAY_ICON, TEACHING_PAIRS, Controls
 from ._plots import Plots
-from ._readouts import readouts_markdown
+from ._pool import Job, RunPool
+from ._readouts import comparison_markdown, readouts_markdown
 from ._scene import CAMERA, SceneView, legend_html
-from ._study import StudyPanel
-from ._worker import Job, Worker
+from ._study import StudyPanel, StudyService
 
 PLAYBACK_HZ = 20.0
+PLAYBACK_PAINTS_PER_S = 200.0  # for all tabs together: thirty tabs playing at once get about 7 frames a second
 PLOT_CURSOR_HZ = 5.0
 STREAM_AFTER_S = 0.1  # a run done sooner appears whole: one browser frame, not a partial one and then the rest
 STREAM_INTERVAL_S = 0.05  # at most this often does a streaming run repaint
+TRIM_BUDGET_S = 60.0
+OPTIMISE_BUDGET_S = 300.0  # then the lightest design so far is kept, as on Cancel
+RESULT_CACHE_SIZE = 32  # complete results kept by maneuver: a class opening the same preset flies it once
+WATCH_PATH = "/watch"  # the websocket path of a read-only tab in shared mode
 # A planet with no Hohmann approach speed from Earth (Earth itself) is approached as on the way home
 # from Mars: the Hohmann transfer's arrival excess speed at Earth.
 APPROACH_SPEED_M_S = {"Earth": 2_945.0}
@@ -68,27 +78,181 @@ class Outcome:
     result: object
     adopt: object = None
     message: str = ""
+    reused: bool = False  # flown before (by this tab or another) and taken from the explorer's results
+    reference: object = None  # a teaching pair's reference result, pinned with it
 
 
 class Explorer:
-    def __init__(self, preset: str = DEFAULT_PRESET, host: str = "127.0.0.1", port: int = 8080, replay=None):
-        self._lock = threading.RLock()
+    """The server: sessions, one run pool for all of them, the study engine and the playback clock."""
+
+    def __init__(
+        self,
+        preset: str = DEFAULT_PRESET,
+        host: str = "127.0.0.1",
+        port: int = 8080,
+        replay=None,
+        shared: bool = False,
+        run_budget_s: float = RUN_BUDGET_S,
+        threads: int | None = None,
+    ):
+        self.preset = preset
+        self.shared = shared
+        self.run_budget = Budget(wall_s=run_budget_s)
+        self.replayed = None
+        if replay is not None:
+            from ..recording import load_recording
+
+            self.replayed = (str(replay), load_recording(replay))
         self.server = viser.ViserServer(host=host, port=port, verbose=False)
-        self.replay = replay is not None
+        initial = self.server.initial_camera
+        initial.position, initial.look_at, initial.up = CAMERA["position"], CAMERA["look_at"], CAMERA["up"]
+        self.pool = RunPool(threads)
+        self.studies = StudyService()
+        self._results: dict = {}  # maneuver -> complete result, newest last
+        self._results_lock = threading.Lock()
+        self._sessions_lock = threading.Lock()
+        self.sessions: dict[int, Session] = {}  # by viser client id, in the order the tabs connected
+        self.watchers: set[int] = set()  # shared mode: client ids of read-only tabs
+        self.session: Session | None = None  # shared mode: the one session every tab shows
+        self._stop = threading.Event()
+        self._player = threading.Thread(target=self._play_loop, name="tetherviz-playback", daemon=True)
+        if shared:
+            self.session = Session(self, self.server.gui, self.server.scene, self.server)
+        else:
+            self._warm = threading.Thread(target=self._fly_preset_once, daemon=True)
+            self._warm.start()
+        self.server.on_client_connect(self._connect)
+        self.server.on_client_disconnect(self._disconnect)
+        self._player.start()
+
+    @property
+    def url(self) -> str:
+        host = self.server.get_host()
+        return f"http://{'127.0.0.1' if host in ('0.0.0.0', '') else host}:{self.server.get_port()}"
+
+    @property
+    def watch_url(self) -> str:
+        """Shared mode: the address of a read-only tab (the page asks viser's client for the watch socket)."""
+        return f"{self.url}/?websocket={self.url.replace('http', 'ws', 1)}{WATCH_PATH}"
+
+    def wait_until_idle(self, timeout: float = 120.0) -> bool:
+        """True once every session's runs are done (per tab: and the default preset has flown once)."""
+        deadline = time.monotonic() + timeout
+        if self.session is not None:
+            return self.session.wait_until_idle(timeout)
+        self._warm.join(timeout)
+        return all(s.wait_until_idle(max(0.0, deadline - time.monotonic())) for s in self.all_sessions())
+
+    def all_sessions(self) -> list:
+        if self.session is not None:
+            return [self.session]
+        with self._sessions_lock:
+            return list(self.sessions.values())
+
+    def stop(self) -> None:
+        self._stop.set()
+        for session in self.all_sessions():
+            session.close()
+        self.pool.stop()
+        self.studies.stop()
+        self._player.join(timeout=2)
+        self.server.stop()
+
+    # Sessions --------------------------------------------------------------------------
+    def _connect(self, client) -> None:
+        client.camera.up_direction = CAMERA["up"]
+        client.camera.position, client.camera.look_at = CAMERA["position"], CAMERA["look_at"]
+        if self.shared:
+            if _websocket_path(self.server, client) == WATCH_PATH:
+                self.watchers.add(client.client_id)
+                client.gui.main_panel.minimize()  # this tab only; were it opened again, its changes are undone
+            return
+        session = Session(self, client.gui, client.scene, client, client=client)
+        with self._sessions_lock:
+            if self._stop.is_set():  # the server stops: this tab's session ends before it began
+                session.close()
+                return
+            self.sessions[client.client_id] = session
+
+    def _disconnect(self, client) -> None:
+        self.watchers.discard(client.client_id)
+        with self._sessions_lock:
+            session = self.sessions.pop(client.client_id, None)
+        if session is not None:
+            session.close()
+
+    def accepts(self, client) -> bool:
+        """Whether a change from this tab is taken: not from a read-only tab, nor from the program itself."""
+        return client is not None and client.client_id not in self.watchers
+
+    # Results shared by sessions ------------------------------------------------------
+    def _fly_preset_once(self) -> None:
+        """Fly the default preset before any tab asks: the first tab, and the thirtieth, find it done."""
+        try:
+            maneuver = read_preset(self.preset)
+            self.keep_result(fly(maneuver, budget=self.run_budget))
+        except Exception:  # noqa: BLE001  a tab that opens shows the error of its own run
+            pass
+
+    def known_result(self, maneuver):
+        with self._results_lock:
+            return self._results.get(maneuver)
+
+    def keep_result(self, result) -> None:
+        with self._results_lock:
+            self._results.pop(result.maneuver, None)
+            self._results[result.maneuver] = result
+            while len(self._results) > RESULT_CACHE_SIZE:
+                self._results.pop(next(iter(self._results)))
+
+    # Playback --------------------------------------------------------------------------
+    def _play_loop(self) -> None:
+        last = time.perf_counter()
+        while not self._stop.wait(1.0 / self.playback_hz()):
+            now = time.perf_counter()
+            dt, last = now - last, now
+            for session in self.all_sessions():
+                session.tick(dt, now)
+
+    def playback_hz(self) -> float:
+        """Frames a second each playing tab gets: PLAYBACK_HZ, less when many tabs share the server."""
+        playing = sum(1 for s in self.all_sessions() if s.playing) or 1
+        return min(PLAYBACK_HZ, PLAYBACK_PAINTS_PER_S / playing)
+
+
+class Session:
+    """One maneuver and what shows it: a tab's own, or in shared mode every tab's."""
+
+    def __init__(self, explorer: Explorer, gui, scene, target, client=None):
+        """`gui` and `scene` are a client's (per tab) or the server's (shared); `target` groups and
+        flushes their messages; `client` is the tab, when the session has one."""
+        self._lock = threading.RLock()
+        self.explorer = explorer
+        self.server = explorer.server
+        self.client = client
+        self._target = target
+        self.replay = explorer.replayed is not None
         self.maneuver = None
         self.preset_maneuver = None  # as loaded: the maneuver is "modified" once it differs
         self.result = None  # last good, complete result
         self.history = None  # on screen: the result's, or a partial one while streaming
         self.streaming = False
-        self.playing = True
+        # A projector's shared maneuver plays from the start; a student's tab opens paused at closest
+        # approach, the big Play one click away (and thirty tabs do not all repaint at once).
+        self.playing = explorer.shared
+        self._open_at_closest_approach = not self.playing
         self.speed = 20.0
         self.time_s = 0.0
         self.run_number = 0
+        self.closed = False
+        self.reference = None  # a pinned result, drawn pale and compared
+        self.pair_reference = False  # the reference came with a teaching pair (and goes with it)
+        self.pair_title = None
+        self._pair_text = ""
         self._last_paint = 0.0
         self._last_cursor = 0.0
         self._idle = threading.Event()
 
-        gui = self.server.gui
         gui.configure_theme(
             dark_mode=True,
             control_width="large",
@@ -101,6 +265,7 @@ class Explorer:
         self.progress = gui.add_progress_bar(0.0, animated=False)
         self.error = gui.add_markdown("", visible=False)
         self.controls = Controls(gui, self, replay=self.replay)
+        self._show_playing()
         self.results_panel = gui.add_panel()
         with self.results_panel.add_tab("Results"):
             self.readouts = gui.add_markdown("")
@@ -111,46 +276,46 @@ class Explorer:
         self.study = None
         if not self.replay:
             with self.results_panel.add_tab("Study"):
-                self.study = StudyPanel(gui, self)
+                self.study = StudyPanel(gui, self, explorer.studies)
         self.results_panel.dock_right()
         self.results_panel.set_width(460)
 
         gui.main_panel.dock_left()
-        self.scene = SceneView(self.server.scene)
-        initial = self.server.initial_camera
-        initial.position, initial.look_at, initial.up = CAMERA["position"], CAMERA["look_at"], CAMERA["up"]
-        self.server.on_client_connect(self.reset_camera)
-        self.worker = Worker(self._on_done, self._on_error, self._on_cancelled)
-        self._stop = threading.Event()
-        self._player = threading.Thread(target=self._play_loop, name="tetherviz-playback", daemon=True)
-        self._player.start()
+        self.scene = SceneView(scene)
+        self.lane = explorer.pool.lane(self._on_done, self._on_error, self._on_cancelled)
 
-        if replay is not None:
-            self._start_replay(replay)
+        if explorer.replayed is not None:
+            self._start_replay(*explorer.replayed)
         else:
-            self.load_preset(preset)
+            self.load_preset(explorer.preset)
 
     # Lifecycle ---------------------------------------------------------------------
     @property
     def url(self) -> str:
-        host = self.server.get_host()
-        return f"http://{'127.0.0.1' if host in ('0.0.0.0', '') else host}:{self.server.get_port()}"
+        return self.explorer.url
 
     def wait_until_idle(self, timeout: float = 120.0) -> bool:
         return self._idle.wait(timeout)
 
-    def stop(self) -> None:
-        self._stop.set()
-        self.worker.stop()
+    def accepts(self, client) -> bool:
+        return self.explorer.accepts(client)
+
+    def refuse(self) -> None:
+        """A read-only tab moved a control: show everyone the maneuver as it is again."""
+        with self._lock:
+            if self.maneuver is not None:
+                self.controls.sync(self.maneuver)
+
+    def close(self) -> None:
+        """The tab closed (or the server stops): its runs and studies end, nothing is left behind."""
+        with self._lock:  # a frame being painted finishes first; none follows
+            self.closed = True
+        self.lane.close()
         if self.study is not None:
-            self.study.stop()
-        self._player.join(timeout=2)
-        self.server.stop()
+            self.study.cancel()
+        self._idle.set()
 
-    def _start_replay(self, path) -> None:
-        from ..recording import load_recording
-
-        result = load_recording(path)
+    def _start_replay(self, path: str, result) -> None:
         self.maneuver = result.maneuver
         self.controls.sync(result.maneuver)
         self._describe()
@@ -162,22 +327,58 @@ class Explorer:
 
     # Design changes (from the controls) ---------------------------------------------
     def load_preset(self, name: str) -> None:
+        """Load a preset, or a teaching pair: its second maneuver on screen, its first as the reference."""
         with self._lock:
+            pair = TEACHING_PAIRS.get(name)
             try:
-                maneuver = read_preset(name)
+                maneuver = read_preset(pair[1] if pair else name)
+                reference = read_preset(pair[0]) if pair else None
             except ParameterError as exc:
                 self._show_error(str(exc))
                 return
+            if self.pair_reference or pair:  # a pair's reference goes with the pair; one pinned by hand stays
+                self.clear_reference()
+            self.pair_title = name if pair else None
             self.maneuver = self.preset_maneuver = maneuver
             self.controls.sync(maneuver, preset_name=name)
-            self._describe()
+            self._describe(reference)
             self.time_s = 0.0
-            self._simulate()
+            self._simulate(reference)
 
-    def _describe(self) -> None:
+    def _describe(self, reference_maneuver=None) -> None:
         """The preset's text, marked "modified" once the maneuver on screen is not the preset."""
         preset = self.preset_maneuver or self.maneuver
-        self.controls.describe(preset.name, preset.description, modified=self.maneuver != preset)
+        modified = self.maneuver != preset
+        if self.pair_title is None:
+            self.controls.describe(preset.name, preset.description, modified=modified)
+            return
+        if reference_maneuver is not None:
+            self._pair_text = (
+                f"In colour, **{preset.name}**: {preset.description}  \n"
+                f"Pale (the reference), **{reference_maneuver.name}**: {reference_maneuver.description}"
+            )
+        self.controls.describe(self.pair_title, self._pair_text, modified=modified)
+
+    # Comparing -----------------------------------------------------------------------
+    def pin_reference(self) -> None:
+        """Keep the maneuver on screen as the reference: drawn pale, compared in plots and readouts."""
+        with self._lock:
+            if self.result is not None and not self.streaming:
+                self._set_reference(self.result, from_pair=False)
+
+    def clear_reference(self) -> None:
+        with self._lock:
+            self._set_reference(None, from_pair=False)
+
+    def _set_reference(self, reference, from_pair: bool) -> None:
+        self.reference = reference
+        self.pair_reference = from_pair and reference is not None
+        self.controls.unpin.disabled = reference is None
+        self.scene.set_reference(*((reference.maneuver, reference.history) if reference is not None else ()))
+        self.plots.set_reference(reference.history if reference is not None else None)
+        if self.result is not None and not self.streaming:
+            self._show_readouts(self.result)
+            self._repaint()
 
     def change(self, **fields) -> None:
         with self._lock:
@@ -189,6 +390,8 @@ class Explorer:
             self.maneuver = maneuver
             self._describe()
             self._simulate()
+            if self.explorer.shared:  # tabs moving sliders at once: the session's maneuver is what all tabs show
+                self.controls.sync(maneuver)
 
     def change_model(self, model=None, rods=None, spring=None) -> None:
         model = model or self.controls.model.value
@@ -226,28 +429,46 @@ class Explorer:
             self._simulate()
 
     # Background jobs -----------------------------------------------------------------
-    def _submit(self, kind: str, run, keeps_best_on_cancel: bool = False) -> Job:
+    def _submit(self, kind: str, run, keeps_best_on_cancel: bool = False, time_budget_s: float | None = None) -> Job:
         self._idle.clear()
-        job = self.worker.submit(Job(kind, run, keeps_best_on_cancel=keeps_best_on_cancel))
+        job = self.lane.submit(Job(kind, run, keeps_best_on_cancel=keeps_best_on_cancel, time_budget_s=time_budget_s))
         self.run_number = job.generation
         self.controls.set_busy(True)
         self._clear_error()
         return job
 
-    def _simulate(self) -> None:
-        maneuver = self.maneuver
+    def _fly_known(self, maneuver, job):
+        """A maneuver's result, from the explorer's results when any tab has flown it before."""
+        result = self.explorer.known_result(maneuver)
+        if result is None:
+            result = fly(maneuver, cancel=lambda: job.cancelled, budget=self.explorer.run_budget)
+            self.explorer.keep_result(result)
+        return result
+
+    def _simulate(self, reference=None) -> None:
+        """Fly the maneuver on screen (and first a teaching pair's `reference`, to pin beside it)."""
+        maneuver, explorer = self.maneuver, self.explorer
 
         def run(job):
+            pinned = self._fly_known(reference, job) if reference is not None else None
+            result = explorer.known_result(maneuver)
+            if result is not None:
+                return Outcome(result, reused=True, reference=pinned)
             result = fly(
                 maneuver,
                 on_frames=lambda history, fraction: self._on_frames(job, maneuver, history, fraction),
                 cancel=lambda: job.cancelled,
                 stream_after_s=STREAM_AFTER_S,
+                budget=explorer.run_budget,
             )
-            return Outcome(result)
+            explorer.keep_result(result)
+            return Outcome(result, reference=pinned)
 
         job = self._submit("simulate", run)
-        self._set_status(f"Run {job.generation}: computing…", 0.0)
+        waiting = self.explorer.pool.queued
+        self._set_status(
+            f"Run {job.generation}: computing…" + (f" (after {waiting} other runs)" if waiting > 1 else ""), 0.0
+        )
 
     def trim(self) -> None:
         with self._lock:
@@ -255,7 +476,7 @@ class Explorer:
 
             def run(job):
                 def fly_cancellable(m):
-                    return fly(m, cancel=lambda: job.cancelled)
+                    return fly(m, cancel=lambda: job.cancelled, budget=self.explorer.run_budget)
 
                 def progress(done, total):
                     job.check()
@@ -272,7 +493,7 @@ class Explorer:
                     + (f" (one of {choices} that do)" if choices > 1 else ""),
                 )
 
-            job = self._submit("trim", run)
+            job = self._submit("trim", run, time_budget_s=TRIM_BUDGET_S)
             self._set_status(f"Run {job.generation}: trimming alpha0…", 0.0)
 
     def optimise(self) -> None:
@@ -280,64 +501,86 @@ class Explorer:
             maneuver = self.maneuver
 
             def run(job):
+                shown = None
+
                 def progress(info):
+                    nonlocal shown
                     best = f"{info.best_mass_kg:.2f} kg" if info.best_mass_kg is not None else "none feasible yet"
-                    self._set_status(
+                    status = (
                         f"Run {job.generation}: optimising, start {info.start}/{info.starts}, "
-                        f"{info.evaluations} designs tried, lightest {best} ({info.elapsed_s:.0f} s)",
-                        None,
+                        f"{info.evaluations} designs tried, lightest {best} ({info.elapsed_s:.0f} s)"
                     )
+                    if info.best_result is not None and info.best_result is not shown:
+                        shown = info.best_result
+                        self._show_best_so_far(job, info.best_result, status)
+                    else:
+                        self._set_status(status, None)
 
                 rods = maneuver.rods if maneuver.model == "flexible" else 3
                 optimum = optimize(
                     maneuver, model=maneuver.model, rods=rods, progress=progress, cancel=lambda: job.cancelled
                 )
-                return Outcome(optimum.result, optimum.maneuver, _optimise_message(optimum))
+                return Outcome(optimum.result, optimum.maneuver, _optimise_message(optimum, job.over_time))
 
-            job = self._submit("optimise", run, keeps_best_on_cancel=True)
+            job = self._submit("optimise", run, keeps_best_on_cancel=True, time_budget_s=OPTIMISE_BUDGET_S)
             self._set_status(f"Run {job.generation}: optimising…", None)
 
     def cancel(self) -> None:
-        self.worker.cancel()
+        self.lane.cancel()
+
+    def _show_best_so_far(self, job: Job, result, status: str) -> None:
+        """The optimiser's lightest design so far, on screen while it searches on (adopted when it ends)."""
+        with self._lock:
+            if self.lane.is_latest(job):
+                self.controls.feedback.content = (
+                    f"**Lightest so far: {result.summary.tether_mass_kg:.2f} kg** (shown; Cancel keeps it)"
+                )
+                self._show_result(result, status, finished=False)
 
     def _on_frames(self, job: Job, maneuver, history, fraction: float) -> None:
         now = time.perf_counter()
         if fraction >= 1.0:  # the complete result is painted next
             return
         with self._lock:
-            if not self.worker.is_latest(job) or job.kind != "simulate":
+            if not self.lane.is_latest(job) or job.kind != "simulate":
                 return
             if self.streaming and now - self._last_paint < STREAM_INTERVAL_S:
                 return
             self.streaming = True
             self._last_paint = now
-            with self.server.atomic():
+            with self._target.atomic():
                 self._paint(maneuver, history, history.frames - 1, complete=False)
                 self._set_status(f"Run {job.generation}: streaming {100 * fraction:.0f} %", 100.0 * fraction)
-            self.server.flush()
+            self._target.flush()
 
     def _on_done(self, job: Job, outcome: Outcome) -> None:
         with self._lock:
-            if not self.worker.is_latest(job):
+            if not self.lane.is_latest(job):
                 return
             if outcome.adopt is not None:
                 self.maneuver = outcome.adopt
                 self.controls.sync(outcome.adopt)
                 self._describe()
+            if outcome.reference is not None:
+                self._set_reference(outcome.reference, from_pair=True)
             self.controls.feedback.content = f"**{outcome.message}**" if outcome.message else ""
             summary = outcome.result.summary
             note = f" · {outcome.message}" if outcome.message else ""
-            self._show_result(
-                outcome.result, f"Run {job.generation}: complete in {1e3 * summary.compute_time_s:.0f} ms{note}"
-            )
+            took = f"{1e3 * summary.compute_time_s:.0f} ms"
+            done = f"complete (flown before, in {took})" if outcome.reused else f"complete in {took}"
+            self._show_result(outcome.result, f"Run {job.generation}: {done}{note}")
 
     def _on_error(self, job: Job, exc: Exception) -> None:
         with self._lock:
-            if not self.worker.is_latest(job):
+            if not self.lane.is_latest(job):
                 return
             self.streaming = False
             kept = " (showing the last good maneuver)" if self.result is not None else ""
-            self._show_error(f"{type(exc).__name__}: {exc}{kept}")
+            if isinstance(exc, SimulationBudgetError):
+                budget = self.explorer.run_budget.wall_s
+                self._show_error(f"this maneuver is too slow for the explorer's {budget:g} s per run: {exc}{kept}")
+            else:
+                self._show_error(f"{type(exc).__name__}: {exc}{kept}")
             self._set_status(f"Run {job.generation}: failed", 0.0)
             if self.result is not None:
                 self._paint(self.result.maneuver, self.result.history, self._frame_index(), complete=True)
@@ -345,10 +588,17 @@ class Explorer:
 
     def _on_cancelled(self, job: Job) -> None:
         with self._lock:
-            if job.generation == self.run_number:  # cancelled by the button, not superseded
+            if job.generation == self.run_number and not self.closed:  # by the button or its budget, not superseded
                 self.streaming = False
-                self._set_status(f"Run {job.generation}: cancelled", 0.0)
-                self.controls.feedback.content = "**Cancelled**: the maneuver on screen is unchanged"
+                if job.over_time:
+                    why = f"stopped after its {job.time_budget_s:g} s budget"
+                    self._set_status(f"Run {job.generation}: {job.kind} {why}", 0.0)
+                    self.controls.feedback.content = (
+                        f"**{job.kind.capitalize()} {why}**: the maneuver on screen is unchanged"
+                    )
+                else:
+                    self._set_status(f"Run {job.generation}: cancelled", 0.0)
+                    self.controls.feedback.content = "**Cancelled**: the maneuver on screen is unchanged"
                 if self.result is not None:
                     self._paint(self.result.maneuver, self.result.history, self._frame_index(), complete=True)
                 self._finish_job()
@@ -358,21 +608,31 @@ class Explorer:
         self._idle.set()
 
     # Showing things ------------------------------------------------------------------
-    def _show_result(self, result, status: str) -> None:
+    def _show_result(self, result, status: str, finished: bool = True) -> None:
         self.result = result
         self.streaming = False
         history = result.history
+        if self._open_at_closest_approach:
+            self._open_at_closest_approach = False
+            self.time_s = result.summary.time_of_closest_approach_s
         self.time_s = min(self.time_s, float(history.time_s[-1]))
         self.controls.time.max = float(np.floor(history.time_s[-1]))
         self.controls.time.value = float(min(np.floor(self.time_s), self.controls.time.max))  # never stale
-        with self.server.atomic():
-            self.readouts.content = readouts_markdown(result)
+        with self._target.atomic():
+            self._show_readouts(result)
             self._paint(result.maneuver, history, self._frame_index(), complete=True)
             self.plots.set_history(history, result.summary.breaking_load_N, self._frame_index())
             self.controls.diameter.value = round(result.maneuver.tether_diameter_m * 1e3, 6)
-            self._set_status(status, 100.0)
-        self.server.flush()  # send now, not at the end of viser's 1/60 s message window
-        self._finish_job()
+            self._set_status(status, 100.0 if finished else None)
+        self._target.flush()  # send now, not at the end of viser's 1/60 s message window
+        if finished:
+            self._finish_job()
+
+    def _show_readouts(self, result) -> None:
+        text = readouts_markdown(result)
+        if self.reference is not None:
+            text = comparison_markdown(result, self.reference) + "\n\n" + text
+        self.readouts.content = text
 
     def _paint(self, maneuver, history, frame: int, complete: bool) -> None:
         """Put one frame of `history` on screen: the whole maneuver, or (not `complete`) the part
@@ -380,7 +640,13 @@ class Explorer:
         breaking = maneuver.breaking_load_N
         self.history = history
         self.scene.set_result(maneuver, history, provisional=not complete)
-        legend = legend_html(breaking, self.scene.exaggeration, self.scene.exaggeration_drawn, self.scene.view)
+        legend = legend_html(
+            breaking,
+            self.scene.exaggeration,
+            self.scene.exaggeration_drawn,
+            self.scene.view,
+            reference_name=self.reference.maneuver.name if self.reference is not None else None,
+        )
         if legend != self.legend.content:
             self.legend.content = legend
         self.scene.show(history, frame)
@@ -410,24 +676,22 @@ class Explorer:
             return 0
         return int(np.clip(np.searchsorted(self.history.time_s, self.time_s), 0, self.history.frames - 1))
 
-    def _play_loop(self) -> None:
-        period = 1.0 / PLAYBACK_HZ
-        last = time.perf_counter()
-        while not self._stop.wait(period):
-            now = time.perf_counter()
-            dt, last = now - last, now
-            with self._lock:
-                if not self.playing or self.streaming or self.result is None:
-                    continue
-                end = float(self.history.time_s[-1])
-                self.time_s = self.time_s + dt * self.speed
-                if self.time_s > end:
-                    self.time_s = 0.0  # loop, so a projected lecture keeps going
-                self._show_time(cursor_due=now - self._last_cursor >= 1.0 / PLOT_CURSOR_HZ)
+    def tick(self, dt: float, now: float) -> None:
+        """Advance playback by `dt` wall seconds (called by the explorer's clock)."""
+        if self.client is not None and self.client.client_id not in self.server.get_clients():
+            return  # the tab is gone; its session closes when viser says so
+        with self._lock:
+            if not self.playing or self.streaming or self.result is None or self.closed:
+                return
+            end = float(self.history.time_s[-1])
+            self.time_s = self.time_s + dt * self.speed
+            if self.time_s > end:
+                self.time_s = 0.0  # loop, so a projected lecture keeps going
+            self._show_time(cursor_due=now - self._last_cursor >= 1.0 / PLOT_CURSOR_HZ)
 
     def _show_time(self, cursor_due: bool = True) -> None:
         frame = self._frame_index()
-        with self.server.atomic():
+        with self._target.atomic():
             self.scene.show(self.history, frame)
             self.controls.time.value = float(min(np.floor(self.time_s), self.controls.time.max))
             if cursor_due:
@@ -437,8 +701,11 @@ class Explorer:
     def toggle_playing(self) -> None:
         with self._lock:
             self.playing = not self.playing
-            self.controls.play.label = "Pause" if self.playing else "Play"
-            self.controls.play.icon = PAUSE_ICON if self.playing else PLAY_ICON
+            self._show_playing()
+
+    def _show_playing(self) -> None:
+        self.controls.play.label = "Pause" if self.playing else "Play"
+        self.controls.play.icon = PAUSE_ICON if self.playing else PLAY_ICON
 
     def jump_to_closest_approach(self) -> None:
         with self._lock:
@@ -506,11 +773,20 @@ class Explorer:
         client.send_file_download(f"{stem}.{kind}", data, save_immediately=True)
 
 
-def serve(preset: str = DEFAULT_PRESET, host: str = "127.0.0.1", port: int = 8080, replay=None) -> None:
+def serve(
+    preset: str = DEFAULT_PRESET,
+    host: str = "127.0.0.1",
+    port: int = 8080,
+    replay=None,
+    shared: bool = False,
+    run_budget_s: float = RUN_BUDGET_S,
+) -> None:
     """Start the explorer, print its URL, and serve until interrupted."""
-    explorer = Explorer(preset=preset, host=host, port=port, replay=replay)
+    explorer = Explorer(preset=preset, host=host, port=port, replay=replay, shared=shared, run_budget_s=run_budget_s)
     explorer.wait_until_idle()
     print(f"tetherviz explorer: {explorer.url}", flush=True)
+    if shared:
+        print(f"  every tab shows the same maneuver; to follow it without controls: {explorer.watch_url}", flush=True)
     try:
         while True:
             time.sleep(3600)
@@ -525,10 +801,15 @@ def _design_fields(maneuver) -> dict:
     return {"rods": maneuver.rods, "spring": maneuver.spring}
 
 
-def _optimise_message(optimum) -> str:
+def _optimise_message(optimum, over_time: bool = False) -> str:
     """What Optimise did, in plain words (a cancelled search shows its lightest design so far)."""
     tried = f"{optimum.evaluations} designs tried"
     mass = f"{optimum.result.summary.tether_mass_kg:.1f} kg"
+    if optimum.message == "interrupted" and over_time:
+        return (
+            f"Optimise stopped after its {OPTIMISE_BUDGET_S:g} s budget: "
+            f"showing the lightest tether found so far, {mass} ({tried})"
+        )
     if optimum.message == "interrupted":
         return f"Optimise cancelled: showing the lightest tether found so far, {mass} ({tried})"
     if optimum.converged:
@@ -548,3 +829,14 @@ def _in_control_units(exc: ParameterError, fields: dict) -> str:
         above = "above" if allowed.group(1) == "(" else "from"
         bounds = f" (allowed: {above} {low:g} {unit}, up to {high:g} {unit})"
     return f"{label}: {fields[exc.field] * factor:g} {unit} is not allowed{bounds}"
+
+
+def _websocket_path(server, client) -> str:
+    """The path the tab's websocket asked for ("/watch" for a read-only tab).
+
+    viser's client connects to the page's address unless told otherwise with `?websocket=`, and
+    the handle does not expose its request, hence this one reach into viser's connection table.
+    """
+    connection = server._websock_server._live_connections.get(client.client_id)
+    request = getattr(connection, "request", None)
+    return (getattr(request, "path", "") or "").partition("?")[0].rstrip("/") or "/"

@@ -1,8 +1,9 @@
 """The control panel: preset, design parameters, actions and playback.
 
-Widgets only *show* the maneuver held by the app; a user's change is turned into a field
-change (`app.change(field=value)`) and the app decides what happens. Updates the app makes
-itself arrive with `event.client is None` and are ignored, so syncing never loops.
+Widgets only *show* the maneuver held by the session; a user's change is turned into a field
+change (`app.change(field=value)`) and the session decides what happens. Updates the session
+makes itself arrive with `event.client is None` and are ignored, so syncing never loops; so are
+changes from a read-only tab (`app.accepts(client)`).
 """
 
 from __future__ import annotations
@@ -20,8 +21,20 @@ SPRING_STARTS = ("unstretched", "prestretched")
 PAUSE_ICON, PLAY_ICON, RESET_ICON = "player-pause", "player-play", "refresh"
 
 
+# The teaching pairs, opened as a comparison: (reference, drawn pale; on screen, in colour).
+TEACHING_PAIRS = {
+    "compare: rigid vs flexible": ("teach-rigid-vs-flexible-rigid", "teach-rigid-vs-flexible-flexible"),
+    "compare: matched vs unmatched probe": (
+        "teach-matched-vs-unmatched-matched",
+        "teach-matched-vs-unmatched-unmatched",
+    ),
+    "compare: inclined vs dumbbell": ("teach-inclined-vs-dumbbell-mars", "teach-inclined-vs-dumbbell-jupiter"),
+}
+
+
 def preset_names() -> list[str]:
-    return sorted(p.stem for p in PRESET_DIR.glob("*.toml"))
+    """The shipped presets, then the teaching pairs."""
+    return sorted(p.stem for p in PRESET_DIR.glob("*.toml")) + list(TEACHING_PAIRS)
 
 
 def periapsis_range_km(planet: str) -> tuple[float, float]:
@@ -33,25 +46,36 @@ def periapsis_range_km(planet: str) -> tuple[float, float]:
     return math.floor(lo / 1e3), math.ceil(hi / 1e3)
 
 
-def _user(callback):
-    """Run `callback(value)` only for changes a person made in a browser."""
-
-    def handler(event):
-        if event.client is not None:
-            callback(event.target.value)
-
-    return handler
-
-
 class Controls:
     def __init__(self, gui, app, replay: bool):
         self.gui = gui
+
+        def _user(callback):
+            """Run `callback(value)` only for changes a person made in a browser that may change things."""
+
+            def handler(event):
+                if app.accepts(event.client):
+                    callback(event.target.value)
+                elif event.client is not None:  # a read-only tab: its value is not taken, nor left on screen
+                    app.refuse()
+
+            return handler
+
+        def _clicked(callback):
+            """Run `callback(client)` for a click from a tab that may change things."""
+
+            def handler(event):
+                if app.accepts(event.client):
+                    callback(event.client)
+
+            return handler
+
         self.play = gui.add_button("Pause", color="green", icon=PAUSE_ICON)
-        self.play.on_click(lambda event: app.toggle_playing())
+        self.play.on_click(_clicked(lambda client: app.toggle_playing()))
         self.closest = gui.add_button(
             "Jump to closest approach", color="gray", hint="show the moment the tether is deepest in the air"
         )
-        self.closest.on_click(lambda event: app.jump_to_closest_approach())
+        self.closest.on_click(_clicked(lambda client: app.jump_to_closest_approach()))
         self.time = gui.add_slider(
             "Time (s)", min=0.0, max=1.0, step=1.0, initial_value=0.0, hint="seconds since the start of the flythrough"
         )
@@ -64,14 +88,14 @@ class Controls:
                 "Preset",
                 names,
                 initial_value=names[0],
-                hint="a ready-made maneuver; teach-* presets come with a lesson",
+                hint="a ready-made maneuver; teach-* presets come with a lesson, compare: * shows a pair at once",
             )
             self.preset.on_update(_user(app.load_preset))
             self.description = gui.add_markdown("")
             self.reset = gui.add_button(
                 "Reset", color="gray", hint="load the preset again, as published", icon=RESET_ICON
             )
-            self.reset.on_click(lambda event: app.load_preset(self.preset.value))
+            self.reset.on_click(_clicked(lambda client: app.load_preset(self.preset.value)))
         with gui.add_folder("View"):
             self.view = gui.add_dropdown(
                 "View",
@@ -125,15 +149,23 @@ class Controls:
                 hint="find the starting angle alpha0 that ends in the target orbit",
                 visible=not replay,
             )
-            self.trim.on_click(lambda event: app.trim())
+            self.trim.on_click(_clicked(lambda client: app.trim()))
             self.optimise = gui.add_button(
                 "Optimise",
                 hint="search spin, periapsis and length for the lightest tether that captures (can take minutes)",
                 visible=not replay,
             )
-            self.optimise.on_click(lambda event: app.optimise())
+            self.optimise.on_click(_clicked(lambda client: app.optimise()))
+            self.pin = gui.add_button(
+                "Pin as reference",
+                hint="keep the maneuver on screen to compare with: it stays drawn pale and thin, its curves in the plots",
+                visible=not replay,
+            )
+            self.pin.on_click(_clicked(lambda client: app.pin_reference()))
+            self.unpin = gui.add_button("Clear reference", disabled=True, visible=not replay)
+            self.unpin.on_click(_clicked(lambda client: app.clear_reference()))
             self.cancel = gui.add_button("Cancel", disabled=True, color="red")
-            self.cancel.on_click(lambda event: app.cancel())
+            self.cancel.on_click(_clicked(lambda client: app.cancel()))
             self.feedback = gui.add_markdown("")  # what the last action did, next to its button
 
         self.advanced = gui.add_folder("Advanced", expand_by_default=False)
@@ -145,7 +177,7 @@ class Controls:
             self.forces = gui.add_checkbox("Force arrows", True, hint="draw the forces on the two end masses")
             self.forces.on_update(_user(app.set_show_forces))
             self.reset_camera = gui.add_button("Reset camera")
-            self.reset_camera.on_click(lambda event: app.reset_camera(event.client))
+            self.reset_camera.on_click(_clicked(lambda client: app.reset_camera(client)))
             with gui.add_folder("More design", visible=not replay):
                 self.planet = gui.add_dropdown(
                     "Planet", tuple(bodies()), initial_value="Mars", hint="the planet whose air brakes the tether"
@@ -199,19 +231,19 @@ class Controls:
                 self.damper.on_update(_user(lambda v: app.change(damper=v)))
                 self.override = gui.add_text("Set field", "", hint="any preset field: KEY=VALUE, e.g. v_inf_m_s=3000")
                 self.apply_override = gui.add_button("Apply")
-                self.apply_override.on_click(lambda event: app.apply_override(self.override.value))
+                self.apply_override.on_click(_clicked(lambda client: app.apply_override(self.override.value)))
             self.save = gui.add_button("Save recording (.rrd)", hint="replay offline: rerun FILE.rrd")
-            self.save.on_click(lambda event: app.download(event.client, "rrd"))
+            self.save.on_click(_clicked(lambda client: app.download(client, "rrd")))
             self.save_preset = gui.add_button(
                 "Save preset (.toml)", hint="the maneuver on screen: tetherviz serve --preset FILE.toml"
             )
-            self.save_preset.on_click(lambda event: app.download(event.client, "toml"))
+            self.save_preset.on_click(_clicked(lambda client: app.download(client, "toml")))
             self.save_history = gui.add_button("Save time history (.csv)", hint="every output time, every force")
-            self.save_history.on_click(lambda event: app.download(event.client, "csv"))
+            self.save_history.on_click(_clicked(lambda client: app.download(client, "csv")))
             self.save_scene = gui.add_button(
                 "Save scene (.html)", hint="the scene as one page that plays in any browser, with no Python or network"
             )
-            self.save_scene.on_click(lambda event: app.download(event.client, "html"))
+            self.save_scene.on_click(_clicked(lambda client: app.download(client, "html")))
 
     def sync(self, maneuver, preset_name: str | None = None) -> None:
         """Show `maneuver` in the widgets (callbacks ignore these programmatic updates)."""

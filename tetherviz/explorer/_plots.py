@@ -8,12 +8,22 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..display import BREAKING_LOAD_COLOUR, PLOTS, hex_colour, plotted_values, series_colours, series_dashed
+from ..display import (
+    BREAKING_LOAD_COLOUR,
+    PLOTS,
+    hex_colour,
+    pale,
+    plotted_values,
+    series_colours,
+    series_dashed,
+)
 
 MAX_POINTS = 400  # plot samples per series: enough for the eye, light on the websocket
 MAX_ROD_SERIES = 10
+REFERENCE_LABEL = "reference: "  # a pinned maneuver's series: pale, and thinner than the current ones
 CURSOR = {"label": "now", "stroke": "#d0d0d0", "width": 1.5, "scale": "cursor", "points": {"show": False}}
-CURSOR_RANGE = [0.0, 1.0]  # uPlot stops drawing the axes when a value lies outside it: the baseline stays at 0
+CURSOR_RANGE = [0.0, 1.0]  # the cursor's own scale, fixed: it spans the plot's height
+CURSOR_BASELINE = -1.0  # below CURSOR_RANGE, so uPlot's clip to the plot area hides it
 EXPLORER_GROUPS = ("tension", "normal", "angles", "altitude")  # of display.PLOTS; hinges are left to recordings
 AXIS_FONT = "15px sans-serif"  # readable on a projector
 AXES = (
@@ -23,7 +33,7 @@ AXES = (
 
 
 def _series(label, colour, dash=None):
-    entry = {"label": label, "stroke": colour, "width": 2}
+    entry = {"label": label, "stroke": colour, "width": 1.25 if label.startswith(REFERENCE_LABEL) else 2}
     if dash:
         entry["dash"] = dash
     return entry
@@ -61,6 +71,31 @@ def plot_definitions(history, breaking_load_N: float):
     return definitions
 
 
+def with_reference(definitions, history, reference):
+    """Each chart's series followed by the reference's, pale and on the current time axis (a
+    reference that ends sooner holds its last value). Its breaking load is left out: one per chart."""
+    time_s = np.asarray(history.time_s, float)
+    by_tab = {tab: series for tab, _, series in plot_definitions(reference, 0.0)}
+    out = []
+    for tab, title, series in definitions:
+        extra = [
+            (
+                REFERENCE_LABEL + label,
+                hex_colour(pale(rgb_of(colour))),
+                np.interp(time_s, reference.time_s, values),
+                dash,
+            )
+            for label, colour, values, dash in by_tab.get(tab, [])
+            if label != "breaking load"
+        ]
+        out.append((tab, title, series + extra))
+    return out
+
+
+def rgb_of(hex_colour_text: str) -> tuple[int, int, int]:
+    return tuple(int(hex_colour_text[i : i + 2], 16) for i in (1, 3, 5))
+
+
 def tension_range_kN(history, breaking_load_N: float) -> list[float]:
     """The tension chart's y range: 0 to 1.5 breaking loads (or the peak), so that presets with one
     tether (the teaching pairs) read on one scale; below 0 only when the tether is in compression."""
@@ -71,18 +106,18 @@ def tension_range_kN(history, breaking_load_N: float) -> list[float]:
 
 
 def with_cursor(time_s: np.ndarray, columns: list[np.ndarray], index: int) -> tuple[np.ndarray, ...]:
-    """The data with a time cursor: a series on its own 0..1 scale that rises to 1 at `index`.
+    """The data with a time cursor: a series on its own fixed scale, out of sight below it but at `index`.
 
-    The sample at `index` is repeated twice so the cursor goes 0 -> 1 -> 0 at one x (a
-    vertical line) while every other series just repeats its value there. uPlot's typed
-    arrays cannot hold gaps (NaN would break its autoscale), hence the 0 baseline.
+    The sample at `index` is repeated twice so the cursor goes baseline -> top -> baseline at one
+    x (a vertical line) while every other series just repeats its value there. viser sends
+    float64 arrays, which cannot hold uPlot's null gaps, hence a baseline outside the scale.
     """
     index = int(np.clip(index, 0, len(time_s) - 1))
     repeat = [index, index]
     x = np.insert(time_s, repeat, time_s[index])
     ys = [np.insert(c, repeat, c[index]) for c in columns]
-    cursor = np.zeros(len(x))
-    cursor[index + 1] = 1.0
+    cursor = np.full(len(x), CURSOR_BASELINE)
+    cursor[index + 1] = CURSOR_RANGE[1]
     return (x, *ys, cursor)
 
 
@@ -101,14 +136,32 @@ class Plots:
         self._stride = 1
         self._columns = []
         self._tension_range = [0.0, 1.0]
+        self._breaking_load_N = 0.0
+        self._cursor_frame = 0
+        self._reference = None  # a pinned maneuver's history, drawn pale beside the current one
+
+    def set_reference(self, history) -> None:
+        """Draw a reference maneuver's curves (pale, on the current time axis) beside the current ones."""
+        self._reference = history
+        if self._history is not None:
+            self.set_history(self._history, self._breaking_load_N, self._cursor_frame)
+
+    def series_labels(self) -> list[list[str]]:
+        """The series each chart draws, by label (the cursor excluded)."""
+        return [[s[0] for s in series] for _, series in self._signature[0]] if self._signature else []
 
     def set_history(self, history, breaking_load_N: float, cursor_frame: int) -> None:
         self._history = history
+        self._breaking_load_N = breaking_load_N
         self._stride = max(1, int(np.ceil(history.frames / MAX_POINTS)))
         definitions = plot_definitions(history, breaking_load_N)
         self._tension_range = tension_range_kN(history, breaking_load_N)
+        if self._reference is not None:
+            definitions = with_reference(definitions, history, self._reference)
+            low, high = tension_range_kN(self._reference, 0.0)
+            self._tension_range = [min(low, self._tension_range[0]), max(high, self._tension_range[1])]
         signature = (
-            tuple((title, tuple(s[0] for s in series)) for _, title, series in definitions),
+            tuple((title, tuple((s[0], s[1]) for s in series)) for _, title, series in definitions),
             tuple(self._tension_range),
         )
         self._columns = [[np.asarray(s[2], float)[:: self._stride] for s in series] for _, _, series in definitions]
@@ -147,6 +200,7 @@ class Plots:
         return np.asarray(self._history.time_s, float)[:: self._stride]
 
     def set_cursor(self, frame: int) -> None:
+        self._cursor_frame = frame
         if self._history is None:
             return
         index = frame // self._stride

@@ -13,6 +13,7 @@ Two views:
 
 from __future__ import annotations
 
+import html
 import math
 from dataclasses import dataclass
 
@@ -21,6 +22,7 @@ import numpy as np
 from ..display import (
     ARROW_COLOURS,
     ARROW_SCALE_GROUP,
+    BACKGROUND_COLOUR,
     COMPRESSION_COLOUR,
     LOCAL_VERTICAL_COLOUR,
     NORMAL_GAIN,
@@ -40,6 +42,7 @@ from ..display import (
     end_forces,
     local_vertical_basis,
     newtons_per_tether_length,
+    pale,
     shell_colour,
     tension_colours,
 )
@@ -58,7 +61,7 @@ TOP_SHELL = 12  # shells drawn up to r_ref + 12 H, where the density is 6e-6 of 
 LABEL_X = -6.5  # scene x of the shells' altitude labels: the left edge of the scene, clear of the tether
 MAX_DEPARTURE = 0.25  # of the tether length: the largest drawn bend, so that no exaggeration folds the tether
 MASS_RADIUS = {"follow": 0.25, "orbit": 0.05}  # end masses, scene units: in the orbit view below the atmosphere band
-DASH_GAP_COLOUR = (20, 20, 20)  # the scene's background: every other stretch in compression, for dashes
+DASH_GAP_COLOUR = BACKGROUND_COLOUR  # every other stretch in compression, for dashes
 VERTICAL_HALF_LENGTH = 7.0  # scene units of the dashed local vertical either side of the CM
 ALPHA_ARC_RADIUS = 2.0
 ALPHA_ARC_SEGMENTS = 16
@@ -72,6 +75,7 @@ Z_PLANET, Z_SHELL, Z_TRAJECTORY, Z_TETHER, Z_ARROW = -0.06, -0.04, -0.02, 0.0, 0
 SHELL_STYLE = {"thickness": 1.5, "thickness_units": "screen"}
 TRAJECTORY_STYLE = {"thickness": 2.0, "thickness_units": "screen"}
 TETHER_STYLE = {"thickness": 5.0, "thickness_units": "screen"}
+REFERENCE_STYLE = {"thickness": 2.5, "thickness_units": "screen"}  # half the tether's: a ghost beside it
 OVERLOAD_STYLE = {"thickness": 5.0 * OVERLOAD_WIDTH, "thickness_units": "screen"}
 ARROW_STYLE = {"thickness": 3.0, "thickness_units": "screen"}  # flat lines: drawn in exactly the legend's colour
 GUIDE_STYLE = {"thickness": 1.5, "thickness_units": "screen"}
@@ -88,7 +92,13 @@ def vertex_colours(rgb) -> np.ndarray:
     return np.round(255.0 * linear).astype(np.uint8)
 
 
-def legend_html(breaking_load_N: float, exaggeration_asked: float, exaggeration_drawn: float, view: str) -> str:
+def legend_html(
+    breaking_load_N: float,
+    exaggeration_asked: float,
+    exaggeration_drawn: float,
+    view: str,
+    reference_name: str | None = None,
+) -> str:
     """The key to the scene: tension colours, arrows and their one scale, end masses, guides."""
     stops = ", ".join(
         f"rgb({r:.0f},{g:.0f},{b:.0f}) {100 * f:.0f}%"
@@ -142,7 +152,13 @@ def legend_html(breaking_load_N: float, exaggeration_asked: float, exaggeration_
         f"<span style='color:{_css(ORBITER_COLOUR)}'>&#9679;</span> orbiter "
         f"<span style='color:{_css(PROBE_COLOUR)}'>&#9679;</span> probe; "
         "blue lines: the air, each one scale height (density &divide; e) above the last<br>"
-        f"{arrows}</div>"
+        + (
+            f"<b>Pale thin tether, small balls</b>: the reference, <i>{html.escape(reference_name)}</i>, at the same time "
+            "(follow view: about its own centre)<br>"
+            if reference_name
+            else ""
+        )
+        + f"{arrows}</div>"
     )
 
 
@@ -392,6 +408,8 @@ class SceneView:
         self._tether_marker = scene.add_label(
             "/guides/tether_here", "◀ tether (too small to see here)", font_screen_scale=1.1, anchor="center-left"
         )
+        self.reference = None  # (maneuver, history) of a pinned maneuver, drawn pale at the same time
+        self._reference_masses = None
 
     def set_exaggeration(self, factor: float) -> None:
         self.exaggeration = factor
@@ -485,6 +503,20 @@ class SceneView:
             )
         self._backdrop.position = (0.0, (body.radius_m - origin_radius) * frame.scale, 0.0)
 
+    def set_reference(self, maneuver=None, history=None) -> None:
+        """Pin a maneuver to draw pale beside the one on screen (None: no reference)."""
+        self.reference = None if maneuver is None else (maneuver, history)
+        if self.reference is None:
+            if "/reference/tether" in self._nodes:
+                self._nodes.pop("/reference/tether").remove()
+            self._remove_reference_masses()
+
+    def _remove_reference_masses(self) -> None:
+        if self._reference_masses is not None:
+            for node in self._reference_masses[1]:
+                node.remove()
+            self._reference_masses = None
+
     # Per frame ---------------------------------------------------------------------
     def show(self, history, frame: int) -> None:
         if history is None or history.frames == 0:
@@ -495,6 +527,42 @@ class SceneView:
         self._update_backdrop(view)
         self._show_trajectory(history, frame, view)
         self._show_tether(history, frame, view)
+        if self.reference is not None:
+            self._show_reference(float(history.time_s[frame]), view)
+
+    def _show_reference(self, time_s: float, view: ViewFrame) -> None:
+        """The reference tether at the same time: in the follow view about its own centre of mass
+        (shapes side by side, one scale), in the orbit view where it is."""
+        maneuver, history = self.reference
+        frame = int(np.clip(np.searchsorted(history.time_s, time_s), 0, history.frames - 1))
+        if self.view == "follow":
+            view = ViewFrame.local_vertical(history.cm_position_m[frame], view.scale)
+        _, tension = tether_polyline(history, frame)
+        joints = history.joint_positions_m[frame]
+        probe_m, orbiter_m = history.probe_position_m[frame], history.orbiter_position_m[frame]
+        factor = self.exaggeration_drawn if self.view == "follow" else 1.0
+        points_m = drawn_tether(joints, probe_m, orbiter_m, factor, len(tension))
+        line = view.to_scene(np.concatenate([points_m, orbiter_m[None]]), Z_TETHER - 0.01)
+        segment_tension = np.append(0.5 * (tension[1:] + tension[:-1]), tension[-1])
+        colours = pale(tension_colours(segment_tension, maneuver.breaking_load_N))
+        self._set_segments(
+            "/reference/tether", polyline_segments(line), np.repeat(colours[:, None, :], 2, axis=1), **REFERENCE_STYLE
+        )
+        if self._reference_masses is not None and self._reference_masses[0] != self.view:
+            self._remove_reference_masses()
+        if self._reference_masses is None:
+            radius = 0.6 * MASS_RADIUS[self.view]
+            self._reference_masses = (
+                self.view,
+                [
+                    self._scene.add_icosphere(
+                        f"/reference/{name}", radius=radius, color=tuple(int(c) for c in pale(rgb)), subdivisions=2
+                    )
+                    for name, rgb in (("probe", PROBE_COLOUR), ("orbiter", ORBITER_COLOUR))
+                ],
+            )
+        for node, at in zip(self._reference_masses[1], (line[0], line[-1]), strict=True):
+            node.position = tuple(float(c) for c in at)
 
     def _show_trajectory(self, history, frame: int, view: ViewFrame) -> None:
         points = view.to_scene(history.cm_position_m, Z_TRAJECTORY)

@@ -1,10 +1,11 @@
 """The Study panel: the capture corridor or a small Monte Carlo of the maneuver on screen.
 
-A study flies hundreds of maneuvers, so it runs on a thread of its own that owns the study
-engine (an embedded Dask LocalCluster, started on the first study and closed by the same thread
-when the explorer stops), beside the explorer's own runs: a slider moved meanwhile still
-re-simulates at once. Its
-pictures are the command line's figures (`tetherviz.study` plots), shown as images.
+A study flies hundreds of maneuvers, so studies run on one thread of the explorer's that owns
+the study engine (an embedded Dask LocalCluster, started on the first study and closed by the
+same thread when the explorer stops), beside the sessions' own runs: a slider moved meanwhile
+still re-simulates at once. Every tab's studies share that engine, one study at a time, first
+asked first run. Its pictures are the command line's figures (`tetherviz.study` plots), shown
+as images.
 """
 
 from __future__ import annotations
@@ -24,15 +25,59 @@ MONTE_CARLO_CASES = 500
 MONTE_CARLO_SEED = 1  # one seed: the same maneuver gives the same odds every time it is asked
 
 
-class StudyPanel:
-    """Widgets, thread and engine of the explorer's studies."""
+class StudyService:
+    """The one thread that owns the study engine and runs every panel's studies in turn."""
 
-    def __init__(self, gui, app):
-        """Build inside the GUI container the panel belongs in (the results panel's Study tab)."""
-        self._app = app
+    def __init__(self):
         self._lock = threading.Lock()
         self._thread: threading.Thread | None = None  # owns the engine: a Dask client is closed where it opened
         self._requests: queue.Queue = queue.Queue()
+        self.engine_started = False
+
+    def submit(self, panel, kind: str, maneuver) -> int:
+        """Queue a study; returns how many studies are ahead of it."""
+        with self._lock:
+            if self._thread is None:
+                self._thread = threading.Thread(target=self._serve, name="tetherviz-study", daemon=True)
+                self._thread.start()
+            ahead = self._requests.qsize()
+            self._requests.put((panel, kind, maneuver))
+            return ahead
+
+    def stop(self) -> None:
+        with self._lock:
+            thread, self._thread = self._thread, None
+        if thread is not None:
+            self._requests.put(None)
+            thread.join(30)
+
+    def _serve(self) -> None:
+        try:
+            with studies.open_engine() as engine:
+                self.engine_started = True
+                while (request := self._requests.get()) is not None:
+                    panel, kind, maneuver = request
+                    panel._run(kind, maneuver, engine)
+        except Exception as exc:  # the engine did not start or died: say so, and start afresh next time
+            with self._lock:
+                self._thread = None
+            while True:
+                try:
+                    request = self._requests.get_nowait()
+                except queue.Empty:
+                    break
+                if request is not None:
+                    request[0]._failed(f"**study engine failed**: {type(exc).__name__}: {exc}")
+
+
+class StudyPanel:
+    """Widgets of the explorer's studies, in one session; the studies run on the shared service."""
+
+    def __init__(self, gui, app, service: StudyService):
+        """Build inside the GUI container the panel belongs in (the results panel's Study tab)."""
+        self._app = app
+        self._service = service
+        self._lock = threading.Lock()
         self._idle = threading.Event()
         self._idle.set()
         self._cancelled = threading.Event()
@@ -46,13 +91,13 @@ class StudyPanel:
         self.corridor_button = gui.add_button(
             "Capture corridor", hint="scan the periapsis radius, then bisect each edge to 10 m"
         )
-        self.corridor_button.on_click(lambda event: self.start("corridor"))
+        self.corridor_button.on_click(lambda event: app.accepts(event.client) and self.start("corridor"))
         self.monte_carlo_button = gui.add_button(
             f"Monte Carlo ({MONTE_CARLO_CASES} cases)", hint="dispersions of the shipped default file, seed 1"
         )
-        self.monte_carlo_button.on_click(lambda event: self.start("monte carlo"))
+        self.monte_carlo_button.on_click(lambda event: app.accepts(event.client) and self.start("monte carlo"))
         self.cancel_button = gui.add_button("Cancel study", disabled=True)
-        self.cancel_button.on_click(lambda event: self.cancel())
+        self.cancel_button.on_click(lambda event: app.accepts(event.client) and self.cancel())
         self.progress = gui.add_progress_bar(0.0, animated=False)
         self.status = gui.add_markdown("")
         self.summary = gui.add_markdown("")
@@ -75,13 +120,13 @@ class StudyPanel:
             self._cancelled.clear()
             self._set_busy(True)
             self.progress.value = 0.0
-            if self._thread is None:
+            ahead = self._service.submit(self, kind, self._app.maneuver)
+            if ahead:
+                self.status.content = f"**{kind}**: waiting for {ahead} other {'study' if ahead == 1 else 'studies'}…"
+            elif not self._service.engine_started:
                 self.status.content = f"**{kind}**: starting the study engine…"
-                self._thread = threading.Thread(target=self._serve, name="tetherviz-study", daemon=True)
-                self._thread.start()
             else:
                 self.status.content = f"**{kind}**: running…"
-            self._requests.put((kind, self._app.maneuver))
 
     def cancel(self) -> None:
         self._cancelled.set()
@@ -90,25 +135,16 @@ class StudyPanel:
         """True once no study is running (False if `timeout` passed first)."""
         return self._idle.wait(timeout)
 
-    def stop(self) -> None:
-        self.cancel()
-        if self._thread is not None:
-            self._requests.put(None)
-            self._thread.join(30)
-
-    def _serve(self) -> None:
-        try:
-            with studies.open_engine() as engine:
-                while (request := self._requests.get()) is not None:
-                    self._run(*request, engine)
-        except Exception as exc:  # the engine did not start or died: say so, and start afresh next time
-            self.status.content = f"**study engine failed**: {type(exc).__name__}: {exc}"
-            self._thread = None
-            self._set_busy(False)
-            self._idle.set()
+    def _failed(self, message: str) -> None:
+        self.status.content = message
+        self._set_busy(False)
+        self._idle.set()
 
     def _run(self, kind: str, maneuver, engine) -> None:
         try:
+            if self._cancelled.is_set():  # cancelled, or its tab closed, while it waited
+                self.status.content = f"**{kind}**: cancelled"
+                return
             options = {"engine": engine, "progress": self._on_progress, "cancel": self._cancelled.is_set}
             if kind == "corridor":
                 result = studies.corridor(maneuver, **options)

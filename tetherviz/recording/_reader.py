@@ -94,7 +94,9 @@ def load_recording(path: str | os.PathLike) -> ManeuverResult:
         raise schema.RecordingError(f"{path}: the recorded parameters are not valid here: {exc}") from None
     shapes = document["history_shapes"]
     columns = {
-        name: _column(path, chunks.get(schema.history_entity(name), []), shapes[name])
+        name: _column(
+            path, chunks.get(schema.history_entity(name, document.get("format_version", 0)), []), shapes[name]
+        )
         for name in schema.PER_FRAME_FIELDS
     }
     static = {name: np.asarray(document["history_static"][name], dtype=float) for name in schema.STATIC_FIELDS}

@@ -2,7 +2,8 @@
 
 Positions for display are float32 km in a frame that follows the centre of mass; every column of
 the `History` is also stored as float64 `Scalars` at the entity below, so a recording replays the
-maneuver exactly. Rerun itself requires none of this to open the file.
+maneuver exactly. Angles are plotted unwrapped in time under plots/ and kept raw under history/.
+Rerun itself requires none of this to open the file.
 """
 
 from __future__ import annotations
@@ -15,7 +16,8 @@ from ..display import PLOTS
 
 APPLICATION_ID = "tetherviz"
 FORMAT_NAME = "tetherviz-recording"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+UNWRAPPED_FROM_VERSION = 2  # format 1 kept the angles, as simulated, under plots/
 TIMELINE = "sim_time"
 
 OVERVIEW_ENTITY = "info/overview"
@@ -38,6 +40,7 @@ PLOTS_ENTITY = "plots"
 PLOTTED_FIELDS = {
     series.field: f"{PLOTS_ENTITY}/{group.key}/{series.key}" for group in PLOTS for series in group.series
 }
+UNWRAPPED_FIELDS = frozenset(series.field for group in PLOTS for series in group.series if series.angle)
 STATIC_FIELDS = ("station_arclength_m",)  # not per frame: kept in the result document
 PER_FRAME_FIELDS = tuple(f.name for f in fields(History) if f.name not in STATIC_FIELDS)
 
@@ -49,6 +52,9 @@ class RecordingError(TetherVizError):
     """
 
 
-def history_entity(field_name: str) -> str:
-    """The entity holding one per-frame `History` column (plotted ones live under plots/)."""
-    return PLOTTED_FIELDS.get(field_name, f"history/{field_name}")
+def history_entity(field_name: str, format_version: int = FORMAT_VERSION) -> str:
+    """The entity holding one per-frame `History` column as simulated: under plots/ for a series plotted
+    as it is, under history/ for the rest (angles too: plots/ holds them unwrapped)."""
+    if field_name in PLOTTED_FIELDS and (field_name not in UNWRAPPED_FIELDS or format_version < UNWRAPPED_FROM_VERSION):
+        return PLOTTED_FIELDS[field_name]
+    return f"history/{field_name}"

@@ -37,6 +37,7 @@ from ..display import (
     atmosphere_shells,
     end_forces,
     local_vertical_basis,
+    plotted_values,
     series_colours,
     shell_colour,
     tension_colours,
@@ -316,19 +317,32 @@ def _log_force_arrows(
         )
 
 
+def _send_scalars(rec: rr.RecordingStream, time_column: rr.TimeColumn, entity: str, values: np.ndarray) -> None:
+    """One float64 column (frames, ...) as `Scalars`, every frame's values together."""
+    frames = len(values)
+    values = values.reshape(frames, -1)
+    if values.shape[1] == 0:
+        return  # no hinges in a one-rod tether; the shape is in the result document
+    rec.send_columns(
+        entity,
+        indexes=[time_column],
+        columns=rr.Scalars.columns(scalars=values.ravel()).partition([values.shape[1]] * frames),
+    )
+
+
 def _log_history(rec: rr.RecordingStream, time_column: rr.TimeColumn, result: ManeuverResult) -> None:
     """Every per-frame column of the history, float64, so the recording replays exactly."""
-    history = result.history
-    frames = history.frames
     for name in schema.PER_FRAME_FIELDS:
-        values = getattr(history, name).reshape(frames, -1)
-        if values.shape[1] == 0:
-            continue  # no hinges in a one-rod tether; the shape is in the result document
-        rec.send_columns(
-            schema.history_entity(name),
-            indexes=[time_column],
-            columns=rr.Scalars.columns(scalars=values.ravel()).partition([values.shape[1]] * frames),
-        )
+        _send_scalars(rec, time_column, schema.history_entity(name), getattr(result.history, name))
+
+
+def _log_unwrapped_angles(rec: rr.RecordingStream, time_column: rr.TimeColumn, result: ManeuverResult) -> None:
+    """The angles as the plots show them: unwrapped in time, without jumps of 360 deg at +-180."""
+    for group in PLOTS:
+        for series in group.series:
+            if series.field in schema.UNWRAPPED_FIELDS:
+                values = plotted_values(result.history, group, series)
+                _send_scalars(rec, time_column, schema.PLOTTED_FIELDS[series.field], values)
 
 
 # Assembly --------------------------------------------------------------------------------------
@@ -349,6 +363,7 @@ def _log_maneuver(rec: rr.RecordingStream, result: ManeuverResult) -> None:
     _log_end_masses(rec, time_column, frame, result)
     _log_force_arrows(rec, time_column, frame, result)
     _log_history(rec, time_column, result)
+    _log_unwrapped_angles(rec, time_column, result)
 
 
 def recording_bytes(result: ManeuverResult) -> bytes:

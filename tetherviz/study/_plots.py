@@ -8,23 +8,25 @@ from pathlib import Path
 
 import numpy as np
 from matplotlib.figure import Figure
-from matplotlib.patches import Patch
+from matplotlib.lines import Line2D
 from matplotlib.ticker import FuncFormatter, ScalarFormatter
 
 from ..core.errors import ParameterError
 from ..core.files import atomic_write
 from ..core.result import describe_model
+from ..display import BREAKING_LOAD_COLOUR, OKABE_ITO, hex_colour
 from ._table import ERROR, STUDY_OUTCOMES, StudyTable
 
-# One colour per outcome, for every figure of a study.
+# One colour (colour-blind safe) and one marker shape per outcome, for every figure of a study.
 OUTCOME_COLORS = {
-    "captured": "#2ca02c",
-    "escape": "#1f77b4",
-    "break": "#d62728",
-    "surface impact": "#6b4423",
-    "compression": "#ff7f0e",
-    ERROR: "#7f7f7f",
+    "captured": hex_colour(OKABE_ITO["bluish green"]),
+    "escape": hex_colour(OKABE_ITO["blue"]),
+    "break": hex_colour(BREAKING_LOAD_COLOUR),
+    "surface impact": hex_colour(OKABE_ITO["reddish purple"]),
+    "compression": hex_colour(OKABE_ITO["orange"]),
+    ERROR: hex_colour(OKABE_ITO["black"]),
 }
+OUTCOME_MARKERS = {"captured": "o", "escape": "^", "break": "X", "surface impact": "v", "compression": "s", ERROR: "P"}
 DPI = 110
 LABELLED_CELLS = 144  # a sweep map this small gets its values written in the cells
 
@@ -37,7 +39,10 @@ def _save(fig: Figure, path: str | os.PathLike) -> Path:
 
 def _legend(ax, outcomes, **kwargs) -> None:
     present = [o for o in STUDY_OUTCOMES if o in set(outcomes)]
-    ax.legend(handles=[Patch(color=OUTCOME_COLORS[o], label=o) for o in present], **kwargs)
+    handles = [
+        Line2D([], [], ls="none", marker=OUTCOME_MARKERS[o], ms=7, color=OUTCOME_COLORS[o], label=o) for o in present
+    ]
+    ax.legend(handles=handles, **kwargs)
 
 
 def _plain_axis(axis) -> None:
@@ -125,8 +130,9 @@ def plot_corridor_sweep(sweep, path: str | os.PathLike) -> Path:
             ax.scatter(
                 table.column(key)[mask],
                 table.column("periapsis_radius_m")[mask] / 1e3,
-                s=10,
+                s=14,
                 color=OUTCOME_COLORS[outcome],
+                marker=OUTCOME_MARKERS[outcome],
                 label=outcome,
             )
     values = np.array(sweep.values, float)
@@ -189,7 +195,16 @@ def plot_monte_carlo(result, path: str | os.PathLike) -> Path:
     for outcome in STUDY_OUTCOMES:
         mask = (outcomes == outcome) & np.isfinite(ratio)
         if mask.any():
-            scatter.scatter(x[mask], ratio[mask], s=6, alpha=0.7, color=OUTCOME_COLORS[outcome], label=outcome)
+            scatter.scatter(
+                x[mask],
+                ratio[mask],
+                s=12,
+                alpha=0.7,
+                color=OUTCOME_COLORS[outcome],
+                marker=OUTCOME_MARKERS[outcome],
+                lw=0,
+                label=outcome,
+            )
     scatter.axhline(1.0, color="k", ls="--", lw=0.8)
     if x_field.endswith("_factor"):
         scatter.set_xscale("log")
@@ -232,7 +247,16 @@ def plot_sweep(table: StudyTable, path: str | os.PathLike) -> Path:
             (right, "e_final", "final eccentricity e_f"),
         ):
             ax.plot(x, table.column(column), color="0.6", lw=1)
-            ax.scatter(x, table.column(column), c=[OUTCOME_COLORS[o] for o in outcomes], s=25, zorder=3)
+            for outcome in set(outcomes):
+                mask = outcomes == outcome
+                ax.scatter(
+                    x[mask],
+                    table.column(column)[mask],
+                    color=OUTCOME_COLORS[outcome],
+                    marker=OUTCOME_MARKERS[outcome],
+                    s=30,
+                    zorder=3,
+                )
             ax.axhline(1.0, color="k", ls="--", lw=0.8)
             ax.set_xlabel(keys[0])
             ax.set_ylabel(label)
@@ -244,6 +268,11 @@ def plot_sweep(table: StudyTable, path: str | os.PathLike) -> Path:
         codes = np.array([STUDY_OUTCOMES.index(o) for o in outcomes]).reshape(shape)
         rgb = np.array([[_rgb(OUTCOME_COLORS[STUDY_OUTCOMES[c]]) for c in row] for row in codes])
         left.imshow(rgb, origin="lower", aspect="auto", interpolation="nearest", extent=_extent(xv, yv))
+        if codes.size <= LABELLED_CELLS:  # each cell's marker too, so the map reads without its colours
+            cell_x, cell_y = np.meshgrid(xv, yv)
+            for outcome in set(outcomes):
+                cells = codes == STUDY_OUTCOMES.index(outcome)
+                left.scatter(cell_x[cells], cell_y[cells], marker=OUTCOME_MARKERS[outcome], color="white", s=30)
         _legend(left, outcomes, fontsize=8, loc="upper right")
         left.set_title("outcome", fontsize=10)
         column = "tether_mass_kg" if table.spec.size else "max_tension_over_breaking_load"

@@ -1,0 +1,33 @@
+"""The explorer's time plots as sent to uPlot, without a browser: the cursor and the angles."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from tetherviz import load_preset, simulate
+from tetherviz.explorer._plots import CURSOR_RANGE, plot_definitions, with_cursor
+
+
+def test_plot_cursor_is_a_vertical_line_whose_baseline_is_out_of_sight():
+    t = np.arange(5.0)
+    x, y, cursor = with_cursor(t, [t**2], 2)
+    assert np.all(np.diff(x) >= 0) and np.all(np.isfinite(cursor))  # float64 to viser: no gaps
+    assert list(x[2:5]) == [2.0, 2.0, 2.0] and list(y[2:5]) == [4.0, 4.0, 4.0]
+    low, high = CURSOR_RANGE
+    assert cursor[3] == high
+    assert np.all(np.delete(cursor, 3) < low)  # below the cursor's fixed scale: clipped, no line along the bottom
+
+
+@pytest.fixture(scope="module")
+def turning_result():
+    """Twenty rods at Mars: the tether turns past -180 deg, where the simulated angles wrap."""
+    return simulate(load_preset("mars-matched").replace(rods=20, spring="unstretched"))
+
+
+def test_rod_angles_are_plotted_without_jumps(turning_result):
+    history = turning_result.history
+    assert np.max(np.abs(np.diff(history.rod_angles_deg, axis=0))) > 180.0
+    (angles,) = [series for tab, _, series in plot_definitions(history, 1.0) if tab == "Rod angles"]
+    for label, _, values, _ in angles:
+        assert np.max(np.abs(np.diff(values))) < 90.0, label
