@@ -46,9 +46,29 @@ def new_tab(browser, explorer, url=None):
     return page, session
 
 
+LABEL_PIXELS = 3000  # nine labels on light boxes, each some 1,000 pixels; arrows and guides far fewer
+
+
+def _label_pixels(page) -> int:
+    """Pixels of the scene in the near-white, unsaturated grey of the labels' boxes."""
+    import io
+
+    import numpy as np
+    from PIL import Image
+
+    rgb = np.asarray(Image.open(io.BytesIO(page.locator("canvas").first.screenshot())).convert("RGB")).astype(int)
+    grey = (rgb.min(axis=2) > 215) & (rgb.max(axis=2) - rgb.min(axis=2) < 12)
+    return int(grey.sum())
+
+
 def test_each_tab_has_its_own_maneuver(browser):
     with running_explorer() as explorer:
         first, mine = new_tab(browser, explorer)
+        # a tab opens paused at closest approach, its scene drawn whole (labels are lost when sent too early)
+        assert not mine.playing and mine.time_s == mine.result.summary.time_of_closest_approach_s
+        assert mine.history.time_s[mine._frame_index()] >= mine.time_s - mine.maneuver.output_step_s
+        first.wait_for_timeout(3000)  # software WebGL: the last frame painted
+        assert _label_pixels(first) > LABEL_PIXELS, "the scene's labels (shells, alpha, ground, scale) are missing"
         second, theirs = new_tab(browser, explorer)
         assert mine is not theirs
         choose(first, "Preset", "jupiter-matched")  # a person's change in the first tab only

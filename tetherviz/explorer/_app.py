@@ -42,6 +42,7 @@ STREAM_INTERVAL_S = 0.05  # at most this often does a streaming run repaint
 TRIM_BUDGET_S = 60.0
 OPTIMISE_BUDGET_S = 300.0  # then the lightest design so far is kept, as on Cancel
 RESULT_CACHE_SIZE = 32  # complete results kept by maneuver: a class opening the same preset flies it once
+VIEWER_MOUNT_TIMEOUT_S = 5.0
 WATCH_PATH = "/watch"  # the websocket path of a read-only tab in shared mode
 # A planet with no Hohmann approach speed from Earth (Earth itself) is approached as on the way home
 # from Mars: the Hohmann transfer's arrival excess speed at Earth.
@@ -167,6 +168,15 @@ class Explorer:
                 self.watchers.add(client.client_id)
                 client.gui.main_panel.minimize()  # this tab only; were it opened again, its changes are undone
             return
+        # Scene nodes sent before the page's viewer has mounted are lost (labels first of all): the
+        # session is built once the page reports its camera, which it does from the mounted viewer.
+        mounted = threading.Event()
+
+        async def on_camera(camera) -> None:  # in viser's event loop, never behind a busy thread pool
+            mounted.set()
+
+        client.camera.on_update(on_camera)
+        mounted.wait(VIEWER_MOUNT_TIMEOUT_S)
         session = Session(self, client.gui, client.scene, client, client=client)
         with self._sessions_lock:
             if self._stop.is_set():  # the server stops: this tab's session ends before it began
@@ -611,7 +621,7 @@ class Session:
     def _show_result(self, result, status: str, finished: bool = True) -> None:
         self.result = result
         self.streaming = False
-        history = result.history
+        history = self.history = result.history
         if self._open_at_closest_approach:
             self._open_at_closest_approach = False
             self.time_s = result.summary.time_of_closest_approach_s
