@@ -88,7 +88,7 @@ def test_each_tab_has_its_own_maneuver(browser):
 def test_a_closed_tab_ends_its_session_and_its_run(browser):
     with running_explorer() as explorer:
         page, session = new_tab(browser, explorer)
-        session.change(rods=100, spring="unstretched")  # a run of a second or more
+        session.change(rods=100, spring="unstretched", tolerance=1e-12)  # a run of several seconds
         time.sleep(0.2)
         page.context.close()
         deadline = time.monotonic() + 10

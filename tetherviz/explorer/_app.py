@@ -118,7 +118,7 @@ class Explorer:
         self._stop = threading.Event()
         self._player = threading.Thread(target=self._play_loop, name="tetherviz-playback", daemon=True)
         if shared:
-            self.session = Session(self, self.server.gui, self.server.scene, self.server)
+            self.session = Session(self, self.server.gui, self.server.scene)
         else:
             self._warm = threading.Thread(target=self._fly_preset_once, daemon=True)
             self._warm.start()
@@ -177,7 +177,7 @@ class Explorer:
 
         client.camera.on_update(on_camera)
         mounted.wait(VIEWER_MOUNT_TIMEOUT_S)
-        session = Session(self, client.gui, client.scene, client, client=client)
+        session = Session(self, client.gui, client.scene, client=client)
         with self._sessions_lock:
             if self._stop.is_set():  # the server stops: this tab's session ends before it began
                 session.close()
@@ -233,14 +233,13 @@ class Explorer:
 class Session:
     """One maneuver and what shows it: a tab's own, or in shared mode every tab's."""
 
-    def __init__(self, explorer: Explorer, gui, scene, target, client=None):
-        """`gui` and `scene` are a client's (per tab) or the server's (shared); `target` groups and
-        flushes their messages; `client` is the tab, when the session has one."""
+    def __init__(self, explorer: Explorer, gui, scene, client=None):
+        """`gui` and `scene` are a client's (per tab: `client`, the tab) or the server's (shared)."""
         self._lock = threading.RLock()
         self.explorer = explorer
         self.server = explorer.server
         self.client = client
-        self._target = target
+        self._target = client if client is not None else explorer.server  # groups and flushes the messages
         self.replay = explorer.replayed is not None
         self.maneuver = None
         self.preset_maneuver = None  # as loaded: the maneuver is "modified" once it differs

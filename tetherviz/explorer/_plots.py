@@ -14,6 +14,7 @@ from ..display import (
     hex_colour,
     pale,
     plotted_values,
+    rgb_from_hex,
     series_colours,
     series_dashed,
 )
@@ -81,7 +82,7 @@ def with_reference(definitions, history, reference):
         extra = [
             (
                 REFERENCE_LABEL + label,
-                hex_colour(pale(rgb_of(colour))),
+                hex_colour(pale(rgb_from_hex(colour))),
                 np.interp(time_s, reference.time_s, values),
                 dash,
             )
@@ -90,10 +91,6 @@ def with_reference(definitions, history, reference):
         ]
         out.append((tab, title, series + extra))
     return out
-
-
-def rgb_of(hex_colour_text: str) -> tuple[int, int, int]:
-    return tuple(int(hex_colour_text[i : i + 2], 16) for i in (1, 3, 5))
 
 
 def tension_range_kN(history, breaking_load_N: float) -> list[float]:
