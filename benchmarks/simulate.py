@@ -12,6 +12,8 @@ right-hand side (timed alone, in a compiled loop), and the mean step against the
 run of itself: forces within 1e-5 relative, e_f within 1e-7. In the same run it times the
 independent rigid model of `tetherviz.core.reference` on scipy's solve_ivp (DOP853, numpy
 right-hand side) at the loosest tolerance that is at least as accurate as the fast rigid path.
+Last, `tetherviz simulate PRESET` as a whole process (imports included), medians of several runs,
+with the kernels built ahead of time and with numba's JIT kernels (TETHERVIZ_KERNELS=jit).
 The machine is shared and noisy: compare the ratios, which a busy machine moves less.
 """
 
@@ -19,7 +21,11 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
+import shutil
 import statistics
+import subprocess
+import sys
 import time
 from collections import defaultdict
 from contextlib import contextmanager
@@ -28,11 +34,12 @@ import numpy as np
 from numba import njit
 
 from tetherviz import load_preset, simulate, with_rods
-from tetherviz.core import _kernels, maneuver, recovery
+from tetherviz.core import _compiled, _kernels, maneuver, recovery
 from tetherviz.core import reference as rigid_reference
 from tetherviz.core.dynamics import TetherSystem, build_system, initial_state
 
 TARGET_MS = {1: 4.0, 3: 8.0, 20: 40.0, 50: 120.0, 100: 300.0}
+PROCESS_TARGET_S = 0.6  # `tetherviz simulate` as a whole, imports included
 FORCE_COLUMNS = ("tension_at_orbiter_N", "tension_at_probe_N", "normal_at_orbiter_N", "normal_at_probe_N")
 PHASES = ("integration", "recovery", "summary")
 
@@ -152,6 +159,33 @@ def rigid_baseline(m, tight, fast_error: float, repeats: int):
     raise RuntimeError("solve_ivp did not reach the fast path's accuracy")
 
 
+def process_seconds(command: list[str], kernels: str, repeats: int) -> float:
+    """Median wall time of `command` as a fresh process, with TETHERVIZ_KERNELS=`kernels`."""
+    env = dict(os.environ, TETHERVIZ_KERNELS=kernels)
+    subprocess.run(command, env=env, capture_output=True, check=True)  # warm-up: the disk caches
+    times = []
+    for _ in range(repeats):
+        started = time.perf_counter()
+        subprocess.run(command, env=env, capture_output=True, check=True)
+        times.append(time.perf_counter() - started)
+    return statistics.median(times)
+
+
+def whole_process(preset: str, repeats: int) -> bool:
+    """Print `tetherviz simulate` as a whole process with both kinds of kernels; whether the target is met."""
+    executable = shutil.which("tetherviz")
+    if executable is None:
+        sys.exit("the tetherviz command is not on PATH: pip install -e . first")
+    command = [executable, "simulate", preset]
+    print(f"\nwhole process: `tetherviz simulate {preset}`, imports included, median of {repeats} runs")
+    ahead = process_seconds(command, "auto", repeats)
+    jit = process_seconds(command, "jit", repeats)
+    ok = ahead <= PROCESS_TARGET_S
+    print(f"  kernels built ahead of time: {ahead:.2f} s (target {PROCESS_TARGET_S} s) {'yes' if ok else 'NO'}")
+    print(f"  numba's JIT kernels (TETHERVIZ_KERNELS=jit): {jit:.2f} s, {jit / ahead:.1f}x as long")
+    return ok
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7)
@@ -161,8 +195,8 @@ def main():
     base = load_preset(args.preset)
     print(
         f"{args.preset}: full maneuver, {base.output_step_s:g} s output, tolerance {base.tolerance:g}, "
-        f"median of {args.repeats} runs; shares of the total: integration (with its per-step sampling), "
-        "force recovery of the output frames, summary\n"
+        f"median of {args.repeats} runs, kernels {_compiled.kind()}; shares of the total: integration (with its "
+        "per-step sampling), force recovery of the output frames, summary\n"
     )
     header = (
         f"{'model':>8} {'ms':>8} {'target':>7} {'accepted':>8} {'rejected':>8} {'rhs':>7} {'us/rhs':>7} "
@@ -219,6 +253,7 @@ def main():
             f"speed-up of the fast rigid path over the baseline at equal or better accuracy: "
             f"{ref_seconds / rigid_seconds:.1f}x"
         )
+    all_ok &= whole_process(args.preset, args.repeats)
     print("all targets met" if all_ok else "SOME TARGETS MISSED")
 
 

@@ -19,7 +19,7 @@ def explorer():
 
 @pytest.fixture
 def fresh(explorer):
-    """The explorer back on the default preset, follow view, paused.
+    """The explorer back on the default preset, follow view, 3 rods for a flexible model, paused.
 
     Paused because headless Chromium renders WebGL in software: a scene repainted twenty
     times a second leaves its page little time for anything else.
@@ -29,6 +29,7 @@ def fresh(explorer):
     explorer.set_exaggeration(1.0)
     explorer.controls.view.value = "follow"
     explorer.controls.exaggeration.value = "1"
+    explorer.controls.rods.value = 3  # a rigid preset keeps the slider's last count for the next flexible model
     if explorer.playing:
         explorer.toggle_playing()
     assert explorer.wait_until_idle(30)

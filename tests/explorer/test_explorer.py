@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 from explorer_page import (
+    PLOT_TABS,
     choose,
     control,
     fill,
@@ -16,6 +17,8 @@ from explorer_page import (
     settle,
     wait_for_run,
 )
+
+from tetherviz.explorer._plots import AXIS_FONT
 
 pytestmark = pytest.mark.browser
 
@@ -43,6 +46,33 @@ def test_plots_keep_their_axes_while_playing(fresh, page):
     page.wait_for_timeout(3000)
     labels_per_axis = page.evaluate(AXIS_LABELS_JS)
     assert all(labels > 0 for chart in labels_per_axis for labels in chart), labels_per_axis
+
+
+# Per drawn chart, by title: how far below the top of its plot area its highest y tick is (CSS px),
+# and the top of its y scale.
+TOP_TICK_JS = """() => Object.values(window.__viserTestpoints.uplots).map(tp => tp.chart)
+    .filter(u => (u.axes[1]._splits || []).length > 0)
+    .map(u => [u.root.querySelector('.u-title')?.innerText,
+               [u.valToPos(Math.max(...u.axes[1]._splits), 'y'), u.scales.y.max]])"""
+
+
+# mars-unmatched has the same charts as mars-matched (rigid): its new y ranges are sent to them in place
+@pytest.mark.parametrize("preset", ["mars-matched", "teach-jupiter-bending", "mars-unmatched"])
+def test_every_charts_top_tick_label_is_drawn_whole(fresh, page, preset):
+    open_explorer(page, fresh)
+    fresh.load_preset(preset)
+    assert fresh.wait_until_idle(60)
+    wait_for_run(page, fresh.run_number)
+    half_label_px = int(AXIS_FONT.split("px")[0]) / 2  # a label is centred on its tick
+    seen = {}
+    for tab in PLOT_TABS:
+        page.get_by_role("tab", name=tab, exact=True).click()
+        page.wait_for_timeout(600)
+        seen.update(dict(page.evaluate(TOP_TICK_JS)))
+    assert set(seen) == set(fresh.plots.y_ranges()), seen
+    for title, (offset, top) in seen.items():
+        assert offset >= half_label_px, (title, offset)
+        assert top == pytest.approx(fresh.plots.y_ranges()[title][1]), title  # the range the server sent
 
 
 def test_moving_a_slider_updates_readouts_and_scene(fresh, page):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from tetherviz import load_preset, simulate
-from tetherviz.explorer._plots import CURSOR_RANGE, plot_definitions, with_cursor
+from tetherviz.explorer._plots import CURSOR_RANGE, TICKS, TOP_HEADROOM, plot_definitions, with_cursor, y_axis
 
 
 def test_plot_cursor_is_a_vertical_line_whose_baseline_is_out_of_sight():
@@ -31,3 +31,16 @@ def test_rod_angles_are_plotted_without_jumps(turning_result):
     (angles,) = [series for tab, _, series in plot_definitions(history, 1.0) if tab == "Rod angles"]
     for label, _, values, _ in angles:
         assert np.max(np.abs(np.diff(values))) < 90.0, label
+
+
+@pytest.mark.parametrize(
+    "low, high", [(-9.5, 0.9), (0.0, 13.2), (-180.0, 30.0), (85.0, 1140.0), (0.0, 0.0), (3.2, 3.2), (-2e-4, 1e-4)]
+)
+def test_a_y_axis_has_nice_ticks_and_room_above_the_top_one(low, high):
+    (bottom, top), step = y_axis(low, high)
+    mantissa = step / 10 ** np.floor(np.log10(step))
+    assert any(np.isclose(mantissa, m) for m in (1, 2, 2.5, 5))
+    assert bottom <= low and high <= top
+    ticks = np.arange(np.ceil(bottom / step - 1e-9), np.floor(top / step + 1e-9) + 1) * step
+    assert 2 <= len(ticks) <= TICKS + 3
+    assert top - ticks[-1] == pytest.approx(TOP_HEADROOM * step)  # the top tick's label has room above it

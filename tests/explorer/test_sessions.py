@@ -166,7 +166,11 @@ def test_the_optimiser_shows_its_best_design_as_it_improves_and_keeps_it(browser
             f"() => document.body.innerText.includes(': {live:.1f} kg vs propellant')", timeout=20_000
         )  # the scene's readouts follow the best point, not the start
         assert live != start_mass
-        page.get_by_role("button", name="Cancel").click()  # the search may have ended meanwhile: both keep the best
+        # The search may have ended meanwhile (Cancel then disabled): both ways keep the best, so press it only if live.
+        page.evaluate(
+            """() => { const cancel = [...document.querySelectorAll('button')].find(b => b.innerText.trim() === 'Cancel');
+                       if (cancel && !cancel.disabled) cancel.click(); }"""
+        )
         page.wait_for_selector("text=/Optimise cancelled|Optimise: the lightest|Optimise stopped/", timeout=60_000)
         session = explorer.session
         assert session.wait_until_idle(30)

@@ -51,9 +51,10 @@ def test_local_cluster_gives_the_serial_table_for_any_workers_and_chunks(spec, s
     assert all(address.startswith("tcp://127.0.0.1:") for address in addresses)
     for table in tables:
         assert table.complete and table.results_equal(serial)
-    # the kernels were loaded (or compiled) once per worker by the warm-up; no case loaded or compiled again
+    # the kernels were loaded once per worker by the warm-up (the prebuilt module, or numba's JIT kernels
+    # loaded or compiled); no case loaded or compiled them again
     assert before == after
-    assert all(stats["loaded"] + stats["compiled"] > 0 for stats in before.values())
+    assert all(stats["ahead_of_time"] or stats["loaded"] + stats["compiled"] > 0 for stats in before.values())
     with open_engine(workers=1) as engine:
         assert run_study(spec, engine=engine).results_equal(serial)
 

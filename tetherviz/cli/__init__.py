@@ -17,7 +17,7 @@ import threading
 from .._version import __version__
 from ..core.errors import TetherVizError
 from ..design.optimize import OptimizationInterrupted
-from ._common import EXIT_BAD_INPUT, EXIT_INTERRUPTED, CommandInterrupted, check_outputs
+from ._common import EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_OK, CommandInterrupted, check_outputs, prepare_fast_start
 
 # One module per command family, each with `register(subparsers)`.
 COMMAND_MODULES = ("simulate", "optimize", "record", "export", "serve", "study", "info")
@@ -37,7 +37,10 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     try:
         check_outputs(args)  # before any work: a result is never computed only to be lost
-        return args.func(args) or 0
+        code = args.func(args) or 0
+        if code == EXIT_OK:
+            prepare_fast_start(args.command)
+        return code
     except (KeyboardInterrupt, OptimizationInterrupted) as exc:  # Ctrl-C: every command stops, saying what it kept
         if isinstance(exc, CommandInterrupted):
             kept = exc.kept

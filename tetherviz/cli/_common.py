@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import math
 import os
+import subprocess
 import sys
 import threading
 import time
@@ -24,6 +25,7 @@ from ..design import fly
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_NOT_CAPTURED, EXIT_INTERRUPTED = 0, 2, 3, 130
 STDOUT = "-"
+FAST_START_TIMEOUT_S = 600.0  # building the kernels ahead of time, numba compiling them all on a cold cache
 
 JSON_KEYS = (
     "outcome",
@@ -158,14 +160,43 @@ def say(command: str, text: str) -> None:
 
 
 def kernels_compiled() -> bool:
-    """Whether numba's cache holds the simulation kernels (False on the first run after an install)."""
-    from ..core import _kernels
+    """Whether the simulation kernels are ready to load: built ahead of time, or in numba's cache
+    (False on the first run after an install)."""
+    from ..core import _compiled
 
-    source = Path(_kernels.__file__)
+    if _compiled.kind() == _compiled.AHEAD_OF_TIME:
+        return True
+    source = Path(_compiled.__file__).with_name("_kernels.py")
     places = [source.parent / "__pycache__"]
     if os.environ.get("NUMBA_CACHE_DIR"):
         places.append(Path(os.environ["NUMBA_CACHE_DIR"]))
     return any(any(place.rglob(f"{source.stem}.*.nbi")) for place in places if place.is_dir())
+
+
+def prepare_fast_start(command: str) -> None:
+    """After a command that had to load numba's JIT kernels: build them ahead of time, in a child
+    process, so that later commands start without numba (once after an install or a change of the
+    kernels; a failed build is recorded and not tried again, and commands keep using the JIT)."""
+    from ..core import _ahead_of_time, _compiled
+
+    if not _compiled.jit_loaded() or os.environ.get(_compiled.KERNELS_VARIABLE) == "jit":
+        return
+    if not _ahead_of_time.worth_building():
+        return
+    say(command, "preparing a fast start for later commands (once after an install, about 10 s) ...")
+    try:
+        done = subprocess.run(
+            _ahead_of_time.build_command(), capture_output=True, text=True, timeout=FAST_START_TIMEOUT_S
+        )
+    except KeyboardInterrupt:
+        say(command, "fast start not prepared (interrupted); it is tried again after the next command")
+        return
+    except (OSError, subprocess.TimeoutExpired) as exc:
+        say(command, f"fast start not prepared ({exc}); commands work as before, loading numba each time")
+        return
+    if done.returncode != 0:
+        reason = (done.stderr.strip().splitlines() or ["no reason given"])[-1]
+        say(command, f"fast start not prepared ({reason}); commands work as before, loading numba each time")
 
 
 class Heartbeat:

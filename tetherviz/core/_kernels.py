@@ -21,55 +21,59 @@ import numpy as np
 from numba import njit
 
 from . import _dop853
+from ._layout import (  # the kernels' array layout and status codes, shared with the Python layers
+    C_SPRING,
+    DRAG_ORBITER,
+    DRAG_PER_LENGTH,
+    DRAG_PROBE,
+    END_CM_POSITION,
+    END_CM_VELOCITY,
+    END_DRAG_ON_ORBITER,
+    END_DRAG_ON_PROBE,
+    END_FORCE_ON_ORBITER,
+    END_FORCE_ON_PROBE,
+    END_ORBITER_POSITION,
+    END_ORBITER_VELOCITY,
+    END_PROBE_VELOCITY,
+    EXITED,
+    IMPACT,
+    K_SPRING,
+    L_ROD,
+    LINEAR_DENSITY,
+    M_ORBITER,
+    M_PROBE,
+    M_ROD,
+    MAX_SAMPLES_PER_STEP,
+    MU,
+    N_ENDS,
+    PAUSED,
+    R_PLANET,
+    R_REF,
+    RHO_REF,
+    RUNNING,
+    SAMPLE_ACCELERATION_ORBITER,
+    SAMPLE_ACCELERATION_PROBE,
+    SAMPLE_ALTITUDE_PROBE,
+    SAMPLE_CLEARANCE,
+    SAMPLE_DYNAMIC_PRESSURE_AT_PROBE,
+    SAMPLE_NORMAL_AT_ORBITER,
+    SAMPLE_NORMAL_AT_PROBE,
+    SAMPLE_ROD_ANGLE_SPREAD,
+    SAMPLE_TENSION_MAX,
+    SAMPLE_TENSION_MIN,
+    SAMPLE_TETHER_ANGLE,
+    SAMPLE_TIME,
+    SCALE_HEIGHT,
+    STAT_ACCEPTED,
+    STAT_REJECTED,
+    STAT_RHS,
+    STEP_FAILURE,
+)
 
 # Floating-point licence of every kernel: reassociation, contraction (FMA), reciprocals and no signed
 # zeros, which let the compiler vectorise the sums; never "no NaNs" or "no infinities", so a state
 # that blows up is still seen as NaN and reported (STEP_FAILURE).
 FASTMATH = {"reassoc", "contract", "arcp", "nsz"}
-
-# Layout of the parameter vector `par`.
-MU, RHO_REF, R_REF, SCALE_HEIGHT, M_ORBITER, M_PROBE, M_ROD, L_ROD, LINEAR_DENSITY = range(9)
-DRAG_ORBITER, DRAG_PROBE, DRAG_PER_LENGTH, K_SPRING, C_SPRING, R_PLANET = range(9, 15)
-N_PAR = 15
-
-# Rows of the `ends` array that `recover_frame` fills, each a planar vector.
-(
-    END_ORBITER_POSITION,
-    END_ORBITER_VELOCITY,
-    END_PROBE_VELOCITY,
-    END_FORCE_ON_ORBITER,
-    END_FORCE_ON_PROBE,
-    END_DRAG_ON_ORBITER,
-    END_DRAG_ON_PROBE,
-    END_CM_POSITION,
-    END_CM_VELOCITY,
-) = range(9)
-N_ENDS = 9
-
-# Columns of the samples `integrate` takes after every accepted step: the quantities whose
-# extrema the summary reports, read at the integrator's own steps so that they do not depend
-# on the output grid.
-(
-    SAMPLE_TIME,
-    SAMPLE_TENSION_MAX,  # largest tension along the tether
-    SAMPLE_TENSION_MIN,
-    SAMPLE_NORMAL_AT_ORBITER,
-    SAMPLE_NORMAL_AT_PROBE,
-    SAMPLE_DYNAMIC_PRESSURE_AT_PROBE,
-    SAMPLE_ALTITUDE_PROBE,
-    SAMPLE_CLEARANCE,  # orbiter altitude minus probe altitude
-    SAMPLE_TETHER_ANGLE,  # chord probe -> orbiter from the local vertical through the centre of mass, rad
-    SAMPLE_ACCELERATION_PROBE,  # non-gravitational, m/s^2
-    SAMPLE_ACCELERATION_ORBITER,
-    SAMPLE_ROD_ANGLE_SPREAD,  # largest minus smallest rod angle, rad
-) = range(12)
-N_SAMPLE = 12
-
-MAX_SAMPLES_PER_STEP = 64  # room `integrate` keeps free in `samples` before taking a step
-
-# Counters of an integration, accumulated over calls.
-STAT_ACCEPTED, STAT_REJECTED, STAT_RHS = range(3)
-N_STAT = 3
 
 # The integrator is DOP853 (`_dop853`, 8th order, 12 stages): it is stable along the imaginary axis
 # up to h |lambda| of about 6, where Dormand-Prince 5(4) (6 stages) reaches only about 1. The chain's
@@ -83,10 +87,6 @@ _D = np.ascontiguousarray(_dop853.D)
 N_STAGES = _dop853.N_STAGES  # k[0] = f(y), k[1..11] the stages, k[12] = f(y_new)
 N_STAGES_EXTENDED = _dop853.N_STAGES_EXTENDED  # k[13..15]: the dense output's extra stages
 INTERPOLATOR_POWER = _dop853.INTERPOLATOR_POWER
-
-# Status codes of an integration chunk (PAUSED: its `max_steps` were used, call again; OVERSTRETCHED
-# is the driver's: the spring stretched past the tether's length).
-RUNNING, EXITED, IMPACT, TIME_LIMIT, STEP_FAILURE, PAUSED, OVERSTRETCHED = range(7)
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)

@@ -1,6 +1,6 @@
 """The tether system of a maneuver: mass properties, quadrature, initial state, right-hand side.
 
-This is the only layer that talks to the numba kernels in `_kernels`: it turns a `Maneuver`
+This is the only layer that talks to the compiled kernels (`_compiled`): it turns a `Maneuver`
 into the flat parameter vector, chooses the Gauss-Legendre rule, builds the initial state
 on the inbound hyperbola, advances it, recovers forces from it and measures it (energy,
 angular momentum). The independent check of the fast path is `tetherviz.core.reference`, a
@@ -16,7 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _kernels as core
+from . import _compiled
+from . import _layout as layout
 from .kepler import hyperbola_state
 from .params import Maneuver
 
@@ -42,9 +43,9 @@ class StepSamples:
     kernels), grown as needed, and its step and right-hand-side counters."""
 
     def __init__(self, capacity: int = 2048):
-        self.rows = np.empty((capacity, core.N_SAMPLE))
+        self.rows = np.empty((capacity, layout.N_SAMPLE))
         self.count = 0
-        self.stats = np.zeros(core.N_STAT, dtype=np.int64)
+        self.stats = np.zeros(layout.N_STAT, dtype=np.int64)
 
     @property
     def table(self) -> np.ndarray:
@@ -56,19 +57,19 @@ class StepSamples:
     @property
     def steps(self) -> int:
         """Accepted and rejected steps so far."""
-        return int(self.stats[core.STAT_ACCEPTED] + self.stats[core.STAT_REJECTED])
+        return int(self.stats[layout.STAT_ACCEPTED] + self.stats[layout.STAT_REJECTED])
 
     def counters(self) -> dict[str, int]:
         return {
-            "accepted": int(self.stats[core.STAT_ACCEPTED]),
-            "rejected": int(self.stats[core.STAT_REJECTED]),
-            "rhs": int(self.stats[core.STAT_RHS]),
+            "accepted": int(self.stats[layout.STAT_ACCEPTED]),
+            "rejected": int(self.stats[layout.STAT_REJECTED]),
+            "rhs": int(self.stats[layout.STAT_RHS]),
         }
 
     @property
     def has_room(self) -> bool:
         """Whether the integrator can take its next step without running out of rows."""
-        return len(self.rows) - self.count >= core.MAX_SAMPLES_PER_STEP
+        return len(self.rows) - self.count >= layout.MAX_SAMPLES_PER_STEP
 
     def make_room(self):
         if not self.has_room:
@@ -130,9 +131,9 @@ class TetherSystem:
         tension peaks of a flexible tether read from them are smooth in the design to about 1e-5,
         which the optimiser's differences need)."""
         m = self.maneuver
-        mu = self.par[core.MU]
+        mu = self.par[layout.MU]
         speed = math.sqrt(m.v_inf**2 + 2.0 * mu / m.periapsis_radius_m)
-        return math.sqrt(2.0 * self.par[core.SCALE_HEIGHT] * m.periapsis_radius_m) / speed / 60.0
+        return math.sqrt(2.0 * self.par[layout.SCALE_HEIGHT] * m.periapsis_radius_m) / speed / 60.0
 
     @property
     def reduced_mass_kg(self) -> float:
@@ -190,7 +191,7 @@ class TetherSystem:
         sub_nodes, sub_weights = PROFILE_RULE
         while True:
             samples.make_room()
-            status, t, h, done, samples.count = core.integrate(
+            status, t, h, done, samples.count = _compiled.kernels().integrate(
                 t,
                 y,
                 h,
@@ -216,7 +217,7 @@ class TetherSystem:
                 self.sample_spacing_s,
                 samples.stats,
             )
-            if status != core.RUNNING or samples.has_room:
+            if status != layout.RUNNING or samples.has_room:
                 return status, t, h, done
 
     def recover(self, states: np.ndarray, subdivisions: int, sub_nodes: np.ndarray, sub_weights: np.ndarray) -> dict:
@@ -224,12 +225,12 @@ class TetherSystem:
         frames = len(states)
         out = {
             "joints": np.empty((frames, self.n_rods + 1, 2)),
-            "ends": np.empty((frames, core.N_ENDS, 2)),
+            "ends": np.empty((frames, layout.N_ENDS, 2)),
             "tension_profile": np.empty((frames, self.n_rods * subdivisions + 1)),
             "hinge_force": np.empty((frames, self.n_rods - 1, 2)),
             "accelerations": np.empty((frames, self.n_dof)),
         }
-        core.recover_frames(
+        _compiled.kernels().recover_frames(
             np.ascontiguousarray(states),
             self.par,
             self.n_rods,
@@ -251,7 +252,7 @@ class TetherSystem:
         """The same system with every rod lengthened so the tether is `extra_m` longer, spring
         constants zero (for the spin tension of a tether held at a stretched length)."""
         par = self.par.copy()
-        par[core.L_ROD] = (self.maneuver.tether_length_m + extra_m) / self.n_rods
+        par[layout.L_ROD] = (self.maneuver.tether_length_m + extra_m) / self.n_rods
         return dataclasses.replace(self, par=par, spring_stiffness_N_m=0.0, spring_damping_N_s_m=0.0)
 
     def integrate(self, y0: np.ndarray, times: np.ndarray, tolerance: float) -> np.ndarray:
@@ -263,18 +264,18 @@ class TetherSystem:
         status, t, _, done = self.advance(
             float(out_times[0]), y, 1.0, float(out_times[-1]), out_times, states, 1, tolerance, StepSamples()
         )
-        if status not in (core.RUNNING, core.EXITED) or done < len(out_times):
+        if status not in (layout.RUNNING, layout.EXITED) or done < len(out_times):
             raise RuntimeError(f"integration stopped at t = {t} s with status {status}")
         return states
 
     def centre_of_mass(self, y: np.ndarray):
         """Centre-of-mass position and velocity (plain numpy: no compiled kernel to load)."""
         m = self.maneuver
-        half = 0.5 * self.par[core.L_ROD]
+        half = 0.5 * self.par[layout.L_ROD]
         rods, orbiter, orbiter_v = self._chain(np.asarray(y, dtype=float))
         position = m.probe_mass_kg * rods[0][0] + m.orbiter_mass_kg * orbiter
         velocity = m.probe_mass_kg * rods[0][1] + m.orbiter_mass_kg * orbiter_v
-        rod_mass = self.par[core.M_ROD]
+        rod_mass = self.par[layout.M_ROD]
         for base, base_v, e, n_vec, thd in rods:
             position = position + rod_mass * (base + half * e)
             velocity = velocity + rod_mass * (base_v + half * thd * n_vec)
@@ -285,7 +286,7 @@ class TetherSystem:
         """Every rod's start point, its velocity, direction, normal and rate; then the orbiter's
         position and velocity (plain numpy, for the conserved quantities)."""
         n = self.n_dof
-        L = self.par[core.L_ROD]
+        L = self.par[layout.L_ROD]
         base, base_v = np.array(y[0:2], float), np.array(y[n : n + 2], float)
         rods = []
         for i in range(self.n_rods):
@@ -301,9 +302,9 @@ class TetherSystem:
     def energy(self, y: np.ndarray) -> float:
         """Kinetic plus potential (spring and gravity, with the quadrature of the forces)."""
         m = self.maneuver
-        L = self.par[core.L_ROD]
-        lam = self.par[core.LINEAR_DENSITY]
-        mu = self.par[core.MU]
+        L = self.par[layout.L_ROD]
+        lam = self.par[layout.LINEAR_DENSITY]
+        mu = self.par[layout.MU]
         n = self.n_dof
         rods, orbiter, orbiter_v = self._chain(y)
         probe, probe_v = rods[0][0], rods[0][1]
@@ -322,8 +323,8 @@ class TetherSystem:
     def angular_momentum(self, y: np.ndarray) -> float:
         """z angular momentum about the planet centre (uniform rods integrated exactly)."""
         m = self.maneuver
-        L = self.par[core.L_ROD]
-        lam = self.par[core.LINEAR_DENSITY]
+        L = self.par[layout.L_ROD]
+        lam = self.par[layout.LINEAR_DENSITY]
         rods, orbiter, orbiter_v = self._chain(y)
         total = m.probe_mass_kg * _cross(rods[0][0], rods[0][1]) + m.orbiter_mass_kg * _cross(orbiter, orbiter_v)
         for base, base_v, e, n_vec, thd in rods:
@@ -351,29 +352,29 @@ def build_system(m: Maneuver, spring_free: bool | None = None, quadrature_points
     stiffness = mat.tensile_modulus_Pa * area / m.tether_length_m
     reduced = m.orbiter_mass_kg * m.probe_mass_kg / (m.orbiter_mass_kg + m.probe_mass_kg)
     damping = 2.0 * math.sqrt(stiffness * reduced) if m.damper else 0.0
-    par = np.zeros(core.N_PAR)
-    par[core.MU] = body.mu_m3_s2
-    par[core.RHO_REF] = atm.density_ref_kg_m3
-    par[core.R_REF] = atm.radius_ref_m
-    par[core.SCALE_HEIGHT] = atm.scale_height_m
-    par[core.M_ORBITER] = m.orbiter_mass_kg
-    par[core.M_PROBE] = m.probe_mass_kg
-    par[core.M_ROD] = m.tether_mass_kg / n_rods
-    par[core.L_ROD] = rod_length
-    par[core.LINEAR_DENSITY] = mat.density_kg_m3 * area
-    par[core.DRAG_ORBITER] = 0.5 * m.drag_coefficient * m.orbiter_area_m2
-    par[core.DRAG_PROBE] = 0.5 * m.drag_coefficient * m.probe_area_m2
-    par[core.DRAG_PER_LENGTH] = 0.5 * m.drag_coefficient * m.tether_diameter_m
-    par[core.K_SPRING] = stiffness
-    par[core.C_SPRING] = damping
-    par[core.R_PLANET] = body.radius_m
+    par = np.zeros(layout.N_PAR)
+    par[layout.MU] = body.mu_m3_s2
+    par[layout.RHO_REF] = atm.density_ref_kg_m3
+    par[layout.R_REF] = atm.radius_ref_m
+    par[layout.SCALE_HEIGHT] = atm.scale_height_m
+    par[layout.M_ORBITER] = m.orbiter_mass_kg
+    par[layout.M_PROBE] = m.probe_mass_kg
+    par[layout.M_ROD] = m.tether_mass_kg / n_rods
+    par[layout.L_ROD] = rod_length
+    par[layout.LINEAR_DENSITY] = mat.density_kg_m3 * area
+    par[layout.DRAG_ORBITER] = 0.5 * m.drag_coefficient * m.orbiter_area_m2
+    par[layout.DRAG_PROBE] = 0.5 * m.drag_coefficient * m.probe_area_m2
+    par[layout.DRAG_PER_LENGTH] = 0.5 * m.drag_coefficient * m.tether_diameter_m
+    par[layout.K_SPRING] = stiffness
+    par[layout.C_SPRING] = damping
+    par[layout.R_PLANET] = body.radius_m
     return TetherSystem(m, par, n_rods, int(free), nodes, weights, stiffness, damping)
 
 
 def initial_state(system: TetherSystem, stretch: float = 0.0) -> np.ndarray:
     """Straight, aligned rods spinning together, the centre of mass on the inbound hyperbola."""
     m = system.maneuver
-    mu = system.par[core.MU]
+    mu = system.par[layout.MU]
     r_cm, v_cm = hyperbola_state(mu, m.periapsis_radius_m, m.v_inf, -m.start_before_periapsis_s)
     radius = np.hypot(*r_cm)
     phi = math.atan2(r_cm[1], r_cm[0])

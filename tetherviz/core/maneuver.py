@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _kernels as kernels
+from . import _layout as layout
 from .dynamics import StepSamples, TetherSystem, build_system, initial_state
 from .errors import ParameterError, SimulationBudgetError, SimulationCancelled, SimulationError
 from .params import TIME_LIMIT_FACTOR, Maneuver
@@ -136,9 +136,9 @@ def simulate(
     samples = StepSamples()
     done = recovered = 1
     t, h = 0.0, min(1.0, step)
-    status = kernels.RUNNING
+    status = layout.RUNNING
     slice_steps = 200
-    while status == kernels.RUNNING and t < t_limit:
+    while status == layout.RUNNING and t < t_limit:
         if cancel is not None and cancel():
             raise SimulationCancelled("cancelled")
         t_stop = t_limit if on_frames is None else min(t + CHUNK_S, t_limit)  # unstreamed: slices only
@@ -147,11 +147,11 @@ def simulate(
         status, t, h, new_done = system.advance(
             t, y, h, t_stop, out_times, out_states, done, tol, samples, exit_radius, t_before, slice_steps
         )
-        if status == kernels.STEP_FAILURE:
+        if status == layout.STEP_FAILURE:
             raise SimulationError(f"integration failed at t = {t:.3f} s (step size collapsed or state not finite)")
         slice_steps = _next_slice(slice_steps, samples.steps - steps_before, time.perf_counter() - sliced)
-        if status == kernels.PAUSED:
-            status = kernels.RUNNING
+        if status == layout.PAUSED:
+            status = layout.RUNNING
         elapsed = time.perf_counter() - started
         error = _over_budget(system, budget, elapsed, samples.steps, t, 2.0 * t_before)
         if error is not None:
@@ -159,14 +159,14 @@ def simulate(
         if on_progress is not None:
             on_progress(min(1.0, t / (2.0 * t_before)))
         if system.spring_free and y[system.n_dof - 1] > maneuver.tether_length_m:
-            status = kernels.OVERSTRETCHED
+            status = layout.OVERSTRETCHED
         if on_frames is not None and elapsed >= stream_after_s:  # recover now, else at the end
             recovery.add(out_times[recovered:new_done].copy(), out_states[recovered:new_done].copy())
             recovered = new_done
-            on_frames(recovery.history(), min(1.0, t / (2.0 * t_before)) if status == kernels.RUNNING else 1.0)
+            on_frames(recovery.history(), min(1.0, t / (2.0 * t_before)) if status == layout.RUNNING else 1.0)
         done = new_done
-    if status == kernels.RUNNING:
-        status = kernels.TIME_LIMIT
+    if status == layout.RUNNING:
+        status = layout.TIME_LIMIT
     if recovered < done:
         recovery.add(out_times[recovered:done].copy(), out_states[recovered:done].copy())
     hist = recovery.history()

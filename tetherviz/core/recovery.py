@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import _kernels as kernels
+from . import _layout as layout
 from .dynamics import PROFILE_RULE, TetherSystem
 from .environment import G0
 from .params import wrap_deg
@@ -32,15 +32,15 @@ class Recovery:
         n_rods = s.n_rods
         recovered = s.recover(states, self.subdivisions, self.sub_nodes, self.sub_weights)
         joints, ends, profile, hinge = (recovered[k] for k in ("joints", "ends", "tension_profile", "hinge_force"))
-        cm_pos, cm_vel = ends[:, kernels.END_CM_POSITION], ends[:, kernels.END_CM_VELOCITY]
+        cm_pos, cm_vel = ends[:, layout.END_CM_POSITION], ends[:, layout.END_CM_VELOCITY]
         phi = np.arctan2(cm_pos[:, 1], cm_pos[:, 0])
         n = s.n_dof
         probe = states[:, 0:2]
-        orbiter = ends[:, kernels.END_ORBITER_POSITION]
+        orbiter = ends[:, layout.END_ORBITER_POSITION]
         rod_dirs = np.stack([np.cos(states[:, 2 : 2 + n_rods]), np.sin(states[:, 2 : 2 + n_rods])], axis=-1)
         first, last = rod_dirs[:, 0], rod_dirs[:, -1]
-        force_orbiter, force_probe = ends[:, kernels.END_FORCE_ON_ORBITER], ends[:, kernels.END_FORCE_ON_PROBE]
-        drag_orbiter, drag_probe = ends[:, kernels.END_DRAG_ON_ORBITER], ends[:, kernels.END_DRAG_ON_PROBE]
+        force_orbiter, force_probe = ends[:, layout.END_FORCE_ON_ORBITER], ends[:, layout.END_FORCE_ON_PROBE]
+        drag_orbiter, drag_probe = ends[:, layout.END_DRAG_ON_ORBITER], ends[:, layout.END_DRAG_ON_PROBE]
         if n_rods > 1:
             bisector = rod_dirs[:, :-1] + rod_dirs[:, 1:]
             bisector /= np.linalg.norm(bisector, axis=-1, keepdims=True)
@@ -53,7 +53,7 @@ class Recovery:
         r_probe = np.hypot(probe[:, 0], probe[:, 1])
         r_orbiter = np.hypot(orbiter[:, 0], orbiter[:, 1])
         density_probe = atm.density_ref_kg_m3 * np.exp(-(r_probe - atm.radius_ref_m) / atm.scale_height_m)
-        speed_probe = np.linalg.norm(ends[:, kernels.END_PROBE_VELOCITY], axis=1)
+        speed_probe = np.linalg.norm(ends[:, layout.END_PROBE_VELOCITY], axis=1)
         chord = orbiter - probe
         mu = body.mu_m3_s2
         # eccentricity vector of the CM osculating orbit

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from . import _kernels as kernels
+from . import _layout as layout
 from .dynamics import StepSamples, TetherSystem
 from .environment import G0
 from .kepler import OrbitElements, orbit_elements
@@ -88,15 +88,15 @@ def summarise(
     not depend on the output step; the spin tensions and the final orbit from the output frames.
     """
     m = system.maneuver
-    t = samples.column(kernels.SAMPLE_TIME)
-    altitude = samples.column(kernels.SAMPLE_ALTITUDE_PROBE)
+    t = samples.column(layout.SAMPLE_TIME)
+    altitude = samples.column(layout.SAMPLE_ALTITUDE_PROBE)
     i_ca = int(np.argmin(altitude))
     t_ca, min_alt = _peak(t, altitude, i_ca)
-    alpha_unwrapped = np.unwrap(samples.column(kernels.SAMPLE_TETHER_ANGLE))
+    alpha_unwrapped = np.unwrap(samples.column(layout.SAMPLE_TETHER_ANGLE))
     alpha_min = float(wrap_deg(math.degrees(_interp_quadratic(t, alpha_unwrapped, i_ca, t_ca))))
-    clearance = _interp_quadratic(t, samples.column(kernels.SAMPLE_CLEARANCE), i_ca, t_ca)
+    clearance = _interp_quadratic(t, samples.column(layout.SAMPLE_CLEARANCE), i_ca, t_ca)
 
-    tension_max = samples.column(kernels.SAMPLE_TENSION_MAX)
+    tension_max = samples.column(layout.SAMPLE_TENSION_MAX)
     i_max = int(np.argmax(tension_max))
     f_max = max(_peak(t, tension_max, i_max)[1], float(tension_max[i_max]))
     peak_before = _side_peak(t, tension_max, t <= t_ca, min, t_ca)
@@ -104,7 +104,7 @@ def summarise(
     skip = 5.0 * system.spring_time_constant_s
     after = t >= t[0] + skip
     settled = after if after.any() else np.ones_like(after)  # a run shorter than the transient: use it all
-    tension_min = samples.column(kernels.SAMPLE_TENSION_MIN)
+    tension_min = samples.column(layout.SAMPLE_TENSION_MIN)
     idx = np.flatnonzero(settled)
     i_min = idx[int(np.argmin(tension_min[idx]))]
     t_min = float(tension_min[i_min])
@@ -112,13 +112,13 @@ def summarise(
         t_min = min(t_min, _peak(t, tension_min, i_min)[1])
     frames_after = np.flatnonzero(hist.time_s >= hist.time_s[0] + skip)
     spin_before = float(hist.tension_at_orbiter_N[frames_after[0] if len(frames_after) else 0])
-    pressure = samples.column(kernels.SAMPLE_DYNAMIC_PRESSURE_AT_PROBE)
+    pressure = samples.column(layout.SAMPLE_DYNAMIC_PRESSURE_AT_PROBE)
     _, q_peak = _peak(t, pressure, int(np.argmax(pressure)))
 
     mu = m.body.mu_m3_s2
     orbit = orbit_elements(mu, hist.cm_position_m[-1], hist.cm_velocity_m_s[-1])
     delta_v, prop = propellant_comparison(m)
-    impact = status == kernels.IMPACT
+    impact = status == layout.IMPACT
     captured = (not impact) and orbit.eccentricity < 1.0
     breaking = m.breaking_load_N
     if impact:
@@ -130,9 +130,9 @@ def summarise(
     else:
         outcome = "captured" if captured else "escape"
     messages = {
-        kernels.IMPACT: f"surface impact at t = {t[-1]:.1f} s: the run stopped there",
-        kernels.TIME_LIMIT: "the centre of mass had not left the atmosphere by the time limit; final orbit read there",
-        kernels.OVERSTRETCHED: f"the spring stretched past the tether's length at t = {hist.time_s[-1]:.1f} s "
+        layout.IMPACT: f"surface impact at t = {t[-1]:.1f} s: the run stopped there",
+        layout.TIME_LIMIT: "the centre of mass had not left the atmosphere by the time limit; final orbit read there",
+        layout.OVERSTRETCHED: f"the spring stretched past the tether's length at t = {hist.time_s[-1]:.1f} s "
         "(no material survives such a strain): the run stopped there",
     }
     summary = Summary(
@@ -154,11 +154,11 @@ def summarise(
         spin_tension_before_N=spin_before,
         spin_tension_after_N=float(hist.tension_at_orbiter_N[-1]),
         peak_dynamic_pressure_Pa=q_peak,
-        peak_deceleration_probe_g=float(samples.column(kernels.SAMPLE_ACCELERATION_PROBE).max()) / G0,
-        peak_deceleration_orbiter_g=float(samples.column(kernels.SAMPLE_ACCELERATION_ORBITER).max()) / G0,
-        max_normal_at_orbiter_N=float(np.abs(samples.column(kernels.SAMPLE_NORMAL_AT_ORBITER)[settled]).max()),
-        max_normal_at_probe_N=float(np.abs(samples.column(kernels.SAMPLE_NORMAL_AT_PROBE)[settled]).max()),
-        max_rod_angle_spread_deg=math.degrees(float(samples.column(kernels.SAMPLE_ROD_ANGLE_SPREAD).max())),
+        peak_deceleration_probe_g=float(samples.column(layout.SAMPLE_ACCELERATION_PROBE).max()) / G0,
+        peak_deceleration_orbiter_g=float(samples.column(layout.SAMPLE_ACCELERATION_ORBITER).max()) / G0,
+        max_normal_at_orbiter_N=float(np.abs(samples.column(layout.SAMPLE_NORMAL_AT_ORBITER)[settled]).max()),
+        max_normal_at_probe_N=float(np.abs(samples.column(layout.SAMPLE_NORMAL_AT_PROBE)[settled]).max()),
+        max_rod_angle_spread_deg=math.degrees(float(samples.column(layout.SAMPLE_ROD_ANGLE_SPREAD).max())),
         tether_mass_kg=m.tether_mass_kg,
         diameter_m=m.tether_diameter_m,
         delta_v_m_s=delta_v,

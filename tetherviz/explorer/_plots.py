@@ -6,6 +6,8 @@ chart drawn, and a chart in a hidden tab is not drawn.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from ..display import (
@@ -31,6 +33,33 @@ AXES = (
     {"font": AXIS_FONT, "stroke": "#c8c8c8", "size": 40},
     {"font": AXIS_FONT, "stroke": "#c8c8c8", "size": 56},
 )
+
+
+TICKS = 5  # about this many y intervals per chart
+TICK_STEPS = (1.0, 2.0, 2.5, 5.0, 10.0)  # times a power of ten
+TOP_HEADROOM = 0.35  # of a tick step above the top tick: viser gives charts no top padding, which cut its label in half
+
+
+def y_axis(low: float, high: float) -> tuple[list[float], float]:
+    """A chart's y range and its one tick step: about TICKS steps of 1, 2, 2.5 or 5 x 10^k, ticks at
+    multiples of the step, the range from the tick below `low` to TOP_HEADROOM above the tick over `high`.
+    Both are sent to uPlot (a range and a single increment), so the ticks are known here, not guessed."""
+    if not (math.isfinite(low) and math.isfinite(high)):
+        low, high = 0.0, 1.0
+    span = high - low if high > low else max(abs(high), 1.0)
+    power = 10.0 ** math.floor(math.log10(span / TICKS))
+    step = next(m * power for m in TICK_STEPS if m * power >= span / TICKS * (1 - 1e-9))
+    bottom = math.floor(low / step + 1e-9) * step
+    top = max(math.ceil(high / step - 1e-9) * step, bottom + step)
+    return [bottom, top + TOP_HEADROOM * step], step
+
+
+def _scales(y_range: list[float]) -> dict:
+    return {"x": {"time": False}, "y": {"range": y_range}, "cursor": {"range": CURSOR_RANGE}}
+
+
+def _axes(step: float) -> tuple[dict, dict]:
+    return AXES[0], {**AXES[1], "incrs": [step]}  # one increment: uPlot puts the ticks where y_axis says
 
 
 def _series(label, colour, dash=None):
@@ -132,7 +161,7 @@ class Plots:
         self._history = None
         self._stride = 1
         self._columns = []
-        self._tension_range = [0.0, 1.0]
+        self._y_axes = []  # (range, tick step) of every chart
         self._breaking_load_N = 0.0
         self._cursor_frame = 0
         self._reference = None  # a pinned maneuver's history, drawn pale beside the current one
@@ -145,38 +174,46 @@ class Plots:
 
     def series_labels(self) -> list[list[str]]:
         """The series each chart draws, by label (the cursor excluded)."""
-        return [[s[0] for s in series] for _, series in self._signature[0]] if self._signature else []
+        return [[s[0] for s in series] for _, series in self._signature] if self._signature else []
+
+    def y_ranges(self) -> dict[str, list[float]]:
+        """Every chart's y range, by title."""
+        return {title: y_range for (title, _), (y_range, _) in zip(self._signature or (), self._y_axes, strict=False)}
 
     def set_history(self, history, breaking_load_N: float, cursor_frame: int) -> None:
         self._history = history
         self._breaking_load_N = breaking_load_N
         self._stride = max(1, int(np.ceil(history.frames / MAX_POINTS)))
         definitions = plot_definitions(history, breaking_load_N)
-        self._tension_range = tension_range_kN(history, breaking_load_N)
+        tension_range = tension_range_kN(history, breaking_load_N)
         if self._reference is not None:
             definitions = with_reference(definitions, history, self._reference)
-            low, high = tension_range_kN(self._reference, 0.0)
-            self._tension_range = [min(low, self._tension_range[0]), max(high, self._tension_range[1])]
-        signature = (
-            tuple((title, tuple((s[0], s[1]) for s in series)) for _, title, series in definitions),
-            tuple(self._tension_range),
-        )
         self._columns = [[np.asarray(s[2], float)[:: self._stride] for s in series] for _, _, series in definitions]
+        self._y_axes = []
+        for (tab, _, _), columns in zip(definitions, self._columns, strict=True):
+            values = np.concatenate(columns + ([np.array(tension_range)] if tab == "Tension" else []))
+            values = values[np.isfinite(values)]
+            self._y_axes.append(y_axis(*(float(values.min()), float(values.max())) if values.size else (0.0, 1.0)))
+        signature = tuple((title, tuple((s[0], s[1]) for s in series)) for _, title, series in definitions)
         if signature != self._signature:
             for handle in self._handles:
                 handle.remove()
             self._handles = []
             self._signature = signature
             self._add_charts(definitions)
+        else:  # the same charts: only the y axes that moved are sent again
+            for handle, (y_range, step) in zip(self._handles, self._y_axes, strict=True):
+                if handle.scales["y"]["range"] != y_range:
+                    handle.scales = _scales(y_range)
+                    handle.axes = _axes(step)
         self.set_cursor(cursor_frame)
 
     def _add_charts(self, definitions) -> None:
-        for (tab, title, series), columns in zip(definitions, self._columns, strict=False):
+        for (tab, title, series), columns, (y_range, step) in zip(
+            definitions, self._columns, self._y_axes, strict=False
+        ):
             if tab not in self._tabs:
                 self._tabs[tab] = self._tab_group.add_tab(tab)
-            scales = {"x": {"time": False}, "cursor": {"range": CURSOR_RANGE}}
-            if tab == "Tension":
-                scales["y"] = {"range": self._tension_range}
             config = (
                 [{"label": "t (s)"}] + [_series(label, colour, dash) for label, colour, _, dash in series] + [CURSOR]
             )
@@ -186,8 +223,8 @@ class Plots:
                         data=with_cursor(self._time(), columns, 0),
                         series=tuple(config),
                         title=title,
-                        scales=scales,
-                        axes=AXES,
+                        scales=_scales(y_range),
+                        axes=_axes(step),
                         legend={"live": False},  # names only: values on hover read "--" off the lines
                         aspect=1.5,
                     )

@@ -2,8 +2,8 @@
 
 The default cluster is an embedded `LocalCluster` (worker processes on 127.0.0.1, one thread
 each, dashboard off unless asked), closed when the study is done; an existing cluster is used
-by its scheduler address. Every worker loads the compiled numba kernels once, from the disk
-cache, before its first case (a worker plugin), never once per case.
+by its scheduler address. Every worker loads the compiled kernels once (built ahead of time, or
+numba's from its disk cache) before its first case (a worker plugin), never once per case.
 """
 
 from __future__ import annotations
@@ -125,18 +125,24 @@ def failed_cases(spec: StudySpec, start: int, stop: int, exc: BaseException) -> 
 
 
 def warm_up() -> float:
-    """Load (or, the first time on a machine, compile) the numba kernels; seconds it took."""
+    """Load (or, the first time on a machine, compile) the kernels; seconds it took."""
     started = time.perf_counter()
     simulate(Maneuver(output_step_s=50.0))
     return time.perf_counter() - started
 
 
 def kernel_cache_stats() -> dict[str, int]:
-    """In this process: how many kernel signatures were loaded from the disk cache and how many compiled."""
+    """In this process: whether the kernels built ahead of time run ("ahead_of_time": 1), and else how
+    many signatures of numba's JIT kernels were loaded from its disk cache and how many compiled."""
+    from ..core import _compiled
+
+    if _compiled.kind() == _compiled.AHEAD_OF_TIME:
+        return {"ahead_of_time": 1, "loaded": 0, "compiled": 0}
     from ..core import _kernels
 
     dispatchers = [v for v in vars(_kernels).values() if hasattr(v, "stats") and hasattr(v, "signatures")]
     return {
+        "ahead_of_time": 0,
         "loaded": sum(sum(d.stats.cache_hits.values()) for d in dispatchers),
         "compiled": sum(sum(d.stats.cache_misses.values()) for d in dispatchers),
     }

@@ -1,0 +1,124 @@
+"""The kernels built ahead of time: the JIT's numbers, no numba in a command, built once, fallbacks."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+
+import pytest
+
+from tetherviz import load_preset, simulate, with_rods
+from tetherviz.cli import _common
+from tetherviz.core import _ahead_of_time, _compiled
+
+CASES = (("mars-matched", 1), ("mars-matched", 3), ("jupiter-unmatched", 10))
+SUMMARY_FIELDS = ("max_tension_N", "min_tension_N", "max_normal_at_orbiter_N", "e_final", "clearance_m")
+
+# Flies CASES with the kernels the environment chooses and prints their kind, imports and summaries.
+FLY = f"""
+import json, sys
+from tetherviz import load_preset, simulate, with_rods
+from tetherviz.core import _compiled
+rows = [simulate(with_rods(load_preset(name), rods)).summary for name, rods in {CASES!r}]
+print(json.dumps({{
+    "kind": _compiled.kind(),
+    "numba": "numba" in sys.modules,
+    "summaries": [[getattr(s, field) for field in {SUMMARY_FIELDS!r}] for s in rows],
+}}))
+"""
+
+
+def fly_in_a_process(**environment) -> dict:
+    done = subprocess.run(
+        [sys.executable, "-c", FLY], env=dict(os.environ, **environment), capture_output=True, text=True, check=True
+    )
+    return json.loads(done.stdout)
+
+
+def test_the_suite_runs_the_kernels_built_ahead_of_time():
+    assert _ahead_of_time.build_failure() is None, _ahead_of_time.build_failure()
+    assert _compiled.kind() == _compiled.AHEAD_OF_TIME  # conftest built them before the first simulation
+
+
+def test_both_kinds_of_kernels_give_the_same_numbers_and_only_the_jit_imports_numba():
+    ahead = fly_in_a_process(TETHERVIZ_KERNELS="auto")
+    jit = fly_in_a_process(TETHERVIZ_KERNELS="jit")
+    assert (ahead["kind"], ahead["numba"]) == (_compiled.AHEAD_OF_TIME, False)
+    assert (jit["kind"], jit["numba"]) == (_compiled.JIT, True)
+    # the same machine code for the same CPU: equal, not just close (1e-13 leaves room for nothing else)
+    for ahead_row, jit_row in zip(ahead["summaries"], jit["summaries"], strict=True):
+        assert ahead_row == pytest.approx(jit_row, rel=1e-13, abs=1e-9)
+    here = [[getattr(simulate(with_rods(load_preset(n), r)).summary, f) for f in SUMMARY_FIELDS] for n, r in CASES]
+    assert here == ahead["summaries"]  # and this process (ahead of time too) agrees
+
+
+def test_a_command_starts_without_numba_or_scipy():
+    script = (
+        "import sys\nfrom tetherviz.cli import main\ncode = main(['simulate', 'mars-matched', '--json'])\n"
+        "print('numba' in sys.modules, 'scipy' in sys.modules, code, file=sys.stderr)"
+    )
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
+    assert done.stderr.strip().splitlines()[-1] == "False False 0"  # numba costs 0.7 s to start, scipy 0.2 s
+    assert json.loads(done.stdout)["e_final"] == simulate(load_preset("mars-matched")).summary.e_final
+
+
+@pytest.mark.cli
+def test_the_first_command_prepares_the_fast_start_and_the_next_one_uses_it(tmp_path):
+    environment = dict(os.environ, TETHERVIZ_CACHE_DIR=str(tmp_path / "cache"))
+    command = ["tetherviz", "simulate", "mars-matched", "--json"]
+    first, second = (subprocess.run(command, env=environment, capture_output=True, text=True) for _ in range(2))
+    assert first.returncode == second.returncode == 0
+    assert "preparing a fast start for later commands" in first.stderr
+    assert "fast start" not in second.stderr
+    results = [{k: v for k, v in json.loads(done.stdout).items() if k != "compute_time_s"} for done in (first, second)]
+    assert results[0] == results[1]
+    built = list((tmp_path / "cache").glob("*/_tetherviz_kernels*"))
+    assert len(built) == 1 and not list((tmp_path / "cache").glob(".building-*"))  # nothing half-written left
+    forced = subprocess.run(command, env=dict(environment, TETHERVIZ_KERNELS="jit"), capture_output=True)
+    assert forced.returncode == 0 and b"fast start" not in forced.stderr
+
+
+def test_a_failed_build_is_recorded_and_not_tried_again(tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("TETHERVIZ_CACHE_DIR", str(tmp_path))
+
+    def no_compiler():
+        raise RuntimeError("unable to find a C compiler")
+
+    monkeypatch.setattr(_ahead_of_time, "build", no_compiler)
+    assert _ahead_of_time.main() == 1
+    assert _ahead_of_time.build_failure() == "RuntimeError: unable to find a C compiler"
+    assert not _ahead_of_time.worth_building()
+    monkeypatch.setattr(_compiled, "jit_loaded", lambda: True)
+    capsys.readouterr()
+    _common.prepare_fast_start("simulate")
+    assert capsys.readouterr().err == ""  # recorded: not tried again after every command
+
+
+def test_a_build_that_fails_in_its_process_is_said_in_one_line(tmp_path, monkeypatch, capsys):
+    monkeypatch.setenv("TETHERVIZ_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(_compiled, "jit_loaded", lambda: True)
+    monkeypatch.delenv("TETHERVIZ_KERNELS", raising=False)
+    failed = subprocess.CompletedProcess(
+        [], 1, "", "Traceback (most recent call last):\nOSError: No space left on device\n"
+    )
+    monkeypatch.setattr(_common.subprocess, "run", lambda *args, **kwargs: failed)
+    _common.prepare_fast_start("simulate")
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert lines[0].startswith("tetherviz simulate: preparing a fast start")
+    assert lines[1] == (
+        "tetherviz simulate: fast start not prepared (OSError: No space left on device); "
+        "commands work as before, loading numba each time"
+    )
+
+
+def test_a_stale_or_damaged_module_is_not_loaded(tmp_path, monkeypatch):
+    monkeypatch.setenv("TETHERVIZ_CACHE_DIR", str(tmp_path))
+    assert _ahead_of_time.load() is None  # nothing built for this key here
+    damaged = _ahead_of_time.module_path()
+    damaged.parent.mkdir(parents=True)
+    damaged.write_bytes(b"not a shared object")
+    assert _ahead_of_time.load() is None  # the JIT kernels are used instead
+    monkeypatch.setattr(_ahead_of_time, "SOURCES", (*_ahead_of_time.SOURCES, "params.py"))
+    assert _ahead_of_time.module_path() != damaged  # any change of what the kernels are made from: a new key

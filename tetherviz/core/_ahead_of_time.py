@@ -1,0 +1,187 @@
+"""The core's two entry points compiled ahead of time, so that a short command starts without numba.
+
+Importing numba and loading its cached kernels takes about 0.7 s of a 1 s `tetherviz simulate`; the
+same machine code built once into an extension module loads in a millisecond. `build()` makes that
+module with numba's ahead-of-time compiler from the very kernels the JIT runs (thin exported
+trampolines around `_kernels.integrate` and `_kernels.recover_frames`, each callee keeping its own
+fastmath flags, the GIL released as `nogil` does), for this machine's CPU. It lives in the user's
+cache under a key of the kernels' sources, numba, Python and the CPU, so a change of any of them
+makes it stale and `load()` falls back to the JIT (`_compiled`). The command line runs `build()` in
+a child process (`build_command()`) after a command that had to load the JIT kernels: once after an
+install or a change of the kernels.
+
+Loading imports nothing but the standard library; only `build()` imports numba.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.machinery
+import importlib.util
+import os
+import platform
+import shutil
+import sys
+import tempfile
+from pathlib import Path
+
+MODULE_NAME = "_tetherviz_kernels"
+SOURCES = ("_kernels.py", "_layout.py", "_dop853.py")  # what the compiled code is made from
+FAILED_MARKER = "failed.txt"  # a build that failed for a key says why here and is not retried
+CACHE_DIR_VARIABLE = "TETHERVIZ_CACHE_DIR"
+
+
+def cache_dir() -> Path:
+    """Where built modules are kept: $TETHERVIZ_CACHE_DIR, else the user's cache directory."""
+    if os.environ.get(CACHE_DIR_VARIABLE):
+        return Path(os.environ[CACHE_DIR_VARIABLE])
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "tetherviz"
+
+
+def host_cpu() -> str:
+    """The host CPU's model and features (Linux), or "" where they cannot be read cheaply: the module
+    is then compiled for a generic CPU of the architecture, which any machine sharing the cache runs."""
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8", errors="replace") as info:
+            lines = [line for line in info.read(65536).splitlines() if line.startswith(("model name", "flags"))]
+    except OSError:
+        return ""
+    return "\n".join(sorted(set(lines)))
+
+
+def _numba_version_stamp() -> bytes:
+    spec = importlib.util.find_spec("numba")  # finds the package without importing it
+    if spec is None or spec.origin is None:
+        return b"no numba"
+    return Path(spec.origin).with_name("_version.py").read_bytes()
+
+
+def key() -> str:
+    """Names the build of these kernels, this numba, this Python and this CPU."""
+    digest = hashlib.sha256()
+    here = Path(__file__).parent
+    for name in SOURCES:
+        digest.update((here / name).read_bytes())
+    for part in (_numba_version_stamp(), sys.version.encode(), platform.machine().encode(), host_cpu().encode()):
+        digest.update(part)
+    return digest.hexdigest()[:20]
+
+
+def build_dir() -> Path:
+    return cache_dir() / key()
+
+
+def module_path() -> Path:
+    suffix = importlib.machinery.EXTENSION_SUFFIXES[0]
+    return build_dir() / f"{MODULE_NAME}{suffix}"
+
+
+def load():
+    """The built module for the current key, or None when it is not built (or cannot be loaded)."""
+    path = module_path()
+    if not path.is_file():
+        return None
+    spec = importlib.util.spec_from_file_location(MODULE_NAME, path)
+    if spec is None or spec.loader is None:
+        return None
+    try:
+        module = importlib.util.module_from_spec(spec)  # an extension module is loaded here
+        spec.loader.exec_module(module)
+    except ImportError:  # e.g. a file truncated by a full disk: the JIT kernels still work
+        return None
+    return module
+
+
+def build_failure() -> str | None:
+    """Why the build for the current key failed, if it did (it is then not tried again)."""
+    marker = build_dir() / FAILED_MARKER
+    return marker.read_text(encoding="utf-8").strip() if marker.is_file() else None
+
+
+def worth_building() -> bool:
+    """Whether a build for the current key is missing and has not already failed."""
+    return not module_path().is_file() and build_failure() is None
+
+
+def build_command() -> list[str]:
+    """The child process that runs `main()` (not `-m`: this module is imported with the package)."""
+    return [sys.executable, "-c", "from tetherviz.core._ahead_of_time import main; raise SystemExit(main())"]
+
+
+def _export_trampoline(dispatcher):
+    """A plain function calling `dispatcher` with its own parameters: exported, it keeps the callee's
+    compile flags (fastmath) instead of compiling its body again with the exporter's defaults."""
+    names = ", ".join(dispatcher.py_func.__code__.co_varnames[: dispatcher.py_func.__code__.co_argcount])
+    namespace = {"kernel": dispatcher}
+    exec(f"def {dispatcher.__name__}({names}):\n    return kernel({names})\n", namespace)  # noqa: S102
+    return namespace[dispatcher.__name__]
+
+
+def _signatures():
+    from numba import types
+
+    real, integer = types.float64, types.int64
+    vector, matrix, stack = types.float64[::1], types.float64[:, ::1], types.float64[:, :, ::1]
+    integrate = types.Tuple((integer, real, real, integer, integer))(
+        real, vector, real, real, vector, matrix, integer, vector, integer, integer, vector, vector, real,
+        vector, real, real, integer, vector, vector, integer, matrix, integer, real, types.int64[::1],
+    )  # fmt: skip
+    recover_frames = types.none(
+        matrix, vector, integer, integer, vector, vector, vector, vector, integer, stack, stack, matrix, stack, matrix
+    )
+    return {"integrate": integrate, "recover_frames": recover_frames}
+
+
+def build() -> Path:
+    """Compile the module for the current key into the cache (atomically) and remove older builds."""
+    import numba.pycc.compiler
+    from numba.core.compiler import Flags
+    from numba.pycc import CC
+
+    from . import _kernels
+
+    class ReleasingTheGil(Flags):  # the exporter's flags, with the GIL released like the JIT's nogil kernels
+        def __init__(self, *args, **kwargs):
+            super().__init__(*args, **kwargs)
+            self.release_gil = True
+
+    numba.pycc.compiler.Flags = ReleasingTheGil  # only in this build process
+    target = module_path()
+    cache_dir().mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=cache_dir(), prefix=".building-") as scratch:
+        compiler = CC(MODULE_NAME)
+        compiler.output_dir = scratch
+        compiler.target_cpu = "host" if host_cpu() else ""
+        for name, signature in _signatures().items():
+            compiler.export(name, signature)(_export_trampoline(getattr(_kernels, name)))
+        compiler.compile()
+        built = next(Path(scratch).glob(f"{MODULE_NAME}*"))
+        target.parent.mkdir(parents=True, exist_ok=True)
+        os.replace(built, target)
+    (target.parent / FAILED_MARKER).unlink(missing_ok=True)
+    for old in cache_dir().iterdir():
+        if old.is_dir() and old.name != target.parent.name and not old.name.startswith("."):
+            shutil.rmtree(old, ignore_errors=True)
+    return target
+
+
+def main() -> int:
+    """The build process (`build_command()`): make sure the module for the current key is built
+    (building it if missing), or record why the build failed; prints the module's path."""
+    if module_path().is_file():
+        print(module_path())
+        return 0
+    try:
+        path = build()
+    except Exception as exc:  # any failure (no C compiler, no space...): recorded, and the JIT is used
+        reason = f"{type(exc).__name__}: {exc}".strip().splitlines()[0][:300]
+        try:
+            build_dir().mkdir(parents=True, exist_ok=True)
+            (build_dir() / FAILED_MARKER).write_text(reason + "\n", encoding="utf-8")
+        except OSError:
+            pass
+        print(reason, file=sys.stderr)
+        return 1
+    print(path)
+    return 0

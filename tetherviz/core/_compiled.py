@@ -1,0 +1,44 @@
+"""The numerical core's two entry points, `integrate` and `recover_frames`: from the module compiled
+ahead of time when it is built for these kernels on this machine (`_ahead_of_time`; no numba import,
+so a short command starts in a fraction of the time), else numba's JIT kernels (`_kernels`). Both are
+the same machine code from the same source. The choice is made at the first simulation of a process;
+TETHERVIZ_KERNELS=jit forces the JIT.
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+import warnings
+
+from . import _ahead_of_time
+
+KERNELS_VARIABLE = "TETHERVIZ_KERNELS"
+CHOICES = ("auto", "jit")
+AHEAD_OF_TIME, JIT = "ahead-of-time", "jit"
+
+
+@functools.cache
+def kernels():
+    """The module whose `integrate` and `recover_frames` this process runs (chosen once)."""
+    choice = os.environ.get(KERNELS_VARIABLE, "auto") or "auto"
+    if choice not in CHOICES:
+        warnings.warn(
+            f"{KERNELS_VARIABLE} must be one of {', '.join(CHOICES)}, not {choice!r}; using auto", stacklevel=2
+        )
+    module = None if choice == "jit" or os.environ.get("NUMBA_DISABLE_JIT") == "1" else _ahead_of_time.load()
+    if module is None:
+        from . import _kernels as module
+    return module
+
+
+def kind() -> str:
+    """AHEAD_OF_TIME or JIT: which kernels this process runs."""
+    return JIT if kernels().__name__.endswith("._kernels") else AHEAD_OF_TIME
+
+
+def jit_loaded() -> bool:
+    """Whether this process loaded (or compiled) the JIT kernels: what a built module would have saved."""
+    if kernels.cache_info().currsize == 0 or kind() != JIT:
+        return False
+    return bool(getattr(kernels().integrate, "signatures", ()))
