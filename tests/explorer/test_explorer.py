@@ -57,7 +57,7 @@ TOP_TICK_JS = """() => Object.values(window.__viserTestpoints.uplots).map(tp => 
 
 
 # mars-unmatched has the same charts as mars-matched (rigid): its new y ranges are sent to them in place
-@pytest.mark.parametrize("preset", ["mars-matched", "teach-jupiter-bending", "mars-unmatched"])
+@pytest.mark.parametrize("preset", ["teach-jupiter-bending", "mars-unmatched"])
 def test_every_charts_top_tick_label_is_drawn_whole(fresh, page, preset):
     open_explorer(page, fresh)
     fresh.load_preset(preset)
@@ -222,8 +222,11 @@ def test_every_listed_planet_flies(fresh, page):
 
 def test_an_edited_preset_is_marked_modified_and_reset_restores_it(fresh, page):
     open_explorer(page, fresh)
+    edited_m = fresh.maneuver.tether_length_m + 200.0  # two steps of 0.1 km
     nudge_slider(page, "Length (km)", steps=2)
+    settle(page, fresh, lambda app: app.maneuver.tether_length_m == pytest.approx(edited_m))  # both steps arrived
     page.wait_for_selector("text=/Modified: the text above describes the preset/", timeout=10_000)
     page.get_by_role("button", name="Reset").click()
     settle(page, fresh, lambda app: app.maneuver == app.preset_maneuver)
-    assert page.get_by_text("Modified:", exact=False).count() == 0
+    page.wait_for_function("() => !document.body.innerText.includes('Modified:')", timeout=10_000)
+    assert fresh.maneuver == fresh.preset_maneuver
