@@ -261,10 +261,13 @@ PLOTS = (
 
 
 def plotted_values(history, group: PlotGroup, series: Series) -> np.ndarray:
-    """The values of one series as plotted, in the group's unit (angles unwrapped in time)."""
+    """The values of one series as plotted, in the group's unit (angles unwrapped in time, the whole
+    turns chosen so that at closest approach they read within +-180 deg, as the readouts do)."""
     values = np.asarray(getattr(history, series.field), float)
     if series.angle and len(values):
         values = np.rad2deg(np.unwrap(np.deg2rad(values), axis=0))
+        at_closest_approach = np.ravel(values[int(np.argmin(history.altitude_cm_m))])[0]
+        values = values - 360.0 * np.round(at_closest_approach / 360.0)  # one shift for all rods: kept together
     return values * group.unit_scale
 
 

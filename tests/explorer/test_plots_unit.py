@@ -44,3 +44,13 @@ def test_a_y_axis_has_nice_ticks_and_room_above_the_top_one(low, high):
     ticks = np.arange(np.ceil(bottom / step - 1e-9), np.floor(top / step + 1e-9) + 1) * step
     assert 2 <= len(ticks) <= TICKS + 3
     assert top - ticks[-1] == pytest.approx(TOP_HEADROOM * step)  # the top tick's label has room above it
+
+
+def test_angles_read_at_closest_approach_as_the_readouts_do():
+    result = simulate(load_preset("mars-matched"))  # the tether turns through -180 deg before closest approach
+    (angles,) = [series for tab, _, series in plot_definitions(result.history, 1.0) if tab == "Rod angles"]
+    closest = int(np.argmin(result.history.altitude_cm_m))
+    chord = dict((label, values) for label, _, values, _ in angles)["chord"]
+    assert abs(chord[closest]) <= 180.0
+    assert np.isclose((chord[closest] - result.history.tether_angle_deg[closest] + 180.0) % 360.0, 180.0)  # whole turns
+    assert np.max(np.abs(np.diff(chord))) < 90.0  # and still unwrapped
