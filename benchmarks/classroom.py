@@ -27,25 +27,18 @@ from __future__ import annotations
 
 import argparse
 import asyncio
-import multiprocessing
 import random
 import re
-import shutil
-import socket
 import statistics
 import sys
 import time
 
+from _explorer_process import CHROMIUM_ARGS, ExplorerProcess, chromium, control
 from playwright.async_api import Error as PlaywrightError
 from playwright.async_api import async_playwright
 
-CHROMIUM_ARGS = [
-    "--no-sandbox",
-    "--use-angle=swiftshader",
-    "--enable-unsafe-swiftshader",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
+BROWSER_ARGS = [
+    *CHROMIUM_ARGS,
     # A background tab keeps its timers (viser's throttled sender holds one pending message for all
     # widgets until its timer fires), but not its frame rate: twenty software-rendered tabs drawing
     # at once would measure swiftshader on two cores.
@@ -58,12 +51,6 @@ SETTLE_S = 3.0
 VIEWPORT = {"width": 1100, "height": 800}
 COMPLETE = re.compile(r"Run (\d+): complete")
 TARGETS = {"median_ms": 300.0, "p95_ms": 1000.0, "memory_mb": 50.0, "first_s": 5.0}
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def resident_mb() -> float:
@@ -100,60 +87,36 @@ def time_sessions(session_class) -> tuple[dict, list]:
     return firsts, changes
 
 
-def serve(connection, shared: bool, port: int) -> None:
-    """The explorer's process: answers the benchmark's few commands over a pipe."""
-    from tetherviz.explorer import Explorer
+def prepare() -> dict:
+    """The explorer's process, before the explorer is made: its sessions timed."""
     from tetherviz.explorer._app import Session
 
     firsts, changes = time_sessions(Session)
-    app = Explorer(port=port, shared=shared)
-    app.wait_until_idle(120)
-    connection.send(app.url)
-    while True:
-        command = connection.recv()
-        if command == "stop":
-            app.stop()
-            connection.send(None)
-            return
-        if command == "memory":
-            connection.send(resident_mb())
-        elif command == "firsts":
-            connection.send(list(firsts.values()))
-        elif command == "changes":
-            connection.send(list(changes))
-        elif command == "state":
-            app.wait_until_idle(30)
-            connection.send(
-                [
-                    (
-                        (
-                            round(s.maneuver.spin_rate_rad_s * 1e3, 2),
-                            round(s.maneuver.periapsis_radius_m / 1e3, 1),
-                            round(s.maneuver.tether_length_m / 1e3, 1),
-                        ),
-                        (f"{s.result.summary.e_final:.7f}", f"{s.result.summary.max_tension_N / 1e3:.3f} kN"),
-                    )
-                    for s in app.all_sessions()
-                ]
+    return {"firsts": firsts, "changes": changes}
+
+
+def answer(app, state: dict, command: str):
+    """The explorer's process: answers the benchmark's few commands."""
+    if command == "memory":
+        return resident_mb()
+    if command == "firsts":
+        return list(state["firsts"].values())
+    if command == "changes":
+        return list(state["changes"])
+    if command == "state":
+        app.wait_until_idle(30)
+        return [
+            (
+                (
+                    round(s.maneuver.spin_rate_rad_s * 1e3, 2),
+                    round(s.maneuver.periapsis_radius_m / 1e3, 1),
+                    round(s.maneuver.tether_length_m / 1e3, 1),
+                ),
+                (f"{s.result.summary.e_final:.7f}", f"{s.result.summary.max_tension_N / 1e3:.3f} kN"),
             )
-
-
-class Server:
-    def __init__(self, shared: bool):
-        self._connection, child = multiprocessing.Pipe()
-        self._process = multiprocessing.get_context("spawn").Process(
-            target=serve, args=(child, shared, free_port()), daemon=True
-        )
-        self._process.start()
-        self.url = self._connection.recv()
-
-    def ask(self, command):
-        self._connection.send(command)
-        return self._connection.recv()
-
-    def stop(self):
-        self.ask("stop")
-        self._process.join(10)
+            for s in app.all_sessions()
+        ]
+    raise ValueError(f"unknown command {command!r}")
 
 
 async def latest_complete(page) -> int:
@@ -163,7 +126,7 @@ async def latest_complete(page) -> int:
 
 
 async def launch(playwright):
-    return await playwright.chromium.launch(executable_path=shutil.which("chromium"), args=CHROMIUM_ARGS)
+    return await playwright.chromium.launch(executable_path=chromium(), args=BROWSER_ARGS)
 
 
 async def open_tab(browser, url: str, errors: list):
@@ -201,7 +164,7 @@ async def slider_values(page) -> tuple:
     """The Spin, Periapsis and Length a tab shows (None for one it does not show)."""
     values = []
     for label in SLIDERS:
-        field = page.locator(f"xpath=//label[normalize-space(.)='{label}']/ancestor::p/../..//input").first
+        field = control(page, label)
         try:
             values.append(float(await field.input_value(timeout=10_000)))
         except PlaywrightError:
@@ -216,9 +179,7 @@ async def move_sliders(page, seconds: float, seed: int, latencies: list, misses:
     shown = await latest_complete(page)
     while time.monotonic() < deadline:
         label = rng.choice(SLIDERS)
-        track = page.locator(
-            f"xpath=//label[normalize-space(.)='{label}']/ancestor::p/../..//*[contains(@class,'Slider-root')]"
-        ).first
+        track = control(page, label, "*[contains(@class,'Slider-root')]")
         # the panel scrolls, and a click off screen lands elsewhere; scrolled by script, since playwright's
         # own scrolling waits for animation frames, which a background tab does not draw
         await track.evaluate("element => element.scrollIntoView({block: 'center'})")
@@ -226,7 +187,7 @@ async def move_sliders(page, seconds: float, seed: int, latencies: list, misses:
         if box is None:
             continue
         x = box["x"] + box["width"] * rng.uniform(*TRACK_SPAN)
-        field = page.locator(f"xpath=//label[normalize-space(.)='{label}']/ancestor::p/../..//input").first
+        field = control(page, label)
         before = await field.input_value()
         started = time.perf_counter()
         await page.mouse.click(x, box["y"] + box["height"] / 2)
@@ -249,7 +210,7 @@ def percentile(values: list, q: float) -> float:
 
 async def sliders_phase(playwright, shared: bool, tabs: int, seconds: float) -> dict:
     """Each tab in a browser of its own, as each student has: its one page is in the foreground."""
-    server = Server(shared=shared)
+    server = ExplorerProcess(answer, prepare, shared=shared)
     errors: list = []
     browsers = []
     try:
@@ -296,7 +257,7 @@ async def sliders_phase(playwright, shared: bool, tabs: int, seconds: float) -> 
 
 
 async def crowd_phase(browser, tabs: int) -> dict:
-    server = Server(shared=False)
+    server = ExplorerProcess(answer, prepare, shared=False)
     errors: list = []
     try:
         started = time.perf_counter()
@@ -346,6 +307,7 @@ def report(row: dict) -> bool:
 
 
 async def main(args) -> int:
+    chromium()  # a missing browser exits (code 2) before any explorer starts
     ok = True
     async with async_playwright() as p:
         if args.only in (None, "per-tab"):

@@ -12,10 +12,10 @@ updated in the same message batch as the scene, so its appearance marks the scen
 
 - The pointer, not the arrow keys: viser's camera controls also listen to arrow keys on the
   slider thumb and would turn the camera, adding frames that are not the explorer's.
-- Playback plays for a few seconds first, so that viser's adaptive resolution (which steps
-  down while software WebGL is slow) has settled, and is then paused: a repainting scene
-  would measure swiftshader rather than the explorer (`--playing` keeps it playing, to show
-  how much).
+- The tab opens paused; playback is started for a few seconds first, so that viser's adaptive
+  resolution (which steps down while software WebGL is slow) has settled, and is then paused:
+  a repainting scene would measure swiftshader rather than the explorer (`--playing` keeps it
+  playing, to show how much).
 - The page is polled every 50 ms, never per animation frame, so that the measuring does not
   add frames of its own.
 - Every change is flown: the explorer's cache of results (which would serve the value the
@@ -29,27 +29,17 @@ updated in the same message batch as the scene, so its appearance marks the scen
 from __future__ import annotations
 
 import argparse
-import multiprocessing
-import shutil
-import socket
 import statistics
 import sys
 import time
 
+from _explorer_process import CHROMIUM_ARGS, ExplorerProcess, chromium, control
 from playwright.sync_api import sync_playwright
 
 PIXELS_PER_CHANGE = 3.0  # about 4 degrees of alpha0
 PACES = {"isolated": 0.6, "back-to-back": 0.0}  # seconds from one change shown to the next change
 SETTLE_S = 8.0  # playback before measuring: viser's adaptive resolution decides every 2.5 s of frames
 ALPHA0_FOLDER = "Advanced"  # the explorer folder holding the alpha0 slider (collapsed at start)
-CHROMIUM_ARGS = [
-    "--no-sandbox",
-    "--use-angle=swiftshader",
-    "--enable-unsafe-swiftshader",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-]
 
 # Records, per run number, when the pointer went down and when each status first got painted.
 OBSERVER_JS = """
@@ -69,12 +59,6 @@ OBSERVER_JS = """
   }).observe(document.body, {subtree: true, childList: true, characterData: true});
 }
 """
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 class ServerClock:
@@ -110,64 +94,46 @@ def browser_session(app, timeout_s: float = 60.0):
     return app.all_sessions()[0]
 
 
-def serve(connection, preset: str, port: int) -> None:
-    """The explorer's process: answers the benchmark's few commands over a pipe, about the session
-    of the browser tab (the explorer gives every tab its own)."""
+def bypass_cache_after_warm_up() -> None:
+    """The explorer's process, before the explorer is made: once it has flown the preset (as it does
+    before any tab asks), its cache of results serves nothing."""
     from tetherviz.explorer import Explorer
 
-    app = Explorer(preset=preset, port=port)
-    app.wait_until_idle(120)
-    # The trials go back and forth between two values: without this, every change after the first
-    # two would be served from the explorer's cache of results instead of flown.
-    app.known_result = lambda maneuver: None
-    connection.send(app.url)
-    session = clock = None
-    while True:
-        command, *args = connection.recv()
-        if command == "stop":
-            app.stop()
-            connection.send(None)
-            return
-        if session is None:  # the first command after the page has loaded
-            session = browser_session(app)
-            session.wait_until_idle(120)
-            clock = ServerClock(session)
-        if command == "model":
-            session.change_model(model=args[0], rods=args[1])
-            session.wait_until_idle(60)
-        elif command == "pause" and session.playing:
-            session.toggle_playing()
-        connection.send(
-            {
-                "run": session.run_number,
-                "busy": not session.wait_until_idle(0),
-                "server first": clock.since_change_ms("first"),
-                "server complete": clock.since_change_ms("complete"),
-            }
-        )
+    fly_preset_once = Explorer._fly_preset_once
+
+    def then_bypass(self) -> None:
+        fly_preset_once(self)
+        # The trials go back and forth between two values: without this, every change after the first
+        # two would be served from the explorer's cache of results instead of flown.
+        self.known_result = lambda maneuver: None
+
+    Explorer._fly_preset_once = then_bypass
 
 
-class Server:
-    def __init__(self, preset: str):
-        self._connection, child = multiprocessing.Pipe()
-        self._process = multiprocessing.get_context("spawn").Process(
-            target=serve, args=(child, preset, free_port()), daemon=True
-        )
-        self._process.start()
-        self.url = self._connection.recv()
-
-    def ask(self, *command):
-        self._connection.send(command)
-        return self._connection.recv()
-
-    def stop(self) -> None:
-        self.ask("stop")
-        self._process.join(timeout=10)
+def answer(app, state: dict, command: str, *args) -> dict:
+    """The explorer's process: the benchmark's few commands, about the session of the browser tab
+    (the explorer gives every tab its own)."""
+    if "session" not in state:  # the first command after the page has loaded
+        state["session"] = browser_session(app)
+        state["session"].wait_until_idle(120)
+        state["clock"] = ServerClock(state["session"])
+    session, clock = state["session"], state["clock"]
+    if command == "model":
+        session.change_model(model=args[0], rods=args[1])
+        session.wait_until_idle(60)
+    elif command == "playing" and session.playing != args[0]:  # Play/Pause toggles
+        session.toggle_playing()
+    return {
+        "run": session.run_number,
+        "busy": session.lane.busy,
+        "server first": clock.since_change_ms("first"),
+        "server complete": clock.since_change_ms("complete"),
+    }
 
 
 def alpha0_thumb(page):
     """The alpha0 slider's thumb, its folder opened first if it starts collapsed."""
-    thumb = page.locator("xpath=//label[normalize-space(.)='alpha0 (deg)']/ancestor::p/../..//*[@role='slider']").first
+    thumb = control(page, "alpha0 (deg)", "*[@role='slider']")
     if not thumb.is_visible():
         page.get_by_text(ALPHA0_FOLDER, exact=True).first.click()
         thumb.wait_for(state="visible", timeout=10_000)
@@ -177,7 +143,7 @@ def alpha0_thumb(page):
     return thumb
 
 
-def measure(server: Server, page, label: str, trials: int, gap_s: float) -> dict[str, list[float]]:
+def measure(server: ExplorerProcess, page, label: str, trials: int, gap_s: float) -> dict[str, list[float]]:
     box = alpha0_thumb(page).bounding_box()
     x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
     times = {"first": [], "complete": [], "server first": [], "server complete": []}
@@ -209,22 +175,19 @@ def main(argv=None) -> int:
     parser.add_argument("--preset", default="mars-matched")
     parser.add_argument("--playing", action="store_true", help="measure with playback running")
     args = parser.parse_args(argv)
-    chromium = shutil.which("chromium") or shutil.which("chromium-browser")
-    if chromium is None:
-        print("latency: chromium is not installed (apt-get install -y chromium)", file=sys.stderr)
-        return 2
-    server = Server(args.preset)
+    executable = chromium()
+    server = ExplorerProcess(answer, bypass_cache_after_warm_up, preset=args.preset)
     rows = []
     try:
         with sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=chromium, headless=True, args=CHROMIUM_ARGS)
+            browser = p.chromium.launch(executable_path=executable, headless=True, args=CHROMIUM_ARGS)
             page = browser.new_page(viewport={"width": 1400, "height": 900})
             page.goto(server.url)
             run = server.ask("state")["run"]
             page.wait_for_selector(f"text=/Run {run}: complete/", timeout=60_000)
+            server.ask("playing", True)
             page.wait_for_timeout(1e3 * SETTLE_S)
-            if not args.playing:
-                server.ask("pause")
+            server.ask("playing", args.playing)
             page.wait_for_timeout(1500)
             page.evaluate(OBSERVER_JS)
             for label, model, rods in (("rigid", "rigid", 1), ("3 rods", "flexible", 3), ("50 rods", "flexible", 50)):

@@ -120,5 +120,33 @@ def test_a_stale_or_damaged_module_is_not_loaded(tmp_path, monkeypatch):
     damaged.parent.mkdir(parents=True)
     damaged.write_bytes(b"not a shared object")
     assert _ahead_of_time.load() is None  # the JIT kernels are used instead
+    assert not damaged.exists()  # removed, so that the next command builds it again
     monkeypatch.setattr(_ahead_of_time, "SOURCES", (*_ahead_of_time.SOURCES, "params.py"))
+    _ahead_of_time.key.cache_clear()
     assert _ahead_of_time.module_path() != damaged  # any change of what the kernels are made from: a new key
+    _ahead_of_time.key.cache_clear()  # back to this process's key once SOURCES is restored
+
+
+def test_a_cache_that_cannot_be_written_is_said_without_trying_a_build(tmp_path, monkeypatch, capsys):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    monkeypatch.setenv("TETHERVIZ_CACHE_DIR", str(blocker / "cache"))
+    monkeypatch.setattr(_compiled, "jit_loaded", lambda: True)
+    monkeypatch.delenv("TETHERVIZ_KERNELS", raising=False)
+    monkeypatch.setattr(_common.subprocess, "run", lambda *args, **kwargs: pytest.fail("a build was started"))
+    _common.prepare_fast_start("simulate")
+    assert capsys.readouterr().err.startswith("tetherviz simulate: no fast start: cannot write")
+
+
+@pytest.mark.cli
+def test_a_bad_kernels_choice_is_one_line_naming_the_variable():
+    done = subprocess.run(
+        ["tetherviz", "simulate", "mars-matched"],
+        env=dict(os.environ, TETHERVIZ_KERNELS="fast"),
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 2 and done.stdout == ""
+    assert done.stderr == (
+        "tetherviz simulate: error: TETHERVIZ_KERNELS: 'fast' is not one of the allowed values: auto, jit\n"
+    )

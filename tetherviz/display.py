@@ -82,11 +82,6 @@ def hex_colour(rgb) -> str:
     return "#{:02x}{:02x}{:02x}".format(*(int(c) for c in rgb))
 
 
-def rgb_from_hex(text: str) -> tuple[int, int, int]:
-    """The inverse of `hex_colour`."""
-    return tuple(int(text[i : i + 2], 16) for i in (1, 3, 5))
-
-
 def tension_colours(tension_N: np.ndarray, breaking_load_N: float) -> np.ndarray:
     """RGB (uint8) for each tension, by the map of TENSION_MEANING."""
     frac = np.asarray(tension_N, float) / breaking_load_N

@@ -17,7 +17,15 @@ import threading
 from .._version import __version__
 from ..core.errors import TetherVizError
 from ..design.optimize import OptimizationInterrupted
-from ._common import EXIT_BAD_INPUT, EXIT_INTERRUPTED, EXIT_OK, CommandInterrupted, check_outputs, prepare_fast_start
+from ._common import (
+    EXIT_BAD_INPUT,
+    EXIT_INTERRUPTED,
+    EXIT_NOT_CAPTURED,
+    EXIT_OK,
+    CommandInterrupted,
+    check_outputs,
+    prepare_fast_start,
+)
 
 # One module per command family, each with `register(subparsers)`.
 COMMAND_MODULES = ("simulate", "optimize", "record", "export", "serve", "study", "info")
@@ -38,7 +46,7 @@ def main(argv=None) -> int:
     try:
         check_outputs(args)  # before any work: a result is never computed only to be lost
         code = args.func(args) or 0
-        if code == EXIT_OK:
+        if code in (EXIT_OK, EXIT_NOT_CAPTURED):  # the command flew what it was asked to
             prepare_fast_start(args.command)
         return code
     except (KeyboardInterrupt, OptimizationInterrupted) as exc:  # Ctrl-C: every command stops, saying what it kept

@@ -179,9 +179,12 @@ def prepare_fast_start(command: str) -> None:
     kernels; a failed build is recorded and not tried again, and commands keep using the JIT)."""
     from ..core import _ahead_of_time, _compiled
 
-    if not _compiled.jit_loaded() or os.environ.get(_compiled.KERNELS_VARIABLE) == "jit":
+    if not _compiled.jit_loaded() or _compiled.forced_jit() or not _ahead_of_time.worth_building():
         return
-    if not _ahead_of_time.worth_building():
+    try:
+        _ahead_of_time.cache_dir().mkdir(parents=True, exist_ok=True)
+    except OSError as exc:  # nowhere to keep it: no child process for a build that cannot be kept
+        say(command, f"no fast start: cannot write {exc.filename} (set TETHERVIZ_CACHE_DIR to a writable folder)")
         return
     say(command, "preparing a fast start for later commands (once after an install, about 10 s) ...")
     try:

@@ -15,6 +15,7 @@ Loading imports nothing but the standard library; only `build()` imports numba.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import importlib.machinery
 import importlib.util
@@ -39,6 +40,7 @@ def cache_dir() -> Path:
     return Path(base) / "tetherviz"
 
 
+@functools.cache
 def host_cpu() -> str:
     """The host CPU's model and features (Linux), or "" where they cannot be read cheaply: the module
     is then compiled for a generic CPU of the architecture, which any machine sharing the cache runs."""
@@ -57,6 +59,7 @@ def _numba_version_stamp() -> bytes:
     return Path(spec.origin).with_name("_version.py").read_bytes()
 
 
+@functools.cache
 def key() -> str:
     """Names the build of these kernels, this numba, this Python and this CPU."""
     digest = hashlib.sha256()
@@ -88,7 +91,8 @@ def load():
     try:
         module = importlib.util.module_from_spec(spec)  # an extension module is loaded here
         spec.loader.exec_module(module)
-    except ImportError:  # e.g. a file truncated by a full disk: the JIT kernels still work
+    except ImportError:  # e.g. a file truncated by a full disk: the JIT kernels work, and the next build replaces it
+        path.unlink(missing_ok=True)
         return None
     return module
 
@@ -152,7 +156,7 @@ def build() -> Path:
     with tempfile.TemporaryDirectory(dir=cache_dir(), prefix=".building-") as scratch:
         compiler = CC(MODULE_NAME)
         compiler.output_dir = scratch
-        compiler.target_cpu = "host" if host_cpu() else ""
+        compiler.target_cpu = "host" if host_cpu() else ""  # the CPU named in the key
         for name, signature in _signatures().items():
             compiler.export(name, signature)(_export_trampoline(getattr(_kernels, name)))
         compiler.compile()
@@ -169,7 +173,7 @@ def build() -> Path:
 def main() -> int:
     """The build process (`build_command()`): make sure the module for the current key is built
     (building it if missing), or record why the build failed; prints the module's path."""
-    if module_path().is_file():
+    if load() is not None:
         print(module_path())
         return 0
     try:

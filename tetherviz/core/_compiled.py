@@ -9,9 +9,9 @@ from __future__ import annotations
 
 import functools
 import os
-import warnings
 
 from . import _ahead_of_time
+from .errors import ParameterError
 
 KERNELS_VARIABLE = "TETHERVIZ_KERNELS"
 CHOICES = ("auto", "jit")
@@ -21,15 +21,18 @@ AHEAD_OF_TIME, JIT = "ahead-of-time", "jit"
 @functools.cache
 def kernels():
     """The module whose `integrate` and `recover_frames` this process runs (chosen once)."""
-    choice = os.environ.get(KERNELS_VARIABLE, "auto") or "auto"
-    if choice not in CHOICES:
-        warnings.warn(
-            f"{KERNELS_VARIABLE} must be one of {', '.join(CHOICES)}, not {choice!r}; using auto", stacklevel=2
-        )
-    module = None if choice == "jit" or os.environ.get("NUMBA_DISABLE_JIT") == "1" else _ahead_of_time.load()
+    module = None if forced_jit() or os.environ.get("NUMBA_DISABLE_JIT") == "1" else _ahead_of_time.load()
     if module is None:
         from . import _kernels as module
     return module
+
+
+def forced_jit() -> bool:
+    """Whether TETHERVIZ_KERNELS asks for numba's JIT ("jit"), not the choice above ("auto", the default)."""
+    choice = os.environ.get(KERNELS_VARIABLE, "auto") or "auto"
+    if choice not in CHOICES:
+        raise ParameterError(KERNELS_VARIABLE, f"{choice!r} is not one of the allowed values: {', '.join(CHOICES)}")
+    return choice == "jit"
 
 
 def kind() -> str:

@@ -79,11 +79,7 @@ FASTMATH = {"reassoc", "contract", "arcp", "nsz"}
 # up to h |lambda| of about 6, where Dormand-Prince 5(4) (6 stages) reaches only about 1. The chain's
 # fastest motions are undamped bending modes, lambda imaginary and |lambda| growing with the number
 # of rods (about 0.17 N to 0.25 N rad/s on the Mars cases): with many rods they set the step.
-_A = np.ascontiguousarray(_dop853.A)
-_B = np.ascontiguousarray(_dop853.B)
-_E3 = np.ascontiguousarray(_dop853.E3)
-_E5 = np.ascontiguousarray(_dop853.E5)
-_D = np.ascontiguousarray(_dop853.D)
+_A, _E3, _E5, _D = _dop853.A, _dop853.E3, _dop853.E5, _dop853.D  # C-contiguous float arrays: numba freezes them
 N_STAGES = _dop853.N_STAGES  # k[0] = f(y), k[1..11] the stages, k[12] = f(y_new)
 N_STAGES_EXTENDED = _dop853.N_STAGES_EXTENDED  # k[13..15]: the dense output's extra stages
 INTERPOLATOR_POWER = _dop853.INTERPOLATOR_POWER
@@ -312,9 +308,8 @@ def derivative(y, par, n_rods, spring_free, nodes, weights, work, force, moment,
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def centre_of_mass(y, par, n_rods, spring_free, cos_t=None, sin_t=None):
-    """Centre-of-mass position and velocity of the whole system (every rod's cos and sin from
-    cos_t, sin_t if given)."""
+def centre_of_mass(y, par, n_rods, spring_free, cos_t, sin_t):
+    """Centre-of-mass position and velocity of the whole system (every rod's cos and sin in cos_t, sin_t)."""
     n = n_dof(n_rods, spring_free)
     L = par[L_ROD]
     mr = par[M_ROD]
@@ -328,12 +323,8 @@ def centre_of_mass(y, par, n_rods, spring_free, cos_t=None, sin_t=None):
     thd = 0.0
     for i in range(n_rods):
         thd = y[n + 2 + i]
-        if cos_t is not None:
-            c = cos_t[i]
-            s = sin_t[i]
-        else:
-            c = math.cos(y[2 + i])
-            s = math.sin(y[2 + i])
+        c = cos_t[i]
+        s = sin_t[i]
         sx += mr * (bx + 0.5 * L * c)
         sy += mr * (by + 0.5 * L * s)
         svx += mr * (bvx - 0.5 * L * thd * s)
@@ -371,10 +362,10 @@ def lowest_radius(y, par, n_rods, spring_free, cos_t, sin_t):
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def _combine(y, h, k, row, stages, out):
-    """out = y + h sum_j _A[row, j] k[j] over the first `stages` rows of k."""
+def _combine(y, h, k, row, out):
+    """out = y + h sum_j _A[row, j] k[j] over the rows of k before `row` (those an explicit stage uses)."""
     out[:] = y
-    for j in range(stages):
+    for j in range(row):
         a = h * _A[row, j]
         if a != 0.0:
             for i in range(y.shape[0]):
@@ -386,9 +377,9 @@ def _dop853_step(y, h, k, ytmp, par, n_rods, spring_free, nodes, weights, work, 
     """One DOP853 step from y (k[0] holds f(y)): fills k[1..11], ynew and k[12] = f(ynew). The
     last right-hand side is the one at ynew: `work` (rod cos, sin), force, moment, ol, pl are its."""
     for stage in range(1, N_STAGES):
-        _combine(y, h, k, stage, stage, ytmp)
+        _combine(y, h, k, stage, ytmp)
         derivative(ytmp, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, k[stage])
-    _combine(y, h, k, N_STAGES, N_STAGES, ynew)
+    _combine(y, h, k, N_STAGES, ynew)
     derivative(ynew, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, k[N_STAGES])
 
 
@@ -421,7 +412,7 @@ def prepare_dense_output(
     right-hand sides into k[13..15], then the INTERPOLATOR_POWER rows of `coefficients`."""
     m = y.shape[0]
     for stage in range(N_STAGES + 1, N_STAGES_EXTENDED):
-        _combine(y, h, k, stage, stage, ytmp)
+        _combine(y, h, k, stage, ytmp)
         derivative(ytmp, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, k[stage])
     for i in range(m):
         delta = ynew[i] - y[i]

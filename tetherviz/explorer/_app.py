@@ -11,6 +11,7 @@ and tabs opened at the watch address follow it without controls.
 
 from __future__ import annotations
 
+import contextlib
 import re
 import threading
 import time
@@ -83,6 +84,17 @@ class Outcome:
     reference: object = None  # a teaching pair's reference result, pinned with it
 
 
+def aim_camera(camera) -> None:
+    """Look down on the orbit plane from +z, flight direction to the right."""
+    camera.up_direction = CAMERA["up"]
+    camera.position, camera.look_at = CAMERA["position"], CAMERA["look_at"]
+
+
+def playback_hz(playing_tabs: int) -> float:
+    """Frames a second each playing tab gets: PLAYBACK_HZ, less when many tabs share the server."""
+    return min(PLAYBACK_HZ, PLAYBACK_PAINTS_PER_S / max(1, playing_tabs))
+
+
 class Explorer:
     """The server: sessions, one run pool for all of them, the study engine and the playback clock."""
 
@@ -117,9 +129,10 @@ class Explorer:
         self.session: Session | None = None  # shared mode: the one session every tab shows
         self._stop = threading.Event()
         self._player = threading.Thread(target=self._play_loop, name="tetherviz-playback", daemon=True)
+        self._warm = None
         if shared:
             self.session = Session(self, self.server.gui, self.server.scene)
-        else:
+        elif self.replayed is None:  # a replay flies nothing
             self._warm = threading.Thread(target=self._fly_preset_once, daemon=True)
             self._warm.start()
         self.server.on_client_connect(self._connect)
@@ -141,7 +154,8 @@ class Explorer:
         deadline = time.monotonic() + timeout
         if self.session is not None:
             return self.session.wait_until_idle(timeout)
-        self._warm.join(timeout)
+        if self._warm is not None:
+            self._warm.join(timeout)
         return all(s.wait_until_idle(max(0.0, deadline - time.monotonic())) for s in self.all_sessions())
 
     def all_sessions(self) -> list:
@@ -161,8 +175,7 @@ class Explorer:
 
     # Sessions --------------------------------------------------------------------------
     def _connect(self, client) -> None:
-        client.camera.up_direction = CAMERA["up"]
-        client.camera.position, client.camera.look_at = CAMERA["position"], CAMERA["look_at"]
+        aim_camera(client.camera)
         if self.shared:
             if _websocket_path(self.server, client) == WATCH_PATH:
                 self.watchers.add(client.client_id)
@@ -198,36 +211,37 @@ class Explorer:
     # Results shared by sessions ------------------------------------------------------
     def _fly_preset_once(self) -> None:
         """Fly the default preset before any tab asks: the first tab, and the thirtieth, find it done."""
-        try:
-            maneuver = read_preset(self.preset)
-            self.keep_result(fly(maneuver, budget=self.run_budget))
-        except Exception:  # noqa: BLE001  a tab that opens shows the error of its own run
-            pass
+        with contextlib.suppress(Exception):  # a tab that opens shows the error of its own run
+            self.fly_cached(read_preset(self.preset))
 
     def known_result(self, maneuver):
         with self._results_lock:
             return self._results.get(maneuver)
 
-    def keep_result(self, result) -> None:
+    def fly_cached(self, maneuver, cancel=None, **options) -> tuple:
+        """(result, reused): the result any tab flew before for this maneuver, else flown and kept
+        under the maneuver asked for (an auto-sized result carries the sized one)."""
+        result = self.known_result(maneuver)
+        if result is not None:
+            return result, True
+        result = fly(maneuver, cancel=cancel, budget=self.run_budget, **options)
         with self._results_lock:
-            self._results.pop(result.maneuver, None)
-            self._results[result.maneuver] = result
+            self._results.pop(maneuver, None)
+            self._results[maneuver] = result
             while len(self._results) > RESULT_CACHE_SIZE:
                 self._results.pop(next(iter(self._results)))
+        return result, False
 
     # Playback --------------------------------------------------------------------------
     def _play_loop(self) -> None:
-        last = time.perf_counter()
-        while not self._stop.wait(1.0 / self.playback_hz()):
+        last, period = time.perf_counter(), 1.0 / PLAYBACK_HZ
+        while not self._stop.wait(period):
             now = time.perf_counter()
             dt, last = now - last, now
-            for session in self.all_sessions():
+            sessions = self.all_sessions()
+            for session in sessions:
                 session.tick(dt, now)
-
-    def playback_hz(self) -> float:
-        """Frames a second each playing tab gets: PLAYBACK_HZ, less when many tabs share the server."""
-        playing = sum(1 for s in self.all_sessions() if s.playing) or 1
-        return min(PLAYBACK_HZ, PLAYBACK_PAINTS_PER_S / playing)
+            period = 1.0 / playback_hz(sum(1 for s in sessions if s.playing))
 
 
 class Session:
@@ -345,7 +359,7 @@ class Session:
             except ParameterError as exc:
                 self._show_error(str(exc))
                 return
-            if self.pair_reference or pair:  # a pair's reference goes with the pair; one pinned by hand stays
+            if self.reference is not None and (self.pair_reference or pair):  # a pair's goes with it; one pinned stays
                 self.clear_reference()
             self.pair_title = name if pair else None
             self.maneuver = self.preset_maneuver = maneuver
@@ -379,13 +393,13 @@ class Session:
         with self._lock:
             self._set_reference(None, from_pair=False)
 
-    def _set_reference(self, reference, from_pair: bool) -> None:
+    def _set_reference(self, reference, from_pair: bool, redraw: bool = True) -> None:
         self.reference = reference
         self.pair_reference = from_pair and reference is not None
         self.controls.unpin.disabled = reference is None
         self.scene.set_reference(*((reference.maneuver, reference.history) if reference is not None else ()))
-        self.plots.set_reference(reference.history if reference is not None else None)
-        if self.result is not None and not self.streaming:
+        self.plots.set_reference(reference.history if reference is not None else None, redraw=redraw)
+        if redraw and self.result is not None and not self.streaming:
             self._show_readouts(self.result)
             self._repaint()
 
@@ -446,38 +460,24 @@ class Session:
         self._clear_error()
         return job
 
-    def _fly_known(self, maneuver, job):
-        """A maneuver's result, from the explorer's results when any tab has flown it before."""
-        result = self.explorer.known_result(maneuver)
-        if result is None:
-            result = fly(maneuver, cancel=lambda: job.cancelled, budget=self.explorer.run_budget)
-            self.explorer.keep_result(result)
-        return result
-
     def _simulate(self, reference=None) -> None:
         """Fly the maneuver on screen (and first a teaching pair's `reference`, to pin beside it)."""
         maneuver, explorer = self.maneuver, self.explorer
 
         def run(job):
-            pinned = self._fly_known(reference, job) if reference is not None else None
-            result = explorer.known_result(maneuver)
-            if result is not None:
-                return Outcome(result, reused=True, reference=pinned)
-            result = fly(
+            cancel = lambda: job.cancelled  # noqa: E731
+            pinned = explorer.fly_cached(reference, cancel)[0] if reference is not None else None
+            result, reused = explorer.fly_cached(
                 maneuver,
+                cancel,
                 on_frames=lambda history, fraction: self._on_frames(job, maneuver, history, fraction),
-                cancel=lambda: job.cancelled,
                 stream_after_s=STREAM_AFTER_S,
-                budget=explorer.run_budget,
             )
-            explorer.keep_result(result)
-            return Outcome(result, reference=pinned)
+            return Outcome(result, reused=reused, reference=pinned)
 
+        ahead = self.explorer.pool.queued  # other tabs' runs waiting for a thread
         job = self._submit("simulate", run)
-        waiting = self.explorer.pool.queued
-        self._set_status(
-            f"Run {job.generation}: computing…" + (f" (after {waiting} other runs)" if waiting > 1 else ""), 0.0
-        )
+        self._set_status(f"Run {job.generation}: computing…" + (f" (after {ahead} other runs)" if ahead else ""), 0.0)
 
     def trim(self) -> None:
         with self._lock:
@@ -485,7 +485,7 @@ class Session:
 
             def run(job):
                 def fly_cancellable(m):
-                    return fly(m, cancel=lambda: job.cancelled, budget=self.explorer.run_budget)
+                    return fly(m, cancel=lambda: job.cancelled, budget=self.explorer.run_budget)  # scans: not kept
 
                 def progress(done, total):
                     job.check()
@@ -570,8 +570,8 @@ class Session:
                 self.maneuver = outcome.adopt
                 self.controls.sync(outcome.adopt)
                 self._describe()
-            if outcome.reference is not None:
-                self._set_reference(outcome.reference, from_pair=True)
+            if outcome.reference is not None:  # drawn with the result just below, not before it
+                self._set_reference(outcome.reference, from_pair=True, redraw=False)
             self.controls.feedback.content = f"**{outcome.message}**" if outcome.message else ""
             summary = outcome.result.summary
             note = f" · {outcome.message}" if outcome.message else ""
@@ -687,6 +687,8 @@ class Session:
 
     def tick(self, dt: float, now: float) -> None:
         """Advance playback by `dt` wall seconds (called by the explorer's clock)."""
+        if not self.playing:
+            return
         if self.client is not None and self.client.client_id not in self.server.get_clients():
             return  # the tab is gone; its session closes when viser says so
         with self._lock:
@@ -750,11 +752,8 @@ class Session:
             self._paint(self.result.maneuver, self.result.history, self._frame_index(), complete=True)
 
     def reset_camera(self, client) -> None:
-        """Look down on the orbit plane from +z, flight direction to the right."""
-        if client is None:
-            return
-        client.camera.up_direction = CAMERA["up"]
-        client.camera.position, client.camera.look_at = CAMERA["position"], CAMERA["look_at"]
+        if client is not None:
+            aim_camera(client.camera)
 
     def download(self, client, kind: str) -> None:
         """Send the maneuver on screen to one browser: a recording ("rrd"), its preset ("toml"),

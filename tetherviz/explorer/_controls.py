@@ -8,6 +8,7 @@ changes from a read-only tab (`app.accepts(client)`).
 
 from __future__ import annotations
 
+import functools
 import math
 
 from ..core.environment import bodies, get_body
@@ -46,29 +47,33 @@ def periapsis_range_km(planet: str) -> tuple[float, float]:
     return math.floor(lo / 1e3), math.ceil(hi / 1e3)
 
 
+def user_change(app, callback):
+    """An on_update handler: `callback(value)` only for changes a person made in a browser that may change things."""
+
+    def handler(event):
+        if app.accepts(event.client):
+            callback(event.target.value)
+        elif event.client is not None:  # a read-only tab: its value is not taken, nor left on screen
+            app.refuse()
+
+    return handler
+
+
+def clicked(app, callback):
+    """An on_click handler: `callback(client)` for a click from a tab that may change things."""
+
+    def handler(event):
+        if app.accepts(event.client):
+            callback(event.client)
+
+    return handler
+
+
 class Controls:
     def __init__(self, gui, app, replay: bool):
         self.gui = gui
-
-        def _user(callback):
-            """Run `callback(value)` only for changes a person made in a browser that may change things."""
-
-            def handler(event):
-                if app.accepts(event.client):
-                    callback(event.target.value)
-                elif event.client is not None:  # a read-only tab: its value is not taken, nor left on screen
-                    app.refuse()
-
-            return handler
-
-        def _clicked(callback):
-            """Run `callback(client)` for a click from a tab that may change things."""
-
-            def handler(event):
-                if app.accepts(event.client):
-                    callback(event.client)
-
-            return handler
+        _user = functools.partial(user_change, app)
+        _clicked = functools.partial(clicked, app)
 
         self.play = gui.add_button("Pause", color="green", icon=PAUSE_ICON)
         self.play.on_click(_clicked(lambda client: app.toggle_playing()))

@@ -16,7 +16,6 @@ from ..display import (
     hex_colour,
     pale,
     plotted_values,
-    rgb_from_hex,
     series_colours,
     series_dashed,
 )
@@ -69,8 +68,9 @@ def _series(label, colour, dash=None):
     return entry
 
 
-def plot_definitions(history, breaking_load_N: float):
-    """(tab, title with the y unit, [(series label, colour, values, dash)]) for every plot."""
+def plot_definitions(history, breaking_load_N: float, colour=hex_colour):
+    """(tab, title with the y unit, [(series label, colour, values, dash)]) for every plot; `colour`
+    turns a series' RGB into what is sent (by default its hex code)."""
     definitions = []
     for group in PLOTS:
         if group.key not in EXPLORER_GROUPS:
@@ -79,20 +79,20 @@ def plot_definitions(history, breaking_load_N: float):
         for s in group.series:
             values = plotted_values(history, group, s)
             if s.colour is not None:
-                series.append((s.label, hex_colour(s.colour), values, [4, 4] if s.field == "altitude_cm_m" else None))
+                series.append((s.label, colour(s.colour), values, [4, 4] if s.field == "altitude_cm_m" else None))
             elif s.field == "rod_angles_deg":  # a spread of at most MAX_ROD_SERIES rods
                 rods = values.shape[1]
                 shown = np.unique(np.linspace(0, rods - 1, min(rods, MAX_ROD_SERIES)).round().astype(int))
                 colours = series_colours(len(shown))
                 series += [
-                    (f"{s.label} {i + 1}", hex_colour(c), values[:, i], [8, 4] if series_dashed(n) else None)
+                    (f"{s.label} {i + 1}", colour(c), values[:, i], [8, 4] if series_dashed(n) else None)
                     for n, (i, c) in enumerate(zip(shown, colours, strict=False))
                 ]
         if group.key == "tension":
             series.append(
                 (
                     "breaking load",
-                    hex_colour(BREAKING_LOAD_COLOUR),
+                    colour(BREAKING_LOAD_COLOUR),
                     np.full(history.frames, breaking_load_N * group.unit_scale),
                     [6, 4],
                 )
@@ -101,25 +101,36 @@ def plot_definitions(history, breaking_load_N: float):
     return definitions
 
 
-def with_reference(definitions, history, reference):
-    """Each chart's series followed by the reference's, pale and on the current time axis (a
-    reference that ends sooner holds its last value). Its breaking load is left out: one per chart."""
-    time_s = np.asarray(history.time_s, float)
-    by_tab = {tab: series for tab, _, series in plot_definitions(reference, 0.0)}
-    out = []
-    for tab, title, series in definitions:
-        extra = [
-            (
-                REFERENCE_LABEL + label,
-                hex_colour(pale(rgb_from_hex(colour))),
-                np.interp(time_s, reference.time_s, values),
-                dash,
-            )
-            for label, colour, values, dash in by_tab.get(tab, [])
+def reference_series(reference) -> tuple[np.ndarray, dict]:
+    """A reference's time axis and, by tab, its series (label, colour, values, dash) as plotted
+    beside the current ones: labelled as the reference's and pale. Its breaking load is left out: one per chart."""
+    by_tab = {
+        tab: [
+            (REFERENCE_LABEL + label, colour, np.asarray(values, float), dash)
+            for label, colour, values, dash in series
             if label != "breaking load"
         ]
-        out.append((tab, title, series + extra))
-    return out
+        for tab, _, series in plot_definitions(reference, 0.0, colour=lambda rgb: hex_colour(pale(rgb)))
+    }
+    return np.asarray(reference.time_s, float), by_tab
+
+
+def with_reference(definitions, time_s: np.ndarray, reference) -> list:
+    """Each chart's series followed by the reference's (from `reference_series`) at the times
+    `time_s` of the current ones (a reference that ends sooner holds its last value)."""
+    reference_time_s, by_tab = reference
+    return [
+        (
+            tab,
+            title,
+            series
+            + [
+                (label, colour, np.interp(time_s, reference_time_s, values), dash)
+                for label, colour, values, dash in by_tab.get(tab, [])
+            ],
+        )
+        for tab, title, series in definitions
+    ]
 
 
 def tension_range_kN(history, breaking_load_N: float) -> list[float]:
@@ -164,12 +175,13 @@ class Plots:
         self._y_axes = []  # (range, tick step) of every chart
         self._breaking_load_N = 0.0
         self._cursor_frame = 0
-        self._reference = None  # a pinned maneuver's history, drawn pale beside the current one
+        self._reference = None  # a pinned maneuver's `reference_series`, drawn pale beside the current one
 
-    def set_reference(self, history) -> None:
-        """Draw a reference maneuver's curves (pale, on the current time axis) beside the current ones."""
-        self._reference = history
-        if self._history is not None:
+    def set_reference(self, history, redraw: bool = True) -> None:
+        """Draw a reference maneuver's curves (pale, on the current time axis) beside the current ones
+        (None: no reference). With `redraw` False they are only kept, for the next `set_history`."""
+        self._reference = None if history is None else reference_series(history)
+        if redraw and self._history is not None:
             self.set_history(self._history, self._breaking_load_N, self._cursor_frame)
 
     def series_labels(self) -> list[list[str]]:
@@ -184,11 +196,21 @@ class Plots:
         self._history = history
         self._breaking_load_N = breaking_load_N
         self._stride = max(1, int(np.ceil(history.frames / MAX_POINTS)))
-        definitions = plot_definitions(history, breaking_load_N)
+        definitions = [  # only the samples sent: every stride-th
+            (
+                tab,
+                title,
+                [
+                    (label, colour, np.asarray(values, float)[:: self._stride], dash)
+                    for label, colour, values, dash in series
+                ],
+            )
+            for tab, title, series in plot_definitions(history, breaking_load_N)
+        ]
         tension_range = tension_range_kN(history, breaking_load_N)
         if self._reference is not None:
-            definitions = with_reference(definitions, history, self._reference)
-        self._columns = [[np.asarray(s[2], float)[:: self._stride] for s in series] for _, _, series in definitions]
+            definitions = with_reference(definitions, self._time(), self._reference)
+        self._columns = [[s[2] for s in series] for _, _, series in definitions]
         self._y_axes = []
         for (tab, _, _), columns in zip(definitions, self._columns, strict=True):
             values = np.concatenate(columns + ([np.array(tension_range)] if tab == "Tension" else []))

@@ -372,6 +372,20 @@ def tether_polyline(history, frame: int, samples: int = TETHER_SAMPLES) -> tuple
     return points, tension
 
 
+def tether_line(
+    history, frame: int, view: ViewFrame, factor: float, z: float, breaking_load_N: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The tether at `frame` as drawn, bending magnified by `factor`: its polyline in scene units
+    (probe -> orbiter), and the tension and tension colour (RGB, uint8) of each of its segments."""
+    _, tension = tether_polyline(history, frame)
+    joints = history.joint_positions_m[frame]
+    probe_m, orbiter_m = history.probe_position_m[frame], history.orbiter_position_m[frame]
+    points_m = drawn_tether(joints, probe_m, orbiter_m, factor, len(tension))
+    line = view.to_scene(np.concatenate([points_m, orbiter_m[None]]), z)
+    segment_tension = np.append(0.5 * (tension[1:] + tension[:-1]), tension[-1])
+    return line, segment_tension, tension_colours(segment_tension, breaking_load_N)
+
+
 def orbit_frame(cm_position_m: np.ndarray, tether_length_m: float) -> ViewFrame:
     """The orbit view: centred on the CM's closest approach, framing the whole flythrough."""
     closest = cm_position_m[int(np.argmin(np.hypot(*cm_position_m.T)))]
@@ -409,6 +423,7 @@ class SceneView:
             "/guides/tether_here", "◀ tether (too small to see here)", font_screen_scale=1.1, anchor="center-left"
         )
         self.reference = None  # (maneuver, history) of a pinned maneuver, drawn pale at the same time
+        self._reference_cap = math.inf  # `bending_cap` of the reference's history: it is drawn within its own
         self._reference_masses = None
 
     def set_exaggeration(self, factor: float) -> None:
@@ -506,6 +521,7 @@ class SceneView:
     def set_reference(self, maneuver=None, history=None) -> None:
         """Pin a maneuver to draw pale beside the one on screen (None: no reference)."""
         self.reference = None if maneuver is None else (maneuver, history)
+        self._reference_cap = math.inf if self.reference is None else bending_cap(history)
         if self.reference is None:
             if "/reference/tether" in self._nodes:
                 self._nodes.pop("/reference/tether").remove()
@@ -537,14 +553,9 @@ class SceneView:
         frame = int(np.clip(np.searchsorted(history.time_s, time_s), 0, history.frames - 1))
         if self.view == "follow":
             view = ViewFrame.local_vertical(history.cm_position_m[frame], view.scale)
-        _, tension = tether_polyline(history, frame)
-        joints = history.joint_positions_m[frame]
-        probe_m, orbiter_m = history.probe_position_m[frame], history.orbiter_position_m[frame]
-        factor = self.exaggeration_drawn if self.view == "follow" else 1.0
-        points_m = drawn_tether(joints, probe_m, orbiter_m, factor, len(tension))
-        line = view.to_scene(np.concatenate([points_m, orbiter_m[None]]), Z_TETHER - 0.01)
-        segment_tension = np.append(0.5 * (tension[1:] + tension[:-1]), tension[-1])
-        colours = pale(tension_colours(segment_tension, maneuver.breaking_load_N))
+        factor = min(self.exaggeration, self._reference_cap) if self.view == "follow" else 1.0
+        line, _, colours = tether_line(history, frame, view, factor, Z_TETHER - 0.01, maneuver.breaking_load_N)
+        colours = pale(colours)
         self._set_segments(
             "/reference/tether", polyline_segments(line), np.repeat(colours[:, None, :], 2, axis=1), **REFERENCE_STYLE
         )
@@ -570,16 +581,10 @@ class SceneView:
         self._set_segments("/trajectory", *trajectory_segments(points, frame, window), **TRAJECTORY_STYLE)
 
     def _show_tether(self, history, frame: int, view: ViewFrame) -> None:
-        _, tension = tether_polyline(history, frame)
-        joints = history.joint_positions_m[frame]
-        probe_m = history.probe_position_m[frame]
-        orbiter_m = history.orbiter_position_m[frame]
         factor = self.exaggeration_drawn if self.view == "follow" else 1.0
-        points_m = drawn_tether(joints, probe_m, orbiter_m, factor, len(tension))
-        line = view.to_scene(np.concatenate([points_m, orbiter_m[None]]), Z_TETHER)
+        line, segment_tension, colours = tether_line(history, frame, view, factor, Z_TETHER, self._breaking_load_N)
         segments = polyline_segments(line)
-        segment_tension = np.append(0.5 * (tension[1:] + tension[:-1]), tension[-1])
-        colours = tension_colours(segment_tension, self._breaking_load_N)
+        joints = history.joint_positions_m[frame]
         compressed = np.flatnonzero(segment_tension < 0)
         colours[compressed[compressed % 2 == 1]] = DASH_GAP_COLOUR  # dashes
         self._set_segments("/tether", segments, np.repeat(colours[:, None, :], 2, axis=1), **TETHER_STYLE)

@@ -20,6 +20,7 @@ import numpy as np
 
 from .. import study as studies  # dask and matplotlib load with the first study, not with the explorer
 from ..core.errors import TetherVizError
+from ._controls import clicked
 
 MONTE_CARLO_CASES = 500
 MONTE_CARLO_SEED = 1  # one seed: the same maneuver gives the same odds every time it is asked
@@ -32,7 +33,7 @@ class StudyService:
         self._lock = threading.Lock()
         self._thread: threading.Thread | None = None  # owns the engine: a Dask client is closed where it opened
         self._requests: queue.Queue = queue.Queue()
-        self.engine_started = False
+        self._engine_live = threading.Event()  # set while the engine runs studies
 
     def submit(self, panel, kind: str, maneuver) -> int:
         """Queue a study; returns how many studies are ahead of it."""
@@ -44,6 +45,10 @@ class StudyService:
             self._requests.put((panel, kind, maneuver))
             return ahead
 
+    @property
+    def engine_live(self) -> bool:
+        return self._engine_live.is_set()
+
     def stop(self) -> None:
         with self._lock:
             thread, self._thread = self._thread, None
@@ -54,13 +59,14 @@ class StudyService:
     def _serve(self) -> None:
         try:
             with studies.open_engine() as engine:
-                self.engine_started = True
+                self._engine_live.set()
                 while (request := self._requests.get()) is not None:
                     panel, kind, maneuver = request
                     panel._run(kind, maneuver, engine)
         except Exception as exc:  # the engine did not start or died: say so, and start afresh next time
             with self._lock:
                 self._thread = None
+                self._engine_live.clear()
             while True:
                 try:
                     request = self._requests.get_nowait()
@@ -91,13 +97,13 @@ class StudyPanel:
         self.corridor_button = gui.add_button(
             "Capture corridor", hint="scan the periapsis radius, then bisect each edge to 10 m"
         )
-        self.corridor_button.on_click(lambda event: app.accepts(event.client) and self.start("corridor"))
+        self.corridor_button.on_click(clicked(app, lambda client: self.start("corridor")))
         self.monte_carlo_button = gui.add_button(
             f"Monte Carlo ({MONTE_CARLO_CASES} cases)", hint="dispersions of the shipped default file, seed 1"
         )
-        self.monte_carlo_button.on_click(lambda event: app.accepts(event.client) and self.start("monte carlo"))
+        self.monte_carlo_button.on_click(clicked(app, lambda client: self.start("monte carlo")))
         self.cancel_button = gui.add_button("Cancel study", disabled=True)
-        self.cancel_button.on_click(lambda event: app.accepts(event.client) and self.cancel())
+        self.cancel_button.on_click(clicked(app, lambda client: self.cancel()))
         self.progress = gui.add_progress_bar(0.0, animated=False)
         self.status = gui.add_markdown("")
         self.summary = gui.add_markdown("")
@@ -105,7 +111,7 @@ class StudyPanel:
         self.save = gui.add_button(
             "Save study table (.parquet)", disabled=True, hint="one row per maneuver flown: inputs, outcome, forces"
         )
-        self.save.on_click(lambda event: self.download(event.client))
+        self.save.on_click(clicked(app, self.download))  # gated as the other downloads are
 
     # Running ---------------------------------------------------------------------------
     @property
@@ -123,7 +129,7 @@ class StudyPanel:
             ahead = self._service.submit(self, kind, self._app.maneuver)
             if ahead:
                 self.status.content = f"**{kind}**: waiting for {ahead} other {'study' if ahead == 1 else 'studies'}…"
-            elif not self._service.engine_started:
+            elif not self._service.engine_live:
                 self.status.content = f"**{kind}**: starting the study engine…"
             else:
                 self.status.content = f"**{kind}**: running…"
