@@ -152,3 +152,21 @@ def test_a_bad_kernels_choice_is_one_line_naming_the_variable():
     assert done.stderr == (
         "tetherviz simulate: error: TETHERVIZ_KERNELS: 'fast' is not one of the allowed values: auto, jit\n"
     )
+
+
+@pytest.mark.parametrize("command", [["sweep", "--vary", "spin_rate_rad_s=0.1:0.2:2"], ["corridor"], ["montecarlo"]])
+def test_a_study_whose_workers_loaded_the_jit_prepares_the_fast_start(command, tmp_path, monkeypatch, capsys):
+    from tetherviz.cli import build_parser
+
+    args = build_parser().parse_args([*command, "mars-matched"])
+    assert args.simulates_on_workers  # main() passes this on: the workers, not this process, simulated
+    monkeypatch.setenv("TETHERVIZ_CACHE_DIR", str(tmp_path))
+    monkeypatch.delenv("TETHERVIZ_KERNELS", raising=False)
+    started = []
+    monkeypatch.setattr(_common.subprocess, "run", lambda argv, **kwargs: started.append(argv) or DONE)
+    _common.prepare_fast_start(args.command, on_workers=args.simulates_on_workers)
+    assert started == [_ahead_of_time.build_command()]  # this process ran the built kernels: only the flag says so
+    assert "preparing a fast start" in capsys.readouterr().err
+
+
+DONE = subprocess.CompletedProcess([], 0, "", "")

@@ -9,7 +9,9 @@ import numpy as np
 import pytest
 
 from tetherviz import SimulationCancelled, simulate
+from tetherviz.core.result import COMPRESSION_TOLERANCE, format_summary
 from tetherviz.core.summary import propellant_comparison
+from tetherviz.design.acceptance import acceptable
 from tetherviz.study.published import PUBLISHED_RIGID
 
 # case: (tabulated diameter m, tabulated alpha_min deg)
@@ -95,6 +97,25 @@ def test_escape_is_reported(published):
 def test_compression_is_reported(published):
     result = simulate(published["mars-matched"].replace(alpha0_deg=150.0, strength_factor=10.0))  # intact: no break
     assert result.outcome == "compression" and result.summary.min_tension_N < 0
+
+
+def test_a_tether_trimmed_to_the_edge_of_compression_counts_as_taut(published):
+    # T_min = 0 is the active constraint of the Jupiter optima: re-flown, they must not read "compression" by rounding
+    base = published["jupiter-matched"].replace(strength_factor=2.0)  # intact: no break
+
+    def flown(factor):
+        return simulate(base.replace(spin_rate_rad_s=base.spin_rate_rad_s * factor))
+
+    taut, slack = 1.0, 1.01  # spin factors with T_min +22 N and -55 N
+    edge = COMPRESSION_TOLERANCE * flown(taut).summary.breaking_load_N
+    for _ in range(40):
+        middle = flown((taut + slack) / 2)
+        if -edge < middle.summary.min_tension_N < 0.0:
+            break
+        taut, slack = ((taut + slack) / 2, slack) if middle.summary.min_tension_N >= 0.0 else (taut, (taut + slack) / 2)
+    assert -edge < middle.summary.min_tension_N < 0.0
+    assert middle.outcome == "captured" and acceptable(middle) and "SLACK" not in format_summary(middle)
+    assert flown(1.01).outcome == "compression" and not acceptable(flown(1.01))
 
 
 def test_streaming_delivers_growing_history_and_can_cancel(published):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import html
+import warnings
 
 import numpy as np
 import pytest
@@ -37,10 +38,11 @@ def test_show_puts_the_offline_scene_inline_in_a_notebook(bending):
 
     InteractiveShell.instance()
     try:
-        with capture_output() as captured:
+        with capture_output() as captured, warnings.catch_warnings():
+            warnings.simplefilter("error")  # nothing for the notebook's user to read but the scene
             assert bending.show(height=400) is None
     finally:
         InteractiveShell.clear_instance()
     frame = captured.outputs[0].data["text/html"]
-    assert frame.startswith("<iframe srcdoc=") and 'height="400"' in frame
+    assert frame.startswith("<div><iframe srcdoc=") and 'height="400"' in frame
     assert "window.__VISER_EMBED_DATA__" in html.unescape(frame)

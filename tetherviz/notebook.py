@@ -28,7 +28,7 @@ def show(result: ManeuverResult, height: int = 520, view: str = "follow", exagge
         get_ipython = None
     if get_ipython is not None and get_ipython() is not None:
         frame = f'<iframe srcdoc="{html.escape(page, quote=True)}" width="100%" height="{height}" style="border:none"></iframe>'
-        display(HTML(frame))
+        display(HTML(f"<div>{frame}</div>"))  # a bare <iframe> makes IPython warn on every call
         return None
     with tempfile.NamedTemporaryFile("w", suffix=".html", prefix="tetherviz-", delete=False) as handle:
         handle.write(page)

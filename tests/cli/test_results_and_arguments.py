@@ -119,3 +119,15 @@ def test_the_model_flown_is_the_model_chosen_and_is_named(cli, args, model):
     done = cli("simulate", "jupiter-unmatched", *FAST, *args)
     assert done.returncode == 0, done.stderr
     assert f"model: {model}\n" in done.stdout or f"({model})" in done.stdout, done.stdout
+
+
+def test_bound_to_every_interface_it_prints_an_address_other_machines_can_use():
+    from tetherviz.explorer._app import address_lines, browser_hosts
+
+    hosts = browser_hosts("0.0.0.0")
+    assert hosts[0] == "127.0.0.1" and all(not host.startswith("127.") for host in hosts[1:])
+    assert browser_hosts("192.168.1.20") == ["192.168.1.20"]
+    lines = address_lines(["http://127.0.0.1:8080", "http://192.168.1.20:8080"], shared=True)
+    assert lines[:2] == ["tetherviz explorer: http://127.0.0.1:8080", "  from other machines: http://192.168.1.20:8080"]
+    # an audience's watch address must point its websocket at the teacher's machine, not at its own loopback
+    assert lines[-1].strip() == "http://192.168.1.20:8080/?websocket=ws://192.168.1.20:8080/watch"

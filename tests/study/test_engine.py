@@ -1,6 +1,9 @@
 """Flying studies: the same table for any worker count or chunk size, failed cases as rows, cancel,
 the numba kernels loaded once per worker, and the Parquet/CSV files."""
 
+import subprocess
+import sys
+
 import pyarrow.parquet as pq
 import pytest
 
@@ -96,3 +99,14 @@ def test_parquet_keeps_preset_spec_seed_and_version(serial, spec, tmp_path):
     csv = serial.to_csv(tmp_path / "mc.csv").read_text().splitlines()
     assert csv[0].startswith('"case","alpha0_deg"') and len(csv) == spec.cases + 1
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []  # no temporary files left
+
+
+@pytest.mark.distributed
+def test_a_script_without_the_main_guard_is_told_what_to_write(tmp_path):
+    script = tmp_path / "study_without_guard.py"
+    script.write_text("from tetherviz.study import open_engine\nwith open_engine(workers=1) as engine:\n    pass\n")
+    done = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    assert done.returncode == 1
+    last = done.stderr.strip().splitlines()[-1]
+    assert last.startswith("tetherviz.study._engine.EngineError: workers: the embedded cluster's worker processes")
+    assert 'if __name__ == "__main__":' in last and "workers=0" in last

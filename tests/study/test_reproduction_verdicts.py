@@ -75,6 +75,7 @@ def rigid_optima(mass_factor: float = 0.97, **changes) -> dict[str, dict]:
             "e_miss": 1e-12,
             "clearance_over_target_m": 5.0,
             "t_min_N": 1.0,
+            "breaking_load_N": 1000.0,
             "start_spread_pct": 0.1,
         }
         for case in CASES
@@ -86,6 +87,11 @@ def rigid_optima(mass_factor: float = 0.97, **changes) -> dict[str, dict]:
 
 def test_rigid_optima_near_the_published_are_reproduced():
     assert set(_words(rigid_optimum_verdicts(rigid_optima())).values()) == {"reproduced", "holds"}
+
+
+def test_an_optimum_on_the_edge_of_compression_meets_its_constraints():
+    edge = rigid_optima(jupiter_matched={"t_min_N": -0.05})  # T_min = 0 is active there: rounding, not slack
+    assert rigid_optimum_verdicts(edge)["constraints"].word == "reproduced"
 
 
 def test_starts_that_end_apart_do_not_hold():

@@ -47,7 +47,7 @@ def main(argv=None) -> int:
         check_outputs(args)  # before any work: a result is never computed only to be lost
         code = args.func(args) or 0
         if code in (EXIT_OK, EXIT_NOT_CAPTURED):  # the command flew what it was asked to
-            prepare_fast_start(args.command)
+            prepare_fast_start(args.command, on_workers=getattr(args, "simulates_on_workers", False))
         return code
     except (KeyboardInterrupt, OptimizationInterrupted) as exc:  # Ctrl-C: every command stops, saying what it kept
         if isinstance(exc, CommandInterrupted):

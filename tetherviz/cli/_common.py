@@ -173,13 +173,15 @@ def kernels_compiled() -> bool:
     return any(any(place.rglob(f"{source.stem}.*.nbi")) for place in places if place.is_dir())
 
 
-def prepare_fast_start(command: str) -> None:
-    """After a command that had to load numba's JIT kernels: build them ahead of time, in a child
-    process, so that later commands start without numba (once after an install or a change of the
-    kernels; a failed build is recorded and not tried again, and commands keep using the JIT)."""
+def prepare_fast_start(command: str, on_workers: bool = False) -> None:
+    """After a command that had to load numba's JIT kernels (here, or `on_workers` of a study, which
+    load them when this finds no built module): build them ahead of time, in a child process, so
+    that later commands start without numba (once after an install or a change of the kernels; a
+    failed build is recorded and not tried again, and commands keep using the JIT)."""
     from ..core import _ahead_of_time, _compiled
 
-    if not _compiled.jit_loaded() or _compiled.forced_jit() or not _ahead_of_time.worth_building():
+    used_jit = _compiled.jit_loaded() or on_workers
+    if not used_jit or _compiled.forced_jit() or not _ahead_of_time.worth_building():
         return
     try:
         _ahead_of_time.cache_dir().mkdir(parents=True, exist_ok=True)

@@ -275,7 +275,7 @@ def register(sub) -> None:
     p.add_argument("--trim", action="store_true", help="trim each case (alpha0 so that e_f = e_t)")
     p.add_argument("--size", action="store_true", help="size each case (F_max = sigma_u A / safety_factor)")
     _add_study_arguments(p)
-    p.set_defaults(func=cmd_sweep)
+    p.set_defaults(func=cmd_sweep, simulates_on_workers=True)
 
     p = sub.add_parser("corridor", help="the band of periapsis radii in which the design captures intact")
     add_maneuver_arguments(p, check=False)
@@ -286,7 +286,7 @@ def register(sub) -> None:
         "--tolerance-m", type=float, default=10.0, metavar="M", help="edges found to within this (default: 10 m)"
     )
     _add_study_arguments(p)
-    p.set_defaults(func=cmd_corridor)
+    p.set_defaults(func=cmd_corridor, simulates_on_workers=True)
 
     p = sub.add_parser("montecarlo", help="odds of each outcome under dispersions of the inputs")
     add_maneuver_arguments(p, check=False)
@@ -298,4 +298,4 @@ def register(sub) -> None:
         help="what is dispersed and how (default: presets/dispersions/default.toml)",
     )
     _add_study_arguments(p)
-    p.set_defaults(func=cmd_montecarlo)
+    p.set_defaults(func=cmd_montecarlo, simulates_on_workers=True)

@@ -1,7 +1,7 @@
 """The core's two entry points compiled ahead of time, so that a short command starts without numba.
 
 Importing numba and loading its cached kernels takes about 0.7 s of a 1 s `tetherviz simulate`; the
-same machine code built once into an extension module loads in a millisecond. `build()` makes that
+same kernels built once into an extension module load in a millisecond. `build()` makes that
 module with numba's ahead-of-time compiler from the very kernels the JIT runs (thin exported
 trampolines around `_kernels.integrate` and `_kernels.recover_frames`, each callee keeping its own
 fastmath flags, the GIL released as `nogil` does), for this machine's CPU. It lives in the user's

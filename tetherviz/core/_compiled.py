@@ -1,7 +1,8 @@
 """The numerical core's two entry points, `integrate` and `recover_frames`: from the module compiled
 ahead of time when it is built for these kernels on this machine (`_ahead_of_time`; no numba import,
 so a short command starts in a fraction of the time), else numba's JIT kernels (`_kernels`). Both are
-the same machine code from the same source. The choice is made at the first simulation of a process;
+compiled from the same source for the same CPU and agree to rounding (the two compilers may contract
+a multiply-add differently: 1.5e-13 apart seen). The choice is made at the first simulation of a process;
 TETHERVIZ_KERNELS=jit forces the JIT.
 """
 

@@ -22,6 +22,13 @@ from .params import Maneuver
 # Outcomes, in their order of precedence (a run that hits the surface is an impact, whatever else).
 OUTCOMES = ("surface impact", "break", "compression", "captured", "escape")
 BREAK_TOLERANCE = 1e-3  # F_max may exceed sigma_u A by this fraction: a tether sized to its load is intact
+# T_min may fall below zero by this fraction of sigma_u A: a design trimmed to the edge (T_min = 0) is taut
+COMPRESSION_TOLERANCE = 1e-4
+
+
+def in_compression(min_tension_N: float, breaking_load_N: float) -> bool:
+    """Whether the tether is pushed, not pulled, beyond the rounding of a design at the edge."""
+    return min_tension_N < -COMPRESSION_TOLERANCE * breaking_load_N
 
 
 @dataclass
@@ -200,7 +207,7 @@ def rods_text(rods: int) -> str:
 WHAT_TO_CHANGE = {
     "escape": "too little drag: trim alpha0 or lower the periapsis",
     "break": "make the tether thicker (size it to its peak tension)",
-    "compression": "more spin, or trim alpha0",
+    "compression": "trim alpha0 (or spin faster, which also moves e_f)",
     "surface impact": "raise the periapsis",
 }
 
@@ -221,7 +228,7 @@ def summary_rows(result: ManeuverResult) -> list[tuple[str, str]]:
         altitude = s.apoapsis_radius_m - m.body.radius_m
         far = "; a long, barely bound orbit" if altitude > 100 * m.body.radius_m else ""
         apoapsis = f", apoapsis altitude {_km(altitude, 0)}{far}"
-    slack = "   SLACK: the tether is in compression" if s.min_tension_N < 0 else ""
+    slack = "   SLACK: the tether is in compression" if in_compression(s.min_tension_N, s.breaking_load_N) else ""
     strength = "   above the breaking load: the tether would fail" if load > 1.0 + BREAK_TOLERANCE else ""
     orbit = (
         ""

@@ -11,7 +11,7 @@ from .dynamics import StepSamples, TetherSystem
 from .environment import G0
 from .kepler import OrbitElements, orbit_elements
 from .params import Maneuver, wrap_deg
-from .result import BREAK_TOLERANCE, History, Summary
+from .result import BREAK_TOLERANCE, History, Summary, in_compression
 
 ISP_S = 300.0
 
@@ -24,19 +24,22 @@ def propellant_comparison(maneuver: Maneuver) -> tuple[float, float]:
     return delta_v, maneuver.orbiter_mass_kg * (math.exp(delta_v / (G0 * ISP_S)) - 1)
 
 
+def _parabola(t: np.ndarray, values: np.ndarray, i: int) -> tuple[float, float, float, float]:
+    """The parabola through samples i-1, i, i+1, in time from t[i]: value(x) = (curvature x + slope) x
+    + values[i]; returns (slope, curvature, x of sample i-1, x of sample i+1)."""
+    x0, x2 = float(t[i - 1] - t[i]), float(t[i + 1] - t[i])
+    v0, value, v2 = (float(v) for v in values[i - 1 : i + 2])
+    left, right = (value - v0) / -x0, (v2 - value) / x2
+    curvature = (right - left) / (x2 - x0)
+    return left - curvature * x0, curvature, x0, x2
+
+
 def _peak(t: np.ndarray, values: np.ndarray, index: int) -> tuple[float, float]:
-    """Refine a sampled extremum by the parabola through it and its neighbours."""
+    """Refine a sampled extremum (time, value) by the parabola through it and its neighbours."""
     if 0 < index < len(t) - 1:
-        t0, t1, t2 = t[index - 1 : index + 2]
-        v0, v1, v2 = values[index - 1 : index + 2]
-        denom = (t0 - t1) * (t0 - t2) * (t1 - t2)
-        a = (t2 * (v1 - v0) + t1 * (v0 - v2) + t0 * (v2 - v1)) / denom
-        b = (t2 * t2 * (v0 - v1) + t1 * t1 * (v2 - v0) + t0 * t0 * (v1 - v2)) / denom
-        if a != 0.0:
-            tv = -b / (2 * a)
-            if t0 <= tv <= t2:
-                c = v1 - a * t1 * t1 - b * t1
-                return float(tv), float(a * tv * tv + b * tv + c)
+        slope, curvature, x0, x2 = _parabola(t, values, index)
+        if curvature != 0.0 and x0 <= (at := -slope / (2.0 * curvature)) <= x2:
+            return float(t[index]) + at, (curvature * at + slope) * at + float(values[index])
     return float(t[index]), float(values[index])
 
 
@@ -53,30 +56,21 @@ def _side_peak(t: np.ndarray, values: np.ndarray, side: np.ndarray, clamp, split
     i = int(indices[np.argmax(values[indices])])
     if not 0 < i < len(t) - 1:
         return float(values[i])
-    x0, x2 = float(t[i - 1] - t[i]), float(t[i + 1] - t[i])
-    v0, value, v2 = (float(v) for v in values[i - 1 : i + 2])
-    # the parabola through the three samples, in time from the middle one
-    left, right = (value - v0) / -x0, (v2 - value) / x2
-    curvature = (right - left) / (x2 - x0)
-    slope = left - curvature * x0
+    slope, curvature, x0, x2 = _parabola(t, values, i)
     if curvature >= 0.0:
-        return value
+        return float(values[i])
     at = min(max(clamp(-slope / (2.0 * curvature), split - t[i]), x0), x2)
-    return (curvature * at + slope) * at + value
+    return (curvature * at + slope) * at + float(values[i])
 
 
 def _interp_quadratic(t: np.ndarray, values: np.ndarray, index: int, at: float) -> float:
-    """The parabola through three samples around `index` (Lagrange form), at time `at`."""
+    """The parabola through three samples around `index`, at time `at`."""
     if len(t) < 3:
         return float(np.interp(at, t, values))
-    lo = min(max(index - 1, 0), len(t) - 3)
-    x = [float(v) - at for v in t[lo : lo + 3]]
-    v = [float(v) for v in values[lo : lo + 3]]
-    return (
-        v[0] * x[1] * x[2] / ((x[0] - x[1]) * (x[0] - x[2]))
-        + v[1] * x[0] * x[2] / ((x[1] - x[0]) * (x[1] - x[2]))
-        + v[2] * x[0] * x[1] / ((x[2] - x[0]) * (x[2] - x[1]))
-    )
+    middle = min(max(index, 1), len(t) - 2)
+    slope, curvature, _, _ = _parabola(t, values, middle)
+    x = at - float(t[middle])
+    return (curvature * x + slope) * x + float(values[middle])
 
 
 def summarise(
@@ -125,7 +119,7 @@ def summarise(
         outcome = "surface impact"
     elif f_max > breaking * (1.0 + BREAK_TOLERANCE):
         outcome = "break"
-    elif t_min < 0.0:
+    elif in_compression(t_min, breaking):
         outcome = "compression"
     else:
         outcome = "captured" if captured else "escape"

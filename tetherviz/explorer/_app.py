@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import contextlib
 import re
+import socket
 import threading
 import time
 from dataclasses import dataclass
@@ -45,6 +46,7 @@ OPTIMISE_BUDGET_S = 300.0  # then the lightest design so far is kept, as on Canc
 RESULT_CACHE_SIZE = 32  # complete results kept by maneuver: a class opening the same preset flies it once
 VIEWER_MOUNT_TIMEOUT_S = 5.0
 WATCH_PATH = "/watch"  # the websocket path of a read-only tab in shared mode
+WILDCARD_HOSTS = ("0.0.0.0", "", "::")  # bound to every interface
 # A planet with no Hohmann approach speed from Earth (Earth itself) is approached as on the way home
 # from Mars: the Hohmann transfer's arrival excess speed at Earth.
 APPROACH_SPEED_M_S = {"Earth": 2_945.0}
@@ -140,14 +142,21 @@ class Explorer:
         self._player.start()
 
     @property
+    def urls(self) -> list[str]:
+        """The explorer's addresses: this machine's first, then its network address when bound to all."""
+        port = self.server.get_port()
+        return [
+            f"http://{f'[{host}]' if ':' in host else host}:{port}" for host in browser_hosts(self.server.get_host())
+        ]
+
+    @property
     def url(self) -> str:
-        host = self.server.get_host()
-        return f"http://{'127.0.0.1' if host in ('0.0.0.0', '') else host}:{self.server.get_port()}"
+        return self.urls[0]
 
     @property
     def watch_url(self) -> str:
-        """Shared mode: the address of a read-only tab (the page asks viser's client for the watch socket)."""
-        return f"{self.url}/?websocket={self.url.replace('http', 'ws', 1)}{WATCH_PATH}"
+        """Shared mode: the address of a read-only tab on this machine."""
+        return watch_address(self.url)
 
     def wait_until_idle(self, timeout: float = 120.0) -> bool:
         """True once every session's runs are done (per tab: and the default preset has flown once)."""
@@ -792,9 +801,7 @@ def serve(
     """Start the explorer, print its URL, and serve until interrupted."""
     explorer = Explorer(preset=preset, host=host, port=port, replay=replay, shared=shared, run_budget_s=run_budget_s)
     explorer.wait_until_idle()
-    print(f"tetherviz explorer: {explorer.url}", flush=True)
-    if shared:
-        print(f"  every tab shows the same maneuver; to follow it without controls: {explorer.watch_url}", flush=True)
+    print("\n".join(address_lines(explorer.urls, shared)), flush=True)
     try:
         while True:
             time.sleep(3600)
@@ -802,6 +809,36 @@ def serve(
         pass
     finally:
         explorer.stop()
+
+
+def browser_hosts(bound: str) -> list[str]:
+    """Hosts a browser can reach a server bound to `bound` at: for a wildcard, loopback and the network address."""
+    if bound not in WILDCARD_HOSTS:
+        return [bound]
+    hosts = ["127.0.0.1"]
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as probe:
+        try:
+            probe.connect(("192.0.2.1", 9))  # a UDP connect sends nothing: it picks the interface that routes out
+            hosts.append(probe.getsockname()[0])
+        except OSError:  # no route out: the addresses the machine's name resolves to, if any
+            with contextlib.suppress(OSError):
+                hosts += socket.gethostbyname_ex(socket.gethostname())[2]
+    return list(dict.fromkeys(host for host in hosts if host == "127.0.0.1" or not host.startswith("127.")))
+
+
+def address_lines(urls: list[str], shared: bool) -> list[str]:
+    """What `serve` prints: where to open the explorer, and in shared mode where to watch it."""
+    here, *network = urls
+    lines = [f"tetherviz explorer: {here}", *(f"  from other machines: {url}" for url in network)]
+    if shared:
+        lines.append("  every tab shows the same maneuver; to follow it without controls:")
+        lines += [f"    {watch_address(url)}" for url in urls]
+    return lines
+
+
+def watch_address(url: str) -> str:
+    """Shared mode: the address of a read-only tab (the page asks viser's client for the watch socket)."""
+    return f"{url}/?websocket={url.replace('http', 'ws', 1)}{WATCH_PATH}"
 
 
 def _design_fields(maneuver) -> dict:

@@ -276,6 +276,28 @@ class DaskEngine:
         return _assemble(spec, tables, stopped)
 
 
+def _local_cluster(local_cluster, workers: int, dashboard: bool):
+    """The embedded cluster: `workers` processes of one thread each, all on loopback."""
+    try:
+        return local_cluster(
+            n_workers=workers,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            # the scheduler's HTTP server (health checks; the dashboard only when asked) on a free loopback port;
+            # logs silenced: shutdown races log harmless tracebacks, and a failed case is a row, not a log line
+            dashboard_address="127.0.0.1:0",
+            scheduler_kwargs={"dashboard": dashboard},
+            silence_logs=logging.CRITICAL,
+        )
+    except RuntimeError as exc:  # most often a script without the __main__ guard: every worker runs it again
+        raise EngineError(
+            f"workers: the embedded cluster's worker processes (workers={workers}) did not start ({exc}); a script that runs "
+            'a study must do it under `if __name__ == "__main__":`, since every worker imports the script again '
+            "(or pass workers=0 to fly serially in this process)"
+        ) from None
+
+
 @contextlib.contextmanager
 def open_engine(scheduler: str | None = None, workers: int | None = None, dashboard: bool = False) -> Iterator:
     """An engine to run studies on, closed on exit.
@@ -296,17 +318,7 @@ def open_engine(scheduler: str | None = None, workers: int | None = None, dashbo
     if scheduler is None:
         with (
             dask.config.set(EMBEDDED_WORKER_CONFIG),
-            LocalCluster(
-                n_workers=workers or default_workers(),
-                threads_per_worker=1,
-                processes=True,
-                host="127.0.0.1",
-                # the scheduler's HTTP server (health checks; the dashboard only when asked) on a free loopback port;
-                # logs silenced: shutdown races log harmless tracebacks, and a failed case is a row, not a log line
-                dashboard_address="127.0.0.1:0",
-                scheduler_kwargs={"dashboard": dashboard},
-                silence_logs=logging.CRITICAL,
-            ) as cluster,
+            _local_cluster(LocalCluster, workers or default_workers(), dashboard) as cluster,
             Client(cluster) as client,
         ):
             yield DaskEngine(client, dashboard, embedded=True)

@@ -26,7 +26,7 @@ from ..core.dynamics import build_system
 from ..core.maneuver import simulate
 from ..core.params import Maneuver, with_model
 from ..core.presets import load_preset
-from ..core.result import ManeuverResult
+from ..core.result import COMPRESSION_TOLERANCE, ManeuverResult, in_compression
 from ..design.acceptance import CLEARANCE_SLACK_M, ECCENTRICITY_TOLERANCE
 from ..design.optimize import METHOD, OptimizationResult, maneuver_kind, optimize
 from ..design.trim import TrimError
@@ -426,6 +426,7 @@ def rigid_optimum_numbers(r: Reproduction) -> dict[str, dict]:
             "e_miss": abs(s.e_final - o.target_eccentricity),
             "clearance_over_target_m": s.clearance_m - o.clearance_target_m,
             "t_min_N": s.min_tension_N,
+            "breaking_load_N": s.breaking_load_N,
             "start_spread_pct": start_spread_pct(opt, r.rigid_optima_from_published[name]),
         }
     return numbers
@@ -436,7 +437,7 @@ def rigid_optimum_verdicts(optima: dict[str, dict]) -> dict[str, Verdict]:
         return (
             row["e_miss"] <= ECCENTRICITY_TOLERANCE
             and row["clearance_over_target_m"] >= -CLEARANCE_SLACK_M
-            and row["t_min_N"] >= 0.0
+            and not in_compression(row["t_min_N"], row["breaking_load_N"])
         )
 
     constraints = ", ".join(
@@ -462,7 +463,7 @@ def rigid_optimum_verdicts(optima: dict[str, dict]) -> dict[str, Verdict]:
         "constraints": Verdict(
             "the constraints met at the optimum",
             f"abs(e_f - e_t) <= {ECCENTRICITY_TOLERANCE:g}, clearance at least Delta_h_t - {CLEARANCE_SLACK_M:g} m, "
-            "T_min >= 0",
+            f"T_min >= -{COMPRESSION_TOLERANCE:g} sigma_u A",
             constraints,
             all(met(row) for row in optima.values()),
         ),
