@@ -163,10 +163,8 @@ def test_a_study_whose_workers_loaded_the_jit_prepares_the_fast_start(command, t
     monkeypatch.setenv("TETHERVIZ_CACHE_DIR", str(tmp_path))
     monkeypatch.delenv("TETHERVIZ_KERNELS", raising=False)
     started = []
-    monkeypatch.setattr(_common.subprocess, "run", lambda argv, **kwargs: started.append(argv) or DONE)
+    built = subprocess.CompletedProcess([], 0, "", "")
+    monkeypatch.setattr(_common.subprocess, "run", lambda argv, **kwargs: started.append(argv) or built)
     _common.prepare_fast_start(args.command, on_workers=args.simulates_on_workers)
     assert started == [_ahead_of_time.build_command()]  # this process ran the built kernels: only the flag says so
     assert "preparing a fast start" in capsys.readouterr().err
-
-
-DONE = subprocess.CompletedProcess([], 0, "", "")

@@ -12,7 +12,6 @@ import pytest
 
 from tetherviz import load_preset, simulate
 from tetherviz.cli import main
-from tetherviz.core.result import in_compression
 from tetherviz.design.optimize import OptimizationInterrupted, optimize
 from tetherviz.design.sizing import peak_tensions
 from tetherviz.study.published import PUBLISHED_RIGID
@@ -110,7 +109,7 @@ def test_rigid_optimum_reproduces_published(name, published, tmp_path):
         assert abs(s.alpha_min_deg) < 10.0 and opt.kind == "vertical dumbbell"
     assert abs(s.e_final - m.target_eccentricity) <= 1e-5
     assert s.clearance_m >= m.clearance_target_m - 50.0
-    assert not in_compression(s.min_tension_N, s.breaking_load_N)
+    assert not s.compressed
     assert abs(s.max_tension_N / s.breaking_load_N - 1) < 1e-6  # sized: just strong enough
     # the optimum is a preset that `simulate` flies unchanged
     path = tmp_path / "optimum.toml"
@@ -129,7 +128,7 @@ def test_flexible_optimum_is_a_feasible_flexible_preset(published):
     assert opt.converged, opt.message
     assert (m.rods, m.spring, s.model) == (3, "unstretched", "flexible")
     assert abs(s.e_final - m.target_eccentricity) <= 1e-5
-    assert s.clearance_m >= m.clearance_target_m - 50.0 and not in_compression(s.min_tension_N, s.breaking_load_N)
+    assert s.clearance_m >= m.clearance_target_m - 50.0 and not s.compressed
     assert s.tether_mass_kg > published["jupiter-unmatched"].tether_mass_kg  # flexibility costs mass
     assert s.tether_mass_kg < s.propellant_mass_kg
 

@@ -131,6 +131,10 @@ class Summary:
     compute_time_s: float
     message: str = ""
 
+    @property
+    def compressed(self) -> bool:
+        return in_compression(self.min_tension_N, self.breaking_load_N)
+
     def as_dict(self) -> dict:
         return asdict(self)
 
@@ -228,7 +232,7 @@ def summary_rows(result: ManeuverResult) -> list[tuple[str, str]]:
         altitude = s.apoapsis_radius_m - m.body.radius_m
         far = "; a long, barely bound orbit" if altitude > 100 * m.body.radius_m else ""
         apoapsis = f", apoapsis altitude {_km(altitude, 0)}{far}"
-    slack = "   SLACK: the tether is in compression" if in_compression(s.min_tension_N, s.breaking_load_N) else ""
+    slack = "   SLACK: the tether is in compression" if s.compressed else ""
     strength = "   above the breaking load: the tether would fail" if load > 1.0 + BREAK_TOLERANCE else ""
     orbit = (
         ""

@@ -5,7 +5,7 @@ Strength is not part of it: sizing follows trim, so an unsized tether may still 
 
 from __future__ import annotations
 
-from ..core.result import ManeuverResult, in_compression
+from ..core.result import ManeuverResult
 
 CLEARANCE_SLACK_M = 10.0  # a maneuver counts as clear this close below the clearance target
 ECCENTRICITY_TOLERANCE = 1e-6  # |e_f - e_t| of a maneuver that counts as trimmed
@@ -29,7 +29,7 @@ def acceptable(result: ManeuverResult, trimmed: bool = False) -> bool:
     return (
         result.summary.e_final < 1.0
         and not short["impact"]
-        and not in_compression(result.summary.min_tension_N, result.summary.breaking_load_N)
+        and not result.summary.compressed
         and short["clearance_m"] <= CLEARANCE_SLACK_M
         and (not trimmed or short["e_miss"] <= ECCENTRICITY_TOLERANCE)
     )

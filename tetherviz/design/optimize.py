@@ -41,7 +41,7 @@ import numpy as np
 from ..core.errors import ParameterError, SimulationError, TetherVizError
 from ..core.maneuver import simulate
 from ..core.params import Maneuver, with_model, wrap_deg
-from ..core.result import ManeuverResult, describe_model, in_compression
+from ..core.result import ManeuverResult, describe_model
 from .acceptance import CLEARANCE_SLACK_M, acceptable, shortfalls
 from .sizing import peak_tensions, sized_diameter
 from .trim import TrimError, trim_alpha0
@@ -788,7 +788,7 @@ def _why_infeasible(ev: Evaluation) -> str:
     reasons = []
     if v["clearance_m"] > CLEARANCE_SLACK_M:
         reasons.append(f"clearance {v['clearance_m']:.0f} m short of the target")
-    if in_compression(ev.result.summary.min_tension_N, ev.result.summary.breaking_load_N):
+    if ev.result.summary.compressed:
         reasons.append(f"tether in compression (T_min = {-v['compression_N']:.1f} N)")
     if v["impact"]:
         reasons.append("surface impact")

@@ -12,6 +12,7 @@ and tabs opened at the watch address follow it without controls.
 from __future__ import annotations
 
 import contextlib
+import functools
 import re
 import socket
 import threading
@@ -141,7 +142,7 @@ class Explorer:
         self.server.on_client_disconnect(self._disconnect)
         self._player.start()
 
-    @property
+    @functools.cached_property
     def urls(self) -> list[str]:
         """The explorer's addresses: this machine's first, then its network address when bound to all."""
         port = self.server.get_port()
@@ -790,18 +791,11 @@ class Session:
         client.send_file_download(f"{stem}.{kind}", data, save_immediately=True)
 
 
-def serve(
-    preset: str = DEFAULT_PRESET,
-    host: str = "127.0.0.1",
-    port: int = 8080,
-    replay=None,
-    shared: bool = False,
-    run_budget_s: float = RUN_BUDGET_S,
-) -> None:
-    """Start the explorer, print its URL, and serve until interrupted."""
-    explorer = Explorer(preset=preset, host=host, port=port, replay=replay, shared=shared, run_budget_s=run_budget_s)
+def serve(**options) -> None:
+    """Start the explorer (`options` as `Explorer` takes them), print its URLs, and serve until interrupted."""
+    explorer = Explorer(**options)
     explorer.wait_until_idle()
-    print("\n".join(address_lines(explorer.urls, shared)), flush=True)
+    print("\n".join(address_lines(explorer.urls, explorer.shared)), flush=True)
     try:
         while True:
             time.sleep(3600)

@@ -276,10 +276,12 @@ class DaskEngine:
         return _assemble(spec, tables, stopped)
 
 
-def _local_cluster(local_cluster, workers: int, dashboard: bool):
+def _local_cluster(workers: int, dashboard: bool):
     """The embedded cluster: `workers` processes of one thread each, all on loopback."""
+    from distributed import LocalCluster
+
     try:
-        return local_cluster(
+        return LocalCluster(
             n_workers=workers,
             threads_per_worker=1,
             processes=True,
@@ -313,12 +315,12 @@ def open_engine(scheduler: str | None = None, workers: int | None = None, dashbo
         yield SerialEngine()
         return
     import dask
-    from distributed import Client, LocalCluster
+    from distributed import Client
 
     if scheduler is None:
         with (
             dask.config.set(EMBEDDED_WORKER_CONFIG),
-            _local_cluster(LocalCluster, workers or default_workers(), dashboard) as cluster,
+            _local_cluster(workers or default_workers(), dashboard) as cluster,
             Client(cluster) as client,
         ):
             yield DaskEngine(client, dashboard, embedded=True)
