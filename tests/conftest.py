@@ -13,11 +13,14 @@ import pytest
 from tetherviz import load_preset
 from tetherviz.core import _ahead_of_time
 
-# Every process of the suite (this one, the commands it runs, the study workers) uses the kernels built
-# ahead of time, as a user's commands do after their first one: built here, once, when missing, before
-# any simulation chooses its kernels. tests/test_ahead_of_time.py checks they give the JIT's numbers.
-if not _ahead_of_time.module_path().is_file():
-    subprocess.run(_ahead_of_time.build_command(), capture_output=True, check=False)
+
+def pytest_sessionstart(session):
+    """Every process of the suite (this one, the commands it runs, the study workers) uses the kernels
+    built ahead of time, as a user's commands do after their first one: built here, once, when missing,
+    before any test chooses its kernels. tests/test_ahead_of_time.py checks they give the JIT's numbers."""
+    if not _ahead_of_time.module_path().is_file():
+        subprocess.run(_ahead_of_time.build_command(), capture_output=True, check=False)
+
 
 ARTIFACTS = Path(__file__).resolve().parent.parent / "test-artifacts"
 CHROMIUM_ARGS = [
