@@ -44,7 +44,7 @@ from ..core.params import Maneuver, with_model, wrap_deg
 from ..core.result import ManeuverResult, describe_model
 from .acceptance import CLEARANCE_SLACK_M, acceptable, shortfalls
 from .sizing import peak_tensions, sized_diameter
-from .trim import TrimError, trim_alpha0
+from .trim import TrimError, TrimRoot, trim_alpha0
 
 METHOD = (
     "SLSQP (scipy) on trimmed maneuvers over spin, R_p, l and the diameter, strength as one constraint per "
@@ -115,18 +115,32 @@ class Evaluation:
         return self.result is not None
 
     @property
+    def trimmed_maneuver(self) -> Maneuver:
+        """The trimmed maneuver of an evaluation that is `ok`."""
+        if self.maneuver is None:
+            raise ValueError(f"no trimmed maneuver at {self.point}: {self.error}")
+        return self.maneuver
+
+    @property
+    def flight(self) -> ManeuverResult:
+        """The trimmed maneuver's flight, of an evaluation that is `ok`."""
+        if self.result is None:
+            raise ValueError(f"no flight at {self.point}: {self.error}")
+        return self.result
+
+    @property
     def mass_kg(self) -> float:
-        return self.maneuver.tether_mass_kg if self.ok else math.inf
+        return self.trimmed_maneuver.tether_mass_kg if self.ok else math.inf
 
     def violations(self) -> dict:
-        return shortfalls(self.result) if self.ok else {"failed": self.error}
+        return shortfalls(self.flight) if self.ok else {"failed": self.error}
 
     @property
     def feasible(self) -> bool:
         """Trimmed, acceptable and strong enough (a tether thicker than its load needs is feasible)."""
-        if not (self.ok and acceptable(self.result, trimmed=True)):
+        if not (self.ok and acceptable(self.flight, trimmed=True)):
             return False
-        s = self.result.summary
+        s = self.flight.summary
         return s.max_tension_N <= s.breaking_load_N * (1.0 + SIZED_RTOL)
 
 
@@ -235,7 +249,7 @@ class _Problem:
     def trim(self, point: tuple, warm: Evaluation) -> Evaluation:
         """alpha0 with e_f = e_t at `point`: Newton's method from the warm point's branch, secant-updated."""
         offset = np.asarray(point) - np.asarray(warm.point)
-        alpha = warm.maneuver.alpha0_deg + (
+        alpha = warm.trimmed_maneuver.alpha0_deg + (
             float(warm.alpha_gradient @ offset) if warm.alpha_gradient is not None else 0.0
         )
         slope, previous = warm.slope, None
@@ -261,16 +275,22 @@ class _Problem:
     def gradients(self, ev: Evaluation) -> np.ndarray:
         """d constraints / d point along the trimmed branch (forward differences, alpha0 eliminated);
         also refreshes the evaluation's slope and alpha gradient."""
-        base = self.outputs(ev.result)
+        base = self.outputs(ev.flight)
         by_alpha = (
-            self.outputs(self.fly(ev.maneuver.replace(alpha0_deg=wrap_deg(ev.maneuver.alpha0_deg + ALPHA_STEP_DEG))))
+            self.outputs(
+                self.fly(
+                    ev.trimmed_maneuver.replace(alpha0_deg=wrap_deg(ev.trimmed_maneuver.alpha0_deg + ALPHA_STEP_DEG))
+                )
+            )
             - base
         ) / ALPHA_STEP_DEG
         columns = []
         for axis in range(4):
             moved = np.array(ev.point)
             moved[axis] += STEP
-            columns.append((self.outputs(self.fly(self.maneuver_at(moved, ev.maneuver.alpha0_deg))) - base) / STEP)
+            columns.append(
+                (self.outputs(self.fly(self.maneuver_at(moved, ev.trimmed_maneuver.alpha0_deg))) - base) / STEP
+            )
         by_point = np.column_stack(columns)
         ev.slope = float(by_alpha[0])
         ev.alpha_gradient = -by_point[0] / ev.slope
@@ -279,7 +299,7 @@ class _Problem:
     def sized(self, ev: Evaluation) -> Evaluation:
         """The point trimmed and sized exactly (F_max = sigma_u A by the summary's F_max): Broyden's
         method on (alpha0, ln d) from the trimmed point, spin, R_p and l kept."""
-        x = np.array([ev.maneuver.alpha0_deg, ev.point[3]])
+        x = np.array([ev.trimmed_maneuver.alpha0_deg, ev.point[3]])
         jac = np.array([[ev.slope, 0.0], [0.0, -1.0]])  # the load depends little on the diameter: d ln d_sized ~ 0
         previous = None
         try:
@@ -415,7 +435,7 @@ class _Branch:
         longer nears one (e.g. a branch in compression)."""
         if ev.ok and any(
             np.abs(np.subtract(ev.point, known.point)).max() < JOIN_DISTANCE
-            and abs(wrap_deg(ev.maneuver.alpha0_deg - known.maneuver.alpha0_deg)) < JOIN_ALPHA_DEG
+            and abs(wrap_deg(ev.trimmed_maneuver.alpha0_deg - known.trimmed_maneuver.alpha0_deg)) < JOIN_ALPHA_DEG
             for known in self.known_optima
         ):
             raise _StartJoined
@@ -440,7 +460,7 @@ class _Branch:
 
     def constraints(self, x) -> np.ndarray:
         ev = self.evaluate(x)
-        return self.problem.outputs(ev.result)[1:] if ev.ok else np.full(4, FAILED_CONSTRAINT)
+        return self.problem.outputs(ev.flight)[1:] if ev.ok else np.full(4, FAILED_CONSTRAINT)
 
     def constraint_jacobian(self, x) -> np.ndarray:
         ev = self.evaluate(x)
@@ -461,7 +481,7 @@ class _Branch:
         )
 
     def violation(self, ev: Evaluation) -> float:
-        return -np.minimum(self.problem.outputs(ev.result)[1:], 0.0).sum() if ev.ok else math.inf
+        return -np.minimum(self.problem.outputs(ev.flight)[1:], 0.0).sum() if ev.ok else math.inf
 
     def centre(self) -> Evaluation:
         """Where a box is centred after a run that failed: the lightest feasible point, else the least violating."""
@@ -543,7 +563,7 @@ def _restore(maneuver: Maneuver, problem: _Problem) -> list:
     step = 0.25 * problem.scale_height
     current = maneuver
     direction = 0.0
-    roots: list = []
+    roots: list[TrimRoot] = []
     levels_with_roots = 0
     for _ in range(RESTORATION_STEPS):
         try:
@@ -569,7 +589,7 @@ def _restore(maneuver: Maneuver, problem: _Problem) -> list:
     return roots
 
 
-def _start_roots(roots: list, max_starts: int) -> list:
+def _start_roots(roots: list[TrimRoot], max_starts: int) -> list[TrimRoot]:
     """Roots to start from: the most nearly feasible first, the best of each maneuver kind
     before a second of the same kind, at most `max_starts`."""
 
@@ -585,7 +605,8 @@ def _start_roots(roots: list, max_starts: int) -> list:
     ranked = sorted(roots, key=badness)
     ranked = [r for r in ranked if r.result.summary.outcome != "surface impact"]
     kinds_seen: set = set()
-    firsts, others = [], []
+    firsts: list[TrimRoot] = []
+    others: list[TrimRoot] = []
     for root in ranked:
         kind = maneuver_kind(root.result.summary.alpha_min_deg)
         (others if kind in kinds_seen else firsts).append(root)
@@ -681,7 +702,7 @@ def _conclusion(best: Evaluation, runs: list[StartRun], stop_reason: str) -> str
 
 def _as_preset(best: Evaluation, base: Maneuver, start: Maneuver) -> Maneuver:
     """The optimum named and described as a preset that says where it came from."""
-    return best.maneuver.replace(
+    return best.trimmed_maneuver.replace(
         name=f"{base.name.split(' (optimised')[0]} (optimised, {describe_model(base.model, base.rods, base.spring)})",
         description=f"Minimum-mass maneuver found by tetherviz optimize: {METHOD}. Started from: {start.name}.",
     )
@@ -735,7 +756,7 @@ def optimize(
     elapsed = log.elapsed_s()
     return OptimizationResult(
         maneuver=_as_preset(best, base, maneuver),
-        result=best.result,
+        result=best.flight,
         converged=message == "converged",
         message=message,
         evaluations=len(log.evaluations),
@@ -777,8 +798,8 @@ def _plain(message: str) -> str:
 def _violation_score(ev: Evaluation) -> float:
     v = ev.violations()
     return (
-        v["clearance_m"] / max(ev.maneuver.clearance_target_m, 1.0)
-        + v["compression_N"] / max(ev.result.summary.max_tension_N, 1.0)
+        v["clearance_m"] / max(ev.trimmed_maneuver.clearance_target_m, 1.0)
+        + v["compression_N"] / max(ev.flight.summary.max_tension_N, 1.0)
         + (1.0 if v["impact"] else 0.0)
     )
 
@@ -788,7 +809,7 @@ def _why_infeasible(ev: Evaluation) -> str:
     reasons = []
     if v["clearance_m"] > CLEARANCE_SLACK_M:
         reasons.append(f"clearance {v['clearance_m']:.0f} m short of the target")
-    if ev.result.summary.compressed:
+    if ev.flight.summary.compressed:
         reasons.append(f"tether in compression (T_min = {-v['compression_N']:.1f} N)")
     if v["impact"]:
         reasons.append("surface impact")
