@@ -24,9 +24,11 @@ def show(result: ManeuverResult, height: int = 520, view: str = "follow", exagge
     try:
         from IPython import get_ipython
         from IPython.display import HTML, display
+
+        in_notebook = get_ipython() is not None
     except ImportError:
-        get_ipython = None
-    if get_ipython is not None and get_ipython() is not None:
+        in_notebook = False
+    if in_notebook:
         frame = f'<iframe srcdoc="{html.escape(page, quote=True)}" width="100%" height="{height}" style="border:none"></iframe>'
         display(HTML(f"<div>{frame}</div>"))  # a bare <iframe> makes IPython warn on every call
         return None

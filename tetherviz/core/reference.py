@@ -113,7 +113,8 @@ def fly_rigid_reference(m: Maneuver, rtol: float = 1e-10, method: str = "DOP853"
     def leaves(t, s):
         return math.hypot(s[0], s[1]) - exit_radius if t > m.start_before_periapsis_s else -1.0
 
-    leaves.terminal, leaves.direction = True, 1.0
+    # solve_ivp reads an event function's attributes, which mypy does not know a function can have
+    leaves.terminal, leaves.direction = True, 1.0  # type: ignore[attr-defined]
     t_end = TIME_LIMIT_FACTOR * m.start_before_periapsis_s
     times = np.arange(0.0, t_end, m.output_step_s)
     scale = np.array([m.tether_length_m, m.tether_length_m, 1.0, 1e3, 1e3, 1e-2])

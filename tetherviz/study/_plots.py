@@ -301,7 +301,8 @@ def plot_sweep(table: StudyTable, path: str | os.PathLike) -> Path:
 
 
 def _rgb(color: str) -> tuple[float, float, float]:
-    return tuple(int(color[i : i + 2], 16) / 255 for i in (1, 3, 5))
+    red, green, blue = (int(color[i : i + 2], 16) / 255 for i in (1, 3, 5))
+    return red, green, blue
 
 
 def _extent(xv: np.ndarray, yv: np.ndarray) -> list[float]:
