@@ -61,14 +61,49 @@ def test_default_dispersions_are_the_spec_values():
         ("density_factor", {"distribution": "normal"}, "needs exactly one of sigma or relative_sigma"),
         ("density_factor", {"distribution": "normal", "sigma": 0.1, "relative_sigma": 0.1}, "exactly one of"),
         ("density_factor", {"distribution": "uniform", "sigma": 0.1}, "not a parameter of a uniform distribution"),
-        ("density_factor", {"distribution": "lognormal", "sigma_log": -1}, "expected a finite number >= 0"),
-        ("density_factor", {"distribution": "normal", "sigma": "big"}, "expected a finite number >= 0"),
+        ("density_factor", {"distribution": "lognormal", "sigma_log": -1}, "-1 is outside the allowed range"),
+        ("density_factor", {"distribution": "normal", "sigma": "big"}, "expected a number from 0 to 99.99, got 'big'"),
         ("density_factor", 0.3, "expected a table"),
     ],
 )
 def test_malformed_dispersion_names_field_and_what_is_allowed(name, entry, message):
     with pytest.raises(ParameterError, match=message):
         parse_dispersion(name, entry)
+
+
+@pytest.mark.parametrize(
+    ("entry", "message"),
+    [
+        (
+            'distribution = "lognormal"\nsigma_log = 300',
+            "sigma_log: 300 is outside the allowed range: expected a number from 0 to 3",
+        ),
+        (
+            'distribution = "normal"\nsigma = ' + "9" * 400,
+            r"sigma: 9999.*9999 is outside the allowed range: expected a number from 0 to 99.99",
+        ),
+        ('distribution = "normal"\nsigma = -0.1', "sigma: -0.1 is outside the allowed range"),
+        ('distribution = "normal"\nsigma = inf', "sigma: inf is outside the allowed range"),
+        (
+            'distribution = "uniform"\nrelative_half_width = 2.5',
+            "relative_half_width: 2.5 is outside the allowed range: expected a number from 0 to 1",
+        ),
+        ('distribution = "normal"\nsigma = [[[1]]]', r"sigma: expected a number from 0 to 99.99, got \[\[\[1\]\]\]"),
+    ],
+)
+def test_absurd_dispersion_widths_are_refused_in_one_line(tmp_path, entry, message):
+    path = tmp_path / "d.toml"
+    path.write_text(f"[density_factor]\n{entry}\n")
+    with pytest.raises(ParameterError, match=f"^density_factor.{message}") as error:
+        load_dispersions(path)
+    assert "\n" not in str(error.value) and len(str(error.value)) < 200
+
+
+def test_deeply_nested_dispersion_file_is_one_line(tmp_path):
+    path = tmp_path / "d.toml"
+    path.write_text("x = " + "[" * 100_000 + "]" * 100_000 + "\n")
+    with pytest.raises(ParameterError, match="^dispersions: .* nests too deeply"):
+        load_dispersions(path)
 
 
 def test_dispersion_file_errors(tmp_path):

@@ -11,6 +11,7 @@ from __future__ import annotations
 import itertools
 import json
 import math
+import reprlib
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -29,6 +30,10 @@ _WIDTH_KEYS = {
     "uniform": {"half_width": False, "relative_half_width": True},
     "lognormal": {"sigma_log": True},
 }
+# The widest width that is still a distribution of sensible draws: a lognormal's one sigma multiplies by e^3 = 20,
+# a relative width moves by the whole base value, an absolute one spans the field's allowed range.
+MAX_SIGMA_LOG = 3.0
+MAX_RELATIVE_WIDTH = 1.0
 
 
 def numeric_fields() -> tuple[str, ...]:
@@ -121,7 +126,7 @@ def parse_dispersion(name: str, entry) -> Dispersion:
         raise ParameterError(name, f'expected a table such as [{name}] distribution = "normal", sigma = 0.1')
     kind = entry.get("distribution")
     if kind not in DISTRIBUTIONS:
-        raise ParameterError(f"{name}.distribution", f"{kind!r} is not one of {', '.join(DISTRIBUTIONS)}")
+        raise ParameterError(f"{name}.distribution", f"{reprlib.repr(kind)} is not one of {', '.join(DISTRIBUTIONS)}")
     width_keys = _WIDTH_KEYS[kind]
     unknown = [k for k in entry if k != "distribution" and k not in width_keys]
     given = [k for k in entry if k in width_keys]
@@ -130,10 +135,33 @@ def parse_dispersion(name: str, entry) -> Dispersion:
         raise ParameterError(f"{name}.{unknown[0]}", f"not a parameter of a {kind} distribution; allowed: {allowed}")
     if len(given) != 1:
         raise ParameterError(name, f"a {kind} distribution needs exactly one of {allowed}")
-    width = entry[given[0]]
-    if isinstance(width, bool) or not isinstance(width, (int, float)) or not (math.isfinite(width) and width >= 0):
-        raise ParameterError(f"{name}.{given[0]}", f"expected a finite number >= 0, got {width!r}")
-    return Dispersion(name, kind, float(width), width_keys[given[0]])
+    width_key = given[0]
+    return Dispersion(name, kind, _checked_width(name, kind, width_key, entry[width_key]), width_keys[width_key])
+
+
+def _widest(name: str, kind: str, width_key: str) -> float:
+    if kind == "lognormal":
+        return MAX_SIGMA_LOG
+    if _WIDTH_KEYS[kind][width_key]:
+        return MAX_RELATIVE_WIDTH
+    meta = FIELDS[name].metadata
+    return float(meta["hi"] - meta["lo"]) if meta else math.inf
+
+
+def _checked_width(name: str, kind: str, width_key: str, width) -> float:
+    """The width as a float, or ParameterError naming the field and the allowed range."""
+    widest = _widest(name, kind, width_key)
+    allowed = f"expected a number from 0 to {widest:g}" if math.isfinite(widest) else "expected a finite number >= 0"
+    shown = reprlib.repr(width)  # a 400-digit integer or a long text, shortened
+    if isinstance(width, bool) or not isinstance(width, (int, float)):
+        raise ParameterError(f"{name}.{width_key}", f"{allowed}, got {shown}")
+    try:
+        value = float(width)
+    except OverflowError:  # an integer too large for a float
+        value = math.inf
+    if not (math.isfinite(value) and 0 <= value <= widest):
+        raise ParameterError(f"{name}.{width_key}", f"{shown} is outside the allowed range: {allowed}")
+    return value
 
 
 def load_dispersions(path: str | Path | None = None) -> tuple[Dispersion, ...]:
@@ -145,6 +173,8 @@ def load_dispersions(path: str | Path | None = None) -> tuple[Dispersion, ...]:
         raise ParameterError("dispersions", f"no such file {str(path)!r}") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise ParameterError("dispersions", f"{path} is not valid TOML: {exc}") from None
+    except RecursionError:  # arrays or tables nested thousands deep
+        raise ParameterError("dispersions", f"{path} nests too deeply; expected [field] tables of numbers") from None
     if not data:
         raise ParameterError("dispersions", f"{path} defines no dispersion; expected [field] tables")
     return tuple(parse_dispersion(name, entry) for name, entry in data.items())
