@@ -9,7 +9,7 @@ import pytest
 
 from tetherviz._version import __version__
 from tetherviz.core.presets import to_toml
-from tetherviz.study import StudySpec, load_dispersions, open_engine, parse_axis, read_study, run_study
+from tetherviz.study import Dispersion, StudySpec, load_dispersions, open_engine, parse_axis, read_study, run_study
 from tetherviz.study._engine import kernel_cache_stats
 
 
@@ -77,6 +77,18 @@ def test_failed_cases_become_rows_with_their_error(rigid):
 
     too_thin = run_study(StudySpec.grid(rigid, [parse_axis("density_factor=0.01:0.01:1")], trim=True), workers=0)
     assert too_thin.complete and too_thin.rows()[0]["error"].startswith("TrimError")
+
+
+@pytest.mark.parametrize("workers", [0, 1])
+def test_a_draw_that_cannot_be_made_is_its_cases_error_row(rigid, workers):
+    wild = Dispersion("density_factor", "lognormal", 300.0, relative=True)  # exp(300 z) overflows for |z| > 2.37
+    table = run_study(StudySpec.random(rigid, [wild], 400, seed=2), workers=workers)
+    assert table.complete and table.column("case").tolist() == list(range(400))
+    errors = [e for e in table.column("error") if e]
+    overflow = [row for row in table.rows() if (row["error"] or "").startswith("OverflowError")]
+    assert overflow and all(row["density_factor"] is None and row["outcome"] == "error" for row in overflow)
+    assert any(e.startswith("ParameterError: density_factor") for e in errors)  # drawn, outside its range
+    assert len(errors) < 400 and table.outcome_counts()["error"] == len(errors)  # the few near 1 flew
 
 
 def test_cancel_returns_the_finished_rows_marked_incomplete(spec):

@@ -101,11 +101,13 @@ def fly_design(maneuver: Maneuver, trim: bool, size: bool):
 
 
 def fly_case(spec: StudySpec, index: int) -> dict:
-    """One row: the case's inputs and results, or its error. Never raises for a failed case."""
+    """One row: the case's inputs and results, or its error (a draw that cannot be made has no inputs).
+    Never raises for a failed case."""
     started = time.perf_counter()
-    inputs = spec.case_inputs(index)
-    row = {"case": index, **inputs}
+    row = {"case": index}
     try:
+        inputs = spec.case_inputs(index)
+        row.update(inputs)
         row.update(result_columns(fly_design(spec.base.replace(**inputs), spec.trim, spec.size)))
     except CASE_ERRORS as exc:
         row.update(error_columns(exc))
@@ -120,8 +122,15 @@ def fly_cases(spec: StudySpec, start: int, stop: int) -> pa.Table:
 
 def failed_cases(spec: StudySpec, start: int, stop: int, exc: BaseException) -> pa.Table:
     """Rows for a chunk the cluster could not run at all (e.g. its workers kept dying)."""
-    rows = [{"case": i, **spec.case_inputs(i), **error_columns(exc)} for i in range(start, stop)]
+    rows = [{"case": i, **_inputs_if_drawn(spec, i), **error_columns(exc)} for i in range(start, stop)]
     return pa.Table.from_pylist(rows, schema=schema_for(spec))
+
+
+def _inputs_if_drawn(spec: StudySpec, index: int) -> dict:
+    try:
+        return spec.case_inputs(index)
+    except CASE_ERRORS:  # its own error is not known here: the chunk's is the row's
+        return {}
 
 
 def warm_up() -> float:
