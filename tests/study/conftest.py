@@ -99,6 +99,11 @@ class ExternalCluster:
         os.killpg(self.workers[index].pid, signal.SIGKILL)
         self.workers[index].wait()
 
+    def kill_scheduler(self):
+        """SIGKILL the scheduler: its clients lose their connection at once (the workers wait for it)."""
+        os.killpg(self.scheduler.pid, signal.SIGKILL)
+        self.scheduler.wait()
+
     def close(self):
         for process in [*self.workers, self.scheduler]:
             if process.poll() is None:

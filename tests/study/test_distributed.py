@@ -1,10 +1,15 @@
 """A real cluster of separate processes: `dask scheduler` and two `dask worker`s on 127.0.0.1."""
 
+import re
+
 import pytest
 
 from tetherviz.study import StudySpec, load_dispersions, read_study, run_study
+from tetherviz.study._montecarlo import summarise
 
 pytestmark = pytest.mark.distributed
+# How the client hears of it: its futures cancelled, or a result's transfer broken
+LOST = r"(scheduler connection lost|connection to the cluster lost \(\w+\))"
 
 
 @pytest.fixture(scope="module")
@@ -54,3 +59,22 @@ def test_a_worker_killed_mid_study_loses_no_case(external_cluster, spec, serial)
     assert killed and killed[0] <= spec.cases // 2, killed  # the kill came before half the cases were back
     assert table.complete and table.column("case").tolist() == list(range(spec.cases))  # every case, exactly once
     assert table.results_equal(serial)
+
+
+def test_the_scheduler_lost_mid_study_keeps_the_finished_rows_marked_incomplete(external_cluster, spec, serial):
+    killed = []
+
+    def kill_the_scheduler(progress):
+        if progress.done >= 20 and not killed:
+            external_cluster.kill_scheduler()
+            killed.append(progress.done)
+
+    table = run_study(spec, scheduler=external_cluster.address, chunk_size=4, progress=kill_the_scheduler)
+    assert killed and not table.complete and table.engine_lost
+    assert re.fullmatch(f"engine lost: {LOST} after {len(table)} of {spec.cases} cases", table.stopped), table.stopped
+    assert killed[0] <= len(table) < spec.cases and not any(table.column("error"))  # no row for a case not flown
+    cases = table.column("case").tolist()
+    flown = table.table.drop_columns(["compute_time_s"])
+    assert flown.equals(serial.table.take(cases).drop_columns(["compute_time_s"]))  # the rows kept are as flown
+    odds = summarise(table)
+    assert odds.outcomes["error"].count == 0 and sum(s.count for s in odds.outcomes.values()) == len(table)

@@ -16,6 +16,7 @@ import signal
 import threading
 import time
 from collections.abc import Callable, Iterator
+from concurrent.futures import CancelledError
 from dataclasses import dataclass
 
 import pyarrow as pa
@@ -26,12 +27,14 @@ from ..core.maneuver import simulate
 from ..core.params import Maneuver
 from ..design import SizingError, size_tether, trim_alpha0
 from ._spec import StudySpec
-from ._table import StudyTable, error_columns, result_columns, schema_for
+from ._table import ENGINE_LOST, StudyTable, error_columns, first_line, result_columns, schema_for
 
 CONNECT_TIMEOUT_S = 10.0  # an existing scheduler that has not answered by then is unreachable
 POLL_S = 0.02  # how often a running study looks at its cancel callable
 CHUNKS_PER_WORKER = 8  # enough chunks that the last ones leave no worker idle for long at the end
 MAX_CHUNK = 50  # cases per task at most: a progress report every ~0.25 s of rigid maneuvers per worker
+# The cluster failing, not a case: a future cancelled by a client that lost its scheduler, a broken connection.
+ENGINE_FAILURES = (CancelledError, OSError)
 # What a case may raise and still be a row: bad inputs, trim or sizing that fails, integration that fails,
 # and the numerical errors of scipy's root finders on degenerate cases.
 CASE_ERRORS = (TetherVizError, ValueError, ArithmeticError)
@@ -220,7 +223,12 @@ class _WarmUp(WorkerPlugin):
 
 
 class DaskEngine:
-    """Chunks of cases as tasks on a Dask cluster, gathered as they complete."""
+    """Chunks of cases as tasks on a Dask cluster, gathered as they complete.
+
+    A chunk that raised, or whose workers kept dying, becomes error rows (its cases' own failure). The cluster
+    failing (its scheduler lost: every future cancelled, or a broken connection) stops the study instead: the
+    finished rows come back marked incomplete, "engine lost: ...", and no row stands for a case never flown.
+    """
 
     def __init__(self, client, dashboard: bool = False, embedded: bool = False):
         self.client = client
@@ -245,19 +253,8 @@ class DaskEngine:
         bounds = [(start, min(start + size, spec.cases)) for start in range(0, spec.cases, size)]
         starts, stops = [b[0] for b in bounds], [b[1] for b in bounds]
         futures = self.client.map(fly_cases, [spec] * len(bounds), starts, stops, pure=False)
-        chunk_of = {f.key: b for f, b in zip(futures, bounds, strict=True)}
-        tables, collected, done, stopped = [], set(), 0, ""
-
-        def collect(future):
-            nonlocal done
-            start, stop = chunk_of[future.key]
-            try:
-                tables.append(future.result())
-            except Exception as exc:  # the chunk never ran (workers lost): its cases become error rows
-                tables.append(failed_cases(spec, start, stop, exc))
-            collected.add(future.key)
-            done += stop - start
-
+        gathered = _Gathered(spec, {f.key: b for f, b in zip(futures, bounds, strict=True)})
+        stopped = ""
         if progress:
             progress(StudyProgress(0, spec.cases, 0.0))
         pending = as_completed(futures)
@@ -270,19 +267,56 @@ class DaskEngine:
                 if not batch:
                     time.sleep(POLL_S)
                     continue
-                for future in batch:
-                    collect(future)
+                try:
+                    for future in batch:
+                        gathered.collect(future)
+                except ENGINE_FAILURES as exc:
+                    stopped = engine_lost(exc, gathered.done, spec.cases)
+                    break
                 if progress:
-                    progress(StudyProgress(done, spec.cases, time.perf_counter() - started))
+                    progress(StudyProgress(gathered.done, spec.cases, time.perf_counter() - started))
         except KeyboardInterrupt:
             stopped = "interrupted"
         finally:
-            unfinished = [f for f in futures if f.key not in collected]
+            self._keep_finished_cancel_the_rest(futures, gathered)
+        return _assemble(spec, gathered.tables, stopped)
+
+    def _keep_finished_cancel_the_rest(self, futures, gathered: _Gathered) -> None:
+        unfinished = [f for f in futures if f.key not in gathered.keys]
+        try:
             for future in unfinished:
                 if future.status == "finished":  # finished while we were stopping: keep it
-                    collect(future)
-            self.client.cancel([f for f in unfinished if f.key not in collected])
-        return _assemble(spec, tables, stopped)
+                    gathered.collect(future)
+            self.client.cancel([f for f in unfinished if f.key not in gathered.keys])
+        except ENGINE_FAILURES:  # the cluster is gone: nothing more to keep or cancel
+            pass
+
+
+class _Gathered:
+    """The tables of the chunks gathered so far, and how many cases they hold."""
+
+    def __init__(self, spec: StudySpec, chunk_of: dict):
+        self.spec, self.chunk_of = spec, chunk_of
+        self.tables: list[pa.Table] = []
+        self.keys: set = set()
+        self.done = 0
+
+    def collect(self, future) -> None:
+        """Its table, or its cases as error rows when the chunk erred; ENGINE_FAILURES when the cluster failed."""
+        start, stop = self.chunk_of[future.key]
+        if future.status == "error":  # the chunk raised, or its workers kept dying (KilledWorker)
+            self.tables.append(failed_cases(self.spec, start, stop, future.exception()))
+        else:  # finished, or cancelled by a client that lost its scheduler (result() raises)
+            self.tables.append(future.result())
+        self.keys.add(future.key)
+        self.done += stop - start
+
+
+def engine_lost(exc: BaseException, done: int, total: int) -> str:
+    """Why a study stopped when its cluster failed: "engine lost: scheduler connection lost after N of M cases"."""
+    reason = getattr(exc, "reason", None)  # a future the client cancelled says why
+    what = reason.replace("-", " ") if reason else f"connection to the cluster lost ({type(exc).__name__})"
+    return f"{ENGINE_LOST}: {what} after {done} of {total} cases"
 
 
 def _local_cluster(workers: int, dashboard: bool):
@@ -341,9 +375,8 @@ def open_engine(scheduler: str | None = None, workers: int | None = None, dashbo
             f"scheduler: {scheduler!r} is not an address ({exc}); expected tcp://HOST:PORT, e.g. tcp://127.0.0.1:8786"
         ) from None
     except (OSError, TimeoutError) as exc:
-        reason = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
         raise EngineError(
-            f"scheduler: cannot reach {scheduler!r} within {CONNECT_TIMEOUT_S:g} s ({reason}); "
+            f"scheduler: cannot reach {scheduler!r} within {CONNECT_TIMEOUT_S:g} s ({first_line(exc)}); "
             "expected the address of a running Dask scheduler, e.g. tcp://127.0.0.1:8786"
         ) from None
     with client:

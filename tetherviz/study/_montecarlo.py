@@ -62,6 +62,7 @@ class MonteCarloResult:
             "cases_requested": self.table.cases_total,
             "seed": self.table.spec.seed,
             "complete": self.complete,
+            "stopped": self.table.stopped,
             "dispersions": [d.to_dict() for d in self.table.spec.dispersions],
             "outcomes": {name: share.to_dict() for name, share in self.outcomes.items()},
             "percentiles": self.percentiles,

@@ -20,6 +20,7 @@ from ..core.result import OUTCOMES
 from ._spec import StudySpec
 
 ERROR = "error"  # the outcome of a case that could not be flown; its `error` column says why
+ENGINE_LOST = "engine lost"  # how `stopped` starts when the cluster failed (not a case): the rows it had are kept
 STUDY_OUTCOMES = (*OUTCOMES, ERROR)
 MEASURED_COLUMNS = ("compute_time_s",)  # measurements of this machine, not results: left out of equality
 OUTPUT_COLUMNS = (
@@ -75,6 +76,12 @@ def error_columns(exc: BaseException) -> dict:
     return {"outcome": ERROR, "error": f"{type(exc).__name__}: {exc}"}
 
 
+def first_line(exc: BaseException) -> str:
+    """An exception's message in one line (its type's name when it has none)."""
+    text = str(exc).strip()
+    return text.splitlines()[0] if text else type(exc).__name__
+
+
 @dataclass
 class StudyTable:
     """The rows of a study (sorted by case), its spec, and whether every case was flown."""
@@ -82,7 +89,7 @@ class StudyTable:
     table: pa.Table
     spec: StudySpec
     complete: bool = True
-    stopped: str = ""  # why an incomplete study stopped: "cancelled" or "interrupted"
+    stopped: str = ""  # why an incomplete study stopped: "cancelled", "interrupted" or "engine lost: ..."
 
     def __len__(self) -> int:
         return self.table.num_rows
@@ -90,6 +97,10 @@ class StudyTable:
     @property
     def cases_total(self) -> int:
         return self.spec.cases
+
+    @property
+    def engine_lost(self) -> bool:
+        return self.stopped.startswith(ENGINE_LOST)
 
     def column(self, name: str) -> np.ndarray:
         """A column as a numpy array (nulls as nan for numbers, None for text)."""
