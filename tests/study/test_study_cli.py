@@ -4,6 +4,7 @@ import json
 import os
 import signal
 import subprocess
+import time
 
 import pytest
 
@@ -192,3 +193,28 @@ def test_ctrl_c_writes_the_finished_rows_marked_incomplete(cli_command, tmp_path
     table = read_study(target)
     assert not table.complete and table.stopped == "interrupted"
     assert 0 < len(table) < 50000 and table.column("case").tolist() == sorted(set(table.column("case").tolist()))
+
+
+@pytest.mark.cli
+def test_a_second_ctrl_c_waits_for_the_finished_rows(cli_command, tmp_path):
+    target = tmp_path / "mc.parquet"
+    process = subprocess.Popen(
+        [*cli_command, "montecarlo", "mars-matched", "--cases", "20000", "--workers", "1", "-o", str(target)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    for line in process.stderr:  # a progress line past 0/20000: rows are finished
+        if "cases" in line and not line.startswith("montecarlo: 0/"):
+            break
+    for gap_s in (0.0, 0.05, 0.2):  # Ctrl-C pressed again while the study stops, the rows are written, the cluster ends
+        time.sleep(gap_s)
+        process.send_signal(signal.SIGINT)
+    stdout, stderr = process.communicate(timeout=60)
+    assert process.returncode == 130, stderr
+    assert "Traceback" not in stderr and "nothing written" not in stderr, stderr
+    table = read_study(target)
+    assert stderr.strip().splitlines()[-1] == (
+        f"tetherviz montecarlo: interrupted: {len(table)} of 20000 cases written to {target}, marked incomplete"
+    )
+    assert not table.complete and table.stopped == "interrupted" and len(table) > 0

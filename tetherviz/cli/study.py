@@ -2,14 +2,17 @@
 
 Each writes its table with -o FILE.parquet (and --csv FILE), a figure with --plot FILE.png, and
 shows a progress bar on stderr. Ctrl-C stops the study, writes the finished rows marked
-incomplete, and exits with status 130.
+incomplete, and exits with status 130 (a second Ctrl-C waits for the write).
 """
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
+import signal
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -84,24 +87,66 @@ def _check_outputs(args) -> None:
         raise ParameterError("--chunk-size", f"expected at least 1 case per task, got {args.chunk_size}")
 
 
-def _engine(args):
+class _StudyInterrupts:
+    """Ctrl-C during a study command: the first one stops the cases flying (KeyboardInterrupt, which the
+    engine turns into the finished rows, marked incomplete); a later one, or any once the study is over,
+    waits: the rows are written, and then the cluster shuts down, whatever is pressed."""
+
+    def __init__(self):
+        self.holding = False
+        self.previous = None
+
+    def __enter__(self):
+        if threading.current_thread() is threading.main_thread():
+            self.previous = signal.signal(signal.SIGINT, self._pressed)
+        return self
+
+    def __exit__(self, *exc):
+        if self.previous is not None:
+            signal.signal(signal.SIGINT, self.previous)
+
+    def _pressed(self, signum, frame):
+        if not self.holding:
+            self.holding = True
+            raise KeyboardInterrupt
+
+    def hold(self) -> None:
+        self.holding = True
+
+
+def _study_command(command):
+    """The command run with Ctrl-C taken as `_StudyInterrupts` says."""
+
+    @functools.wraps(command)
+    def run(args):
+        with _StudyInterrupts() as interrupts:
+            return command(args, interrupts)
+
+    return run
+
+
+def _fly(args, interrupts: _StudyInterrupts, label: str, study, table_of=lambda result: result.table):
+    """`study(engine, progress)` on the engine the arguments ask for; its table written before the
+    cluster shuts down (a slow shutdown, or a Ctrl-C during it, never costs the rows)."""
     logging.getLogger("distributed").setLevel(logging.ERROR)  # the progress bar says what matters
-    return studies.open_engine(args.scheduler, args.workers, args.dashboard)
+    with studies.open_engine(args.scheduler, args.workers, args.dashboard) as engine:
+        with _ProgressDisplay(label) as display:
+            result = study(engine, display)
+            interrupts.hold()
+        table = table_of(result)
+        if args.output:
+            table.to_parquet(args.output)
+        if args.csv:
+            table.to_csv(args.csv)
+    return result
 
 
-def _write_table(table, args) -> None:
-    if args.output:
-        table.to_parquet(args.output)
-    if args.csv:
-        table.to_csv(args.csv)
-
-
-def _finish(command: str, table, args) -> None:
+def _finish(table, args) -> None:
     """After an interrupted study: say what was kept, then leave with status 130."""
+    written = [p for p in (args.output, args.csv) if p]
+    where = f"written to {', '.join(written)}" if written else "not written (no -o)"
     if table.stopped == "interrupted":
-        written = [p for p in (args.output, args.csv) if p]
-        where = f" to {', '.join(written)}" if written else " (no -o: nothing written)"
-        raise CommandInterrupted(f"{len(table)} of {table.cases_total} cases written{where}, marked incomplete")
+        raise CommandInterrupted(f"{len(table)} of {table.cases_total} cases {where}, marked incomplete")
 
 
 def _footer(table, args) -> list[str]:
@@ -118,7 +163,8 @@ def _counts_text(counts: dict) -> str:
     return ", ".join(f"{name} {n}" for name, n in counts.items() if n) or "none"
 
 
-def cmd_sweep(args):
+@_study_command
+def cmd_sweep(args, interrupts):
     base = maneuver_from_args(args)
     spec = studies.StudySpec.grid(
         base, [studies.parse_axis(text) for text in args.vary], trim=args.trim, size=args.size
@@ -126,9 +172,13 @@ def cmd_sweep(args):
     if args.plot:
         studies.check_sweep_plot(spec.input_keys)
     _check_outputs(args)
-    with _engine(args) as engine, _ProgressDisplay("sweep") as display:
-        table = studies.run_study(spec, chunk_size=args.chunk_size, progress=display, engine=engine)
-    _write_table(table, args)
+    table = _fly(
+        args,
+        interrupts,
+        "sweep",
+        lambda engine, display: studies.run_study(spec, chunk_size=args.chunk_size, progress=display, engine=engine),
+        table_of=lambda table: table,
+    )
     if args.plot and len(table) == table.cases_total:
         studies.plot_sweep(table, args.plot)
     if args.json:
@@ -165,7 +215,7 @@ def cmd_sweep(args):
         print(f"outcomes: {_counts_text(table.outcome_counts())}")
         for line in _footer(table, args):
             print(line)
-    _finish("sweep", table, args)
+    _finish(table, args)
 
 
 def _corridor_text(c) -> list[str]:
@@ -182,18 +232,20 @@ def _corridor_text(c) -> list[str]:
     ]
 
 
-def cmd_corridor(args):
+@_study_command
+def cmd_corridor(args, interrupts):
     base = maneuver_from_args(args)
     axis = studies.parse_axis(args.vary) if args.vary else None
     _check_outputs(args)
     options = dict(span_m=args.span_m, scan_points=args.scan_points, tolerance_m=args.tolerance_m)
-    with _engine(args) as engine, _ProgressDisplay("corridor") as display:
+
+    def study(engine, display):
         if axis is None:
-            result = studies.corridor(base, **options, progress=display, engine=engine)
-        else:
-            result = studies.corridor_sweep(base, axis, **options, progress=display, engine=engine)
+            return studies.corridor(base, **options, progress=display, engine=engine)
+        return studies.corridor_sweep(base, axis, **options, progress=display, engine=engine)
+
+    result = _fly(args, interrupts, "corridor", study)
     table = result.table
-    _write_table(table, args)
     if args.plot:
         (studies.plot_corridor if axis is None else studies.plot_corridor_sweep)(result, args.plot)
     if args.json:
@@ -209,19 +261,23 @@ def cmd_corridor(args):
                 lines += [f" {axis.key} = {value:g}", *_corridor_text(c)]
         for line in lines + _footer(table, args):
             print(line)
-    _finish("corridor", table, args)
+    _finish(table, args)
 
 
-def cmd_montecarlo(args):
+@_study_command
+def cmd_montecarlo(args, interrupts):
     base = maneuver_from_args(args)
     dispersions = studies.load_dispersions(args.dispersions)
     studies.StudySpec.random(base, dispersions, args.cases, args.seed)  # bad --cases or --seed: say so before flying
     _check_outputs(args)
-    with _engine(args) as engine, _ProgressDisplay("montecarlo") as display:
-        result = studies.monte_carlo(
+    result = _fly(
+        args,
+        interrupts,
+        "montecarlo",
+        lambda engine, display: studies.monte_carlo(
             base, args.cases, args.seed, dispersions, chunk_size=args.chunk_size, progress=display, engine=engine
-        )
-    _write_table(result.table, args)
+        ),
+    )
     if args.plot and len(result.table):
         studies.plot_monte_carlo(result, args.plot)
     if args.json:
@@ -238,7 +294,7 @@ def cmd_montecarlo(args):
             print(f"  {column:<34}" + "".join(f"{cell:>14}" for cell in cells))
         for line in _footer(result.table, args):
             print(line)
-    _finish("montecarlo", result.table, args)
+    _finish(result.table, args)
 
 
 def _add_study_arguments(p) -> None:
