@@ -1,6 +1,7 @@
 """A real cluster of separate processes: `dask scheduler` and two `dask worker`s on 127.0.0.1."""
 
 import re
+import subprocess
 
 import pytest
 
@@ -78,3 +79,29 @@ def test_the_scheduler_lost_mid_study_keeps_the_finished_rows_marked_incomplete(
     assert flown.equals(serial.table.take(cases).drop_columns(["compute_time_s"]))  # the rows kept are as flown
     odds = summarise(table)
     assert odds.outcomes["error"].count == 0 and sum(s.count for s in odds.outcomes.values()) == len(table)
+
+
+def test_cli_with_the_scheduler_lost_writes_the_rows_and_exits_2(external_cluster, cli_command, tmp_path):
+    out = tmp_path / "mc.parquet"
+    args = ["montecarlo", "mars-matched", "--set", "output_step_s=10", "--cases", "3000", "--seed", "11"]
+    process = subprocess.Popen(
+        [*cli_command, *args, "--scheduler", external_cluster.address, "-o", str(out)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    for line in process.stderr:  # a progress line past 0/3000 (one every 5 s): rows are finished
+        if "cases" in line and not line.startswith("montecarlo: 0/"):
+            break
+    external_cluster.kill_scheduler()
+    stdout, stderr = process.communicate(timeout=60)
+    table = read_study(out)
+    assert process.returncode == 2, stderr
+    assert re.fullmatch(
+        f"tetherviz montecarlo: error: engine lost: {LOST} after {len(table)} of 3000 cases; "
+        f"the finished rows written to {re.escape(str(out))}, marked incomplete",
+        stderr.splitlines()[-1],
+    ), stderr
+    assert "Traceback" not in stderr and "ERROR" not in stderr
+    assert f"INCOMPLETE: {len(table)} of 3000 cases (engine lost:" in stdout
+    assert not table.complete and 0 < len(table) < 3000 and not any(table.column("error"))

@@ -1,8 +1,9 @@
 """What every command shares: the maneuver arguments, one-line errors, JSON output, output files
 (checked before the work, one overwrite rule), Ctrl-C, progress, and exit codes.
 
-Exit codes: 0 ran; 2 bad input (nothing flown, nothing written); 3 with --check, when the
-outcome is not a capture; 130 interrupted (what was kept is said, and marked partial).
+Exit codes: 0 ran; 2 bad input (nothing flown, nothing written), or a study's cluster lost
+mid-study (its finished rows written, marked incomplete); 3 with --check, when the outcome is
+not a capture; 130 interrupted (what was kept is said, and marked partial).
 """
 
 from __future__ import annotations

@@ -2,7 +2,8 @@
 
 Each writes its table with -o FILE.parquet (and --csv FILE), a figure with --plot FILE.png, and
 shows a progress bar on stderr. Ctrl-C stops the study, writes the finished rows marked
-incomplete, and exits with status 130 (a second Ctrl-C waits for the write).
+incomplete, and exits with status 130 (a second Ctrl-C waits for the write). A cluster lost
+mid-study writes the finished rows marked incomplete too, and exits with status 2, saying so.
 """
 
 from __future__ import annotations
@@ -30,6 +31,8 @@ from ._common import (
     print_json,
 )
 
+# dask's loggers (its config gives the client a level of its own): a lost scheduler logs tracebacks there
+QUIET_LOGGERS = ("distributed", "distributed.client")
 PLAIN_PROGRESS_EVERY_S = 5.0  # without a terminal (CI logs, pipes), one progress line this often
 TEXT_ROWS = 30  # rows of a sweep printed as text; the table file has them all
 
@@ -128,8 +131,9 @@ def _study_command(command):
 def _fly(args, interrupts: _StudyInterrupts, label: str, study, table_of=lambda result: result.table):
     """`study(engine, progress)` on the engine the arguments ask for; its table written before the
     cluster shuts down (a slow shutdown, or a Ctrl-C during it, never costs the rows)."""
-    logging.getLogger("distributed").setLevel(logging.ERROR)  # the progress bar says what matters
     with studies.open_engine(args.scheduler, args.workers, args.dashboard) as engine:
+        for name in QUIET_LOGGERS:  # once dask has configured them: what matters is said, by the bar and by us
+            logging.getLogger(name).setLevel(logging.CRITICAL)
         with _ProgressDisplay(label) as display:
             result = study(engine, display)
             interrupts.hold()
@@ -142,11 +146,13 @@ def _fly(args, interrupts: _StudyInterrupts, label: str, study, table_of=lambda 
 
 
 def _finish(table, args) -> None:
-    """After an interrupted study: say what was kept, then leave with status 130."""
+    """After a study that stopped early: say what was kept, then leave with status 130 (Ctrl-C) or 2 (lost cluster)."""
     written = [p for p in (args.output, args.csv) if p]
     where = f"written to {', '.join(written)}" if written else "not written (no -o)"
     if table.stopped == "interrupted":
         raise CommandInterrupted(f"{len(table)} of {table.cases_total} cases {where}, marked incomplete")
+    if table.engine_lost:
+        raise CommandError(f"{table.stopped}; the finished rows {where}, marked incomplete")
 
 
 def _footer(table, args) -> list[str]:
