@@ -218,3 +218,20 @@ def test_a_second_ctrl_c_waits_for_the_finished_rows(cli_command, tmp_path):
         f"tetherviz montecarlo: interrupted: {len(table)} of 20000 cases written to {target}, marked incomplete"
     )
     assert not table.complete and table.stopped == "interrupted" and len(table) > 0
+
+
+@pytest.mark.parametrize(
+    ("args", "expected"),
+    [
+        (["-o", "out.csv"], "-o: expected a file name ending in .parquet, got '{dir}/out.csv'"),
+        (["--csv", "out.parquet"], "--csv: expected a file name ending in .csv, got '{dir}/out.parquet'"),
+        (["--dispersions", "wide.toml"], "density_factor.sigma_log: 300 is outside the allowed range"),
+    ],
+)
+def test_a_wrong_table_suffix_or_absurd_dispersion_is_one_line(capsys, tmp_path, args, expected):
+    (tmp_path / "wide.toml").write_text('[density_factor]\ndistribution = "lognormal"\nsigma_log = 300\n')
+    args = [str(tmp_path / a) if "." in a else a for a in args]
+    code, stdout, stderr = run(capsys, "montecarlo", "mars-matched", *QUICK, "--cases", "5", *args)
+    assert code == 2 and stderr.count("\n") == 1, stderr
+    assert stderr.startswith("tetherviz montecarlo: error: ") and expected.format(dir=tmp_path) in stderr
+    assert [p.name for p in tmp_path.iterdir()] == ["wide.toml"]

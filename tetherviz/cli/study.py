@@ -1,6 +1,6 @@
 """`tetherviz sweep`, `corridor` and `montecarlo`: studies of many maneuvers, flown on Dask.
 
-Each writes its table with -o FILE.parquet (and --csv FILE), a figure with --plot FILE.png, and
+Each writes its table with -o FILE.parquet (and --csv FILE.csv), a figure with --plot FILE.png, and
 shows a progress bar on stderr. Ctrl-C stops the study, writes the finished rows marked
 incomplete, and exits with status 130 (a second Ctrl-C waits for the write). A cluster lost
 mid-study writes the finished rows marked incomplete too, and exits with status 2, saying so.
@@ -31,6 +31,8 @@ from ._common import (
     print_json,
 )
 
+# The file name each table flag writes (one format each: -o Parquet, --csv CSV, --plot PNG).
+SUFFIXES = {"-o": (".parquet", "output"), "--csv": (".csv", "csv"), "--plot": (".png", "plot")}
 # dask's loggers (its config gives the client a level of its own): a lost scheduler logs tracebacks there
 QUIET_LOGGERS = ("distributed", "distributed.client")
 PLAIN_PROGRESS_EVERY_S = 5.0  # without a terminal (CI logs, pipes), one progress line this often
@@ -84,8 +86,10 @@ def _duration(seconds: float) -> str:
 
 def _check_outputs(args) -> None:
     """Fail before flying anything when a result could not be written (folders and --force: main())."""
-    if args.plot and Path(args.plot).suffix.lower() != ".png":
-        raise CommandError(f"--plot: expected a file name ending in .png, got {args.plot!r}")
+    for flag, (suffix, dest) in SUFFIXES.items():
+        path = getattr(args, dest)
+        if path and Path(path).suffix.lower() != suffix:
+            raise CommandError(f"{flag}: expected a file name ending in {suffix}, got {path!r}")
     if args.chunk_size is not None and args.chunk_size < 1:
         raise ParameterError("--chunk-size", f"expected at least 1 case per task, got {args.chunk_size}")
 
@@ -311,7 +315,7 @@ def _add_study_arguments(p) -> None:
         metavar="FILE.parquet",
         help="write the table as Parquet (base preset, spec, seed and version in its metadata)",
     )
-    add_output(p, "--csv", metavar="FILE", help="write the table as CSV too")
+    add_output(p, "--csv", metavar="FILE.csv", help="write the table as CSV too")
     add_output(p, "--plot", metavar="FILE.png", help="draw the study's figure")
     p.add_argument("--scheduler", metavar="ADDRESS", help="run on an existing Dask cluster (e.g. tcp://127.0.0.1:8786)")
     p.add_argument(
