@@ -4,13 +4,24 @@ the numba kernels loaded once per worker, and the Parquet/CSV files."""
 import subprocess
 import sys
 
+import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
 
 from tetherviz._version import __version__
 from tetherviz.core.presets import to_toml
-from tetherviz.study import Dispersion, StudySpec, load_dispersions, open_engine, parse_axis, read_study, run_study
+from tetherviz.study import (
+    Dispersion,
+    StudyFileError,
+    StudySpec,
+    load_dispersions,
+    open_engine,
+    parse_axis,
+    read_study,
+    run_study,
+)
 from tetherviz.study._engine import kernel_cache_stats
+from tetherviz.study._montecarlo import summarise
 
 
 @pytest.fixture(scope="module")
@@ -122,3 +133,53 @@ def test_a_script_without_the_main_guard_is_told_what_to_write(tmp_path):
     last = done.stderr.strip().splitlines()[-1]
     assert last.startswith("tetherviz.study._engine.EngineError: workers: the embedded cluster's worker processes")
     assert 'if __name__ == "__main__":' in last and "workers=0" in last
+
+
+@pytest.mark.parametrize(
+    ("content", "message"),
+    [
+        (b"", "not a readable Parquet file (.*Parquet file size is 0 bytes)"),
+        ("truncated", "not a readable Parquet file"),
+        ("foreign", r"not a tetherviz study table \(no tetherviz.base_preset in its metadata\)"),
+        ("damaged", r"its study metadata is damaged \(Expecting property name"),
+        ("columns", "its columns are not those of the study its metadata describes"),
+    ],
+)
+def test_a_file_that_is_not_a_study_table_is_one_line(serial, tmp_path, content, message):
+    path = tmp_path / "x.parquet"
+    written = pq.read_table(serial.to_parquet(tmp_path / "mc.parquet"))
+    if content == "truncated":
+        content = (tmp_path / "mc.parquet").read_bytes()[:-100]
+    elif content == "foreign":
+        pq.write_table(pa.table({"a": [1, 2]}), path)
+    elif content == "damaged":
+        pq.write_table(written.replace_schema_metadata({**written.schema.metadata, b"tetherviz.spec": b"{x"}), path)
+    elif content == "columns":
+        pq.write_table(written.drop_columns(["e_final"]), path)
+    if isinstance(content, bytes):
+        path.write_bytes(content)
+    with pytest.raises(StudyFileError, match=f"^{path}: {message}") as error:
+        read_study(path)
+    assert "\n" not in str(error.value)
+    with pytest.raises(StudyFileError, match=f"^{tmp_path / 'missing.parquet'}: no such file$"):
+        read_study(tmp_path / "missing.parquet")
+
+
+def test_complete_only_with_every_case_and_no_engine_error(serial, spec, tmp_path):
+    written = pq.read_table(serial.to_parquet(tmp_path / "mc.parquet"))  # its metadata says complete
+    pq.write_table(written.slice(0, 30), tmp_path / "short.parquet")
+    short = read_study(tmp_path / "short.parquet")
+    assert not short.complete and short.stopped == f"30 rows for {spec.cases} cases"
+
+    # as an older tetherviz wrote a study whose scheduler was lost: the chunks never flown as error rows
+    lost = "FutureCancelledError: fly_cases-1 cancelled for reason: scheduler-connection-lost."
+    error = pa.array([None] * 25 + [lost] * 15, type=pa.string())
+    outcome = pa.array(written.column("outcome").to_pylist()[:25] + ["error"] * 15, type=pa.string())
+    old = written.set_column(written.schema.get_field_index("error"), "error", error)
+    old = old.set_column(old.schema.get_field_index("outcome"), "outcome", outcome)
+    pq.write_table(old, tmp_path / "old.parquet")
+    table = read_study(tmp_path / "old.parquet")
+    assert not table.complete and table.engine_lost and len(table) == 25
+    assert table.stopped == "engine lost: 15 rows of the cluster's errors dropped, 25 kept"
+    odds = summarise(table)  # shares of the flown cases only
+    assert odds.outcomes["error"].count == 0 and sum(s.count for s in odds.outcomes.values()) == 25

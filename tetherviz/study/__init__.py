@@ -24,7 +24,7 @@ if TYPE_CHECKING:
         plot_sweep,
     )
     from ._spec import DEFAULT_DISPERSIONS, Axis, Dispersion, StudySpec, load_dispersions, parse_axis
-    from ._table import STUDY_OUTCOMES, StudyTable, read_study
+    from ._table import STUDY_OUTCOMES, StudyFileError, StudyTable, read_study
 
 __all__ = [
     "Axis",
@@ -41,6 +41,7 @@ __all__ = [
     "STUDY_OUTCOMES",
     "StudyProgress",
     "StudySpec",
+    "StudyFileError",
     "StudyTable",
     "check_sweep_plot",
     "corridor",
@@ -76,6 +77,7 @@ _LAZY = {
     "STUDY_OUTCOMES": "_table",
     "StudyProgress": "_engine",
     "StudySpec": "_spec",
+    "StudyFileError": "_table",
     "StudyTable": "_table",
     "check_sweep_plot": "_plots",
     "corridor": "_corridor",

@@ -14,6 +14,7 @@ import pyarrow.csv as pa_csv
 import pyarrow.parquet as pq
 
 from .._version import __version__
+from ..core.errors import TetherVizError
 from ..core.files import atomic_write
 from ..core.params import FIELDS
 from ..core.result import OUTCOMES
@@ -21,6 +22,8 @@ from ._spec import StudySpec
 
 ERROR = "error"  # the outcome of a case that could not be flown; its `error` column says why
 ENGINE_LOST = "engine lost"  # how `stopped` starts when the cluster failed (not a case): the rows it had are kept
+# The errors of rows an older tetherviz wrote for the chunks of a lost cluster: not outcomes, dropped when read.
+ENGINE_ERROR_PREFIXES = ("FutureCancelledError:", "CancelledError:", "CommClosedError:")
 STUDY_OUTCOMES = (*OUTCOMES, ERROR)
 MEASURED_COLUMNS = ("compute_time_s",)  # measurements of this machine, not results: left out of equality
 OUTPUT_COLUMNS = (
@@ -43,6 +46,8 @@ OUTPUT_COLUMNS = (
     ("error", pa.string()),  # null unless the case failed
 )
 _META = "tetherviz."
+# What metadata that is not as written raises on the way to a spec: malformed TOML or JSON, missing or bad fields.
+DAMAGED_METADATA = (TetherVizError, ValueError, KeyError, TypeError, AttributeError, RecursionError)
 
 
 def schema_for(spec: StudySpec) -> pa.Schema:
@@ -80,6 +85,10 @@ def first_line(exc: BaseException) -> str:
     """An exception's message in one line (its type's name when it has none)."""
     text = str(exc).strip()
     return text.splitlines()[0] if text else type(exc).__name__
+
+
+class StudyFileError(TetherVizError):
+    """A file that is not a study table as tetherviz writes it: empty, truncated, foreign or altered."""
 
 
 @dataclass
@@ -145,9 +154,44 @@ class StudyTable:
 
 
 def read_study(path: str | os.PathLike) -> StudyTable:
-    """A study written by `StudyTable.to_parquet`, with its spec and completeness."""
-    table = pq.read_table(path)
-    meta = {k.decode(): v.decode() for k, v in (table.schema.metadata or {}).items()}
-    spec = StudySpec.from_saved(meta[f"{_META}base_preset"], meta[f"{_META}spec"])
-    complete = meta[f"{_META}complete"] == "true"
-    return StudyTable(table.replace_schema_metadata(None), spec, complete, meta[f"{_META}stopped"])
+    """A study written by `StudyTable.to_parquet`, with its spec. Complete only when its metadata says so and
+    it holds each case exactly once; rows of an older version's lost cluster are dropped (it is not complete).
+    StudyFileError, naming the file and what is wrong, for anything else."""
+    table, spec, meta = _read_parts(path)
+    engine_rows = np.array([_is_engine_error(error) for error in table.column("error").to_pylist()], dtype=bool)
+    stopped = meta[f"{_META}stopped"]
+    if engine_rows.any():
+        table = table.filter(pa.array(~engine_rows))
+        stopped = f"{ENGINE_LOST}: {int(engine_rows.sum())} rows of the cluster's errors dropped, {table.num_rows} kept"
+    every_case = np.array_equal(table.column("case").to_numpy(zero_copy_only=False), np.arange(spec.cases))
+    complete = meta[f"{_META}complete"] == "true" and every_case and not engine_rows.any()
+    if not complete and not stopped:  # marked complete, but cases are missing or repeated
+        stopped = f"{table.num_rows} rows for {spec.cases} cases"
+    return StudyTable(table, spec, complete, stopped)
+
+
+def _is_engine_error(error: str | None) -> bool:
+    return error is not None and error.startswith(ENGINE_ERROR_PREFIXES)
+
+
+def _read_parts(path: str | os.PathLike) -> tuple[pa.Table, StudySpec, dict[str, str]]:
+    """The rows (without metadata), the spec and the metadata of a study file, or StudyFileError."""
+    try:
+        table = pq.ParquetFile(path).read()  # one file, never a folder read as a dataset
+    except FileNotFoundError:
+        raise StudyFileError(f"{path}: no such file") from None
+    except (OSError, pa.ArrowException) as exc:
+        raise StudyFileError(f"{path}: not a readable Parquet file ({first_line(exc)})") from None
+    meta = {k.decode(errors="replace"): v.decode(errors="replace") for k, v in (table.schema.metadata or {}).items()}
+    keys = ("base_preset", "spec", "complete", "stopped")
+    missing = [key for key in keys if f"{_META}{key}" not in meta]
+    if missing:
+        raise StudyFileError(f"{path}: not a tetherviz study table (no {_META}{missing[0]} in its metadata)")
+    try:
+        spec = StudySpec.from_saved(meta[f"{_META}base_preset"], meta[f"{_META}spec"])
+    except DAMAGED_METADATA as exc:
+        raise StudyFileError(f"{path}: its study metadata is damaged ({first_line(exc)})") from None
+    table = table.replace_schema_metadata(None)
+    if not table.schema.equals(schema_for(spec)):
+        raise StudyFileError(f"{path}: its columns are not those of the study its metadata describes")
+    return table, spec, meta
