@@ -94,3 +94,51 @@ def test_hostile_parameter_sets_are_rejected_flown_or_stopped():
         assert seconds < BUDGET.wall_s + SLACK_S, f"case {case} ran {seconds:.1f} s: {maneuver}"
     print(counts)
     assert min(counts.values()) > 0, counts  # the draw exercises all three paths
+
+
+DISPERSION_FILES = 300
+DISPERSED = ("density_factor", "alpha0_deg", "periapsis_radius_m", "probe_area_m2", "rods", "planet", "spin")
+WIDTH_KEYS = ("sigma", "relative_sigma", "half_width", "relative_half_width", "sigma_log", "mu")
+FITTING_KEY = {"normal": "sigma", "uniform": "relative_half_width", "lognormal": "sigma_log"}
+HOSTILE_WIDTHS = ("0.1", "0.02", "-1", "300", "1e308", "nan", "inf", "9" * 400, '"wide"', "[[[1]]]", "{a = 1}", "true")
+
+
+def hostile_dispersion_file(rng: np.random.Generator) -> str:
+    """A dispersion file: mostly plausible tables, sometimes absurd widths, wrong keys, or nesting."""
+    roll = rng.random()
+    if roll < 0.05:
+        return "x = " + "[" * 5000 + "]" * 5000
+    if roll < 0.1:
+        return rng.bytes(40).decode("latin-1")
+    tables = []
+    for name in rng.choice(DISPERSED, size=rng.integers(0, 4), replace=False):
+        kind = str(rng.choice(("normal", "uniform", "lognormal", "gauss")))
+        lines = [f"[{name}]", f'distribution = "{kind}"']
+        keys = [FITTING_KEY.get(kind, "mu")] if rng.random() < 0.6 else rng.choice(WIDTH_KEYS, size=rng.integers(3))
+        for key in keys:
+            lines.append(f"{key} = {rng.choice(HOSTILE_WIDTHS) if rng.random() < 0.4 else rng.uniform(0, 0.5)}")
+        tables.append("\n".join(lines))
+    return "\n\n".join(tables) + "\n"
+
+
+def test_hostile_dispersion_files_are_one_line_or_error_rows(tmp_path):
+    from tetherviz.study import StudySpec, load_dispersions, run_study
+
+    base = load_preset("mars-matched").replace(output_step_s=10.0)
+    rng = np.random.default_rng(SEED)
+    path = tmp_path / "d.toml"
+    counts = {"refused": 0, "flown": 0}
+    for case in range(DISPERSION_FILES):
+        path.write_text(hostile_dispersion_file(rng), encoding="latin-1")
+        try:
+            dispersions = load_dispersions(path)
+        except ParameterError as error:
+            assert "\n" not in str(error) and len(str(error)) < 400, f"file {case}: {error!r}"
+            counts["refused"] += 1
+            continue
+        if counts["flown"] < 20:  # flying a few is enough: each case is a row, flown or with its error
+            table = run_study(StudySpec.random(base, dispersions, 3, seed=case), workers=0)
+            assert table.complete and len(table) == 3, f"file {case}"
+            counts["flown"] += 1
+    print(counts)
+    assert min(counts.values()) > 0, counts
