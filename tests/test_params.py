@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import time
+
 import pytest
 
 from tetherviz import Maneuver, ParameterError, load_preset, save_preset
 from tetherviz.core.params import apply_overrides
-from tetherviz.core.presets import PRESET_DIR, list_presets, to_toml
+from tetherviz.core.presets import MAX_EXTENDS_DEPTH, MAX_PRESET_BYTES, PRESET_DIR, list_presets, to_toml
 from tetherviz.study.published import PUBLISHED_RIGID
 
 REQUIRED_KEYS = [
@@ -119,3 +121,86 @@ def test_saved_files_are_readable_like_any_other(tmp_path):
     mask = os.umask(0)
     os.umask(mask)
     assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~mask
+
+
+QUICK_S = 0.5  # a refusal is one line at once, not after a long parse or a deep recursion
+
+
+def refused(load, *args) -> ParameterError:
+    """The ParameterError that `load(*args)` raises, within QUICK_S."""
+    started = time.perf_counter()
+    with pytest.raises(ParameterError) as info:
+        load(*args)
+    assert time.perf_counter() - started < QUICK_S, str(info.value)
+    assert "\n" not in str(info.value) and len(str(info.value)) < 1000
+    return info.value
+
+
+def extending(tmp_path, name: str, lines: str) -> str:
+    path = tmp_path / f"{name}.toml"
+    path.write_text(f'extends = "mars-matched"\n{lines}\n')
+    return str(path)
+
+
+@pytest.mark.parametrize(
+    "lines, field, words",
+    [
+        ("planet = " + "[" * 5000 + "]" * 5000, "preset", "nested too deeply"),
+        ("probe_mass_kg = " + "9" * 400, "probe_mass_kg", "401 digits is outside the allowed range (0, 1e+06] kg"),
+        ("rods = " + "9" * 400, "rods", "401 digits is outside the allowed range [1, 100]"),
+        ("probe_mass_kg = " + "9" * 5001, "probe_mass_kg", "4300 digits is outside the allowed range (0, 1e+06] kg"),
+        ("spin_rate = 0.018", "spin_rate", "did you mean 'spin_rate_rad_s'?"),
+        ("planet = 7", "planet", "expected text, got 7"),
+        ("description = '" + "x" * 5000 + "'", "description", "at most 4000"),
+        ("planet = '" + "x" * 100_000 + "'", "planet", "unknown body 'xxx"),
+    ],
+)
+def test_hostile_preset_values_are_one_line_naming_file_field_and_range(tmp_path, lines, field, words):
+    path = extending(tmp_path, "hostile", lines)
+    error = refused(load_preset, path)
+    assert error.field == field and words in str(error) and path in str(error)
+
+
+def test_a_preset_too_large_is_refused_before_it_is_parsed(tmp_path):
+    path = extending(tmp_path, "huge", "#" * MAX_PRESET_BYTES)
+    assert "larger than 1,000,000 bytes" in str(refused(load_preset, path))
+
+
+def test_extends_chains_are_bounded_and_cycles_found(tmp_path):
+    (tmp_path / "c0.toml").write_text('extends = "mars-matched"\nrods = 1\n')
+    for i in range(1, 3000):
+        (tmp_path / f"c{i}.toml").write_text(f'extends = "c{i - 1}.toml"\n')
+    assert load_preset(tmp_path / f"c{MAX_EXTENDS_DEPTH - 2}.toml").description == "c13.toml with changes"
+    error = refused(load_preset, tmp_path / f"c{MAX_EXTENDS_DEPTH - 1}.toml")
+    assert error.field == "extends" and "more than 16 presets" in str(error)
+    assert "more than 16 presets" in str(refused(load_preset, tmp_path / "c2999.toml"))
+    (tmp_path / "a.toml").write_text('extends = "b.toml"\n')
+    (tmp_path / "b.toml").write_text('extends = "a.toml"\n')
+    assert "a.toml extends itself (a.toml -> b.toml -> a.toml)" in str(refused(load_preset, tmp_path / "a.toml"))
+    (tmp_path / "far.toml").write_text("extends = '" + "x" * 5000 + "'\n")
+    assert "no preset file or name 'xxx" in str(refused(load_preset, tmp_path / "far.toml"))
+
+
+@pytest.mark.parametrize(
+    "assignment, field, words",
+    [
+        ("spin_rate=0.018", "spin_rate", "unknown parameter (did you mean 'spin_rate_rad_s'?)"),
+        ("probe_mass_kg=" + "9" * 400, "probe_mass_kg", "401 digits is outside the allowed range (0, 1e+06] kg"),
+        ("rods=" + "9" * 400, "rods", "allowed range [1, 100]"),
+        ("rods=1e300", "rods", "allowed range [1, 100]"),
+        ("tether_length_m=" + "9" * 5001, "tether_length_m", "4300 digits is outside the allowed range (0, 1e+06] m"),
+        ("planet=" + "[" * 5000, "planet", "nested too deeply; allowed: one of"),
+        ("planet=" + "[" * 5000 + "]" * 5000, "planet", "nested too deeply"),
+        ("x" * 5000 + "=1", "'xxx", "unknown parameter"),
+    ],
+)
+def test_hostile_overrides_are_one_line_naming_field_and_range(assignment, field, words):
+    error = refused(apply_overrides, Maneuver(), [assignment])
+    assert error.field.startswith(field) and words in str(error)
+
+
+def test_parameter_error_carries_range_and_unit():
+    with pytest.raises(ParameterError) as info:
+        Maneuver(tether_length_m=-5.0)
+    assert (info.value.allowed, info.value.unit) == ("(0, 1e+06]", "m")
+    assert str(info.value) == "tether_length_m: -5.0 is outside the allowed range (0, 1e+06] m"

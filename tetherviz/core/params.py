@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import sys
 import tomllib
 from dataclasses import dataclass, field, fields
 
 import numpy as np
 
 from .environment import bodies, get_body, get_material, materials
-from .errors import ParameterError
+from .errors import LONGEST_NAME, ParameterError, did_you_mean, shown
 
 SPRING_STATES = ("unstretched", "prestretched", "locked")
 # The tether models, one choice: a rigid dumbbell (1 rod, no spring); N hinged rods joined to the
@@ -19,6 +20,7 @@ SPRING_STATES = ("unstretched", "prestretched", "locked")
 MODELS = ("rigid", "flexible", "pinned-chain")
 MAX_FRAMES = 200_000  # time-history rows; beyond this a run is a memory hazard, not a maneuver
 TIME_LIMIT_FACTOR = 4.0  # a run stops at this many times the start-to-periapsis time at the latest
+MAX_TEXT_CHARS = 4000  # a name or description longer than this is a mistake (the longest preset's is 700)
 
 
 def wrap_deg(angle_deg):
@@ -181,13 +183,24 @@ def _describe_range(meta) -> str:
     return f"{lo}{meta['lo']:g}, {meta['hi']:g}{hi}{unit}"
 
 
+def _finite(value) -> bool:
+    """Whether a number is finite; a whole number always is, however many digits (no float conversion)."""
+    return isinstance(value, int) or math.isfinite(value)
+
+
 def _check_number(name: str, value, meta):
     lo, hi = meta["lo"], meta["hi"]
-    bad = not math.isfinite(value)
+    bad = not _finite(value)
     bad = bad or value < lo or (meta["lo_open"] and value == lo)
     bad = bad or value > hi or (meta["hi_open"] and value == hi)
     if bad:
-        raise ParameterError(name, f"{value!r} is outside the allowed range {_describe_range(meta)}")
+        allowed = _describe_range({**meta, "unit": ""})
+        raise ParameterError(
+            name,
+            f"{shown(value)} is outside the allowed range {_describe_range(meta)}",
+            allowed=allowed,
+            unit=meta["unit"],
+        )
 
 
 def validate(m: Maneuver) -> None:
@@ -196,30 +209,32 @@ def validate(m: Maneuver) -> None:
         value = getattr(m, f.name)
         if f.type in ("float", float):
             if isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise ParameterError(f.name, f"expected a number, got {value!r}")
+                raise ParameterError(f.name, f"expected a number, got {shown(value)}")
         elif f.type in ("int", int):
             if (
                 isinstance(value, bool)
                 or not isinstance(value, int)
                 and not (isinstance(value, float) and value.is_integer())
             ):
-                raise ParameterError(f.name, f"expected a whole number, got {value!r}")
+                raise ParameterError(f.name, f"expected a whole number, got {shown(value)}")
             object.__setattr__(m, f.name, int(value))
         elif f.type in ("bool", bool):
             if not isinstance(value, bool):
-                raise ParameterError(f.name, f"expected true or false, got {value!r}")
+                raise ParameterError(f.name, f"expected true or false, got {shown(value)}")
         elif f.type in ("str", str) and not isinstance(value, str):
-            raise ParameterError(f.name, f"expected text, got {value!r}")
+            raise ParameterError(f.name, f"expected text, got {shown(value)}")
+        elif f.name in ("name", "description") and len(value) > MAX_TEXT_CHARS:
+            raise ParameterError(f.name, f"{len(value)} characters of text; at most {MAX_TEXT_CHARS} are allowed")
         if f.metadata:
             _check_number(f.name, getattr(m, f.name), f.metadata)  # whole numbers stay whole in the message
     canonical = {b.lower(): b for b in bodies()}
     if m.planet.lower() not in canonical:
-        raise ParameterError("planet", f"unknown body {m.planet!r}; allowed: {', '.join(bodies())}")
+        raise ParameterError("planet", f"unknown body {shown(m.planet)}; allowed: {', '.join(bodies())}")
     object.__setattr__(m, "planet", canonical[m.planet.lower()])  # "mars" is Mars, and is echoed so
     if m.material.lower() not in materials():
-        raise ParameterError("material", f"unknown material {m.material!r}; allowed: {', '.join(materials())}")
+        raise ParameterError("material", f"unknown material {shown(m.material)}; allowed: {', '.join(materials())}")
     if m.spring not in SPRING_STATES:
-        raise ParameterError("spring", f"{m.spring!r} is not one of {', '.join(SPRING_STATES)}")
+        raise ParameterError("spring", f"{shown(m.spring)} is not one of {', '.join(SPRING_STATES)}")
     body = get_body(m.planet)
     if m.v_inf_m_s == 0 and body.hohmann_v_inf_m_s is None:
         raise ParameterError(
@@ -233,20 +248,40 @@ def validate(m: Maneuver) -> None:
             f"{m.output_step_s:g} s gives up to {frames:.0f} frames (at most {MAX_FRAMES}); use at least {shortest:.3g} s",
         )
     lo, hi = body.radius_m, 20.0 * body.radius_m
-    if not (math.isfinite(m.periapsis_radius_m) and lo < m.periapsis_radius_m <= hi):
+    if not (_finite(m.periapsis_radius_m) and lo < m.periapsis_radius_m <= hi):
         raise ParameterError(
             "periapsis_radius_m",
-            f"{m.periapsis_radius_m!r} m is outside the allowed range ({lo:.0f}, {hi:.0f}] m "
+            f"{shown(m.periapsis_radius_m)} m is outside the allowed range ({lo:.0f}, {hi:.0f}] m "
             f"(above the surface of {body.name}, radius {lo / 1e3:.1f} km)",
+            allowed=f"({lo:.0f}, {hi:.0f}]",
+            unit="m",
         )
 
 
-def _parse_value(text: str):
+def allowed_values(name: str) -> str:
+    """What a field allows, as `tetherviz fields` says it (with its unit)."""
+    row = next(r for r in field_rows() if r["name"] == name)
+    return f"{row['allowed']} {row['unit']}".strip()
+
+
+def unreadable_number(name: str) -> ParameterError:
+    """A whole number with more digits than Python reads from text, given for field `name`."""
+    allowed, digits = allowed_values(name), sys.get_int_max_str_digits()
+    return ParameterError(
+        name, f"a whole number of more than {digits} digits is outside the allowed range {allowed}", allowed=allowed
+    )
+
+
+def _parse_value(name: str, text: str):
     """A --set value: TOML syntax when it parses (numbers, true/false, "text"), else text."""
     try:
         return tomllib.loads(f"v = {text}")["v"]
     except tomllib.TOMLDecodeError:
         return text
+    except RecursionError:  # brackets nested thousands deep
+        raise ParameterError(name, f"{shown(text)} is nested too deeply; allowed: {allowed_values(name)}") from None
+    except ValueError:  # Python reads at most 4300 digits of a whole number from text
+        raise unreadable_number(name) from None
 
 
 def with_model(maneuver: Maneuver, model: str, rods: int | None = None) -> Maneuver:
@@ -281,10 +316,10 @@ def apply_overrides(m: Maneuver, assignments: list[str]) -> Maneuver:
         key, sep, text = item.partition("=")
         key = key.strip()
         if not sep:
-            raise ParameterError(key or "--set", "expected KEY=VALUE")
+            raise ParameterError(_name(key) or "--set", "expected KEY=VALUE")
         if key not in FIELDS:
-            raise ParameterError(key, f"unknown parameter; allowed: {', '.join(FIELDS)}")
-        changes[key] = _parse_value(text.strip())
+            raise unknown_parameter(key)
+        changes[key] = _parse_value(key, text.strip())
     rods = changes.pop("rods", None) if "spring" not in changes else None
     changed = from_dict({**m.to_dict(), **changes})
     if rods is None:
@@ -293,13 +328,23 @@ def apply_overrides(m: Maneuver, assignments: list[str]) -> Maneuver:
     return with_rods(changed, int(rods))
 
 
+def _name(key: str) -> str:
+    """A key as an error names it: quoted and shortened when it is too long to be a field's."""
+    return key if len(key) <= LONGEST_NAME else shown(key)
+
+
+def unknown_parameter(key: str) -> ParameterError:
+    return ParameterError(_name(key), f"unknown parameter{did_you_mean(key, FIELDS)}; allowed: {', '.join(FIELDS)}")
+
+
 def from_dict(data: dict) -> Maneuver:
     unknown = [k for k in data if k not in FIELDS]
     if unknown:
-        raise ParameterError(unknown[0], f"unknown parameter; allowed: {', '.join(FIELDS)}")
+        raise unknown_parameter(str(unknown[0]))
     values = dict(data)
     for key, value in values.items():
-        # TOML integers where floats are meant (e.g. probe_area_m2 = 560) are fine.
+        # TOML integers where floats are meant (e.g. probe_area_m2 = 560) are fine; one too large for a
+        # float stays whole, for validation to refuse with the field's range.
         if FIELDS[key].type in ("float", float) and isinstance(value, int) and not isinstance(value, bool):
-            values[key] = float(value)
+            values[key] = float(value) if value.bit_length() <= 1023 else value
     return Maneuver(**values)

@@ -2,68 +2,114 @@
 
 from __future__ import annotations
 
-import difflib
 import os
+import re
 import tomllib
 from pathlib import Path
 
-from .errors import ParameterError
+from .errors import ParameterError, did_you_mean, shown
 from .files import atomic_write
-from .params import REQUIRED_FIELDS, Maneuver, from_dict
+from .params import FIELDS, REQUIRED_FIELDS, Maneuver, from_dict, unreadable_number
 
 PRESET_DIR = Path(__file__).resolve().parent.parent / "presets"  # package data; `presets/` at the top links here
+MAX_PRESET_BYTES = 1_000_000  # a preset is a page of text; a larger file is refused before it is parsed
+MAX_EXTENDS_DEPTH = 16  # presets in one `extends` chain, the file itself included
+# `key = <a long whole number>`: the longest says which field a number too long to read was given for
+_LONG_NUMBER = re.compile(r"^\s*([\w.-]+)\s*=\s*[+-]?[0-9a-fA-FxXoObB_]{100,}", re.MULTILINE)
 
 
 def preset_names() -> list[str]:
     return sorted(p.stem for p in PRESET_DIR.glob("*.toml"))
 
 
+def _is_file(path: Path) -> bool:
+    """Whether `path` is a file; a name no file can have (too long, a NUL in it) is not one."""
+    try:
+        return path.is_file()
+    except (OSError, ValueError):
+        return False
+
+
 def resolve_preset_path(name_or_path: str | os.PathLike) -> Path:
     """A path, or a name under presets/ (matched case-insensitively); a near miss gets "did you mean"."""
     path = Path(name_or_path)
-    if path.is_file():
+    if _is_file(path):
         return path
     text = str(name_or_path)
     for candidate in (PRESET_DIR / f"{text}.toml", PRESET_DIR / text):
-        if candidate.is_file():
+        if _is_file(candidate):
             return candidate
     names = preset_names()
     stem = text[:-5] if text.lower().endswith(".toml") else text
     folded = {n.lower(): n for n in names}
     if stem.lower() in folded:
         return PRESET_DIR / f"{folded[stem.lower()]}.toml"
-    near = difflib.get_close_matches(stem.lower(), list(folded), n=1, cutoff=0.6)
-    hint = f" (did you mean {folded[near[0]]!r}?)" if near else ""
-    raise ParameterError("preset", f"no preset file or name {text!r}{hint}; available: {', '.join(names)}")
+    hint = did_you_mean(stem.lower(), folded, spelled=folded)
+    raise ParameterError("preset", f"no preset file or name {shown(text)}{hint}; available: {', '.join(names)}")
 
 
 def _read_table(path: Path) -> dict:
+    """The table of one preset file: at most MAX_PRESET_BYTES, each refusal one line naming the file."""
     try:
-        return tomllib.loads(path.read_text())
+        with path.open("rb") as file:
+            raw = file.read(MAX_PRESET_BYTES + 1)
+    except OSError as exc:
+        raise ParameterError("preset", f"{path}: cannot be read ({exc.strerror or exc})") from None
+    if len(raw) > MAX_PRESET_BYTES:
+        raise ParameterError("preset", f"{path} is larger than {MAX_PRESET_BYTES:,} bytes, the most a preset may be")
+    try:
+        return tomllib.loads(raw.decode())
     except tomllib.TOMLDecodeError as exc:
         raise ParameterError("preset", f"{path} is not valid TOML: {exc}") from None
     except UnicodeDecodeError:
         raise ParameterError("preset", f"{path} is not a text file") from None
+    except RecursionError:  # arrays or inline tables nested thousands deep
+        raise ParameterError(
+            "preset", f"{path}: values are nested too deeply; a field is a number, text or true/false"
+        ) from None
+    except ValueError:  # Python reads at most 4300 digits of a whole number from text
+        found = max(_LONG_NUMBER.finditer(raw.decode()), key=lambda match: len(match.group(0)), default=None)
+        name = found.group(1) if found and found.group(1) in FIELDS else None
+        if name is None:
+            raise ParameterError("preset", f"{path}: a whole number longer than Python reads") from None
+        raise unreadable_number(name).where(f"in {path}") from None
 
 
-def _preset_data(path: Path, chain: tuple[Path, ...] = ()) -> dict:
-    """The fields of a preset file, those of the preset it `extends` under its own."""
-    data = _read_table(path)
-    parent = data.pop("extends", None)
-    if parent is None:
-        return data
+def _parent_path(parent, path: Path) -> Path:
+    """The preset that `path` extends: relative to its folder first, then by name."""
     if not isinstance(parent, str):
-        raise ParameterError("extends", f"expected the name or path of a preset, got {parent!r} (in {path})")
+        raise ParameterError("extends", f"expected the name or path of a preset, got {shown(parent)} (in {path})")
     try:
-        parent_path = resolve_preset_path(parent if Path(parent).is_absolute() else path.parent / parent)
+        return resolve_preset_path(parent if Path(parent).is_absolute() else path.parent / parent)
     except ParameterError:
-        parent_path = resolve_preset_path(parent)
-    if parent_path.resolve() in {p.resolve() for p in (*chain, path)}:
-        raise ParameterError("extends", f"{path} extends itself (through {parent!r})")
-    inherited = _preset_data(parent_path, (*chain, path))
-    inherited.pop("name", None)  # the name and description are the file's own, not its parent's
-    inherited.pop("description", None)
-    return {"name": path.stem, "description": f"{parent} with changes", **inherited, **data}
+        return resolve_preset_path(parent)
+
+
+def _preset_data(path: Path) -> dict:
+    """The fields of a preset file, those of the presets it `extends` under its own: the chain is read
+    to its root (at most MAX_EXTENDS_DEPTH files, none twice), then merged from the root down."""
+    chain: list[tuple[Path, dict, str | None]] = []  # (file, its own fields, the parent it names)
+    seen: set[Path] = set()
+    while path is not None:
+        if path.resolve() in seen:
+            loop = " -> ".join(p.name for p, _, _ in chain)
+            raise ParameterError("extends", f"{chain[0][0]} extends itself ({loop} -> {path.name})")
+        if len(chain) == MAX_EXTENDS_DEPTH:
+            raise ParameterError(
+                "extends",
+                f"{chain[0][0]} extends a chain of more than {MAX_EXTENDS_DEPTH} presets (allowed: at most "
+                f"{MAX_EXTENDS_DEPTH}, the file itself included)",
+            )
+        seen.add(path.resolve())
+        data = _read_table(path)
+        parent = data.pop("extends", None)
+        chain.append((path, data, parent))
+        path = None if parent is None else _parent_path(parent, path)
+    merged = chain[-1][1]
+    for path, data, parent in reversed(chain[:-1]):
+        inherited = {k: v for k, v in merged.items() if k not in ("name", "description")}  # the file's own
+        merged = {"name": path.stem, "description": f"{parent} with changes", **inherited, **data}
+    return merged
 
 
 def load_preset(name_or_path: str | os.PathLike) -> Maneuver:
@@ -82,7 +128,7 @@ def load_preset(name_or_path: str | os.PathLike) -> Maneuver:
     try:
         return from_dict(data)
     except ParameterError as exc:
-        raise ParameterError(exc.field, f"{exc.args[0].split(': ', 1)[1]} (in {path})") from None
+        raise exc.where(f"in {path}") from None
     except TypeError as exc:
         raise ParameterError("preset", f"{path}: {exc}") from None
 
