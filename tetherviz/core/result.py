@@ -11,6 +11,7 @@ import importlib
 import io
 import json
 from dataclasses import asdict, dataclass, field
+from decimal import Decimal
 
 import numpy as np
 
@@ -282,17 +283,28 @@ def summary_rows(result: ManeuverResult) -> list[tuple[str, str]]:
     ]
 
 
+def within_diameter_rounding(diameter_m: float, load_fraction: float) -> bool:
+    """Whether a tether at `load_fraction` of its breaking load would carry it with its diameter as
+    written (shortest decimal) rounded up by half a unit of its last digit: sigma_u A grows as d^2."""
+    half_unit = 0.5 * 10.0 ** Decimal(repr(diameter_m)).as_tuple().exponent
+    return load_fraction <= (1.0 + half_unit / diameter_m) ** 2
+
+
 def summary_notes(result: ManeuverResult) -> list[str]:
     """Caveats a reader of the numbers must see."""
     m = result.maneuver
     notes = []
     s = result.summary
     if s.outcome == "break":
+        load = s.max_tension_N / s.breaking_load_N
+        rounded = (
+            "a published diameter is rounded, so a published design can sit just above its breaking load, and "
+            if within_diameter_rounding(m.tether_diameter_m, load)
+            else ""
+        )
         notes.append(
-            f"F_max is {100 * s.max_tension_N / s.breaking_load_N:.1f} % of the breaking load: at this load the "
-            "tether would fail. The flight is still shown to the end; a published diameter is rounded, so a "
-            "published design can sit just above its breaking load, and sizing the tether (Auto-size) gives the "
-            "diameter that carries it"
+            f"F_max is {100 * load:.1f} % of the breaking load: at this load the tether would fail. The flight "
+            f"is still shown to the end; {rounded}sizing the tether (Auto-size) gives the diameter that carries it"
         )
     if not m.body.atmosphere.calibrated:
         notes.append(f"the {m.planet} atmosphere is an illustrative exponential fit, not calibrated")
