@@ -3,11 +3,45 @@
 from __future__ import annotations
 
 import json
+import os
 import socket
+import subprocess
+import sys
+import time
 
 import pytest
 
+from tetherviz.core._compiled import COMPILING
+
 FAST = ["--set", "output_step_s=10"]
+# A command run with every flight's wall-clock budget set to argv[1] seconds (the CLI has no option for it).
+WITH_BUDGET = """
+import sys
+from tetherviz.cli import main
+from tetherviz.core.maneuver import Budget, simulate
+simulate.__defaults__ = tuple(Budget(wall_s=float(sys.argv[1])) if isinstance(d, Budget) else d for d in simulate.__defaults__)
+sys.exit(main(sys.argv[2:]))
+"""
+
+
+def run_with_budget(wall_s: float, *args, **env):
+    command = [sys.executable, "-c", WITH_BUDGET, str(wall_s), *args]
+    return subprocess.run(command, capture_output=True, text=True, timeout=600, env={**os.environ, **env})
+
+
+def test_a_first_run_says_it_compiles_once_and_its_budget_counts_only_the_flight(tmp_path):
+    budget_s = 2.0  # mars-matched flies in a tenth of that; numba compiles the kernels in 10 s or more
+    started = time.monotonic()
+    done = run_with_budget(
+        budget_s, "simulate", "mars-matched", *FAST, TETHERVIZ_KERNELS="jit", NUMBA_CACHE_DIR=str(tmp_path)
+    )
+    assert time.monotonic() - started > budget_s  # the compilation alone outlasted the budget ...
+    assert done.returncode == 0, done.stderr  # ... which the flight kept to
+    assert done.stderr.count(COMPILING) == 1, done.stderr
+    done = run_with_budget(
+        budget_s, "simulate", "mars-matched", *FAST, TETHERVIZ_KERNELS="jit", NUMBA_CACHE_DIR=str(tmp_path)
+    )
+    assert done.returncode == 0 and COMPILING not in done.stderr, done.stderr  # loaded from numba's cache
 
 
 def test_check_exits_3_when_not_captured_and_json_says_why(cli):
@@ -85,21 +119,11 @@ def test_optimize_says_no_internals(cli):
     assert "Warning" not in text and "maxcv" not in text and "MAXFUN" not in text
 
 
-def test_first_run_says_it_compiles(monkeypatch, capsys):
-    from tetherviz.cli import _common
-
-    monkeypatch.setattr(_common, "kernels_compiled", lambda: False)
-    with _common.Heartbeat("simulate", "flying"):
-        pass
-    assert "compiling the simulation kernels (first run only" in capsys.readouterr().err
-
-
 def test_a_long_run_says_what_it_is_doing(monkeypatch, capsys):
     import time
 
     from tetherviz.cli import _common
 
-    monkeypatch.setattr(_common, "kernels_compiled", lambda: True)
     with _common.Heartbeat("simulate", "flying x (flexible, 40 rods, spring locked)", first_s=0.1):
         time.sleep(0.4)
     assert "tetherviz simulate: flying x (flexible, 40 rods, spring locked) ... 0 s" in capsys.readouterr().err

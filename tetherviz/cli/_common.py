@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import subprocess
 import sys
 import threading
@@ -159,20 +158,6 @@ def say(command: str, text: str) -> None:
     print(f"tetherviz {command}: {text}", file=sys.stderr, flush=True)
 
 
-def kernels_compiled() -> bool:
-    """Whether the simulation kernels are ready to load: built ahead of time, or in numba's cache
-    (False on the first run after an install)."""
-    from ..core import _compiled
-
-    if _compiled.kind() == _compiled.AHEAD_OF_TIME:
-        return True
-    source = Path(_compiled.__file__).with_name("_kernels.py")
-    places = [source.parent / "__pycache__"]
-    if os.environ.get("NUMBA_CACHE_DIR"):
-        places.append(Path(os.environ["NUMBA_CACHE_DIR"]))
-    return any(any(place.rglob(f"{source.stem}.*.nbi")) for place in places if place.is_dir())
-
-
 def prepare_fast_start(command: str, on_workers: bool = False) -> None:
     """After a command that had to load numba's JIT kernels (here, or `on_workers` of a study, which
     load them when this finds no built module): build them ahead of time, in a child process, so
@@ -205,8 +190,9 @@ def prepare_fast_start(command: str, on_workers: bool = False) -> None:
 
 
 class Heartbeat:
-    """While a command works: a line saying so at once when it compiles the kernels, then one every
-    `every_s` when nothing else was said (`touch()` after other progress output)."""
+    """While a command works: a line saying so every `every_s` when nothing else was said (`touch()`
+    after other progress output), and the first run's line once, when numba starts compiling the
+    kernels (never when they load from its cache or were built ahead of time)."""
 
     def __init__(self, command: str, doing: str, every_s: float = 10.0, first_s: float = 2.0):
         self.command, self.doing, self.every_s, self.first_s = command, doing, every_s, first_s
@@ -221,11 +207,17 @@ class Heartbeat:
             self.doing = doing
 
     def __enter__(self):
-        if not kernels_compiled():
-            say(self.command, "compiling the simulation kernels (first run only, about 10 s) ...")
-            self.touch()
+        from ..core import _compiled
+
+        _compiled.when_compiling(self._say_compiling)
         self.thread.start()
         return self
+
+    def _say_compiling(self) -> None:
+        from ..core._compiled import COMPILING
+
+        say(self.command, f"{COMPILING} (about 10 s) ...")
+        self.touch()
 
     def __exit__(self, *exc):
         self.done.set()

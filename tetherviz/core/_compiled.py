@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import functools
 import os
+from collections.abc import Callable
 
 from . import _ahead_of_time
 from .errors import ParameterError
@@ -17,6 +18,33 @@ from .errors import ParameterError
 KERNELS_VARIABLE = "TETHERVIZ_KERNELS"
 CHOICES = ("auto", "jit")
 AHEAD_OF_TIME, JIT = "ahead-of-time", "jit"
+COMPILING = "compiling the simulation kernels, first run only"  # what every front end says, once
+_when_compiling: list[Callable[[], None]] = []  # the one way of saying it this process was given
+
+
+def when_compiling(say: Callable[[], None]) -> None:
+    """Have `say()` called once, when numba starts compiling the JIT kernels in this process: on a
+    first run only (later runs load them from numba's cache; the kernels built ahead of time never
+    compile). A later call replaces the earlier `say`: the line is said once however many ask."""
+    _when_compiling[:] = [say]
+
+
+def _listen_for_compiling() -> None:
+    from numba.core import event
+
+    class FirstCompile(event.Listener):
+        said = False
+
+        def on_start(self, _event):  # numba signals a compilation, never a load from its cache
+            if not self.said:
+                self.said = True
+                for say in _when_compiling:
+                    say()
+
+        def on_end(self, _event):
+            pass
+
+    event.register("numba:compile", FirstCompile())
 
 
 @functools.cache
@@ -24,6 +52,7 @@ def kernels():
     """The module whose `integrate` and `recover_frames` this process runs (chosen once)."""
     module = None if forced_jit() or os.environ.get("NUMBA_DISABLE_JIT") == "1" else _ahead_of_time.load()
     if module is None:
+        _listen_for_compiling()
         from . import _kernels as module
     return module
 

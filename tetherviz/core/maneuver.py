@@ -6,6 +6,7 @@ Designing the maneuver (sizing, trim, auto-size) is the design layer's job (`tet
 from __future__ import annotations
 
 import math
+import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -22,12 +23,16 @@ from .summary import summarise
 
 CHUNK_S = 40.0  # simulated seconds between streamed frames (an unstreamed run goes by SLICE_S alone)
 SLICE_S = 0.2  # wall seconds between checks of the budget and of cancellation
+# Set once an integrator slice has run in this process: until then a slice's time is mostly loading
+# the kernels (on a first run, compiling them), which no run's budget counts.
+KERNELS_LOADED = threading.Event()
 
 
 @dataclass(frozen=True)
 class Budget:
     """What one run may take before it is stopped with an error that says what made it slow.
 
+    The wall clock counts the flight, not loading (or, on a first run, compiling) the kernels.
     A run whose pace so far says it would need more than `give_up_factor` times the budget is
     stopped as soon as that is clear (after `judge_after_s`), not when the budget runs out.
     """
@@ -82,6 +87,20 @@ def prestretch(system: TetherSystem) -> float:
     return stretch
 
 
+def _initial_stretch(system: TetherSystem) -> float:
+    """The spring's stretch at the start: the prestretch when asked for, if the tether can carry it."""
+    m = system.maneuver
+    stretch = prestretch(system) if system.spring_free and m.spring == "prestretched" else 0.0
+    if stretch > m.tether_length_m:
+        raise ParameterError(
+            "spring",
+            f'"prestretched": the spin tension alone would stretch this tether by {stretch:.3g} m, more than its '
+            f"length ({m.tether_length_m:.3g} m); it is far too thin to carry it (tether_diameter_m "
+            f"{m.tether_diameter_m:.3g} m)",
+        )
+    return stretch
+
+
 def _next_slice(steps: int, taken: int, seconds: float) -> int:
     """Steps for the next integrator call so that it lasts about SLICE_S."""
     if taken < steps or seconds <= 0.0:  # the call ended early: its pace says nothing
@@ -111,14 +130,7 @@ def simulate(
     """
     started = time.perf_counter()
     system = build_system(maneuver, quadrature_points=quadrature_points)
-    stretch = prestretch(system) if system.spring_free and maneuver.spring == "prestretched" else 0.0
-    if stretch > maneuver.tether_length_m:
-        raise ParameterError(
-            "spring",
-            f'"prestretched": the spin tension alone would stretch this tether by {stretch:.3g} m, more than its '
-            f"length ({maneuver.tether_length_m:.3g} m); it is far too thin to carry it (tether_diameter_m "
-            f"{maneuver.tether_diameter_m:.3g} m)",
-        )
+    stretch = _initial_stretch(system)
     y = initial_state(system, stretch=stretch)
     t_before = maneuver.start_before_periapsis_s
     t_limit = TIME_LIMIT_FACTOR * t_before
@@ -138,22 +150,28 @@ def simulate(
     t, h = 0.0, min(1.0, step)
     status = layout.RUNNING
     slice_steps = 200
+    flying_since, loading_s = time.perf_counter(), 0.0  # the budget's clock; the kernels' loading is not on it
     while status == layout.RUNNING and t < t_limit:
         if cancel is not None and cancel():
             raise SimulationCancelled("cancelled")
         t_stop = t_limit if on_frames is None else min(t + CHUNK_S, t_limit)  # unstreamed: slices only
-        sliced = time.perf_counter()
+        sliced, loading = time.perf_counter(), not KERNELS_LOADED.is_set()
         steps_before = samples.steps
         status, t, h, new_done = system.advance(
             t, y, h, t_stop, out_times, out_states, done, tol, samples, exit_radius, t_before, slice_steps
         )
         if status == layout.STEP_FAILURE:
             raise SimulationError(f"integration failed at t = {t:.3f} s (step size collapsed or state not finite)")
-        slice_steps = _next_slice(slice_steps, samples.steps - steps_before, time.perf_counter() - sliced)
+        slice_s = time.perf_counter() - sliced
+        slice_steps = _next_slice(slice_steps, samples.steps - steps_before, slice_s)
+        if loading:
+            loading_s += slice_s
+            KERNELS_LOADED.set()
         if status == layout.PAUSED:
             status = layout.RUNNING
         elapsed = time.perf_counter() - started
-        error = _over_budget(system, budget, elapsed, samples.steps, t, 2.0 * t_before)
+        flown_s = time.perf_counter() - flying_since - loading_s
+        error = _over_budget(system, budget, flown_s, samples.steps, t, 2.0 * t_before)
         if error is not None:
             raise error
         if on_progress is not None:
