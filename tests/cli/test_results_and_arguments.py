@@ -44,6 +44,11 @@ def test_a_first_run_says_it_compiles_once_and_its_budget_counts_only_the_flight
     assert done.returncode == 0 and COMPILING not in done.stderr, done.stderr  # loaded from numba's cache
 
 
+def test_a_flight_over_its_budget_is_not_bad_input(tmp_path):
+    done = run_with_budget(0.01, "simulate", "mars-matched", "--rods", "20")
+    assert done.returncode == 4 and "stopped after" in done.stderr and "Traceback" not in done.stderr, done.stderr
+
+
 def test_check_exits_3_when_not_captured_and_json_says_why(cli):
     done = cli("simulate", "mars-matched", "--set", "output_step_s=1", "--check", "--json")  # F_max 101 %: break
     data = json.loads(done.stdout)

@@ -15,12 +15,13 @@ import sys
 import threading
 
 from .._version import __version__
-from ..core.errors import TetherVizError
+from ..core.errors import SimulationError, TetherVizError
 from ..design.optimize import OptimizationInterrupted
 from ._common import (
     EXIT_BAD_INPUT,
     EXIT_INTERRUPTED,
     EXIT_NOT_CAPTURED,
+    EXIT_NOT_FINISHED,
     EXIT_OK,
     CommandInterrupted,
     check_outputs,
@@ -61,6 +62,9 @@ def main(argv=None) -> int:
         return EXIT_INTERRUPTED
     except BrokenPipeError:
         return EXIT_INTERRUPTED
+    except SimulationError as exc:  # the input was fine; the flight could not be finished
+        print(f"tetherviz {args.command}: error: {exc}", file=sys.stderr)
+        return EXIT_NOT_FINISHED
     except TetherVizError as exc:
         print(f"tetherviz {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

@@ -2,7 +2,8 @@
 (checked before the work, one overwrite rule), Ctrl-C, progress, and exit codes.
 
 Exit codes: 0 ran; 2 bad input (nothing flown, nothing written); 3 with --check, when the
-outcome is not a capture; 130 interrupted (what was kept is said, and marked partial).
+outcome is not a capture; 4 a flight could not be finished (over its budget, or the integrator
+failed; nothing written); 130 interrupted (what was kept is said, and marked partial).
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ from ..core.presets import load_preset
 from ..core.result import BREAK_TOLERANCE, describe_model, format_summary
 from ..design import fly
 
-EXIT_OK, EXIT_BAD_INPUT, EXIT_NOT_CAPTURED, EXIT_INTERRUPTED = 0, 2, 3, 130
+EXIT_OK, EXIT_BAD_INPUT, EXIT_NOT_CAPTURED, EXIT_NOT_FINISHED, EXIT_INTERRUPTED = 0, 2, 3, 4, 130
 STDOUT = "-"
 FAST_START_TIMEOUT_S = 600.0  # building the kernels ahead of time, numba compiling them all on a cold cache
 
