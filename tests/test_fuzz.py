@@ -1,7 +1,11 @@
-"""Hostile input: random parameter sets through the public API are rejected, flown, or stopped by a budget.
+"""Hostile input: random parameter sets through the public API are rejected, flown, or stopped by a budget;
+hostile TOML in preset files and --set values is refused in one line, at once.
 
 Every field is drawn in and out of its allowed range (and as non-numbers). Anything but a
-`TetherVizError` fails the test, and so does a run that outlasts its budget.
+`TetherVizError` fails the test, and so does a run that outlasts its budget. The TOML is nested
+thousands deep, has whole numbers of hundreds or thousands of digits, long or looping `extends`
+chains, huge strings and keys, and values of the wrong type: anything but a `ParameterError` of one
+line, raised within REFUSAL_S, fails.
 """
 
 from __future__ import annotations
@@ -14,7 +18,8 @@ import pytest
 
 from tetherviz import Budget, ParameterError, SimulationError, TetherVizError, load_preset, simulate
 from tetherviz.core.environment import bodies, get_body, materials
-from tetherviz.core.params import FIELDS, SPRING_STATES, from_dict
+from tetherviz.core.params import FIELDS, SPRING_STATES, apply_overrides, from_dict
+from tetherviz.core.presets import MAX_EXTENDS_DEPTH
 
 CASES = 400
 SEED = 20261215
@@ -94,3 +99,83 @@ def test_hostile_parameter_sets_are_rejected_flown_or_stopped():
         assert seconds < BUDGET.wall_s + SLACK_S, f"case {case} ran {seconds:.1f} s: {maneuver}"
     print(counts)
     assert min(counts.values()) > 0, counts  # the draw exercises all three paths
+
+
+TOML_CASES = 120
+REFUSAL_S = 0.5  # a refusal reads at most a page of text: well under a second, even on a loaded machine
+LONGEST_MESSAGE = 2000  # characters: one line a person reads, not the input echoed back
+NUMBER_FIELDS = [name for name, f in FIELDS.items() if f.type in ("float", float, "int", int)]
+
+
+def hostile_toml_value(rng: np.random.Generator) -> str:
+    """A TOML value no field takes, or none in range: deep, long, huge or of the wrong type."""
+    kind = rng.integers(6)
+    depth = int(rng.integers(500, 6000))
+    if kind == 0:
+        return "[" * depth + "]" * depth
+    if kind == 1:
+        return "{a = " * depth + "1" + "}" * depth
+    if kind == 2:
+        return str(rng.choice(["", "-"])) + "9" * int(rng.integers(300, 6000))
+    if kind == 3:
+        return "'" + "x" * int(rng.integers(5000, 200_000)) + "'"
+    if kind == 4:
+        return str(rng.choice(["1979-05-27T07:32:00Z", "[1, 2]", "{a = 1}", "'fast'", "inf", "nan"]))
+    return "[" * depth  # unterminated: not TOML at all
+
+
+def hostile_key(rng: np.random.Generator) -> str:
+    roll = rng.random()
+    if roll < 0.1:
+        return "k" * int(rng.integers(200, 50_000))
+    if roll < 0.2:
+        return str(rng.choice(["spin_rate", "rod", "tether_length", "planets"]))
+    return str(rng.choice(NUMBER_FIELDS + ["planet", "material", "spring", "damper"]))  # not the free text
+
+
+def extends_chains(folder) -> tuple[list, list]:
+    """Preset files at the end of `extends` chains longer than allowed, and in loops of 1 to 4 files."""
+    (folder / "c0.toml").write_text('extends = "mars-matched"\n')
+    for i in range(1, 3 * MAX_EXTENDS_DEPTH):
+        (folder / f"c{i}.toml").write_text(f'extends = "c{i - 1}.toml"\n')
+    too_long = [folder / f"c{i}.toml" for i in range(MAX_EXTENDS_DEPTH - 1, 3 * MAX_EXTENDS_DEPTH)]
+    loops = []
+    for size in range(1, 5):
+        for i in range(size):
+            (folder / f"loop{size}-{i}.toml").write_text(f'extends = "loop{size}-{(i + 1) % size}.toml"\nrods = 2\n')
+        loops.append(folder / f"loop{size}-0.toml")
+    return too_long, loops
+
+
+def assert_refused_in_one_line(case: int, load, *args) -> None:
+    started = time.perf_counter()
+    try:
+        load(*args)
+    except ParameterError as error:
+        message = str(error)
+        assert "\n" not in message and len(message) < LONGEST_MESSAGE, f"case {case}: {message[:300]}"
+        assert message.startswith(f"{error.field}: "), f"case {case}: {message[:300]}"
+    else:
+        pytest.fail(f"case {case}: accepted {str(args)[:300]}")
+    seconds = time.perf_counter() - started
+    assert seconds < REFUSAL_S, f"case {case} took {seconds:.2f} s: {str(args)[:300]}"
+
+
+def test_hostile_toml_in_presets_and_overrides_is_refused_in_one_line(tmp_path):
+    rng = np.random.default_rng(SEED)
+    too_long, loops = extends_chains(tmp_path)
+    base = load_preset("mars-matched")
+    for case in range(TOML_CASES):
+        target = rng.integers(4)
+        if target == 0:
+            assert_refused_in_one_line(case, load_preset, too_long[rng.integers(len(too_long))])
+        elif target == 1:
+            assert_refused_in_one_line(case, load_preset, loops[rng.integers(len(loops))])
+        else:
+            key, value = hostile_key(rng), hostile_toml_value(rng)
+            if target == 2:
+                path = tmp_path / f"hostile{case}.toml"
+                path.write_text(f'extends = "mars-matched"\n{key} = {value}\n')
+                assert_refused_in_one_line(case, load_preset, path)
+            else:
+                assert_refused_in_one_line(case, apply_overrides, base, [f"{key}={value}"])
