@@ -145,7 +145,7 @@ def extending(tmp_path, name: str, lines: str) -> str:
 @pytest.mark.parametrize(
     "lines, field, words",
     [
-        ("planet = " + "[" * 5000 + "]" * 5000, "preset", "nested too deeply"),
+        ("planet = " + "[" * 5000 + "]" * 5000, "planet", "nested too deeply; allowed: one of Venus"),
         ("probe_mass_kg = " + "9" * 400, "probe_mass_kg", "401 digits is outside the allowed range (0, 1e+06] kg"),
         ("rods = " + "9" * 400, "rods", "401 digits is outside the allowed range [1, 100]"),
         ("probe_mass_kg = " + "9" * 5001, "probe_mass_kg", "4300 digits is outside the allowed range (0, 1e+06] kg"),

@@ -272,6 +272,12 @@ def unreadable_number(name: str) -> ParameterError:
     )
 
 
+def nested_too_deeply(name: str, text: str) -> ParameterError:
+    """A value (`text`) of arrays or tables nested deeper than Python parses, given for field `name`."""
+    allowed = allowed_values(name)
+    return ParameterError(name, f"{shown(text)} is nested too deeply; allowed: {allowed}", allowed=allowed)
+
+
 def _parse_value(name: str, text: str):
     """A --set value: TOML syntax when it parses (numbers, true/false, "text"), else text."""
     try:
@@ -279,7 +285,7 @@ def _parse_value(name: str, text: str):
     except tomllib.TOMLDecodeError:
         return text
     except RecursionError:  # brackets nested thousands deep
-        raise ParameterError(name, f"{shown(text)} is nested too deeply; allowed: {allowed_values(name)}") from None
+        raise nested_too_deeply(name, text) from None
     except ValueError:  # Python reads at most 4300 digits of a whole number from text
         raise unreadable_number(name) from None
 

@@ -9,13 +9,12 @@ from pathlib import Path
 
 from .errors import ParameterError, did_you_mean, shown
 from .files import atomic_write
-from .params import FIELDS, REQUIRED_FIELDS, Maneuver, from_dict, unreadable_number
+from .params import FIELDS, REQUIRED_FIELDS, Maneuver, from_dict, nested_too_deeply, unreadable_number
 
 PRESET_DIR = Path(__file__).resolve().parent.parent / "presets"  # package data; `presets/` at the top links here
 MAX_PRESET_BYTES = 1_000_000  # a preset is a page of text; a larger file is refused before it is parsed
 MAX_EXTENDS_DEPTH = 16  # presets in one `extends` chain, the file itself included
-# `key = <a long whole number>`: the longest says which field a number too long to read was given for
-_LONG_NUMBER = re.compile(r"^\s*([\w.-]+)\s*=\s*[+-]?[0-9a-fA-FxXoObB_]{100,}", re.MULTILINE)
+_ASSIGNMENT = re.compile(r"^\s*([\w.-]+)\s*=\s*(.*)$", re.MULTILINE)  # `key = value` on one line
 
 
 def preset_names() -> list[str]:
@@ -64,15 +63,24 @@ def _read_table(path: Path) -> dict:
     except UnicodeDecodeError:
         raise ParameterError("preset", f"{path} is not a text file") from None
     except RecursionError:  # arrays or inline tables nested thousands deep
-        raise ParameterError(
-            "preset", f"{path}: values are nested too deeply; a field is a number, text or true/false"
-        ) from None
+        name, value = _longest_value(raw.decode(), "[{")
+        if name is None:
+            raise ParameterError("preset", f"{path}: values nested too deeply") from None
+        raise nested_too_deeply(name, value).where(f"in {path}") from None
     except ValueError:  # Python reads at most 4300 digits of a whole number from text
-        found = max(_LONG_NUMBER.finditer(raw.decode()), key=lambda match: len(match.group(0)), default=None)
-        name = found.group(1) if found and found.group(1) in FIELDS else None
+        name, _ = _longest_value(raw.decode(), "+-0123456789")
         if name is None:
             raise ParameterError("preset", f"{path}: a whole number longer than Python reads") from None
         raise unreadable_number(name).where(f"in {path}") from None
+
+
+def _longest_value(text: str, starts: str) -> tuple[str | None, str]:
+    """The field (and its value) with the longest value starting with one of `starts` on its line:
+    the one that a parser gave up on, or (None, "") when that was no field's."""
+    found = max(
+        (m for m in _ASSIGNMENT.finditer(text) if m.group(2)[:1] in starts), key=lambda m: len(m.group(2)), default=None
+    )
+    return (found.group(1), found.group(2)) if found and found.group(1) in FIELDS else (None, "")
 
 
 def _parent_path(parent, path: Path) -> Path:
