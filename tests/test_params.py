@@ -204,3 +204,6 @@ def test_parameter_error_carries_range_and_unit():
         Maneuver(tether_length_m=-5.0)
     assert (info.value.allowed, info.value.unit) == ("(0, 1e+06]", "m")
     assert str(info.value) == "tether_length_m: -5.0 is outside the allowed range (0, 1e+06] m"
+    with pytest.raises(ParameterError) as info:
+        Maneuver(planet="Vulcan")
+    assert info.value.allowed.startswith("Venus, Earth, Mars") and info.value.unit is None

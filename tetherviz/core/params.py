@@ -229,12 +229,15 @@ def validate(m: Maneuver) -> None:
             _check_number(f.name, getattr(m, f.name), f.metadata)  # whole numbers stay whole in the message
     canonical = {b.lower(): b for b in bodies()}
     if m.planet.lower() not in canonical:
-        raise ParameterError("planet", f"unknown body {shown(m.planet)}; allowed: {', '.join(bodies())}")
+        allowed = ", ".join(bodies())
+        raise ParameterError("planet", f"unknown body {shown(m.planet)}; allowed: {allowed}", allowed=allowed)
     object.__setattr__(m, "planet", canonical[m.planet.lower()])  # "mars" is Mars, and is echoed so
     if m.material.lower() not in materials():
-        raise ParameterError("material", f"unknown material {shown(m.material)}; allowed: {', '.join(materials())}")
+        allowed = ", ".join(materials())
+        raise ParameterError("material", f"unknown material {shown(m.material)}; allowed: {allowed}", allowed=allowed)
     if m.spring not in SPRING_STATES:
-        raise ParameterError("spring", f"{shown(m.spring)} is not one of {', '.join(SPRING_STATES)}")
+        allowed = ", ".join(SPRING_STATES)
+        raise ParameterError("spring", f"{shown(m.spring)} is not one of {allowed}", allowed=allowed)
     body = get_body(m.planet)
     if m.v_inf_m_s == 0 and body.hohmann_v_inf_m_s is None:
         raise ParameterError(
