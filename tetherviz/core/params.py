@@ -261,24 +261,23 @@ def validate(m: Maneuver) -> None:
         )
 
 
-def allowed_values(name: str) -> str:
-    """What a field allows, as `tetherviz fields` says it (with its unit)."""
+def _refused(name: str, message: str) -> ParameterError:
+    """`message` about field `name` followed by what the field allows, as `tetherviz fields` says it."""
     row = next(r for r in field_rows() if r["name"] == name)
-    return f"{row['allowed']} {row['unit']}".strip()
+    allowed = f"{row['allowed']} {row['unit']}".strip()
+    return ParameterError(name, f"{message} {allowed}", allowed=row["allowed"], unit=row["unit"])
 
 
 def unreadable_number(name: str) -> ParameterError:
     """A whole number with more digits than Python reads from text, given for field `name`."""
-    allowed, digits = allowed_values(name), sys.get_int_max_str_digits()
-    return ParameterError(
-        name, f"a whole number of more than {digits} digits is outside the allowed range {allowed}", allowed=allowed
+    return _refused(
+        name, f"a whole number of more than {sys.get_int_max_str_digits()} digits is outside the allowed range"
     )
 
 
 def nested_too_deeply(name: str, text: str) -> ParameterError:
     """A value (`text`) of arrays or tables nested deeper than Python parses, given for field `name`."""
-    allowed = allowed_values(name)
-    return ParameterError(name, f"{shown(text)} is nested too deeply; allowed: {allowed}", allowed=allowed)
+    return _refused(name, f"{shown(text)} is nested too deeply; allowed:")
 
 
 def _parse_value(name: str, text: str):
