@@ -81,7 +81,7 @@ def test_the_scheduler_lost_mid_study_keeps_the_finished_rows_marked_incomplete(
     assert odds.outcomes["error"].count == 0 and sum(s.count for s in odds.outcomes.values()) == len(table)
 
 
-def test_cli_with_the_scheduler_lost_writes_the_rows_and_exits_2(external_cluster, cli_command, tmp_path):
+def test_cli_with_the_scheduler_lost_writes_the_rows_and_exits_4(external_cluster, cli_command, tmp_path):
     out = tmp_path / "mc.parquet"
     args = ["montecarlo", "mars-matched", "--set", "output_step_s=10", "--cases", "3000", "--seed", "11"]
     process = subprocess.Popen(
@@ -96,7 +96,7 @@ def test_cli_with_the_scheduler_lost_writes_the_rows_and_exits_2(external_cluste
     external_cluster.kill_scheduler()
     stdout, stderr = process.communicate(timeout=60)
     table = read_study(out)
-    assert process.returncode == 2, stderr
+    assert process.returncode == 4, stderr
     assert re.fullmatch(
         f"tetherviz montecarlo: error: engine lost: {LOST} after {len(table)} of 3000 cases; "
         f"the finished rows written to {re.escape(str(out))}, marked incomplete",

@@ -3,7 +3,7 @@
 Each writes its table with -o FILE.parquet (and --csv FILE.csv), a figure with --plot FILE.png, and
 shows a progress bar on stderr. Ctrl-C stops the study, writes the finished rows marked
 incomplete, and exits with status 130 (a second Ctrl-C waits for the write). A cluster lost
-mid-study writes the finished rows marked incomplete too, and exits with status 2, saying so.
+mid-study writes the finished rows marked incomplete too, and exits with status 4, saying so.
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ from ..core.errors import ParameterError
 from ._common import (
     CommandError,
     CommandInterrupted,
+    CommandNotFinished,
     add_maneuver_arguments,
     add_output,
     maneuver_from_args,
@@ -150,13 +151,13 @@ def _fly(args, interrupts: _StudyInterrupts, label: str, study, table_of=lambda 
 
 
 def _finish(table, args) -> None:
-    """After a study that stopped early: say what was kept, then leave with status 130 (Ctrl-C) or 2 (lost cluster)."""
+    """After a study that stopped early: say what was kept, then leave with status 130 (Ctrl-C) or 4 (lost cluster)."""
     written = [p for p in (args.output, args.csv) if p]
     where = f"written to {', '.join(written)}" if written else "not written (no -o)"
     if table.stopped == "interrupted":
         raise CommandInterrupted(f"{len(table)} of {table.cases_total} cases {where}, marked incomplete")
     if table.engine_lost:
-        raise CommandError(f"{table.stopped}; the finished rows {where}, marked incomplete")
+        raise CommandNotFinished(f"{table.stopped}; the finished rows {where}, marked incomplete")
 
 
 def _footer(table, args) -> list[str]:
