@@ -52,3 +52,18 @@ def test_dense_output_between_steps_matches_a_tight_integration():
     truth = system.integrate(y0, np.array([0.0, h / 2]), 1e-12)[-1]
     position_error = np.abs(dense[:2] - truth[:2]).max()
     assert position_error < 1e-3 * system.maneuver.tether_length_m * 1e-3, position_error
+
+
+@pytest.mark.parametrize(("model", "rods"), [("rigid", 1), ("flexible", 3)])
+def test_the_summary_carries_the_settings_it_was_flown_with(model, rods):
+    """The quadrature points and the spring's time constant come with the summary: no one rebuilds the system."""
+    from tetherviz.core.dynamics import build_system
+    from tetherviz.core.summary import TRANSIENT_TIME_CONSTANTS
+
+    maneuver = with_model(load_preset("mars-matched"), model, rods=rods).replace(output_step_s=10.0)
+    system = build_system(maneuver)
+    summary = simulate(maneuver).summary
+    assert summary.quadrature_points == len(system.nodes)
+    assert summary.spring_time_constant_s == system.spring_time_constant_s
+    assert (summary.spring_time_constant_s > 0.0) == (model == "flexible")  # locked: no spring, no transient
+    assert summary.min_tension_ignores_first_s == TRANSIENT_TIME_CONSTANTS * summary.spring_time_constant_s

@@ -142,7 +142,7 @@ class TetherSystem:
 
     @property
     def spring_time_constant_s(self) -> float:
-        """sqrt(m_red / K_s): the period scale of the attachment spring (inf when locked)."""
+        """sqrt(m_red / K_s): the period scale of the attachment spring (0 when locked: no spring, no transient)."""
         if not self.spring_free:
             return 0.0
         return math.sqrt(self.reduced_mass_kg / self.spring_stiffness_N_m)

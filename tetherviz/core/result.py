@@ -130,6 +130,7 @@ class Summary:
     quadrature_points: int
     compute_time_s: float
     message: str = ""
+    spring_time_constant_s: float = float("nan")  # sqrt(m_red / K_s), 0 when locked; nan in older recordings
 
     @property
     def compressed(self) -> bool:

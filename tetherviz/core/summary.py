@@ -14,6 +14,7 @@ from .params import Maneuver, wrap_deg
 from .result import BREAK_TOLERANCE, History, Summary, in_compression
 
 ISP_S = 300.0
+TRANSIENT_TIME_CONSTANTS = 5.0  # T_min and the normal forces skip this many spring time constants of start-up
 
 
 def propellant_comparison(maneuver: Maneuver) -> tuple[float, float]:
@@ -95,7 +96,7 @@ def summarise(
     f_max = max(_peak(t, tension_max, i_max)[1], float(tension_max[i_max]))
     peak_before = _side_peak(t, tension_max, t <= t_ca, min, t_ca)
     peak_after = _side_peak(t, tension_max, t > t_ca, max, t_ca)
-    skip = 5.0 * system.spring_time_constant_s
+    skip = TRANSIENT_TIME_CONSTANTS * system.spring_time_constant_s
     after = t >= t[0] + skip
     settled = after if after.any() else np.ones_like(after)  # a run shorter than the transient: use it all
     tension_min = samples.column(layout.SAMPLE_TENSION_MIN)
@@ -164,6 +165,7 @@ def summarise(
         duration_s=float(hist.time_s[-1] - hist.time_s[0]),
         frames=hist.frames,
         quadrature_points=len(system.nodes),
+        spring_time_constant_s=system.spring_time_constant_s,
         compute_time_s=compute_time,
         message=messages.get(status, ""),
     )
