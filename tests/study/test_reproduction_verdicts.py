@@ -1,6 +1,7 @@
-"""The reproduction report's verdicts are computed: fed numbers that fail a criterion, it says "not reproduced".
+"""The reproduction report's verdicts and facts are computed: fed numbers that fail a criterion, it says "not
+reproduced"; fed numbers that fall, it does not say they rise.
 
-No maneuver is flown: the verdict functions take plain numbers, built here directly.
+No maneuver is flown: the verdict and fact functions take plain numbers, built here directly.
 """
 
 from __future__ import annotations
@@ -9,12 +10,21 @@ import pytest
 
 from tetherviz.study.published import CASES, PUBLISHED_FORCE_RISE_PCT, PUBLISHED_RIGID
 from tetherviz.study.reproduce import (
+    FLEXIBLE_VARIANTS,
     Verdict,
     design_map_verdicts,
+    falls_with_rods,
     flexible_flight_verdicts,
     flexible_optimum_verdicts,
+    flexible_study_facts,
+    grows_with_rods,
+    largest_rods_gap,
+    lighter_than_published,
+    mars_unresolved,
     rigid_flight_verdicts,
     rigid_optimum_verdicts,
+    sign_follows_spring,
+    slack_at_closest_approach,
     verdict_table,
 )
 
@@ -117,6 +127,18 @@ def test_an_optimum_that_breaks_a_constraint_is_not_reproduced(spoilt):
     assert rigid_optimum_verdicts(rigid_optima(jupiter_matched=spoilt))["constraints"].word == "not reproduced"
 
 
+def test_lighter_and_slack_are_read_from_the_numbers():
+    optima = rigid_optima(
+        mass_factor=1.01,
+        mars_unmatched={"mass_kg": 0.9 * PUBLISHED_RIGID["mars-unmatched"].mass_kg},
+        jupiter_matched={"t_min_N": 0.5, "f_max_N": 1000.0},  # below 1 % of F_max: just avoids going slack
+    )
+    for row in optima.values():
+        row.setdefault("f_max_N", 10.0)  # T_min 1 N is 10 % of it: not slack
+    assert lighter_than_published(optima) == ["mars-unmatched"]
+    assert slack_at_closest_approach(optima) == ["jupiter-matched"]
+
+
 # --- part 3: the rigid optima flown flexibly ------------------------------------------------------------------------
 
 
@@ -184,6 +206,49 @@ def test_a_large_eccentricity_shift_or_unequal_spin_tension_is_not_reproduced():
     assert verdicts["spin matching"].word == "not reproduced" and "jupiter-matched +30 % (fails)" in (
         verdicts["spin matching"].measured
     )
+
+
+def variants(bending_by_rods=(1.0, 2.0, 3.0), normal_by_rods=(30.0, 20.0, 10.0), prestretched_shift=-1e-3):
+    """Flight rows of every variant of every case; the study's own row (3 rods unstretched) as AS_PUBLISHED."""
+    rows = {}
+    for case in CASES:
+        for rods, spring in FLEXIBLE_VARIANTS:
+            index = (3, 10, 20).index(rods)
+            row = AS_PUBLISHED[case] | {
+                "bending_during_deg": bending_by_rods[index],
+                "normal_orbiter_N": normal_by_rods[index],
+                "normal_probe_N": normal_by_rods[index],
+                "spin_before_N": 100.0,
+                "spin_after_N": 120.0,
+            }
+            if spring == "prestretched":
+                row |= {"e_flexible": row["e_rigid"] + prestretched_shift}
+            rows[case, rods, spring] = row
+    return rows
+
+
+def test_trends_with_the_number_of_rods_are_read_from_the_numbers():
+    rising = variants()
+    assert grows_with_rods(rising, "bending_during_deg") and not falls_with_rods(rising, "bending_during_deg")
+    assert falls_with_rods(rising, "normal_orbiter_N") and not grows_with_rods(rising, "normal_orbiter_N")
+    flat = variants(bending_by_rods=(2.0, 3.0, 3.0))  # not strictly rising from 10 to 20 rods
+    assert not grows_with_rods(flat, "bending_during_deg")
+
+
+def test_the_shift_follows_the_spring_start_only_when_its_sign_turns():
+    assert sign_follows_spring(variants(prestretched_shift=-1e-3))  # the Mars rows shift by +1e-3 unstretched
+    assert not sign_follows_spring(variants(prestretched_shift=+1e-3))
+
+
+def test_the_flexible_study_facts_come_from_the_numbers():
+    facts = flexible_study_facts(variants(), RIGID_SPIN_CHANGE)
+    assert facts.bending_grows_with_rods and facts.normals_fall_with_rods and facts.sign_follows_spring
+    assert facts.flexible_spin_larger  # +20 % against the rigid +5 %
+    assert facts.mars_shift == pytest.approx(1e-3) and facts.mars_unstretched_escapes  # 0.9999 + 1e-3 > 1
+    assert not facts.jupiter_matched_bends_more  # every case bends alike here
+    assert not facts.jupiter_matched_rises_more  # +40 % against the unmatched +120 %
+    falling = flexible_study_facts(variants(bending_by_rods=(3.0, 2.0, 1.0)), RIGID_SPIN_CHANGE | {"mars-matched": 0.5})
+    assert not falling.bending_grows_with_rods and not falling.flexible_spin_larger
 
 
 # --- part 4: the flexible optimisation ------------------------------------------------------------------------------
@@ -260,6 +325,14 @@ def test_todays_flexible_optima_are_judged_by_the_numbers():
         verdicts["rods"].measured
     )
     assert "0.5 %" in verdicts["mars ordering"].criterion
+
+
+def test_the_mass_resolution_and_the_rods_gap_are_read_from_the_numbers():
+    assert not mars_unresolved(OPTIMA_AS_PUBLISHED)  # +1 % and +4 %: above the 0.5 % resolution
+    unresolved = OPTIMA_AS_PUBLISHED | {"mars-matched": optimum(-0.1, 42.0), "mars-unmatched": optimum(0.4, 40.0)}
+    assert mars_unresolved(unresolved)
+    gap = OPTIMA_AS_PUBLISHED | {"jupiter-matched": optimum(15.0, 1.0, increase_10_rods_pct=13.0)}
+    assert largest_rods_gap(gap) == "jupiter-matched"  # -2 points, the largest in size
 
 
 def test_a_heavy_flexible_tether_is_not_reproduced():
