@@ -187,8 +187,13 @@ def _print_optimum(opt, args) -> None:
 def cmd_reproduce(args):
     from pathlib import Path
 
-    from ..study.reproduce import report_markdown, reproduce, write_design_map_figures
+    from ..core.files import check_target
+    from ..study.reproduce import design_map_figure_paths, report_markdown, reproduce, write_design_map_figures
 
+    if args.output:  # the figures beside the report follow its overwrite rule, checked before the long run
+        for figure in design_map_figure_paths(Path(args.output).parent):
+            if figure.parent.is_dir():
+                check_target(figure, force=args.force)
     started = time.perf_counter()
     with Heartbeat("reproduce", "starting", every_s=15.0) as heartbeat:
 
