@@ -242,7 +242,8 @@ def write_design_map_figures(r: Reproduction, folder: str | Path) -> list[Path]:
 
 
 def reproduce(log: Callable[[str], None] | None = None) -> Reproduction:
-    """Rerun the published study (about 5 min on 2 cores); `log` gets one line as each part starts and ends."""
+    """Rerun the published study (its time is measured: `elapsed_s`, in the report's header); `log` gets one
+    line as each part starts and ends."""
     log = log or (lambda text: None)
     times: dict[str, float] = {}
 
