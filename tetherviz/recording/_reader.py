@@ -1,11 +1,19 @@
-"""Read a tetherviz recording back into a `ManeuverResult`, without re-simulating."""
+"""Read a tetherviz recording back into a `ManeuverResult`, without re-simulating.
+
+A recording is untrusted input: whatever is wrong with it (missing, foreign, truncated, damaged or
+crafted) is one RecordingError naming the file and the problem, never a traceback.
+"""
 
 from __future__ import annotations
 
 import json
 import os
+import signal
+import time
+import typing
 import warnings
 from collections import defaultdict
+from dataclasses import fields
 from pathlib import Path
 
 import numpy as np
@@ -21,6 +29,54 @@ from . import _schema as schema
 
 SCALARS = "Scalars:scalars"
 TEXT = "TextDocument:text"
+DOCUMENT_TYPES = {  # what the result document holds, beside its format: the reader needs every one
+    "format_version": int,
+    "software_version": str,
+    "maneuver": dict,
+    "summary": dict,
+    "final_orbit": dict,
+    "extras": dict,
+    "history_shapes": dict,
+    "history_static": dict,
+}
+DECODE_CHECK_S = 30.0  # a child decoding a 10 MB recording takes about 0.2 s
+UNREADABLE = (KeyError, IndexError, TypeError, ValueError, pa.ArrowException)  # what damaged Arrow data raises
+
+
+def _damaged(path: Path, problem: str) -> schema.RecordingError:
+    return schema.RecordingError(f"recording {path} is damaged: {problem}")
+
+
+def _decode(path: Path) -> dict[str, list[pa.RecordBatch]]:
+    batches = defaultdict(list)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # a damaged file also warns of a missing footer; the error says enough
+        for chunk in RrdReader(str(path)).stream():
+            batches[chunk.entity_path.lstrip("/")].append(chunk.to_record_batch())
+    return batches
+
+
+def _crashes_rerun(path: Path) -> bool:
+    """Whether rerun's decoder kills the process on this file: on some damage it aborts (a Rust panic,
+    not an exception), so it first runs in a forked child, silenced, that may die in our place."""
+    if not hasattr(os, "fork"):
+        return False
+    child = os.fork()
+    if child == 0:
+        try:
+            os.dup2(os.open(os.devnull, os.O_WRONLY), 2)  # the panic's backtrace is not the user's to read
+            _decode(path)
+        finally:
+            os._exit(0)  # whatever happened: never carry on as a copy of the caller
+    deadline = time.monotonic() + DECODE_CHECK_S
+    while time.monotonic() < deadline:
+        done, status = os.waitpid(child, os.WNOHANG)
+        if done:
+            return os.WIFSIGNALED(status)
+        time.sleep(0.01)
+    os.kill(child, signal.SIGKILL)  # stuck, not crashed (a fork of a busy process): read it here as ever
+    os.waitpid(child, 0)
+    return False
 
 
 def _read_chunks(path: Path) -> dict[str, list[pa.RecordBatch]]:
@@ -29,82 +85,143 @@ def _read_chunks(path: Path) -> dict[str, list[pa.RecordBatch]]:
         raise schema.RecordingError(f"{path}: no such file")
     if not path.is_file():
         raise schema.RecordingError(f"{path} is not a file")
+    if _crashes_rerun(path):
+        raise _damaged(path, "rerun's reader crashes on it")
     try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")  # a damaged file also warns of a missing footer; the error says enough
-            chunks = list(RrdReader(str(path)).stream())
-    except (RuntimeError, ValueError) as exc:
+        return _decode(path)
+    except (RuntimeError, *UNREADABLE) as exc:
         raise schema.RecordingError(f"{path} cannot be read as a rerun recording (.rrd): {exc}") from None
-    batches = defaultdict(list)
-    for chunk in chunks:
-        batches[chunk.entity_path.lstrip("/")].append(chunk.to_record_batch())
-    return batches
 
 
 def _text(batches: list[pa.RecordBatch]) -> str | None:
     for batch in batches:
         if TEXT in batch.schema.names:
-            return pc.list_flatten(batch.column(TEXT))[0].as_py()
+            texts = pc.list_flatten(batch.column(TEXT))
+            return texts[0].as_py() if len(texts) else None
     return None
+
+
+def _is_a(value, kind: type) -> bool:
+    """JSON's types: a bool is no number here, and an int is a float."""
+    if isinstance(value, bool):
+        return kind is bool
+    return isinstance(value, kind) or (kind is float and isinstance(value, int))
 
 
 def _result_document(path: Path, chunks: dict[str, list[pa.RecordBatch]]) -> dict:
     text = _text(chunks.get(schema.RESULT_ENTITY, []))
-    try:
-        document = json.loads(text) if text is not None else None
-    except json.JSONDecodeError:
-        document = None
-    if not isinstance(document, dict) or document.get("format") != schema.FORMAT_NAME:
+    if text is None:
         raise schema.RecordingError(
             f"{path} is a rerun recording but not one made by tetherviz (no /{schema.RESULT_ENTITY})"
         )
-    if document.get("format_version", 0) > schema.FORMAT_VERSION:
+    try:
+        document = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise _damaged(path, f"its result document is not valid JSON ({exc})") from None
+    if not isinstance(document, dict) or document.get("format") != schema.FORMAT_NAME:
+        raise schema.RecordingError(f"{path} is a rerun recording but not one made by tetherviz")
+    version = document.get("format_version")
+    if _is_a(version, int) and version > schema.FORMAT_VERSION:
         raise schema.RecordingError(
             f"{path} was made by tetherviz {document.get('software_version')}, whose recording format "
-            f"{document['format_version']} is newer than this version reads ({schema.FORMAT_VERSION})"
+            f"{version} is newer than this version reads ({schema.FORMAT_VERSION})"
         )
+    for key, kind in DOCUMENT_TYPES.items():
+        if key not in document:
+            raise _damaged(path, f"its result document has no {key!r}")
+        if not _is_a(document[key], kind):
+            raise _damaged(path, f"its result document's {key!r} is not a {kind.__name__}")
     return document
 
 
-def _column(path: Path, batches: list[pa.RecordBatch], shape: list[int]) -> np.ndarray:
+def _shape(path: Path, document: dict, name: str) -> tuple[int, ...]:
+    shape = document["history_shapes"].get(name)
+    if not isinstance(shape, list) or not shape or not all(_is_a(n, int) and n >= 0 for n in shape):
+        raise _damaged(path, f"its result document has no valid shape for the history column {name}")
+    return tuple(shape)
+
+
+def _column(path: Path, batches: list[pa.RecordBatch], name: str, shape: tuple[int, ...]) -> np.ndarray:
     """One history column: the float64 scalars of every frame, in time order, in its original shape."""
-    if int(np.prod(shape)) == 0:
+    size = int(np.prod(shape))
+    if size == 0:
         return np.empty(shape)
-    table = pa.Table.from_batches([b.select([schema.TIMELINE, SCALARS]) for b in batches if SCALARS in b.schema.names])
-    order = pc.sort_indices(table.column(schema.TIMELINE)).to_numpy()
-    values = pc.list_flatten(table.column(SCALARS).take(order)).to_numpy()
-    if values.size != int(np.prod(shape)):
-        raise schema.RecordingError(
-            f"{path}: {values.size} values where {int(np.prod(shape))} were recorded (a damaged file?)"
+    try:
+        table = pa.Table.from_batches(
+            [b.select([schema.TIMELINE, SCALARS]) for b in batches if SCALARS in b.schema.names]
         )
+        order = pc.sort_indices(table.column(schema.TIMELINE)).to_numpy()
+        values = np.asarray(pc.list_flatten(table.column(SCALARS).take(order)), dtype=np.float64)
+    except UNREADABLE as exc:
+        raise _damaged(path, f"its history column {name} cannot be read ({exc})") from None
+    if values.size != size:
+        raise _damaged(path, f"{values.size} values of {name} where {size} were recorded")
     return values.reshape(shape)
+
+
+def _history(path: Path, document: dict, chunks: dict[str, list[pa.RecordBatch]]) -> dict[str, np.ndarray]:
+    """Every History column by name, as the recording holds it."""
+    version = document["format_version"]
+    history = {}
+    for name in schema.PER_FRAME_FIELDS:
+        batches = chunks.get(schema.history_entity(name, version), [])
+        history[name] = _column(path, batches, name, _shape(path, document, name))
+    for name in schema.STATIC_FIELDS:
+        try:
+            history[name] = np.asarray(document["history_static"][name], dtype=np.float64)
+        except (KeyError, TypeError, ValueError):
+            raise _damaged(path, f"its result document has no valid {name}") from None
+    frames = {len(column) for name, column in history.items() if name in schema.PER_FRAME_FIELDS}
+    if len(frames) != 1:
+        raise _damaged(path, f"its history columns disagree on the number of frames ({sorted(frames)})")
+    return history
+
+
+def _check_data(path: Path, document: dict, history: dict[str, np.ndarray]) -> None:
+    """Compare the checksum written with the data to the data read back (formats before it have none)."""
+    stored = document.get(schema.CHECKSUM_KEY)
+    if stored is None:
+        if document["format_version"] < schema.CHECKSUM_FROM_VERSION:
+            return
+        raise _damaged(path, f"its result document has no checksum ({schema.CHECKSUM_KEY!r})")
+    record = {key: document[key] for key in schema.RECORD_KEYS}
+    if stored != schema.data_checksum(record, history):
+        raise _damaged(path, "its data does not match its checksum")
+
+
+def _dataclass(path: Path, cls: type, values: dict, what: str):
+    """`cls(**values)`, when the values are exactly its fields, each of its type (a float may be None where allowed)."""
+    hints = typing.get_type_hints(cls)
+    names = [f.name for f in fields(cls)]
+    if sorted(values) != sorted(names):
+        raise _damaged(path, f"its {what} does not have the fields of this version's ({', '.join(names)})")
+    for name in names:
+        kinds = typing.get_args(hints[name]) or (hints[name],)
+        if not any(_is_a(values[name], kind) for kind in kinds):
+            raise _damaged(path, f"its {what}'s {name} is {values[name]!r}, not a {hints[name]}")
+    return cls(**values)
 
 
 def load_recording(path: str | os.PathLike) -> ManeuverResult:
     """The maneuver in a tetherviz `.rrd`: parameters, summary, final orbit and the full history.
 
-    Raises RecordingError when the file is missing, not an .rrd, or not made by tetherviz.
+    Raises RecordingError when the file is missing, not an .rrd, not made by tetherviz, of a newer
+    format, or damaged (its data no longer matches the checksum written with it).
     """
     path = Path(path)
     chunks = _read_chunks(path)
     document = _result_document(path, chunks)
+    history = _history(path, document, chunks)
+    _check_data(path, document, history)
     try:
         maneuver = from_dict(document["maneuver"])
     except (ParameterError, TypeError) as exc:
         raise schema.RecordingError(f"{path}: the recorded parameters are not valid here: {exc}") from None
-    shapes = document["history_shapes"]
-    columns = {
-        name: _column(
-            path, chunks.get(schema.history_entity(name, document.get("format_version", 0)), []), shapes[name]
-        )
-        for name in schema.PER_FRAME_FIELDS
-    }
-    static = {name: np.asarray(document["history_static"][name], dtype=float) for name in schema.STATIC_FIELDS}
     return ManeuverResult(
         maneuver=maneuver,
-        history=History(**columns, **static),
-        summary=Summary(**document["summary"]),
-        final_orbit=OrbitElements(**document["final_orbit"]),
+        history=History(**history),
+        summary=_dataclass(path, Summary, document["summary"], "summary"),
+        final_orbit=_dataclass(path, OrbitElements, document["final_orbit"], "final orbit"),
         software_version=document["software_version"],
         extras=document["extras"],
     )

@@ -3,12 +3,18 @@
 Positions for display are float32 km in a frame that follows the centre of mass; every column of
 the `History` is also stored as float64 `Scalars` at the entity below, so a recording replays the
 maneuver exactly. Angles are plotted unwrapped in time under plots/ and kept raw under history/.
+The result document carries a SHA-256 of everything the reader rebuilds, so damage is found, not replayed.
 Rerun itself requires none of this to open the file.
 """
 
 from __future__ import annotations
 
+import hashlib
+import json
+from collections.abc import Mapping
 from dataclasses import fields
+
+import numpy as np
 
 from ..core.errors import TetherVizError
 from ..core.result import History
@@ -16,8 +22,17 @@ from ..display import PLOTS
 
 APPLICATION_ID = "tetherviz"
 FORMAT_NAME = "tetherviz-recording"
-FORMAT_VERSION = 2
+FORMAT_VERSION = 3
 UNWRAPPED_FROM_VERSION = 2  # format 1 kept the angles, as simulated, under plots/
+CHECKSUM_FROM_VERSION = 3  # formats 1 and 2 carry no checksum: they load unchecked
+CHECKSUM_KEY = "data_sha256"
+RECORD_KEYS = (
+    "software_version",
+    "maneuver",
+    "summary",
+    "final_orbit",
+    "extras",
+)  # the result's fields beside its history
 TIMELINE = "sim_time"
 
 OVERVIEW_ENTITY = "info/overview"
@@ -42,7 +57,8 @@ PLOTTED_FIELDS = {
 }
 UNWRAPPED_FIELDS = frozenset(series.field for group in PLOTS for series in group.series if series.angle)
 STATIC_FIELDS = ("station_arclength_m",)  # not per frame: kept in the result document
-PER_FRAME_FIELDS = tuple(f.name for f in fields(History) if f.name not in STATIC_FIELDS)
+HISTORY_FIELDS = tuple(f.name for f in fields(History))
+PER_FRAME_FIELDS = tuple(name for name in HISTORY_FIELDS if name not in STATIC_FIELDS)
 
 
 class RecordingError(TetherVizError):
@@ -58,3 +74,23 @@ def history_entity(field_name: str, format_version: int = FORMAT_VERSION) -> str
     if field_name in PLOTTED_FIELDS and (field_name not in UNWRAPPED_FIELDS or format_version < UNWRAPPED_FROM_VERSION):
         return PLOTTED_FIELDS[field_name]
     return f"history/{field_name}"
+
+
+def json_default(value):
+    """numpy values as JSON: arrays as lists, scalars as Python numbers."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    raise TypeError(f"cannot store {type(value).__name__} in a recording")
+
+
+def data_checksum(record: Mapping, history: Mapping[str, np.ndarray]) -> str:
+    """SHA-256 of what a recording replays: its record (the RECORD_KEYS, as JSON) and every History column
+    (float64, with its shape). The writer computes it from the result, the reader from what it read back."""
+    digest = hashlib.sha256(json.dumps(record, sort_keys=True, default=json_default).encode())
+    for name in HISTORY_FIELDS:
+        column = np.ascontiguousarray(history[name], dtype=np.float64)
+        digest.update(f"{name}{column.shape}".encode())
+        digest.update(column.tobytes())
+    return digest.hexdigest()

@@ -90,14 +90,6 @@ def _circle_km(radius_m: float) -> np.ndarray:
     return _planar_to_3d(radius_m * KM * np.stack([np.cos(angle), np.sin(angle)], -1))
 
 
-def _json_default(value):
-    if isinstance(value, np.ndarray):
-        return value.tolist()
-    if isinstance(value, np.generic):
-        return value.item()
-    raise TypeError(f"cannot store {type(value).__name__} in a recording")
-
-
 # Documents -------------------------------------------------------------------------------------
 
 
@@ -106,20 +98,24 @@ def result_document(result: ManeuverResult) -> str:
 
     Python's JSON keeps inf and nan (a tension margin can be infinite), so values round-trip.
     """
-    history = result.history
+    history = {name: getattr(result.history, name) for name in schema.HISTORY_FIELDS}
+    record = {
+        "software_version": result.software_version,
+        "maneuver": result.maneuver.to_dict(),
+        "summary": result.summary.as_dict(),
+        "final_orbit": vars(result.final_orbit),
+        "extras": result.extras,
+    }
     return json.dumps(
         {
             "format": schema.FORMAT_NAME,
             "format_version": schema.FORMAT_VERSION,
-            "software_version": result.software_version,
-            "maneuver": result.maneuver.to_dict(),
-            "summary": result.summary.as_dict(),
-            "final_orbit": vars(result.final_orbit),
-            "extras": result.extras,
-            "history_shapes": {name: getattr(history, name).shape for name in schema.PER_FRAME_FIELDS},
-            "history_static": {name: getattr(history, name) for name in schema.STATIC_FIELDS},
+            **record,
+            "history_shapes": {name: history[name].shape for name in schema.PER_FRAME_FIELDS},
+            "history_static": {name: history[name] for name in schema.STATIC_FIELDS},
+            schema.CHECKSUM_KEY: schema.data_checksum(record, history),
         },
-        default=_json_default,
+        default=schema.json_default,
         indent=1,
     )
 
