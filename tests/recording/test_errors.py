@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import os
 import re
+import subprocess
+import sys
 
 import pytest
 import rerun as rr
@@ -136,3 +138,45 @@ def test_replaying_a_file_that_is_not_a_tetherviz_recording_is_one_line(tmp_path
     with pytest.raises(RecordingError) as caught:
         load_recording(path)
     assert isinstance(caught.value, TetherVizError)  # so `tetherviz serve --replay` reports it like `record` does
+
+
+def _dead_pid() -> int:
+    """The id of a process that has ended (and is not reused this soon)."""
+    done = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True, text=True)
+    return int(done.stdout)
+
+
+def test_a_write_removes_temporaries_left_by_dead_writers_and_keeps_the_rest(rigid_result, tmp_path):
+    dead, alive = _dead_pid(), os.getpid()
+    stale = tmp_path / f".flyby.rrd.{dead}.k2j4x9q_.tmp"
+    kept = [
+        tmp_path / f".flyby.rrd.{alive}.a1b2c3d4.tmp",  # a writer still at work
+        tmp_path / f".flyby.rrd.5.{dead}.a1b2c3d4.tmp",  # the temporary of flyby.rrd.5, not of flyby.rrd
+        tmp_path / f".other.rrd.{dead}.a1b2c3d4.tmp",
+    ]
+    for path in (stale, *kept):
+        path.write_bytes(b"half a recording")
+    write_recording(rigid_result, tmp_path / "flyby.rrd")
+    assert sorted(tmp_path.iterdir()) == sorted([tmp_path / "flyby.rrd", *kept])
+
+
+KILLED_WHILE_WRITING = """
+import os, sys, time
+from tetherviz.core import files
+os.fsync = lambda fd: (print("writing", flush=True), time.sleep(60))  # the bytes are in the temporary file
+files.atomic_write(sys.argv[1], b"x" * 10_000_000)
+"""
+
+
+def test_kill_9_while_writing_leaves_a_temporary_the_next_write_removes(rigid_result, tmp_path):
+    target = tmp_path / "flyby.rrd"
+    writer = subprocess.Popen(
+        [sys.executable, "-c", KILLED_WHILE_WRITING, str(target)], stdout=subprocess.PIPE, text=True
+    )
+    assert writer.stdout.readline() == "writing\n"
+    writer.kill()
+    writer.wait()
+    (left,) = tmp_path.iterdir()
+    assert left.name.startswith(f".flyby.rrd.{writer.pid}.") and left.stat().st_size == 10_000_000
+    write_recording(rigid_result, target)
+    assert [p.name for p in tmp_path.iterdir()] == ["flyby.rrd"]

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import glob
 import os
+import re
 import tempfile
 from pathlib import Path
 
@@ -34,11 +36,35 @@ def check_target(path: str | os.PathLike, force: bool = False) -> Path:
     return path
 
 
+def _alive(pid: int) -> bool:
+    if os.name != "posix":
+        return True  # no harmless probe elsewhere (signal 0 terminates on Windows): keep what may be in use
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process
+        pass
+    return True
+
+
+def _remove_stale_temporaries(path: Path) -> None:
+    """Remove the temporaries of `path` left by processes that died writing it (kill -9, a power cut):
+    each is named `.NAME.PID.RANDOM.tmp`, so one whose writer is alive is kept."""
+    pattern = re.compile(rf"\.{re.escape(path.name)}\.(\d+)\.[a-z0-9_]+\.tmp")
+    for candidate in path.parent.glob(f".{glob.escape(path.name)}.*.tmp"):
+        match = pattern.fullmatch(candidate.name)
+        if match and not _alive(int(match.group(1))):
+            candidate.unlink(missing_ok=True)
+
+
 def atomic_write(path: str | os.PathLike, data: bytes | str) -> Path:
-    """Write to a temporary file beside `path`, then rename: never a half-written file."""
+    """Write to a temporary file beside `path`, then rename: never a half-written file (nor, after the
+    next write, one left by a process killed while writing)."""
     path = Path(path)
     payload = data.encode() if isinstance(data, str) else data
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    _remove_stale_temporaries(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.{os.getpid()}.", suffix=".tmp")
     try:
         os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; a saved file should read like any other
         with os.fdopen(fd, "wb") as handle:
