@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+import os
+import signal
+import subprocess
+import sys
+
 from tetherviz import load_preset
 
 
@@ -43,3 +48,64 @@ def test_reproduce_stops_at_the_first_ctrl_c(interrupt, tmp_path):
     assert "Traceback" not in err and "no report written" in err
     assert "reproduce: 3." not in err  # it did not carry on with the next part
     assert not list(tmp_path.iterdir()) and took < 15
+
+
+RECORD = ["record", "mars-matched", "--rods", "2", "--set", "output_step_s=10"]
+EXIT_LINE = "tetherviz record: interrupted: while exiting; the command had finished"
+
+
+def test_ctrl_c_just_after_the_recording_is_written_is_one_line(tmp_path):
+    """Pressed as "recording written" appears: the command ends at once (0) or says so (130), never dies
+    silently; the recording is whole either way."""
+    from tetherviz.recording import load_recording
+
+    target = tmp_path / "flyby.rrd"
+    process = subprocess.Popen(
+        [sys.executable, "-m", "tetherviz.cli", *RECORD, "-o", str(target)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env={**os.environ, "PYTHONUNBUFFERED": "1"},  # each line as it is printed, to press Ctrl-C after this one
+    )
+    for line in process.stdout:
+        if "recording written" in line:
+            process.send_signal(signal.SIGINT)
+            break
+    out, err = process.communicate(timeout=60)
+    assert process.returncode in (0, 130), err
+    assert "Traceback" not in err and "Exception ignored" not in err
+    if process.returncode == 130:
+        assert err.strip().splitlines()[-1] == EXIT_LINE
+    assert load_recording(target).maneuver.rods == 2
+
+
+SLOW_EXIT = """
+import atexit, sys, time
+from tetherviz.cli import main
+atexit.register(lambda: (print("exiting", file=sys.stderr, flush=True), time.sleep(30)))  # as a slow flush
+sys.argv = ["tetherviz", *sys.argv[1:]]
+sys.exit(main())
+"""
+
+
+def test_ctrl_c_while_the_process_exits_is_one_line_and_130(tmp_path):
+    """Whatever runs at exit after the recording is written (rerun's shutdown), Ctrl-C there says so."""
+    from tetherviz.recording import load_recording
+
+    target = tmp_path / "flyby.rrd"
+    process = subprocess.Popen(
+        [sys.executable, "-c", SLOW_EXIT, *RECORD, "-o", str(target)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    seen = []
+    for line in process.stderr:
+        seen.append(line)
+        if line == "exiting\n":
+            process.send_signal(signal.SIGINT)
+            break
+    out, err = process.communicate(timeout=60)
+    assert process.returncode == 130, "".join(seen) + err
+    assert err.strip().splitlines()[-1] == EXIT_LINE and "Traceback" not in err
+    assert "recording written" in out and load_recording(target).maneuver.rods == 2

@@ -8,8 +8,10 @@ write are checked before any work; Ctrl-C stops it with status 130 (see `_common
 from __future__ import annotations
 
 import argparse
+import atexit
 import contextlib
 import importlib
+import os
 import signal
 import sys
 import threading
@@ -48,6 +50,8 @@ def main(argv=None) -> int:
         code = args.func(args) or 0
         if code in (EXIT_OK, EXIT_NOT_CAPTURED):  # the command flew what it was asked to
             prepare_fast_start(args.command, on_workers=getattr(args, "simulates_on_workers", False))
+        if argv is None:  # the program itself (`tetherviz ...`, `python -m tetherviz.cli`), not a caller in Python
+            _exit_now(args.command, code)
         return code
     except (KeyboardInterrupt, OptimizationInterrupted) as exc:  # Ctrl-C: every command stops, saying what it kept
         if isinstance(exc, CommandInterrupted):
@@ -68,6 +72,25 @@ def main(argv=None) -> int:
         what = f"{exc.filename}: {exc.strerror}" if exc.filename and exc.strerror else str(exc)
         print(f"tetherviz {args.command}: error: {what}", file=sys.stderr)
         return EXIT_BAD_INPUT
+
+
+def _exit_now(command: str, code: int) -> None:
+    """End the process here, once the command is done: Python's own teardown (0.2 s after a recording)
+    resets Ctrl-C to die without a word, so a Ctrl-C there would end it silently. Kept out when a thread
+    still works (Python would wait for it)."""
+    if any(t.is_alive() and not t.daemon for t in threading.enumerate() if t is not threading.main_thread()):
+        return
+
+    def interrupted(signum, frame):
+        print(f"tetherviz {command}: interrupted: while exiting; the command had finished", file=sys.stderr)
+        sys.stderr.flush()
+        os._exit(EXIT_INTERRUPTED)
+
+    signal.signal(signal.SIGINT, interrupted)
+    atexit._run_exitfuncs()  # what Python runs at exit (rerun's shutdown, logging's flush), while Ctrl-C is ours
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
 
 
 @contextlib.contextmanager

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from ._common import (
+    CommandInterrupted,
     add_maneuver_arguments,
     add_output,
     fly_with_progress,
@@ -20,14 +21,17 @@ def cmd_record(args: argparse.Namespace) -> None:
     check_target(args.output, force=args.force)  # before the simulation, not after it (main() checks it too)
     result = fly_with_progress("record", maneuver_from_args(args))
     path = write_recording(result, args.output, force=args.force)
-    size_mb = path.stat().st_size / 1e6
-    print_result(
-        args,
-        result,
-        f"recording written to {path} ({size_mb:.1f} MB); replay it with: rerun {path}",
-        recording=str(path),
-    )
-    return outcome_status("record", args, result)
+    try:
+        size_mb = path.stat().st_size / 1e6
+        print_result(
+            args,
+            result,
+            f"recording written to {path} ({size_mb:.1f} MB); replay it with: rerun {path}",
+            recording=str(path),
+        )
+        return outcome_status("record", args, result)
+    except KeyboardInterrupt:
+        raise CommandInterrupted(f"the recording {path} is complete") from None
 
 
 def register(sub) -> None:
