@@ -7,6 +7,8 @@ import signal
 import subprocess
 import sys
 
+import pytest
+
 from tetherviz import load_preset
 
 
@@ -109,3 +111,20 @@ def test_ctrl_c_while_the_process_exits_is_one_line_and_130(tmp_path):
     assert process.returncode == 130, "".join(seen) + err
     assert err.strip().splitlines()[-1] == EXIT_LINE and "Traceback" not in err
     assert "recording written" in out and load_recording(target).maneuver.rods == 2
+
+
+@pytest.mark.parametrize(
+    "command, kept", [("record", "the recording {} is complete"), ("export", "the scene {} is complete")]
+)
+def test_ctrl_c_while_reporting_a_written_file_says_it_is_complete(tmp_path, monkeypatch, capsys, command, kept):
+    from tetherviz.cli import main
+
+    target = tmp_path / "out.file"
+    monkeypatch.setattr(f"tetherviz.cli.{command}.print_result", _pressed_ctrl_c)
+    assert main([command, "mars-matched", "--rods", "2", "--set", "output_step_s=10", "-o", str(target)]) == 130
+    assert capsys.readouterr().err.splitlines()[-1] == f"tetherviz {command}: interrupted: {kept.format(target)}"
+    assert target.stat().st_size > 0
+
+
+def _pressed_ctrl_c(*args, **kwargs):
+    raise KeyboardInterrupt
