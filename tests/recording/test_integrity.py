@@ -44,7 +44,7 @@ def assert_one_line(caught, *words):
     assert "\n" not in message and all(word in message for word in words), message
 
 
-def test_single_bit_flips_load_the_original_or_say_it_is_damaged(small_result, tmp_path):
+def test_single_bit_flips_load_the_original_or_say_it_is_damaged(small_result, tmp_path, capfd):
     data = write_recording(small_result, tmp_path / "flyby.rrd").read_bytes()
     rng = random.Random(23)
     damaged = tmp_path / "damaged.rrd"
@@ -62,6 +62,7 @@ def test_single_bit_flips_load_the_original_or_say_it_is_damaged(small_result, t
         assert_same_result(back, small_result)  # a flip outside what loads (the drawing) changes nothing loaded
         outcomes["original"] += 1
     assert outcomes["refused"] > 0, outcomes
+    assert capfd.readouterr().err == ""  # nor a line of rerun's own log: the one line is the error
 
 
 def test_changed_data_is_found_by_its_checksum(rigid_result, tmp_path, monkeypatch):
@@ -80,7 +81,7 @@ def test_a_crash_of_rerun_on_a_damaged_file_is_one_line(rigid_result, tmp_path, 
     monkeypatch.setattr(_reader, "_decode", lambda path: os.kill(os.getpid(), signal.SIGKILL))  # as an abort does
     with pytest.raises(RecordingError) as caught:
         load_recording(path)
-    assert_one_line(caught, f"recording {path} is damaged: rerun's reader crashes on it")
+    assert_one_line(caught, f"{path} cannot be read as a rerun recording (.rrd): rerun's reader crashes on it")
 
 
 def test_a_format_2_recording_without_checksum_still_loads(rigid_result, tmp_path, monkeypatch):

@@ -8,7 +8,9 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import signal
+import tempfile
 import time
 import typing
 import warnings
@@ -40,6 +42,7 @@ DOCUMENT_TYPES = {  # what the result document holds, beside its format: the rea
     "history_static": dict,
 }
 DECODE_CHECK_S = 30.0  # a child decoding a 10 MB recording takes about 0.2 s
+ANSI_CODES = re.compile(r"\x1b\[[0-9;]*m")  # rerun colours its log
 UNREADABLE = (KeyError, IndexError, TypeError, ValueError, pa.ArrowException)  # what damaged Arrow data raises
 
 
@@ -56,27 +59,44 @@ def _decode(path: Path) -> dict[str, list[pa.RecordBatch]]:
     return batches
 
 
-def _crashes_rerun(path: Path) -> bool:
-    """Whether rerun's decoder kills the process on this file: on some damage it aborts (a Rust panic,
-    not an exception), so it first runs in a forked child, silenced, that may die in our place."""
-    if not hasattr(os, "fork"):
-        return False
-    child = os.fork()
-    if child == 0:
-        try:
-            os.dup2(os.open(os.devnull, os.O_WRONLY), 2)  # the panic's backtrace is not the user's to read
-            _decode(path)
-        finally:
-            os._exit(0)  # whatever happened: never carry on as a copy of the caller
+def _wait(child: int) -> int | None:
+    """The child's exit status, or None when it is stuck (a fork of a busy process): then it is ended."""
     deadline = time.monotonic() + DECODE_CHECK_S
     while time.monotonic() < deadline:
         done, status = os.waitpid(child, os.WNOHANG)
         if done:
-            return os.WIFSIGNALED(status)
+            return status
         time.sleep(0.01)
-    os.kill(child, signal.SIGKILL)  # stuck, not crashed (a fork of a busy process): read it here as ever
+    os.kill(child, signal.SIGKILL)
     os.waitpid(child, 0)
-    return False
+    return None
+
+
+def _trial_decode(path: Path) -> str | None:
+    """What rerun's decoder finds wrong with the file, or None. On some damage it aborts the process (a Rust
+    panic, not an exception) or logs to stderr, so it first runs in a forked child that dies or talks instead."""
+    if not hasattr(os, "fork"):
+        return None
+    with tempfile.TemporaryFile() as said:
+        child = os.fork()
+        if child == 0:
+            code = 1
+            try:
+                os.dup2(said.fileno(), 2)  # rerun's log and backtrace are for this function, not the user
+                _decode(path)
+                code = 0
+            except BaseException as exc:
+                os.write(2, f"\n{exc}".encode())
+            finally:
+                os._exit(code)  # whatever happened: never carry on as a copy of the caller
+        status = _wait(child)
+        said.seek(0)
+        lines = ANSI_CODES.sub("", said.read().decode(errors="replace")).strip().splitlines()
+    if status is None:
+        return None  # stuck, not damaged: read here as ever
+    if os.WIFSIGNALED(status):
+        return "rerun's reader crashes on it"
+    return lines[-1] if lines else None
 
 
 def _read_chunks(path: Path) -> dict[str, list[pa.RecordBatch]]:
@@ -85,12 +105,13 @@ def _read_chunks(path: Path) -> dict[str, list[pa.RecordBatch]]:
         raise schema.RecordingError(f"{path}: no such file")
     if not path.is_file():
         raise schema.RecordingError(f"{path} is not a file")
-    if _crashes_rerun(path):
-        raise _damaged(path, "rerun's reader crashes on it")
-    try:
-        return _decode(path)
-    except (RuntimeError, *UNREADABLE) as exc:
-        raise schema.RecordingError(f"{path} cannot be read as a rerun recording (.rrd): {exc}") from None
+    problem = _trial_decode(path)
+    if problem is None:
+        try:
+            return _decode(path)
+        except (RuntimeError, *UNREADABLE) as exc:  # no fork here, or the child was stuck
+            problem = str(exc)
+    raise schema.RecordingError(f"{path} cannot be read as a rerun recording (.rrd): {problem}")
 
 
 def _text(batches: list[pa.RecordBatch]) -> str | None:
