@@ -75,6 +75,20 @@ def test_changed_data_is_found_by_its_checksum(rigid_result, tmp_path, monkeypat
     assert_one_line(caught, f"recording {path} is damaged: its data does not match its checksum")
 
 
+def test_a_missing_history_column_is_one_line(rigid_result, tmp_path, monkeypatch):
+    send = _writer._send_scalars
+
+    def all_but_eccentricity(rec, time_column, entity, values):
+        if entity != "history/eccentricity":
+            send(rec, time_column, entity, values)
+
+    monkeypatch.setattr(_writer, "_send_scalars", all_but_eccentricity)
+    path = write_recording(rigid_result, tmp_path / "short.rrd")
+    with pytest.raises(RecordingError) as caught:
+        load_recording(path)
+    assert_one_line(caught, f"recording {path} is damaged: it holds no values of eccentricity")
+
+
 def test_a_crash_of_rerun_on_a_damaged_file_is_one_line(rigid_result, tmp_path, monkeypatch):
     """rerun's decoder aborts the process on some damaged files: that happens in a child, not here."""
     path = write_recording(rigid_result, tmp_path / "flyby.rrd")
@@ -137,11 +151,14 @@ CRAFTED = {
     "no checksum": (_drop(_schema.CHECKSUM_KEY), "has no checksum"),
     "a shape missing": (_drop("history_shapes", "time_s"), "no valid shape for the history column time_s"),
     "a static column missing": (_drop("history_static", "station_arclength_m"), "no valid station_arclength_m"),
-    "version as text": (_set("format_version", "3"), "'format_version' is not a int"),
-    "summary as a list": (_set("summary", [1, 2]), "'summary' is not a dict"),
+    "version as text": (_set("format_version", "3"), "'format_version' is str, not int"),
+    "summary as a list": (_set("summary", [1, 2]), "'summary' is list, not dict"),
     "a summary field missing": (_drop("summary", "outcome"), "its summary does not have the fields"),
-    "a summary field of the wrong type": (_set_summary("e_final", "high"), "its summary's e_final is 'high'"),
-    "a flag that is not one": (_set_summary("captured", "yes"), "its summary's captured is 'yes'"),
+    "a summary field of the wrong type": (
+        _set_summary("e_final", "high"),
+        "its summary's e_final is 'high', not float",
+    ),
+    "a flag that is not one": (_set_summary("captured", "yes"), "its summary's captured is 'yes', not bool"),
 }
 
 

@@ -151,7 +151,9 @@ def _result_document(path: Path, chunks: dict[str, list[pa.RecordBatch]]) -> dic
         if key not in document:
             raise _damaged(path, f"its result document has no {key!r}")
         if not _is_a(document[key], kind):
-            raise _damaged(path, f"its result document's {key!r} is not a {kind.__name__}")
+            raise _damaged(
+                path, f"its result document's {key!r} is {type(document[key]).__name__}, not {kind.__name__}"
+            )
     return document
 
 
@@ -167,10 +169,11 @@ def _column(path: Path, batches: list[pa.RecordBatch], name: str, shape: tuple[i
     size = int(np.prod(shape))
     if size == 0:
         return np.empty(shape)
+    batches = [batch for batch in batches if SCALARS in batch.schema.names]
+    if not batches:
+        raise _damaged(path, f"it holds no values of {name}")
     try:
-        table = pa.Table.from_batches(
-            [b.select([schema.TIMELINE, SCALARS]) for b in batches if SCALARS in b.schema.names]
-        )
+        table = pa.Table.from_batches([batch.select([schema.TIMELINE, SCALARS]) for batch in batches])
         order = pc.sort_indices(table.column(schema.TIMELINE)).to_numpy()
         values = np.asarray(pc.list_flatten(table.column(SCALARS).take(order)), dtype=np.float64)
     except UNREADABLE as exc:
@@ -211,7 +214,7 @@ def _check_data(path: Path, document: dict, history: dict[str, np.ndarray]) -> N
 
 
 def _dataclass(path: Path, cls: type, values: dict, what: str):
-    """`cls(**values)`, when the values are exactly its fields, each of its type (a float may be None where allowed)."""
+    """`cls(**values)`, when the values are exactly its fields, each of its type (None where the type allows)."""
     hints = typing.get_type_hints(cls)
     names = [f.name for f in fields(cls)]
     if sorted(values) != sorted(names):
@@ -219,7 +222,8 @@ def _dataclass(path: Path, cls: type, values: dict, what: str):
     for name in names:
         kinds = typing.get_args(hints[name]) or (hints[name],)
         if not any(_is_a(values[name], kind) for kind in kinds):
-            raise _damaged(path, f"its {what}'s {name} is {values[name]!r}, not a {hints[name]}")
+            expected = " or ".join(kind.__name__ for kind in kinds)
+            raise _damaged(path, f"its {what}'s {name} is {values[name]!r}, not {expected}")
     return cls(**values)
 
 
