@@ -6,6 +6,7 @@ import json
 import os
 import random
 import signal
+import time
 
 import pytest
 from test_roundtrip import assert_same_result
@@ -182,3 +183,15 @@ def test_replaying_a_damaged_recording_is_one_line_before_the_server_starts(
     assert cli.main(["serve", "--replay", str(path)]) == 2
     err = capsys.readouterr().err
     assert err == f"tetherviz serve: error: recording {path} is damaged: its data does not match its checksum\n"
+
+
+def test_a_stuck_trial_decode_is_ended_at_its_deadline(rigid_result, tmp_path, monkeypatch):
+    """A fork of a busy process can hang: the child is killed at the deadline, and the file is read here."""
+    path = write_recording(rigid_result, tmp_path / "flyby.rrd")
+    monkeypatch.setattr(_reader, "DECODE_CHECK_S", 0.5)
+    with monkeypatch.context() as stuck:
+        stuck.setattr(_reader, "_decode", lambda path: time.sleep(60))
+        started = time.monotonic()
+        assert _reader._trial_decode(path) is None  # stuck is not damaged
+        assert time.monotonic() - started < 5
+    assert_same_result(load_recording(path), rigid_result)

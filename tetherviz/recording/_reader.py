@@ -61,15 +61,19 @@ def _decode(path: Path) -> dict[str, list[pa.RecordBatch]]:
 
 def _wait(child: int) -> int | None:
     """The child's exit status, or None when it is stuck (a fork of a busy process): then it is ended."""
-    deadline = time.monotonic() + DECODE_CHECK_S
-    while time.monotonic() < deadline:
-        done, status = os.waitpid(child, os.WNOHANG)
-        if done:
-            return status
-        time.sleep(0.01)
-    os.kill(child, signal.SIGKILL)
-    os.waitpid(child, 0)
-    return None
+    deadline, status = time.monotonic() + DECODE_CHECK_S, None
+    try:
+        while status is None and time.monotonic() < deadline:
+            done, code = os.waitpid(child, os.WNOHANG)
+            if done:
+                status = code
+            else:
+                time.sleep(0.01)
+    finally:
+        if status is None:  # stuck, or Ctrl-C here: the child goes too
+            os.kill(child, signal.SIGKILL)
+            os.waitpid(child, 0)
+    return status
 
 
 def _trial_decode(path: Path) -> str | None:
