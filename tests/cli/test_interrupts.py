@@ -53,7 +53,7 @@ def test_reproduce_stops_at_the_first_ctrl_c(interrupt, tmp_path):
 
 
 RECORD = ["record", "mars-matched", "--rods", "2", "--set", "output_step_s=10"]
-EXIT_LINE = "tetherviz record: interrupted: while exiting; the command had finished"
+EXIT_LINE = "tetherviz record: interrupted: while exiting; the command had finished, and what it wrote is complete"
 
 
 def test_ctrl_c_just_after_the_recording_is_written_is_one_line(tmp_path):

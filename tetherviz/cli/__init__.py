@@ -82,8 +82,9 @@ def _exit_now(command: str, code: int) -> None:
         return
 
     def interrupted(signum, frame):
-        print(f"tetherviz {command}: interrupted: while exiting; the command had finished", file=sys.stderr)
         sys.stderr.flush()
+        finished = "the command had finished, and what it wrote is complete"
+        os.write(2, f"tetherviz {command}: interrupted: while exiting; {finished}\n".encode())  # print is not reentrant
         os._exit(EXIT_INTERRUPTED)
 
     signal.signal(signal.SIGINT, interrupted)
