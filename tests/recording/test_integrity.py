@@ -195,3 +195,15 @@ def test_a_stuck_trial_decode_is_ended_at_its_deadline(rigid_result, tmp_path, m
         assert _reader._trial_decode(path) is None  # stuck is not damaged
         assert time.monotonic() - started < 5
     assert_same_result(load_recording(path), rigid_result)
+
+
+def test_the_explorer_refuses_a_damaged_replay_before_it_serves(rigid_result, tmp_path, monkeypatch):
+    from tetherviz.explorer import Explorer
+
+    def edit(document):
+        document["history_static"]["station_arclength_m"][0] += 1.0
+
+    path = recording_with(rigid_result, tmp_path / "edited.rrd", monkeypatch, edit, sign=False)
+    with pytest.raises(RecordingError) as caught:
+        Explorer(replay=path, port=0)
+    assert_one_line(caught, f"recording {path} is damaged: its data does not match its checksum")
