@@ -2,15 +2,16 @@
 
 from __future__ import annotations
 
+import contextlib
 import io
 import signal
 import socket
 import subprocess
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
+from waiting import wait_until
 
 from tetherviz.display import ORBITER_COLOUR, PROBE_COLOUR
 
@@ -36,15 +37,13 @@ def rerun_binary() -> str:
 
 
 def wait_for_port(port: int, process: subprocess.Popen, timeout_s: float = 20.0) -> None:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
+    def listening() -> bool:
         if process.poll() is not None:
             pytest.fail(f"rerun exited with {process.returncode}: {process.stderr.read().decode()[-2000:]}")
         with socket.socket() as s:
-            if s.connect_ex(("127.0.0.1", port)) == 0:
-                return
-        time.sleep(0.2)
-    pytest.fail(f"rerun did not listen on port {port} within {timeout_s} s")
+            return s.connect_ex(("127.0.0.1", port)) == 0
+
+    wait_until(listening, timeout_s, f"rerun did not listen on port {port}", interval=0.2)
 
 
 @pytest.fixture
@@ -106,14 +105,16 @@ def what_is_drawn(pixels: np.ndarray) -> dict[str, bool]:
 
 
 def wait_until_drawn(page, timeout_s: float) -> dict[str, bool]:
-    deadline = time.monotonic() + timeout_s
-    drawn = {}
-    while time.monotonic() < deadline:
-        drawn = what_is_drawn(_pixels(page))
-        if all(drawn.values()):
-            return drawn
-        page.wait_for_timeout(1500)
-    return drawn
+    """What the viewer draws, once it draws everything (else what it drew last, for the failure to name)."""
+    seen: dict[str, bool] = {}
+
+    def everything_drawn() -> bool:
+        seen.update(what_is_drawn(_pixels(page)))
+        return all(seen.values())
+
+    with contextlib.suppress(AssertionError):
+        wait_until(everything_drawn, timeout_s, "the web viewer did not draw everything", interval=1.5)
+    return seen
 
 
 def test_web_viewer_shows_the_3d_view_and_the_plots(page, web_viewer_url, flexible_result, screenshot_dir):
