@@ -2,10 +2,11 @@
 
 import re
 import subprocess
+import time
 
 import pytest
 
-from tetherviz.study import StudySpec, load_dispersions, read_study, run_study
+from tetherviz.study import StudySpec, _engine, load_dispersions, open_engine, read_study, run_study
 from tetherviz.study._montecarlo import summarise
 
 pytestmark = pytest.mark.distributed
@@ -105,3 +106,25 @@ def test_cli_with_the_scheduler_lost_writes_the_rows_and_exits_2(external_cluste
     assert "Traceback" not in stderr and "ERROR" not in stderr
     assert f"INCOMPLETE: {len(table)} of 3000 cases (engine lost:" in stdout
     assert not table.complete and 0 < len(table) < 3000 and not any(table.column("error"))
+
+
+def _lose_the_scheduler(cluster, engine, until: str):
+    """Kill the scheduler and wait until the engine's client says `until` ("connecting" again, or "closed"
+    after it gave up reconnecting): either way before a study's first task is sent."""
+    cluster.kill_scheduler()
+    deadline = time.monotonic() + 30
+    while engine.client.status != until and time.monotonic() < deadline:
+        time.sleep(0.02)
+    assert engine.client.status == until, engine.client.status
+
+
+@pytest.mark.parametrize("client_status", ["connecting", "closed"])
+def test_the_scheduler_lost_before_a_study_starts_gives_an_empty_incomplete_table(
+    external_cluster, spec, monkeypatch, client_status
+):
+    monkeypatch.setattr(_engine, "CONNECT_TIMEOUT_S", 2.0)  # how long the client tries to reconnect
+    with open_engine(external_cluster.address) as engine:
+        _lose_the_scheduler(external_cluster, engine, client_status)
+        table = run_study(spec, engine=engine)
+    assert not table.complete and len(table) == 0
+    assert re.fullmatch(f"engine lost: {LOST} after 0 of {spec.cases} cases", table.stopped), table.stopped

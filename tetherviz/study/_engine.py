@@ -20,6 +20,7 @@ from concurrent.futures import CancelledError
 from dataclasses import dataclass
 
 import pyarrow as pa
+from distributed.client import ClosedClientError
 from distributed.diagnostics.plugin import WorkerPlugin
 
 from ..core.errors import TetherVizError
@@ -33,8 +34,10 @@ CONNECT_TIMEOUT_S = 10.0  # an existing scheduler that has not answered by then 
 POLL_S = 0.02  # how often a running study looks at its cancel callable
 CHUNKS_PER_WORKER = 8  # enough chunks that the last ones leave no worker idle for long at the end
 MAX_CHUNK = 50  # cases per task at most: a progress report every ~0.25 s of rigid maneuvers per worker
-# The cluster failing, not a case: a future cancelled by a client that lost its scheduler, a broken connection.
-ENGINE_FAILURES = (CancelledError, OSError)
+# The cluster failing, not a case: a future cancelled by a client that lost its scheduler, a broken connection,
+# a client closed after it gave up reconnecting.
+ENGINE_FAILURES = (CancelledError, OSError, ClosedClientError)
+UNKNOWN_REASON = "unknown"  # what a future cancelled without a reason gives as one (e.g. by a client closing)
 # What a case may raise and still be a row: bad inputs, trim or sizing that fails, integration that fails,
 # and the numerical errors of scipy's root finders on degenerate cases.
 CASE_ERRORS = (TetherVizError, ValueError, ArithmeticError)
@@ -252,7 +255,10 @@ class DaskEngine:
         size = chunk_size or default_chunk_size(spec.cases, self.workers)
         bounds = [(start, min(start + size, spec.cases)) for start in range(0, spec.cases, size)]
         starts, stops = [b[0] for b in bounds], [b[1] for b in bounds]
-        futures = self.client.map(fly_cases, [spec] * len(bounds), starts, stops, pure=False)
+        try:
+            futures = self.client.map(fly_cases, [spec] * len(bounds), starts, stops, pure=False)
+        except ENGINE_FAILURES as exc:  # the scheduler was lost before the study began
+            return _assemble(spec, [], engine_lost(exc, 0, spec.cases))
         gathered = _Gathered(spec, {f.key: b for f, b in zip(futures, bounds, strict=True)})
         stopped = ""
         if progress:
@@ -314,8 +320,9 @@ class _Gathered:
 
 def engine_lost(exc: BaseException, done: int, total: int) -> str:
     """Why a study stopped when its cluster failed: "engine lost: scheduler connection lost after N of M cases"."""
-    reason = getattr(exc, "reason", None)  # a future the client cancelled says why
-    what = reason.replace("-", " ") if reason else f"connection to the cluster lost ({type(exc).__name__})"
+    reason = getattr(exc, "reason", None)  # a future the client cancelled says why ("unknown" when it did not)
+    known = reason and reason != UNKNOWN_REASON
+    what = reason.replace("-", " ") if known else f"connection to the cluster lost ({type(exc).__name__})"
     return f"{ENGINE_LOST}: {what} after {done} of {total} cases"
 
 
