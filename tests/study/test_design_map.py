@@ -64,3 +64,19 @@ def test_points_run_on_a_dask_cluster_as_serially():
     assert [p.mass_kg for p in on_cluster.points] == pytest.approx([p.mass_kg for p in serial.points], rel=1e-12)
     assert all(p.feasible and p.designs >= 1 for p in serial.points)
     assert all(p.tether_length_m == length for p, length in zip(serial.points, grid["lengths_m"], strict=True))
+
+
+def test_an_incomplete_map_leaves_its_missing_points_blank(synthetic, tmp_path):
+    """A map whose cluster was lost keeps the points gathered: the others are no design, not an infeasible one."""
+    lost = DesignMap(
+        synthetic.centre,
+        synthetic.spins_rad_s,
+        synthetic.lengths_m,
+        synthetic.points[:4],
+        elapsed_s=0.0,
+        complete=False,
+        stopped="engine lost: scheduler connection lost after 4 of 6 points",
+    )
+    assert np.isnan(lost.grid("mass_kg")[1:, 1]).all() and lost.grid("mass_kg")[0, 1] == 66.0
+    assert lost.to_dict()["complete"] is False and lost.lightest_feasible().mass_kg == 65.0
+    assert plot_design_map(lost, tmp_path / "map.png").read_bytes()[:4] == b"\x89PNG"

@@ -4,10 +4,21 @@ import re
 import subprocess
 import time
 
+import numpy as np
 import pytest
 
-from tetherviz.study import StudySpec, _engine, load_dispersions, open_engine, read_study, run_study
+from tetherviz.study import (
+    EngineError,
+    StudySpec,
+    _engine,
+    design_map,
+    load_dispersions,
+    open_engine,
+    read_study,
+    run_study,
+)
 from tetherviz.study._montecarlo import summarise
+from tetherviz.study.reproduce import check_whole
 
 pytestmark = pytest.mark.distributed
 # How the client hears of it: its futures cancelled, or a result's transfer broken
@@ -128,3 +139,38 @@ def test_the_scheduler_lost_before_a_study_starts_gives_an_empty_incomplete_tabl
         table = run_study(spec, engine=engine)
     assert not table.complete and len(table) == 0
     assert re.fullmatch(f"engine lost: {LOST} after 0 of {spec.cases} cases", table.stopped), table.stopped
+
+
+@pytest.fixture(scope="module")
+def map_grid(rigid):
+    """Six points of a design map around the Mars matched optimum: about a second each."""
+    return {
+        "spins_rad_s": rigid.spin_rate_rad_s * np.array([0.98, 1.02]),
+        "lengths_m": rigid.tether_length_m * np.array([0.97, 1.0, 1.03]),
+    }
+
+
+def test_the_scheduler_lost_mid_map_keeps_the_points_gathered_and_fails_the_report(external_cluster, rigid, map_grid):
+    killed = []
+
+    def kill_the_scheduler(progress):
+        if progress.done > 0 and not killed:
+            external_cluster.kill_scheduler()
+            killed.append(progress.done)
+
+    found = design_map(rigid, scheduler=external_cluster.address, progress=kill_the_scheduler, **map_grid)
+    assert killed and not found.complete and killed[0] <= len(found.points) < 6
+    assert re.fullmatch(f"engine lost: {LOST} after {len(found.points)} of 6 points", found.stopped), found.stopped
+    assert all(not p.error for p in found.points) and found.to_dict()["complete"] is False
+    assert np.isnan(found.grid("mass_kg")).sum() == 6 - len(found.points)  # a point not gathered is no design
+    with pytest.raises(EngineError, match=f"^the design map of x: {re.escape(found.stopped)}; no report written"):
+        check_whole("the design map of x", found.complete, found.stopped)
+
+
+def test_the_scheduler_lost_before_a_map_starts_gives_no_points(external_cluster, rigid, map_grid, monkeypatch):
+    monkeypatch.setattr(_engine, "CONNECT_TIMEOUT_S", 2.0)
+    with open_engine(external_cluster.address) as engine:
+        _lose_the_scheduler(external_cluster, engine, "closed")
+        found = design_map(rigid, engine=engine, **map_grid)
+    assert not found.complete and found.points == []
+    assert re.fullmatch(f"engine lost: {LOST} after 0 of 6 points", found.stopped), found.stopped

@@ -5,7 +5,8 @@ target (`design.optimize.designs_on_clearance`: alpha0, the diameter and R_p sol
 every alpha0 root found near the base periapsis), on the study engine (`open_engine`), a chunk of
 points per task. A point's design is its lightest feasible one (captured, no compression, no impact),
 else its lightest of any. No feasible point lighter than an optimum (beyond a tolerance) says that
-the optimiser found the minimum of its problem, at least to the grid's resolution.
+the optimiser found the minimum of its problem, at least to the grid's resolution. A cluster lost
+mid-map stops it: the points gathered are kept, the map marked incomplete ("engine lost: ...").
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from ..core.params import Maneuver
 from ..core.result import rods_text
 from ..design.acceptance import acceptable
 from ..design.optimize import designs_on_clearance
-from ._engine import CASE_ERRORS, StudyProgress, default_chunk_size, open_engine
+from ._engine import CASE_ERRORS, ENGINE_FAILURES, StudyProgress, default_chunk_size, engine_lost, open_engine
 
 DEFAULT_SPAN = 0.25  # the grid covers the centre's spin and length +- 25 %
 DEFAULT_POINTS = 9  # per axis
@@ -54,13 +55,15 @@ class DesignMap:
     centre: Maneuver  # the design the grid is laid around (an optimum, marked on the figure)
     spins_rad_s: np.ndarray
     lengths_m: np.ndarray
-    points: list[DesignPoint]  # every (spin, length), lengths varying fastest
+    points: list[DesignPoint]  # every (spin, length) gathered, lengths varying fastest
     elapsed_s: float
+    complete: bool = True  # every point of the grid is in `points`
+    stopped: str = ""  # why an incomplete map stopped: "engine lost: ..."
 
     def grid(self, name: str) -> np.ndarray:
-        """A field of the points as a (lengths, spins) array, ready for an image of the map."""
-        values = np.array([getattr(p, name) for p in self.points], dtype=float)
-        return values.reshape(len(self.spins_rad_s), len(self.lengths_m)).T
+        """A field of the points as a (lengths, spins) array, ready for an image of the map (NaN where no point)."""
+        at = {(p.spin_rate_rad_s, p.tether_length_m): float(getattr(p, name)) for p in self.points}
+        return np.array([[at.get((spin, length), np.nan) for spin in self.spins_rad_s] for length in self.lengths_m])
 
     def lightest_feasible(self) -> DesignPoint | None:
         return min((p for p in self.points if p.feasible), key=lambda p: p.mass_kg, default=None)
@@ -80,6 +83,8 @@ class DesignMap:
             "lightest_feasible": asdict(lightest) if lightest else None,
             "points": [asdict(p) for p in self.points],
             "elapsed_s": self.elapsed_s,
+            "complete": self.complete,
+            "stopped": self.stopped,
         }
 
 
@@ -138,12 +143,13 @@ def design_map(
     started = time.perf_counter()
     grid = [(float(spin), float(length)) for spin in spins for length in lengths]
     base = centre.replace(auto_size=False)
-    found = _run(engine, base, grid, progress, started)
-    return DesignMap(centre, spins, lengths, found, time.perf_counter() - started)
+    found, stopped = _run(engine, base, grid, progress, started)
+    return DesignMap(centre, spins, lengths, found, time.perf_counter() - started, not stopped, stopped)
 
 
-def _run(engine, base: Maneuver, grid: list, progress, started: float) -> list[DesignPoint]:
-    """The points in chunks: as tasks on the engine's Dask cluster, or one after another on a serial engine."""
+def _run(engine, base: Maneuver, grid: list, progress, started: float) -> tuple[list[DesignPoint], str]:
+    """The points in chunks: as tasks on the engine's Dask cluster, or one after another on a serial engine;
+    and why they stopped short of the whole grid ("" when they did not)."""
     size = default_chunk_size(len(grid), engine.workers)
     chunks = [grid[start : start + size] for start in range(0, len(grid), size)]
     results: dict[int, list[DesignPoint]] = {}
@@ -154,19 +160,30 @@ def _run(engine, base: Maneuver, grid: list, progress, started: float) -> list[D
             progress(StudyProgress(done, len(grid), time.perf_counter() - started))
 
     client = getattr(engine, "client", None)
+    stopped = ""
     if client is None:
         for index, chunk in enumerate(chunks):
             results[index] = design_points(base, chunk)
             report()
     else:
-        from distributed import as_completed
+        stopped = _gather(client, base, chunks, results, report)
+    return [p for index in sorted(results) for p in results[index]], stopped
 
+
+def _gather(client, base: Maneuver, chunks: list, results: dict, report) -> str:
+    """The chunks as tasks on the cluster, into `results` as they complete; "engine lost: ..." when the
+    cluster failed (the chunks gathered before are kept), else ""."""
+    from distributed import as_completed
+
+    try:
         futures = client.map(design_points, [base] * len(chunks), chunks, pure=False)
         index_of = {f.key: i for i, f in enumerate(futures)}
         for future in as_completed(futures):
             results[index_of[future.key]] = future.result()
             report()
-    return [p for index in range(len(chunks)) for p in results[index]]
+    except ENGINE_FAILURES as exc:
+        return engine_lost(exc, sum(map(len, results.values())), sum(map(len, chunks)), "points")
+    return ""
 
 
 def plot_design_map(found: DesignMap, path: str | os.PathLike, optimum_mass_kg: float | None = None) -> Path:
@@ -179,10 +196,10 @@ def plot_design_map(found: DesignMap, path: str | os.PathLike, optimum_mass_kg: 
     shown = np.where(feasible > 0, mass, np.nan)
     image = ax.pcolormesh(spins, lengths, shown, shading="nearest", cmap="viridis")
     fig.colorbar(image, ax=ax, label="tether mass of the lightest feasible design (kg)")
-    infeasible = np.ma.masked_invalid(np.where(feasible > 0, np.nan, 1.0))
+    infeasible = np.ma.masked_invalid(np.where(feasible == 0, 1.0, np.nan))  # a point not flown is left blank
     ax.pcolormesh(spins, lengths, infeasible, shading="nearest", cmap="Greys", vmin=0.0, vmax=4.0)
-    if 0 < feasible.sum() < feasible.size:
-        ax.contour(spins, lengths, feasible, levels=[0.5], colors="black", linewidths=1.2)
+    if 0 < np.nansum(feasible) < np.count_nonzero(np.isfinite(feasible)):
+        ax.contour(spins, lengths, np.ma.masked_invalid(feasible), levels=[0.5], colors="black", linewidths=1.2)
     centre = found.centre
     label = f"optimum {optimum_mass_kg or centre.tether_mass_kg:.2f} kg"
     ax.plot(centre.spin_rate_rad_s, centre.tether_length_m / 1e3, marker="*", ms=16, color="red", mec="white", ls="")
@@ -205,7 +222,8 @@ def plot_design_map(found: DesignMap, path: str | os.PathLike, optimum_mass_kg: 
     model = "rigid" if centre.model == "rigid" else f"{centre.model.replace('-', ' ')}, {rods_text(centre.rods)}"
     ax.set_title(
         f"{centre.name}\nlightest design per spin and length, {model} model: periapsis on the clearance target,\n"
-        "trimmed and sized; grey: no feasible design there",
+        "trimmed and sized; grey: no feasible design there"
+        + ("" if found.complete else f"\nINCOMPLETE: {len(found.points)} of {mass.size} points ({found.stopped})"),
         fontsize=8,
     )
     fig.tight_layout()

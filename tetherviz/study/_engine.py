@@ -318,12 +318,12 @@ class _Gathered:
         self.done += stop - start
 
 
-def engine_lost(exc: BaseException, done: int, total: int) -> str:
+def engine_lost(exc: BaseException, done: int, total: int, unit: str = "cases") -> str:
     """Why a study stopped when its cluster failed: "engine lost: scheduler connection lost after N of M cases"."""
     reason = getattr(exc, "reason", None)  # a future the client cancelled says why ("unknown" when it did not)
     known = reason and reason != UNKNOWN_REASON
     what = reason.replace("-", " ") if known else f"connection to the cluster lost ({type(exc).__name__})"
-    return f"{ENGINE_LOST}: {what} after {done} of {total} cases"
+    return f"{ENGINE_LOST}: {what} after {done} of {total} {unit}"
 
 
 def _local_cluster(workers: int, dashboard: bool):
