@@ -6,9 +6,11 @@ import pytest
 from explorer_page import dismiss_notifications, free_port, open_explorer
 from test_jobs import _wait_for
 
-from tetherviz.study import read_study
+from tetherviz.core.presets import load_preset
+from tetherviz.explorer._study import outcome_markdown
+from tetherviz.study import StudySpec, StudyTable, read_study, run_study
 
-pytestmark = pytest.mark.distributed  # the panel's studies run on an embedded Dask cluster
+distributed = pytest.mark.distributed  # the panel's studies run on an embedded Dask cluster
 
 
 @pytest.fixture(scope="module")
@@ -31,6 +33,7 @@ class RecordingClient:
         self.files[name] = data
 
 
+@distributed
 def test_corridor_of_the_maneuver_on_screen_is_shown_with_its_figure_and_table(app, tmp_path):
     app.study.start("corridor")
     assert app.study.wait(300)
@@ -50,6 +53,7 @@ def test_corridor_of_the_maneuver_on_screen_is_shown_with_its_figure_and_table(a
     assert len(read_study(path)) == len(result.table) > 20
 
 
+@distributed
 def test_a_running_study_leaves_the_explorer_responsive(app):
     app.study.start("monte carlo")
     assert _wait_for(lambda: app.study.progress.value > 0, 120)  # the engine is up, cases are landing
@@ -59,6 +63,7 @@ def test_a_running_study_leaves_the_explorer_responsive(app):
     assert app.study.wait(120) and app.study.result.complete and app.study.result.cases == 500
 
 
+@distributed
 def test_a_study_can_be_cancelled_and_keeps_what_it_flew(app):
     app.study.start("monte carlo")
     assert _wait_for(lambda: app.study.progress.value > 0, 120)  # the engine is up, cases are landing
@@ -70,6 +75,7 @@ def test_a_study_can_be_cancelled_and_keeps_what_it_flew(app):
     assert app.study.cancel_button.disabled and not app.study.corridor_button.disabled  # idle again
 
 
+@distributed
 @pytest.mark.browser
 def test_study_tab_in_the_browser_shows_the_odds(app, page, screenshot_dir):
     open_explorer(page, app)
@@ -83,6 +89,7 @@ def test_study_tab_in_the_browser_shows_the_odds(app, page, screenshot_dir):
     page.screenshot(path=str(screenshot_dir / "explorer-study.png"))
 
 
+@distributed
 def test_a_study_that_fails_says_so_and_the_panel_stays_usable(app, monkeypatch):
     from tetherviz import study
 
@@ -98,3 +105,18 @@ def test_a_study_that_fails_says_so_and_the_panel_stays_usable(app, monkeypatch)
     monkeypatch.undo()
     app.study.start("corridor")
     assert app.study.wait(120) and "done" in app.study.status.content
+
+
+def test_a_stopped_study_says_what_stopped_it():
+    spec = StudySpec.explicit(
+        load_preset("mars-matched").replace(output_step_s=10.0), [{"alpha0_deg": a} for a in (0, 1, 2)]
+    )
+    whole = run_study(spec, workers=0)
+    assert outcome_markdown("monte carlo", whole) == "**monte carlo** done: 3 maneuvers flown"
+    cancelled = run_study(spec, workers=0, cancel=lambda: True)
+    assert (
+        outcome_markdown("corridor", cancelled) == "**corridor** stopped (cancelled): the 0 maneuvers finished so far"
+    )
+    lost = "engine lost: scheduler connection lost after 2 of 3 cases"
+    text = outcome_markdown("monte carlo", StudyTable(whole.table.slice(0, 2), spec, complete=False, stopped=lost))
+    assert text == f"**monte carlo** stopped ({lost}): the 2 maneuvers finished so far" and "cancelled" not in text

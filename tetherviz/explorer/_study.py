@@ -182,8 +182,7 @@ class StudyPanel:
     # Showing ---------------------------------------------------------------------------
     def _show(self, kind: str, result) -> None:
         self.result = result
-        cancelled = "" if result.complete else " (cancelled: the maneuvers finished so far)"
-        self.status.content = f"**{kind}** done{cancelled}: {len(result.table)} maneuvers flown"
+        self.status.content = outcome_markdown(kind, result.table)
         self.summary.content = corridor_markdown(result) if kind == "corridor" else monte_carlo_markdown(result)
         self.figure.image = _figure_pixels(
             studies.plot_corridor if kind == "corridor" else studies.plot_monte_carlo, result
@@ -198,6 +197,13 @@ class StudyPanel:
         with tempfile.TemporaryDirectory() as folder:
             path = self.result.table.to_parquet(Path(folder) / "study.parquet")
             client.send_file_download("tetherviz-study.parquet", path.read_bytes(), save_immediately=True)
+
+
+def outcome_markdown(kind: str, table) -> str:
+    """How a study ended: done, or stopped and why, as its table says ("cancelled", "engine lost: ...")."""
+    if table.complete:
+        return f"**{kind}** done: {len(table)} maneuvers flown"
+    return f"**{kind}** stopped ({table.stopped}): the {len(table)} maneuvers finished so far"
 
 
 def corridor_markdown(result) -> str:
