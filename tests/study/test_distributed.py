@@ -94,10 +94,10 @@ def test_the_scheduler_lost_mid_study_keeps_the_finished_rows_marked_incomplete(
 
 
 def test_cli_with_the_scheduler_lost_writes_the_rows_and_exits_2(external_cluster, cli_command, tmp_path):
-    out = tmp_path / "mc.parquet"
+    out, csv = tmp_path / "mc.parquet", tmp_path / "mc.csv"
     args = ["montecarlo", "mars-matched", "--set", "output_step_s=10", "--cases", "3000", "--seed", "11"]
     process = subprocess.Popen(
-        [*cli_command, *args, "--scheduler", external_cluster.address, "-o", str(out)],
+        [*cli_command, *args, "--scheduler", external_cluster.address, "-o", str(out), "--csv", str(csv)],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -111,9 +111,11 @@ def test_cli_with_the_scheduler_lost_writes_the_rows_and_exits_2(external_cluste
     assert process.returncode == 2, stderr
     assert re.fullmatch(
         f"tetherviz montecarlo: error: engine lost: {LOST} after {len(table)} of 3000 cases; "
-        f"the finished rows written to {re.escape(str(out))}, marked incomplete",
+        f"the finished rows written to {re.escape(str(out))}, marked incomplete, "
+        f"and to {re.escape(str(csv))}, not marked \\(CSV has no metadata\\)",  # only Parquet can carry the mark
         stderr.splitlines()[-1],
     ), stderr
+    assert csv.read_text().count("\n") == len(table) + 1  # the same rows, under a header
     assert "Traceback" not in stderr and "ERROR" not in stderr
     assert f"INCOMPLETE: {len(table)} of 3000 cases (engine lost:" in stdout
     assert not table.complete and 0 < len(table) < 3000 and not any(table.column("error"))

@@ -151,12 +151,18 @@ def _fly(args, interrupts: _StudyInterrupts, label: str, study, table_of=lambda 
 
 def _finish(table, args) -> None:
     """After a study that stopped early: say what was kept, then leave with status 130 (Ctrl-C) or 2 (lost cluster)."""
-    written = [p for p in (args.output, args.csv) if p]
-    where = f"written to {', '.join(written)}" if written else "not written (no -o)"
     if table.stopped == "interrupted":
-        raise CommandInterrupted(f"{len(table)} of {table.cases_total} cases {where}, marked incomplete")
+        raise CommandInterrupted(f"{len(table)} of {table.cases_total} cases {_kept(args)}")
     if table.engine_lost:
-        raise CommandError(f"{table.stopped}; the finished rows {where}, marked incomplete")
+        raise CommandError(f"{table.stopped}; the finished rows {_kept(args)}")
+
+
+def _kept(args) -> str:
+    """Where the rows of a study that stopped early went: only the Parquet file can say that it is incomplete."""
+    written = [f"to {args.output}, marked incomplete"] if args.output else []
+    if args.csv:  # a plain table: a comment line or a column repeating the file's completeness would surprise readers
+        written.append(f"to {args.csv}, not marked (CSV has no metadata)")
+    return f"written {', and '.join(written)}" if written else "not written (no -o)"
 
 
 def _footer(table, args) -> list[str]:
