@@ -320,9 +320,12 @@ class _Gathered:
 
 def engine_lost(exc: BaseException, done: int, total: int, unit: str = "cases") -> str:
     """Why a study stopped when its cluster failed: "engine lost: scheduler connection lost after N of M cases"."""
-    reason = getattr(exc, "reason", None)  # a future the client cancelled says why ("unknown" when it did not)
-    known = reason and reason != UNKNOWN_REASON
-    what = reason.replace("-", " ") if known else f"connection to the cluster lost ({type(exc).__name__})"
+    reason = getattr(exc, "reason", None) or UNKNOWN_REASON  # a future the client cancelled says why, if it knew
+    what = (
+        f"connection to the cluster lost ({type(exc).__name__})"
+        if reason == UNKNOWN_REASON
+        else reason.replace("-", " ")
+    )
     return f"{ENGINE_LOST}: {what} after {done} of {total} {unit}"
 
 
