@@ -17,8 +17,8 @@ from tetherviz.study import (
     read_study,
     run_study,
 )
+from tetherviz.study._engine import require_whole
 from tetherviz.study._montecarlo import summarise
-from tetherviz.study.reproduce import check_whole
 
 pytestmark = pytest.mark.distributed
 # How the client hears of it: its futures cancelled, or a result's transfer broken
@@ -166,7 +166,7 @@ def test_the_scheduler_lost_mid_map_keeps_the_points_gathered_and_fails_the_repo
     assert all(not p.error for p in found.points) and found.to_dict()["complete"] is False
     assert np.isnan(found.grid("mass_kg")).sum() == 6 - len(found.points)  # a point not gathered is no design
     with pytest.raises(EngineError, match=f"^the design map of x: {re.escape(found.stopped)}; no report written"):
-        check_whole("the design map of x", found.complete, found.stopped)
+        require_whole("the design map of x", found.complete, found.stopped)
 
 
 def test_the_scheduler_lost_before_a_map_starts_gives_no_points(external_cluster, rigid, map_grid, monkeypatch):

@@ -329,6 +329,16 @@ def engine_lost(exc: BaseException, done: int, total: int, unit: str = "cases") 
     return f"{ENGINE_LOST}: {what} after {done} of {total} {unit}"
 
 
+def require_whole(what: str, complete: bool, stopped: str) -> None:
+    """For a caller that needs every case (the reproduction's report): an interrupted result is Ctrl-C again,
+    any other incomplete one (a lost cluster) EngineError, "WHAT: engine lost: ...; no report written"."""
+    if complete:
+        return
+    if stopped == "interrupted":
+        raise KeyboardInterrupt
+    raise EngineError(f"{what}: {stopped}; no report written (it needs every part)")
+
+
 def _local_cluster(workers: int, dashboard: bool):
     """The embedded cluster: `workers` processes of one thread each, all on loopback."""
     from distributed import LocalCluster

@@ -32,7 +32,7 @@ from ..design.optimize import METHOD, OptimizationResult, maneuver_kind, optimiz
 from ..design.trim import TrimError
 from ._corridor import CorridorResult, corridor
 from ._design_map import DesignMap, design_map, plot_design_map
-from ._engine import EngineError, open_engine
+from ._engine import open_engine, require_whole
 from .published import (
     CASES,
     PUBLISHED_FLEXIBLE_FLIGHT,
@@ -193,7 +193,7 @@ def _corridors(published: dict[str, Maneuver], rigid_optima: dict, flexible_opti
         found = {}
         for key, m in designs.items():
             found[key] = corridor(m, engine=engine)
-            check_whole(f"the corridor of {key[0]}, {key[1]}", found[key].complete, found[key].table.stopped)
+            require_whole(f"the corridor of {key[0]}, {key[1]}", found[key].complete, found[key].table.stopped)
         return found
 
 
@@ -203,18 +203,8 @@ def _design_maps(rigid_optima: dict) -> dict[str, DesignMap]:
     with open_engine() as engine:
         for name, opt in rigid_optima.items():
             found[name] = design_map(opt.maneuver, span=DESIGN_MAP_SPAN, points=DESIGN_MAP_POINTS, engine=engine)
-            check_whole(f"the design map of {name}", found[name].complete, found[name].stopped)
+            require_whole(f"the design map of {name}", found[name].complete, found[name].stopped)
     return found
-
-
-def check_whole(what: str, complete: bool, stopped: str) -> None:
-    """A part that stopped short cannot go into the report: Ctrl-C stops the reproduction (one corridor does not
-    stop alone), anything else, such as a lost cluster, fails it with EngineError saying why."""
-    if complete:
-        return
-    if stopped == "interrupted":
-        raise KeyboardInterrupt
-    raise EngineError(f"{what}: {stopped}; no report written (it needs every part)")
 
 
 def design_map_figure_name(case: str) -> str:
