@@ -17,7 +17,7 @@ import sys
 import threading
 
 from .._version import __version__
-from ..core.errors import SimulationError, TetherVizError
+from ..core.errors import NotFinishedError, TetherVizError
 from ..design.optimize import OptimizationInterrupted
 from ._common import (
     EXIT_BAD_INPUT,
@@ -26,7 +26,6 @@ from ._common import (
     EXIT_NOT_FINISHED,
     EXIT_OK,
     CommandInterrupted,
-    CommandNotFinished,
     check_outputs,
     prepare_fast_start,
 )
@@ -67,7 +66,7 @@ def main(argv=None) -> int:
         return EXIT_INTERRUPTED
     except BrokenPipeError:
         return EXIT_INTERRUPTED
-    except (SimulationError, CommandNotFinished) as exc:  # the input was fine; the work could not be finished
+    except NotFinishedError as exc:  # the input was fine; the work could not be finished
         print(f"tetherviz {args.command}: error: {exc}", file=sys.stderr)
         return EXIT_NOT_FINISHED
     except TetherVizError as exc:

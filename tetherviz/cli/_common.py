@@ -59,10 +59,6 @@ class CommandError(TetherVizError):
     """An error to print as one line (no traceback)."""
 
 
-class CommandNotFinished(TetherVizError):
-    """The input was fine but the work could not be finished (e.g. a study's cluster lost): exit 4."""
-
-
 class CommandInterrupted(KeyboardInterrupt):
     """Ctrl-C, caught by a command that says what it kept (`kept`); main() prints it and exits 130."""
 

@@ -4,7 +4,14 @@ It imports nothing above it (no design, study, front end or command line).
 """
 
 from .environment import Atmosphere, Body, Material, get_body, get_material
-from .errors import ParameterError, SimulationBudgetError, SimulationCancelled, SimulationError, TetherVizError
+from .errors import (
+    NotFinishedError,
+    ParameterError,
+    SimulationBudgetError,
+    SimulationCancelled,
+    SimulationError,
+    TetherVizError,
+)
 from .maneuver import Budget, simulate
 from .params import MODELS, Maneuver, with_model, with_rods
 from .presets import load_preset, save_preset
@@ -20,6 +27,7 @@ __all__ = [
     "Maneuver",
     "ManeuverResult",
     "Material",
+    "NotFinishedError",
     "ParameterError",
     "SimulationBudgetError",
     "SimulationCancelled",

@@ -23,7 +23,12 @@ class ParameterError(TetherVizError, ValueError):
         return ParameterError(self.field, f"{self.detail} ({place})", allowed=self.allowed, unit=self.unit)
 
 
-class SimulationError(TetherVizError, RuntimeError):
+class NotFinishedError(TetherVizError):
+    """The input was fine but the work could not be finished: a flight the integrator or its budget
+    stopped, a study whose cluster was lost (what was gathered is kept, marked incomplete)."""
+
+
+class SimulationError(NotFinishedError, RuntimeError):
     """The integrator could not continue (step-size collapse, non-finite state)."""
 
 

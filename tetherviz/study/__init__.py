@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING
 if TYPE_CHECKING:
     from ._corridor import CorridorResult, CorridorSweep, corridor, corridor_sweep
     from ._design_map import DesignMap, DesignPoint, design_map, plot_design_map
-    from ._engine import EngineError, StudyProgress, open_engine, run_study
+    from ._engine import EngineError, EngineLost, StudyProgress, open_engine, run_study
     from ._montecarlo import MonteCarloResult, OutcomeShare, monte_carlo, wilson_interval
     from ._plots import (
         OUTCOME_COLORS,
@@ -35,6 +35,7 @@ __all__ = [
     "DesignPoint",
     "Dispersion",
     "EngineError",
+    "EngineLost",
     "MonteCarloResult",
     "OUTCOME_COLORS",
     "OutcomeShare",
@@ -71,6 +72,7 @@ _LAZY = {
     "DesignPoint": "_design_map",
     "Dispersion": "_spec",
     "EngineError": "_engine",
+    "EngineLost": "_engine",
     "MonteCarloResult": "_montecarlo",
     "OUTCOME_COLORS": "_plots",
     "OutcomeShare": "_montecarlo",
