@@ -10,6 +10,7 @@ import sys
 import time
 
 import pytest
+from waiting import wait_until
 
 from tetherviz.core.presets import load_preset
 
@@ -84,15 +85,16 @@ class ExternalCluster:
         from distributed import Client
 
         deadline = time.monotonic() + timeout
-        while True:
+
+        def joined() -> bool:
             try:
                 with Client(self.address, timeout=5) as client:
                     client.wait_for_workers(count, timeout=max(1.0, deadline - time.monotonic()))
-                    return
-            except OSError:
-                if time.monotonic() > deadline:
-                    raise
-                time.sleep(0.5)
+                    return True
+            except OSError:  # the scheduler is not listening yet, or the workers are late (TimeoutError)
+                return False
+
+        wait_until(joined, timeout, f"{count} workers did not join the scheduler at {self.address}", interval=0.5)
 
     def kill_worker(self, index: int):
         """SIGKILL the worker's whole process group (its nanny and the worker process)."""
