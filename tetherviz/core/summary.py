@@ -74,6 +74,65 @@ def _interp_quadratic(t: np.ndarray, values: np.ndarray, index: int, at: float) 
     return (curvature * x + slope) * x + float(values[middle])
 
 
+def _closest_approach(t: np.ndarray, samples: StepSamples) -> tuple[float, float, float, float]:
+    """The probe's closest approach: (its time, the probe's altitude, alpha_min in deg, the clearance)."""
+    altitude = samples.column(layout.SAMPLE_ALTITUDE_PROBE)
+    i_ca = int(np.argmin(altitude))
+    t_ca, min_alt = _peak(t, altitude, i_ca)
+    alpha_unwrapped = np.unwrap(samples.column(layout.SAMPLE_TETHER_ANGLE))
+    alpha_min = float(wrap_deg(math.degrees(_interp_quadratic(t, alpha_unwrapped, i_ca, t_ca))))
+    clearance = _interp_quadratic(t, samples.column(layout.SAMPLE_CLEARANCE), i_ca, t_ca)
+    return t_ca, min_alt, alpha_min, clearance
+
+
+def _max_tensions(t: np.ndarray, samples: StepSamples, t_ca: float) -> tuple[float, float, float]:
+    """F_max, and the largest tension before and after the closest approach at `t_ca`."""
+    tension_max = samples.column(layout.SAMPLE_TENSION_MAX)
+    i_max = int(np.argmax(tension_max))
+    f_max = max(_peak(t, tension_max, i_max)[1], float(tension_max[i_max]))
+    peak_before = _side_peak(t, tension_max, t <= t_ca, min, t_ca)
+    peak_after = _side_peak(t, tension_max, t > t_ca, max, t_ca)
+    return f_max, peak_before, peak_after
+
+
+def _min_tension(t: np.ndarray, samples: StepSamples, settled: np.ndarray) -> float:
+    """T_min over the samples past the start-up transient (`settled`)."""
+    tension_min = samples.column(layout.SAMPLE_TENSION_MIN)
+    idx = np.flatnonzero(settled)
+    i_min = idx[int(np.argmin(tension_min[idx]))]
+    t_min = float(tension_min[i_min])
+    if i_min > idx[0]:
+        t_min = min(t_min, _peak(t, tension_min, i_min)[1])
+    return t_min
+
+
+def _outcome(status: int, captured: bool, f_max: float, t_min: float, breaking_load_N: float) -> str:
+    """One of OUTCOMES, the first that applies in their order of precedence."""
+    if status == layout.IMPACT:
+        return "surface impact"
+    if f_max > breaking_load_N * (1.0 + BREAK_TOLERANCE):
+        return "break"
+    if in_compression(t_min, breaking_load_N):
+        return "compression"
+    return "captured" if captured else "escape"
+
+
+def _message(status: int, t: np.ndarray, hist: History) -> str:
+    """Why the run ended where it did, when that is not the exit from the atmosphere."""
+    messages = {
+        layout.IMPACT: f"surface impact at t = {t[-1]:.1f} s: the run stopped there",
+        layout.TIME_LIMIT: "the centre of mass had not left the atmosphere by the time limit; final orbit read there",
+        layout.OVERSTRETCHED: f"the spring stretched past the tether's length at t = {hist.time_s[-1]:.1f} s "
+        "(no material survives such a strain): the run stopped there",
+    }
+    return messages.get(status, "")
+
+
+def _largest(samples: StepSamples, column: int, where: np.ndarray) -> float:
+    """The largest magnitude of one sampled quantity over the samples `where`."""
+    return float(np.abs(samples.column(column)[where]).max())
+
+
 def summarise(
     system: TetherSystem, hist: History, samples: StepSamples, status: int, compute_time: float
 ) -> tuple[Summary, OrbitElements]:
@@ -84,54 +143,20 @@ def summarise(
     """
     m = system.maneuver
     t = samples.column(layout.SAMPLE_TIME)
-    altitude = samples.column(layout.SAMPLE_ALTITUDE_PROBE)
-    i_ca = int(np.argmin(altitude))
-    t_ca, min_alt = _peak(t, altitude, i_ca)
-    alpha_unwrapped = np.unwrap(samples.column(layout.SAMPLE_TETHER_ANGLE))
-    alpha_min = float(wrap_deg(math.degrees(_interp_quadratic(t, alpha_unwrapped, i_ca, t_ca))))
-    clearance = _interp_quadratic(t, samples.column(layout.SAMPLE_CLEARANCE), i_ca, t_ca)
-
-    tension_max = samples.column(layout.SAMPLE_TENSION_MAX)
-    i_max = int(np.argmax(tension_max))
-    f_max = max(_peak(t, tension_max, i_max)[1], float(tension_max[i_max]))
-    peak_before = _side_peak(t, tension_max, t <= t_ca, min, t_ca)
-    peak_after = _side_peak(t, tension_max, t > t_ca, max, t_ca)
+    t_ca, min_alt, alpha_min, clearance = _closest_approach(t, samples)
+    f_max, peak_before, peak_after = _max_tensions(t, samples, t_ca)
     skip = TRANSIENT_TIME_CONSTANTS * system.spring_time_constant_s
     after = t >= t[0] + skip
     settled = after if after.any() else np.ones_like(after)  # a run shorter than the transient: use it all
-    tension_min = samples.column(layout.SAMPLE_TENSION_MIN)
-    idx = np.flatnonzero(settled)
-    i_min = idx[int(np.argmin(tension_min[idx]))]
-    t_min = float(tension_min[i_min])
-    if i_min > idx[0]:
-        t_min = min(t_min, _peak(t, tension_min, i_min)[1])
+    t_min = _min_tension(t, samples, settled)
     frames_after = np.flatnonzero(hist.time_s >= hist.time_s[0] + skip)
-    spin_before = float(hist.tension_at_orbiter_N[frames_after[0] if len(frames_after) else 0])
     pressure = samples.column(layout.SAMPLE_DYNAMIC_PRESSURE_AT_PROBE)
-    _, q_peak = _peak(t, pressure, int(np.argmax(pressure)))
-
-    mu = m.body.mu_m3_s2
-    orbit = orbit_elements(mu, hist.cm_position_m[-1], hist.cm_velocity_m_s[-1])
+    orbit = orbit_elements(m.body.mu_m3_s2, hist.cm_position_m[-1], hist.cm_velocity_m_s[-1])
     delta_v, prop = propellant_comparison(m)
-    impact = status == layout.IMPACT
-    captured = (not impact) and orbit.eccentricity < 1.0
+    captured = status != layout.IMPACT and orbit.eccentricity < 1.0
     breaking = m.breaking_load_N
-    if impact:
-        outcome = "surface impact"
-    elif f_max > breaking * (1.0 + BREAK_TOLERANCE):
-        outcome = "break"
-    elif in_compression(t_min, breaking):
-        outcome = "compression"
-    else:
-        outcome = "captured" if captured else "escape"
-    messages = {
-        layout.IMPACT: f"surface impact at t = {t[-1]:.1f} s: the run stopped there",
-        layout.TIME_LIMIT: "the centre of mass had not left the atmosphere by the time limit; final orbit read there",
-        layout.OVERSTRETCHED: f"the spring stretched past the tether's length at t = {hist.time_s[-1]:.1f} s "
-        "(no material survives such a strain): the run stopped there",
-    }
     summary = Summary(
-        outcome=outcome,
+        outcome=_outcome(status, captured, f_max, t_min, breaking),
         captured=captured,
         e_final=orbit.eccentricity,
         apoapsis_radius_m=orbit.apoapsis_radius_m,
@@ -146,13 +171,13 @@ def summarise(
         min_tension_N=t_min,
         breaking_load_N=breaking,
         tension_margin=breaking / f_max if f_max > 0 else math.inf,
-        spin_tension_before_N=spin_before,
+        spin_tension_before_N=float(hist.tension_at_orbiter_N[frames_after[0] if len(frames_after) else 0]),
         spin_tension_after_N=float(hist.tension_at_orbiter_N[-1]),
-        peak_dynamic_pressure_Pa=q_peak,
+        peak_dynamic_pressure_Pa=_peak(t, pressure, int(np.argmax(pressure)))[1],
         peak_deceleration_probe_g=float(samples.column(layout.SAMPLE_ACCELERATION_PROBE).max()) / G0,
         peak_deceleration_orbiter_g=float(samples.column(layout.SAMPLE_ACCELERATION_ORBITER).max()) / G0,
-        max_normal_at_orbiter_N=float(np.abs(samples.column(layout.SAMPLE_NORMAL_AT_ORBITER)[settled]).max()),
-        max_normal_at_probe_N=float(np.abs(samples.column(layout.SAMPLE_NORMAL_AT_PROBE)[settled]).max()),
+        max_normal_at_orbiter_N=_largest(samples, layout.SAMPLE_NORMAL_AT_ORBITER, settled),
+        max_normal_at_probe_N=_largest(samples, layout.SAMPLE_NORMAL_AT_PROBE, settled),
         max_rod_angle_spread_deg=math.degrees(float(samples.column(layout.SAMPLE_ROD_ANGLE_SPREAD).max())),
         tether_mass_kg=m.tether_mass_kg,
         diameter_m=m.tether_diameter_m,
@@ -167,6 +192,6 @@ def summarise(
         quadrature_points=len(system.nodes),
         spring_time_constant_s=system.spring_time_constant_s,
         compute_time_s=compute_time,
-        message=messages.get(status, ""),
+        message=_message(status, t, hist),
     )
     return summary, orbit
