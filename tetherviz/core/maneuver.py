@@ -101,11 +101,75 @@ def _initial_stretch(system: TetherSystem) -> float:
     return stretch
 
 
+class _SliceClock:
+    """Times the integrator's slices: sizes each to last about SLICE_S, and keeps the budget's clock,
+    which leaves out the slices that loaded (or compiled) the kernels."""
+
+    def __init__(self):
+        self.since = time.perf_counter()
+        self.loading_s = 0.0
+        self.slice_steps = 200
+        self._sliced, self._loading, self._steps_before = self.since, False, 0
+
+    def begin(self, samples: StepSamples) -> None:
+        """Call before an integrator call of `slice_steps` steps."""
+        self._sliced, self._loading = time.perf_counter(), not KERNELS_LOADED.is_set()
+        self._steps_before = samples.steps
+
+    def end(self, samples: StepSamples) -> None:
+        """Call after it: sizes the next slice and leaves out this one's time if it loaded the kernels."""
+        slice_s = time.perf_counter() - self._sliced
+        self.slice_steps = _next_slice(self.slice_steps, samples.steps - self._steps_before, slice_s)
+        if self._loading:
+            self.loading_s += slice_s
+            KERNELS_LOADED.set()
+
+    @property
+    def flown_s(self) -> float:
+        return time.perf_counter() - self.since - self.loading_s
+
+
 def _next_slice(steps: int, taken: int, seconds: float) -> int:
     """Steps for the next integrator call so that it lasts about SLICE_S."""
     if taken < steps or seconds <= 0.0:  # the call ended early: its pace says nothing
         return steps
     return int(min(max(steps * SLICE_S / seconds, 100), 1_000_000))
+
+
+class _Frames:
+    """A run's output frames: their times to the time limit `t_limit` (s), their states as the integrator fills
+    them (the first is the start), and the frames recovered so far."""
+
+    def __init__(self, system: TetherSystem, y: np.ndarray, t_limit: float):
+        self.t_limit = t_limit
+        step = system.maneuver.output_step_s
+        times = np.arange(0.0, t_limit + 0.5 * step, step)
+        self.times = times if times[-1] >= t_limit else np.append(times, t_limit)
+        self.states = np.empty((len(self.times), len(y)))
+        self.states[0] = y
+        self.recovery = Recovery(system)
+        self.recovery.add(self.times[:1].copy(), self.states[:1])
+        self.done = self.recovered = 1  # frames the integrator has filled, and those recovered from them
+
+    def history(self) -> History:
+        """The history of the frames filled so far."""
+        if self.recovered < self.done:
+            start, stop = self.recovered, self.done
+            self.recovery.add(self.times[start:stop].copy(), self.states[start:stop].copy())
+            self.recovered = stop
+        return self.recovery.history()
+
+
+def _status_after_slice(status: int, t: float, system: TetherSystem, y: np.ndarray) -> int:
+    """The run's status after an integrator call: a pause goes on running, a failed step raises
+    SimulationError, and a spring stretched past the tether's length ends the run."""
+    if status == layout.STEP_FAILURE:
+        raise SimulationError(f"integration failed at t = {t:.3f} s (step size collapsed or state not finite)")
+    if status == layout.PAUSED:
+        status = layout.RUNNING
+    if system.spring_free and y[system.n_dof - 1] > system.maneuver.tether_length_m:
+        status = layout.OVERSTRETCHED
+    return status
 
 
 def simulate(
@@ -118,76 +182,96 @@ def simulate(
     budget: Budget = Budget(),
     on_progress: Callable[[float], None] | None = None,
 ) -> ManeuverResult:
-    """Fly the maneuver from its start on the inbound hyperbola until the centre of mass is
-    back at the start radius (or the surface is hit, or the time limit passes).
+    """Fly the maneuver exactly as given (no sizing: see `design.fly`) from its start on the inbound
+    hyperbola until the centre of mass is back at the start radius, the surface is hit, the spring
+    stretches past the tether's length, or TIME_LIMIT_FACTOR * `start_before_periapsis_s` passes.
 
-    `on_frames(history_so_far, fraction_done)` is called as frames are computed (streaming),
-    once the run has lasted `stream_after_s` (a run done sooner skips the per-chunk recovery);
-    `on_progress(fraction_done)` is called every SLICE_S or so (cheap: no frames recovered);
-    `cancel()` returning True raises SimulationCancelled within SLICE_S; a run beyond its `budget`
-    raises SimulationBudgetError saying what made it slow. A spring stretched past the tether's own
-    length (a strain no material survives) ends the run as a break.
+    Parameters
+    ----------
+    maneuver : Maneuver
+    on_frames : callable, optional
+        ``on_frames(history_so_far, fraction_done)``, called every CHUNK_S simulated seconds once the
+        run has lasted `stream_after_s` wall seconds (a run done sooner recovers its frames once).
+    cancel : callable, optional
+        ``cancel()`` returning True stops the run within about SLICE_S wall seconds.
+    quadrature_points : int, optional
+        Gauss-Legendre points per rod for drag and gravity; default: chosen from the rod and scale height.
+    tolerance : float, optional
+        The integrator's relative tolerance; default ``maneuver.tolerance``.
+    stream_after_s : float
+    budget : Budget
+        Wall seconds (not counting the kernels' loading) and integrator steps the run may take.
+    on_progress : callable, optional
+        ``on_progress(fraction_done)``, every SLICE_S or so (cheap: no frames recovered).
+
+    Returns
+    -------
+    ManeuverResult
+        The history every `output_step_s` seconds, the summary (peaks from every step) and the final orbit.
+
+    Raises
+    ------
+    ParameterError
+        ``spring = "prestretched"`` on a tether too thin to carry its spin tension.
+    SimulationCancelled
+        `cancel()` returned True.
+    SimulationBudgetError
+        The run went, or at its pace would go, beyond its `budget`; the message says what made it slow.
+    SimulationError
+        The integrator's step size collapsed or the state stopped being finite.
     """
     started = time.perf_counter()
     system = build_system(maneuver, quadrature_points=quadrature_points)
     stretch = _initial_stretch(system)
     y = initial_state(system, stretch=stretch)
-    t_before = maneuver.start_before_periapsis_s
-    t_limit = TIME_LIMIT_FACTOR * t_before
-    step = maneuver.output_step_s
-    out_times = np.arange(0.0, t_limit + 0.5 * step, step)
-    if out_times[-1] < t_limit:
-        out_times = np.append(out_times, t_limit)
-    out_states = np.empty((len(out_times), len(y)))
-    out_states[0] = y
-    cm_pos, _ = system.centre_of_mass(y)
-    exit_radius = float(np.hypot(*cm_pos))
-    tol = tolerance or maneuver.tolerance
-    recovery = Recovery(system)
-    recovery.add(out_times[:1].copy(), out_states[:1])
-    samples = StepSamples()
-    done = recovered = 1
-    t, h = 0.0, min(1.0, step)
-    status = layout.RUNNING
-    slice_steps = 200
-    flying_since, loading_s = time.perf_counter(), 0.0  # the budget's clock; the kernels' loading is not on it
-    while status == layout.RUNNING and t < t_limit:
-        if cancel is not None and cancel():
-            raise SimulationCancelled("cancelled")
-        t_stop = t_limit if on_frames is None else min(t + CHUNK_S, t_limit)  # unstreamed: slices only
-        sliced, loading = time.perf_counter(), not KERNELS_LOADED.is_set()
-        steps_before = samples.steps
-        status, t, h, new_done = system.advance(
-            t, y, h, t_stop, out_times, out_states, done, tol, samples, exit_radius, t_before, slice_steps
-        )
-        if status == layout.STEP_FAILURE:
-            raise SimulationError(f"integration failed at t = {t:.3f} s (step size collapsed or state not finite)")
-        slice_s = time.perf_counter() - sliced
-        slice_steps = _next_slice(slice_steps, samples.steps - steps_before, slice_s)
-        if loading:
-            loading_s += slice_s
-            KERNELS_LOADED.set()
-        if status == layout.PAUSED:
-            status = layout.RUNNING
-        elapsed = time.perf_counter() - started
-        flown_s = time.perf_counter() - flying_since - loading_s
-        error = _over_budget(system, budget, flown_s, samples.steps, t, 2.0 * t_before)
-        if error is not None:
-            raise error
-        if on_progress is not None:
-            on_progress(min(1.0, t / (2.0 * t_before)))
-        if system.spring_free and y[system.n_dof - 1] > maneuver.tether_length_m:
-            status = layout.OVERSTRETCHED
-        if on_frames is not None and elapsed >= stream_after_s:  # recover now, else at the end
-            recovery.add(out_times[recovered:new_done].copy(), out_states[recovered:new_done].copy())
-            recovered = new_done
-            on_frames(recovery.history(), min(1.0, t / (2.0 * t_before)) if status == layout.RUNNING else 1.0)
-        done = new_done
-    if status == layout.RUNNING:
-        status = layout.TIME_LIMIT
-    if recovered < done:
-        recovery.add(out_times[recovered:done].copy(), out_states[recovered:done].copy())
-    hist = recovery.history()
+    frames = _Frames(system, y, TIME_LIMIT_FACTOR * maneuver.start_before_periapsis_s)
+    watch = _Watchers(on_frames, cancel, on_progress, started + stream_after_s, budget)
+    status, samples = _integrate(system, y, frames, tolerance or maneuver.tolerance, watch)
+    hist = frames.history()
     summary, orbit = summarise(system, hist, samples, status, time.perf_counter() - started)
     extras = {"initial_stretch_m": stretch, "integrator": samples.counters()}
     return ManeuverResult(maneuver=maneuver, history=hist, summary=summary, final_orbit=orbit, extras=extras)
+
+
+@dataclass(frozen=True)
+class _Watchers:
+    """What watches a run from outside: its callbacks, when streaming starts (perf_counter s), its budget."""
+
+    on_frames: Callable[[History, float], None] | None
+    cancel: Callable[[], bool] | None
+    on_progress: Callable[[float], None] | None
+    stream_from: float
+    budget: Budget
+
+
+def _integrate(
+    system: TetherSystem, y: np.ndarray, frames: _Frames, tol: float, watch: _Watchers
+) -> tuple[int, StepSamples]:
+    """Integrate from `y` in slices of about SLICE_S, filling `frames`; returns the final status and
+    the per-step samples."""
+    t_before = system.maneuver.start_before_periapsis_s
+    t_limit = frames.t_limit
+    exit_radius = float(np.hypot(*system.centre_of_mass(y)[0]))
+    samples = StepSamples()
+    t, h, status = 0.0, min(1.0, system.maneuver.output_step_s), layout.RUNNING
+    clock = _SliceClock()
+    while status == layout.RUNNING and t < t_limit:
+        if watch.cancel is not None and watch.cancel():
+            raise SimulationCancelled("cancelled")
+        t_stop = t_limit if watch.on_frames is None else min(t + CHUNK_S, t_limit)  # unstreamed: slices only
+        clock.begin(samples)
+        status, t, h, frames.done = system.advance(
+            t, y, h, t_stop, frames.times, frames.states, frames.done, tol, samples, exit_radius, t_before,
+            clock.slice_steps,
+        )  # fmt: skip
+        clock.end(samples)
+        status = _status_after_slice(status, t, system, y)
+        error = _over_budget(system, watch.budget, clock.flown_s, samples.steps, t, 2.0 * t_before)
+        if error is not None:
+            raise error
+        fraction = min(1.0, t / (2.0 * t_before))
+        if watch.on_progress is not None:
+            watch.on_progress(fraction)
+        if watch.on_frames is not None and time.perf_counter() >= watch.stream_from:  # recover now, else at the end
+            watch.on_frames(frames.history(), fraction if status == layout.RUNNING else 1.0)
+    return (layout.TIME_LIMIT if status == layout.RUNNING else status), samples
