@@ -589,6 +589,18 @@ def _restore(maneuver: Maneuver, problem: _Problem) -> list:
     return roots
 
 
+def _starts(base: Maneuver, problem: _Problem, max_starts: int) -> list[TrimRoot]:
+    """The roots to start from, found by restoration; at least one, or TrimError."""
+    try:
+        roots = _restore(base, problem)
+    except KeyboardInterrupt:
+        raise OptimizationInterrupted("interrupted while looking for a start point") from None
+    starts = _start_roots(roots, max_starts)
+    if not starts:
+        raise TrimError("alpha0_deg: every alpha0 root at the start hits the surface")
+    return starts
+
+
 def _start_roots(roots: list[TrimRoot], max_starts: int) -> list[TrimRoot]:
     """Roots to start from: the most nearly feasible first, the best of each maneuver kind
     before a second of the same kind, at most `max_starts`."""
@@ -691,6 +703,21 @@ def _run_starts(problem: _Problem, starts: list, max_evaluations: int, log: _Log
     return runs, ""
 
 
+def _best(runs: list[StartRun], log: _Log, stop_reason: str) -> Evaluation:
+    """The answer: the lightest of the runs' answers, else the log's best point; raises when there is none."""
+    # the runs' answers are sized; the log's lightest feasible point is only as good when no run has one
+    best = min((r.best for r in runs if r.best is not None), key=lambda e: e.mass_kg, default=None) or log.best()
+    if best is None and stop_reason == "interrupted":
+        raise OptimizationInterrupted("interrupted before any point was trimmed")
+    if best is None:
+        reasons = "; ".join(sorted({e.error for e in log.evaluations if e.error}))
+        raise TrimError(
+            "no point could be trimmed and sized: "
+            + (reasons or f"{len(log.evaluations)} points tried, none reached e_t with its load sized")
+        )
+    return best
+
+
 def _conclusion(best: Evaluation, runs: list[StartRun], stop_reason: str) -> str:
     if stop_reason:
         return stop_reason + ("" if best.feasible else "; no feasible point yet")
@@ -719,39 +746,56 @@ def optimize(
     time_budget_s: float | None = None,
     simulate_fn=simulate,
 ) -> OptimizationResult:
-    """Minimise tether mass over [alpha0, spin, R_p, l]; see the module docstring.
+    """The lightest tether over spin, R_p and length, alpha0 trimmed to e_t, d sized (see the module docstring).
 
-    `max_evaluations` bounds each start's trimmed points, `max_starts` the number of starts,
-    `time_budget_s` the whole call.
-    Returns the lightest feasible point found, or when none is feasible the least violating
-    one, with `message` saying why it stopped: "converged", "infeasible: ...",
-    "not converged", "budget exhausted" or "interrupted" (cancel() or Ctrl-C). Raises
-    OptimizationInterrupted when stopped before any point was trimmed, and
-    TrimError when no start point reaches e_t.
+    Parameters
+    ----------
+    maneuver : Maneuver
+        The start; its `auto_size` is ignored (the optimiser sizes).
+    model : str
+        One of MODELS; `rods` rods for the flexible model and the pinned chain (see `with_model`).
+    rods : int
+    progress : callable, optional
+        ``progress(Progress)`` after every trimmed point.
+    cancel : callable, optional
+        ``cancel()`` returning True stops the search before its next flight.
+    max_evaluations : int
+        Trimmed points each start may take.
+    max_starts : int
+        Starts, one per alpha0 root near the start (the most nearly feasible first).
+    time_budget_s : float, optional
+        Wall seconds for the whole call, checked after every trimmed point.
+    simulate_fn : callable
+        ``simulate_fn(maneuver) -> ManeuverResult``; default `simulate`.
+
+    Returns
+    -------
+    OptimizationResult
+        The lightest feasible point found (else the least violating one), trimmed, sized and named as
+        a preset, with `message` saying why it stopped: "converged", "infeasible: ...", "not
+        converged (...)", "budget exhausted", "budget exhausted (time)" or "interrupted" (cancel()
+        or Ctrl-C).
+
+    Raises
+    ------
+    ParameterError
+        `model` or `rods` is not allowed.
+    OptimizationInterrupted
+        Stopped (cancel() or Ctrl-C) before any point was trimmed.
+    TrimError
+        No alpha0 reaches e_t within 10 scale heights of the start's R_p, every start root hits
+        the surface, or no point could be trimmed and sized.
+    SimulationError, SimulationBudgetError
+        A flight of the first trim scan failed (later failed flights are infeasible points).
     """
     base = with_model(maneuver, model, rods).replace(auto_size=False)
     problem = _Problem(base, simulate_fn, cancel)
     log = _Log(problem, progress, time_budget_s)
-    try:
-        roots = _restore(base, problem)
-    except KeyboardInterrupt:
-        raise OptimizationInterrupted("interrupted while looking for a start point") from None
+    starts = _starts(base, problem, max_starts)
     restoration_s = log.elapsed_s()
-    starts = _start_roots(roots, max_starts)
-    if not starts:
-        raise TrimError("alpha0_deg: every alpha0 root at the start hits the surface")
     problem.tension_scale = max(starts[0].result.summary.max_tension_N, 1.0)
     runs, stop_reason = _run_starts(problem, starts, max_evaluations, log)
-    # the runs' answers are sized; the log's lightest feasible point is only as good when no run has one
-    best = min((r.best for r in runs if r.best is not None), key=lambda e: e.mass_kg, default=None) or log.best()
-    if best is None and stop_reason == "interrupted":
-        raise OptimizationInterrupted("interrupted before any point was trimmed")
-    if best is None:
-        reasons = "; ".join(sorted({e.error for e in log.evaluations if e.error}))
-        raise TrimError(
-            "no point could be trimmed and sized: "
-            + (reasons or f"{len(log.evaluations)} points tried, none reached e_t with its load sized")
-        )
+    best = _best(runs, log, stop_reason)
     message = _conclusion(best, runs, stop_reason)
     elapsed = log.elapsed_s()
     return OptimizationResult(

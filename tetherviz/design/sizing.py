@@ -47,11 +47,33 @@ def peak_tensions(result: ManeuverResult) -> tuple[float, float]:
 
 
 def size_tether(maneuver: Maneuver, rtol: float = 1e-6, max_iterations: int = 40, simulate_fn=simulate) -> SizingResult:
-    """Iterate A = k F_max(A) / sigma_u to a fixed point.
+    """Iterate A = k F_max(A) / sigma_u (k the safety factor) to a fixed point.
 
     The tether's mass, drag and (flexible model) spring constants change with A, which
     changes F_max; the map is a contraction in every published case (2-4 iterations to 1e-6).
-    Raises SizingError when it diverges or does not settle within `max_iterations`.
+
+    Parameters
+    ----------
+    maneuver : Maneuver
+        The design; its `tether_diameter_m` is the first guess (`auto_size` is ignored).
+    rtol : float
+        Converged when the diameter changes by less than this fraction.
+    max_iterations : int
+    simulate_fn : callable
+        ``simulate_fn(maneuver) -> ManeuverResult``; default `simulate`.
+
+    Returns
+    -------
+    SizingResult
+        The maneuver with the sized diameter (m), its flight, the iterations and every diameter tried.
+
+    Raises
+    ------
+    SizingError
+        F_max is not positive and finite, the diameter leaves (0, 0.1] m or grows apart, or
+        `max_iterations` pass without convergence.
+    SimulationError, SimulationCancelled, ParameterError
+        From `simulate_fn`, unchanged.
     """
     current = maneuver.replace(auto_size=False)
     diameters = [current.tether_diameter_m]
@@ -81,8 +103,25 @@ def size_tether(maneuver: Maneuver, rtol: float = 1e-6, max_iterations: int = 40
 def fly(maneuver: Maneuver, **simulate_options) -> ManeuverResult:
     """Fly a maneuver as its preset means it: sized first when `auto_size` is set.
 
-    `simulate_options` (streaming, cancel, tolerance) go to the flight that is returned; a
-    `cancel` also stops the sizing flights.
+    Parameters
+    ----------
+    maneuver : Maneuver
+    **simulate_options
+        Keyword arguments of `simulate` (``on_frames``, ``cancel``, ``tolerance``, ``budget``, ...),
+        for the flight that is returned; ``cancel`` also stops the sizing flights, which take the
+        defaults otherwise.
+
+    Returns
+    -------
+    ManeuverResult
+        The flight of the maneuver, with the sized diameter when `auto_size` is set.
+
+    Raises
+    ------
+    SizingError
+        `auto_size` is set and the sizing does not converge (see `size_tether`).
+    ParameterError, SimulationError, SimulationBudgetError, SimulationCancelled
+        As `simulate` raises them.
     """
     if maneuver.auto_size:
         cancel = simulate_options.get("cancel")

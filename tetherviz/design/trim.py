@@ -60,53 +60,102 @@ def trim_alpha0(
     simulate_fn=fly,
     progress=None,
 ) -> TrimResult:
-    target = maneuver.target_eccentricity
-    evaluations = 0
-    cache: dict[float, ManeuverResult] = {}
+    """Every alpha0 in (-180, 180] deg that gives the target eccentricity, and the chosen one.
 
-    def fly(alpha0: float) -> ManeuverResult:
-        nonlocal evaluations
-        key = wrap_deg(alpha0)
-        if key not in cache:
-            evaluations += 1
-            cache[key] = simulate_fn(maneuver.replace(alpha0_deg=key))
-        return cache[key]
+    Parameters
+    ----------
+    maneuver : Maneuver
+        The maneuver to trim; its own `alpha0_deg` is not used.
+    alpha_min_deg : float, optional
+        Choose the root whose alpha at closest approach (deg) is nearest this; default: the rule in
+        the module docstring (the acceptable root with the smallest F_max).
+    grid_points : int
+        alpha0 values scanned, evenly over (-180, 180] deg; each sign change of e_f - e_t between
+        neighbours is refined to a root.
+    xtol_deg : float
+        Brent's absolute tolerance on each root (deg).
+    simulate_fn : callable
+        ``simulate_fn(maneuver) -> ManeuverResult``; default `fly` (sized first when `auto_size` is set).
+    progress : callable, optional
+        ``progress(done, grid_points)`` after each flight of the scan.
 
-    from scipy.optimize import brentq  # loads with the first trim, not with the CLI
+    Returns
+    -------
+    TrimResult
+        The chosen maneuver and its flight, every root, the number of flights and the rule that chose.
 
-    def miss(alpha0: float) -> float:
-        return fly(alpha0).summary.e_final - target
-
+    Raises
+    ------
+    TrimError
+        No alpha0 reaches e_t; the message gives the range of e_f over the scan.
+    SimulationError, SimulationCancelled, ParameterError, SizingError
+        From `simulate_fn`, unchanged.
+    """
+    flights = _Flights(maneuver, simulate_fn)
     grid = np.linspace(-180.0, 180.0, grid_points + 1)[1:]  # (-180, 180]
     values = []
     for i, a in enumerate(grid):
-        values.append(miss(float(a)))
+        values.append(flights.miss(float(a)))
         if progress is not None:
             progress(i + 1, grid_points)
-    roots: list[TrimRoot] = []
-    for i in range(grid_points):
-        a0, a1 = float(grid[i]), float(grid[(i + 1) % grid_points]) + (360.0 if i == grid_points - 1 else 0.0)
-        v0, v1 = values[i], values[(i + 1) % grid_points]
-        if not (math.isfinite(v0) and math.isfinite(v1)) or v0 * v1 > 0:
-            continue
-        root = brentq(miss, a0, a1, xtol=xtol_deg, rtol=1e-12, maxiter=100)
-        roots.append(TrimRoot(wrap_deg(root), fly(root)))
+    roots = _roots(flights, grid, values, xtol_deg)
     if not roots:
+        target = maneuver.target_eccentricity
         closest = grid[int(np.argmin(np.abs(values)))]
         raise TrimError(
             f"alpha0_deg: no tether angle in (-180, 180] reaches e_f = {target}; e_f ranges over "
             f"[{min(values) + target:.6f}, {max(values) + target:.6f}] (closest at alpha0 = {closest:.1f} deg). "
             "Change spin_rate_rad_s, periapsis_radius_m or tether_length_m."
         )
+    chosen, rule = _choose(roots, alpha_min_deg)
+    return TrimResult(chosen.result.maneuver, chosen.result, roots, flights.evaluations, rule)
+
+
+class _Flights:
+    """The maneuver flown at each alpha0 asked for, once each (wrapped to (-180, 180] deg)."""
+
+    def __init__(self, maneuver: Maneuver, simulate_fn):
+        self.maneuver = maneuver
+        self.simulate_fn = simulate_fn
+        self.cache: dict[float, ManeuverResult] = {}
+        self.evaluations = 0
+
+    def fly(self, alpha0: float) -> ManeuverResult:
+        key = wrap_deg(alpha0)
+        if key not in self.cache:
+            self.evaluations += 1
+            self.cache[key] = self.simulate_fn(self.maneuver.replace(alpha0_deg=key))
+        return self.cache[key]
+
+    def miss(self, alpha0: float) -> float:
+        """e_f - e_t at `alpha0`."""
+        return self.fly(alpha0).summary.e_final - self.maneuver.target_eccentricity
+
+
+def _roots(flights: _Flights, grid: np.ndarray, values: list[float], xtol_deg: float) -> list[TrimRoot]:
+    """Every sign change of e_f - e_t between neighbours of the periodic scan, refined by Brent's method."""
+    from scipy.optimize import brentq  # loads with the first trim, not with the CLI
+
+    n = len(grid)
+    roots: list[TrimRoot] = []
+    for i in range(n):
+        a0, a1 = float(grid[i]), float(grid[(i + 1) % n]) + (360.0 if i == n - 1 else 0.0)
+        v0, v1 = values[i], values[(i + 1) % n]
+        if not (math.isfinite(v0) and math.isfinite(v1)) or v0 * v1 > 0:
+            continue
+        root = brentq(flights.miss, a0, a1, xtol=xtol_deg, rtol=1e-12, maxiter=100)
+        roots.append(TrimRoot(wrap_deg(root), flights.fly(root)))
+    return roots
+
+
+def _choose(roots: list[TrimRoot], alpha_min_deg: float | None) -> tuple[TrimRoot, str]:
+    """The root the module docstring's rule picks, and the rule in words."""
     if alpha_min_deg is not None:
         chosen = min(roots, key=lambda r: abs(wrap_deg(r.result.summary.alpha_min_deg - alpha_min_deg)))
-        rule = f"nearest alpha_min to {alpha_min_deg:g} deg"
-    else:
-        acceptable = [r for r in roots if r.acceptable]
-        if acceptable:
-            chosen = min(acceptable, key=lambda r: r.result.summary.max_tension_N)
-            rule = "acceptable root (no compression, clearance met) with the smallest F_max"
-        else:
-            chosen = max(roots, key=lambda r: r.result.summary.min_tension_N)
-            rule = "no acceptable root: the one with the largest minimum tension"
-    return TrimResult(chosen.result.maneuver, chosen.result, roots, evaluations, rule)
+        return chosen, f"nearest alpha_min to {alpha_min_deg:g} deg"
+    acceptable = [r for r in roots if r.acceptable]
+    if acceptable:
+        chosen = min(acceptable, key=lambda r: r.result.summary.max_tension_N)
+        return chosen, "acceptable root (no compression, clearance met) with the smallest F_max"
+    chosen = max(roots, key=lambda r: r.result.summary.min_tension_N)
+    return chosen, "no acceptable root: the one with the largest minimum tension"

@@ -99,10 +99,48 @@ def monte_carlo(
 ) -> MonteCarloResult:
     """Fly `cases` dispersed copies of one design and report the odds of each outcome.
 
-    `dispersions`: Dispersion objects, a TOML file, or None for the shipped default
-    (presets/dispersions/default.toml). The design is fixed first: a preset with auto_size is sized
-    once, nominally, and every case flies that tether. Case i draws from its own stream,
+    The design is fixed first: a preset with auto_size is sized once, nominally, and every case
+    flies that tether (alpha0 is not re-trimmed). Case i draws from its own stream,
     SeedSequence(seed, spawn_key=(i,)): the same seed gives the same table on any cluster.
+
+    Parameters
+    ----------
+    maneuver : Maneuver
+        The nominal design.
+    cases : int
+        Dispersed copies to fly, at least 1.
+    seed : int
+        Seed of every case's random stream, a whole number >= 0.
+    dispersions : tuple of Dispersion, str or Path, optional
+        The fields to disperse and their distributions, or a TOML file of them; default the shipped
+        presets/dispersions/default.toml.
+    scheduler, workers
+        Where to fly (see `open_engine`): a Dask scheduler's address, or the embedded cluster's
+        worker processes (0: serially in this process).
+    chunk_size : int, optional
+        Cases per task; default: 8 tasks per worker, at most 50 cases each.
+    progress : callable, optional
+        ``progress(StudyProgress)`` after every chunk.
+    cancel : callable, optional
+        ``cancel()`` returning True (or Ctrl-C) stops the study; the cases flown come back, marked incomplete.
+    engine : optional
+        An engine from `open_engine` to run on, instead of one opened for this call.
+
+    Returns
+    -------
+    MonteCarloResult
+        The table (one row per case; a case that failed is an "error" row), each outcome's share with
+        its 95 % Wilson interval, and percentiles of e_f, apoapsis, F_max / breaking load and clearance.
+
+    Raises
+    ------
+    ParameterError
+        `cases` < 1, `seed` not a whole number >= 0, a field dispersed twice, or a dispersion file
+        that is missing, not TOML or names a field or distribution it cannot disperse.
+    SizingError, SimulationError
+        Sizing the nominal design (auto_size) failed.
+    EngineError
+        The cluster cannot be started or reached, or has no workers.
     """
     if dispersions is None or isinstance(dispersions, (str, Path)):
         dispersions = load_dispersions(dispersions)
