@@ -37,7 +37,7 @@ class History:
     """Time history of a maneuver, one row per output time. SI units; planar (x, y)."""
 
     time_s: np.ndarray
-    states: np.ndarray  # generalised coordinates and rates (see tetherviz._dynamics)
+    states: np.ndarray  # generalised coordinates, then their rates (`dynamics.initial_state` lays them out)
     cm_position_m: np.ndarray
     cm_velocity_m_s: np.ndarray
     probe_position_m: np.ndarray
@@ -287,7 +287,7 @@ def summary_rows(result: ManeuverResult) -> list[tuple[str, str]]:
 def within_diameter_rounding(diameter_m: float, load_fraction: float) -> bool:
     """Whether a tether at `load_fraction` of its breaking load would carry it with its diameter as
     written (shortest decimal) rounded up by half a unit of its last digit: sigma_u A grows as d^2."""
-    half_unit = 0.5 * 10.0 ** Decimal(repr(diameter_m)).as_tuple().exponent
+    half_unit = 0.5 * 10.0 ** int(Decimal(repr(diameter_m)).as_tuple().exponent)  # finite: a whole exponent
     return load_fraction <= (1.0 + half_unit / diameter_m) ** 2
 
 
