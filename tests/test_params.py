@@ -113,6 +113,12 @@ def test_derived_quantities():
     assert m.breaking_load_N == pytest.approx(3.6e9 * 3.14159265 * published.tether_diameter_m**2 / 4)
 
 
+def test_the_excess_speed_flown_is_the_given_one_or_the_hohmann_value():
+    m = Maneuver(planet="Mars")
+    assert m.v_inf_m_s == 0.0 and m.effective_v_inf_m_s == m.body.hohmann_v_inf_m_s
+    assert m.replace(v_inf_m_s=3000.0).effective_v_inf_m_s == 3000.0
+
+
 def test_saved_files_are_readable_like_any_other(tmp_path):
     import os
     import stat

@@ -87,9 +87,11 @@ class Maneuver:
         return "rigid" if self.rods == 1 else "pinned-chain"
 
     @property
-    def v_inf(self) -> float:
-        """Hyperbolic excess speed: the preset's, or the Hohmann value from Earth."""
+    def effective_v_inf_m_s(self) -> float:
+        """The hyperbolic excess speed flown: `v_inf_m_s`, or the Hohmann value from Earth when that is 0."""
         return self.v_inf_m_s if self.v_inf_m_s > 0 else self.body.hohmann_v_inf_m_s
+
+    v_inf = effective_v_inf_m_s  # the old name, still read by dynamics.py and tests/test_dynamics.py
 
     @property
     def tether_area_m2(self) -> float:

@@ -21,7 +21,9 @@ def propellant_comparison(maneuver: Maneuver) -> tuple[float, float]:
     """Delta-v of an impulsive capture burn at the periapsis radius, and the orbiter's propellant."""
     mu = maneuver.body.mu_m3_s2
     rp = maneuver.periapsis_radius_m
-    delta_v = math.sqrt(maneuver.v_inf**2 + 2 * mu / rp) - math.sqrt(mu * (1 + maneuver.target_eccentricity) / rp)
+    delta_v = math.sqrt(maneuver.effective_v_inf_m_s**2 + 2 * mu / rp) - math.sqrt(
+        mu * (1 + maneuver.target_eccentricity) / rp
+    )
     return delta_v, maneuver.orbiter_mass_kg * (math.exp(delta_v / (G0 * ISP_S)) - 1)
 
 

@@ -153,7 +153,7 @@ def _body_row(name: str, m: Maneuver) -> list[str]:
         f"{atm.scale_height_m / 1e3:.1f}",
         f"{atm.density_ref_kg_m3:.3g}",
         f"{atm.radius_ref_m / 1e3:,.1f}",
-        f"{m.v_inf / 1e3:.3f}",
+        f"{m.effective_v_inf_m_s / 1e3:.3f}",
         f"{m.probe_area_m2:g}",
         f"{m.clearance_target_m / 1e3:.1f}",
     ]
