@@ -207,7 +207,8 @@ def simulate(
     Returns
     -------
     ManeuverResult
-        The history every `output_step_s` seconds, the summary (peaks from every step) and the final orbit.
+        The history every `output_step_s` seconds, the summary (peaks from the integrator's fine samples) and the
+        final orbit.
 
     Raises
     ------
@@ -248,7 +249,7 @@ def _integrate(
     system: TetherSystem, y: np.ndarray, frames: _Frames, tol: float, watch: _Watchers
 ) -> tuple[int, StepSamples]:
     """Integrate from `y` in slices of about SLICE_S, filling `frames`; returns the final status and
-    the per-step samples."""
+    the integrator's samples."""
     t_before = system.maneuver.start_before_periapsis_s
     t_limit = frames.t_limit
     exit_radius = float(np.hypot(*system.centre_of_mass(y)[0]))

@@ -46,7 +46,7 @@ class Maneuver:
     orbiter_area_m2: float = field(default=0.0, metadata=_rng(0, 1e5, unit="m^2"))
     tether_length_m: float = field(default=19.0e3, metadata=_rng(0, 1e6, lo_open=True, unit="m"))
     tether_diameter_m: float = field(default=1.52e-3, metadata=_rng(0, 0.1, lo_open=True, unit="m"))
-    auto_size: bool = False  # size the diameter so that F_max = sigma_u A before flying
+    auto_size: bool = False  # size the diameter so that F_max = sigma_u A / safety_factor before flying
     material: str = "graphite"
     rods: int = field(default=1, metadata=_rng(1, 100))
     spring: str = "locked"  # one of SPRING_STATES; "locked" is the rigid model (1 rod) or a pinned chain

@@ -138,10 +138,11 @@ def _largest(samples: StepSamples, column: int, where: np.ndarray) -> float:
 def summarise(
     system: TetherSystem, hist: History, samples: StepSamples, status: int, compute_time: float
 ) -> tuple[Summary, OrbitElements]:
-    """The summary of a flown maneuver; `status` is the integrator's (impact, exit, time limit).
+    """The summary of a flown maneuver; `status` says how the run ended (exit, impact, time limit, overstretch).
 
-    Peaks and the closest approach are read from the integrator's per-step samples, so they do
-    not depend on the output step; the spin tensions and the final orbit from the output frames.
+    Peaks and the closest approach are read from the integrator's samples (a fixed grid, a sixtieth
+    of the pass time scale apart, read from its dense output), so they do not depend on the output
+    step; the spin tensions and the final orbit from the output frames.
     """
     m = system.maneuver
     t = samples.column(layout.SAMPLE_TIME)
