@@ -46,7 +46,7 @@ class Maneuver:
     orbiter_area_m2: float = field(default=0.0, metadata=_rng(0, 1e5, unit="m^2"))
     tether_length_m: float = field(default=19.0e3, metadata=_rng(0, 1e6, lo_open=True, unit="m"))
     tether_diameter_m: float = field(default=1.52e-3, metadata=_rng(0, 0.1, lo_open=True, unit="m"))
-    auto_size: bool = False  # size the diameter so that F_max = sigma_u A before flying
+    auto_size: bool = False  # size the diameter so that F_max = sigma_u A / safety_factor before flying
     material: str = "graphite"
     rods: int = field(default=1, metadata=_rng(1, 100))
     spring: str = "locked"  # one of SPRING_STATES; "locked" is the rigid model (1 rod) or a pinned chain
@@ -87,9 +87,11 @@ class Maneuver:
         return "rigid" if self.rods == 1 else "pinned-chain"
 
     @property
-    def v_inf(self) -> float:
-        """Hyperbolic excess speed: the preset's, or the Hohmann value from Earth."""
+    def effective_v_inf_m_s(self) -> float:
+        """The hyperbolic excess speed flown: `v_inf_m_s`, or the Hohmann value from Earth when that is 0."""
         return self.v_inf_m_s if self.v_inf_m_s > 0 else self.body.hohmann_v_inf_m_s
+
+    v_inf = effective_v_inf_m_s  # the old name, still read by dynamics.py and tests/test_dynamics.py
 
     @property
     def tether_area_m2(self) -> float:
