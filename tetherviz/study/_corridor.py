@@ -252,14 +252,48 @@ def corridor(
     cancel=None,
     engine=None,
 ) -> CorridorResult:
-    """The band of periapsis radii in which `maneuver`'s design captures without impact, break or compression.
+    """The band of periapsis radii in which `maneuver`'s design captures without impact, break or
+    compression.
 
     Everything but the periapsis radius is flown as given (alpha0 is not re-trimmed); a preset with
     auto_size is sized once, at its own periapsis radius, first. The scan covers the base radius
-    +- `span_m` (default 5 scale heights) with `scan_points` radii plus the base radius itself, reaching
-    further when the band touches an end; each edge is then bisected to `tolerance_m`.
-    Runs on `engine` (from `open_engine`) when given, else on one opened with `scheduler`/`workers`
-    (workers=0: serially in this process, the quickest for a single corridor).
+    +- `span_m` with `scan_points` radii plus the base radius itself, reaching further when the band
+    touches an end; each edge is then bisected to `tolerance_m`.
+
+    Parameters
+    ----------
+    maneuver : Maneuver
+        The design; its `periapsis_radius_m` is the centre of the scan.
+    span_m : float, optional
+        Half-width of the first scan (m, > 0); default 5 scale heights.
+    scan_points : int
+        Radii of the first scan, at least 2.
+    tolerance_m : float
+        How close (m, > 0) each edge is bisected to the first failure beyond it.
+    scheduler, workers
+        Where to fly (see `open_engine`); workers=0 flies serially in this process, the quickest
+        for a single corridor.
+    progress : callable, optional
+        ``progress(StudyProgress)`` as radii are flown (the total grows while edges are bisected).
+    cancel : callable, optional
+        ``cancel()`` returning True, or Ctrl-C, stops the search; the result is then marked incomplete.
+    engine : optional
+        An engine from `open_engine` to run on, instead of one opened for this call.
+
+    Returns
+    -------
+    CorridorResult
+        The lower and upper edges (m; None when no scanned radius captures), the outcome just beyond
+        each ("scan limit" at the end of the scan), and every radius flown.
+
+    Raises
+    ------
+    ParameterError
+        `tolerance_m` <= 0, `span_m` <= 0 or `scan_points` < 2.
+    SizingError, SimulationError
+        Sizing the design (auto_size) failed.
+    EngineError
+        As `run_study`: the cluster cannot be started or reached, or has no workers.
     """
     design = fixed_design(maneuver)
     results, _ = _corridors(

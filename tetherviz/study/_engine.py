@@ -425,12 +425,44 @@ def run_study(
     dashboard: bool = False,
     engine=None,
 ) -> StudyTable:
-    """Fly every case of `spec` and return the table (sorted by case).
+    """Fly every case of `spec` and return the table, sorted by case.
 
-    On an `engine` from `open_engine` when given, else on one opened for this study (see `open_engine`
-    for `scheduler`, `workers` and `dashboard`). `progress(StudyProgress)` is called after every chunk;
-    `cancel()` returning True, or Ctrl-C, stops the study: the finished rows come back marked incomplete.
-    Safe to call from a background thread (use `cancel` there: Ctrl-C reaches only the main thread).
+    Parameters
+    ----------
+    spec : StudySpec
+        The base maneuver and its cases (`StudySpec.grid`, `random` or `explicit`).
+    scheduler : str, optional
+        Address of a running Dask scheduler, e.g. "tcp://127.0.0.1:8786"; default: an embedded
+        LocalCluster on 127.0.0.1.
+    workers : int, optional
+        Worker processes of the embedded cluster (default one per core; 0: serially in this process).
+        Not with `scheduler`, whose cluster has its own.
+    chunk_size : int, optional
+        Cases per task; default 8 tasks per worker, at most 50 cases each.
+    progress : callable, optional
+        ``progress(StudyProgress)`` after every chunk.
+    cancel : callable, optional
+        ``cancel()`` returning True, or Ctrl-C, stops the study; the finished rows come back marked
+        incomplete. Safe to call from a background thread (use `cancel` there: Ctrl-C reaches only
+        the main thread).
+    dashboard : bool
+        Serve the embedded cluster's Dask dashboard, and keep its link (`engine.dashboard_link`).
+    engine : optional
+        An engine from `open_engine` to run on; `scheduler`, `workers` and `dashboard` are then unused.
+
+    Returns
+    -------
+    StudyTable
+        One row per case flown: its inputs and results, or its error (a failed case is an "error"
+        row, never an exception). `complete` is False, and `stopped` says why ("cancelled",
+        "interrupted", "engine lost: ..."), when not every case was flown.
+
+    Raises
+    ------
+    EngineError
+        `workers` < 0 or given with `scheduler`; the embedded cluster's processes did not start
+        (a script without the ``if __name__ == "__main__":`` guard); the scheduler is not an
+        address, cannot be reached within CONNECT_TIMEOUT_S, or has no workers.
     """
     if engine is not None:
         return engine.run(spec, chunk_size=chunk_size, progress=progress, cancel=cancel)
