@@ -40,3 +40,21 @@ def test_hohmann_excess_speeds(planet, au):
 def test_graphite():
     g = get_material("Graphite")
     assert (g.ultimate_strength_Pa, g.density_kg_m3, g.tensile_modulus_Pa) == (3.6e9, 1800.0, 240e9)
+
+
+@pytest.mark.parametrize("planet, soi_m", [("Mars", 5.77e8), ("Jupiter", 4.82e10)])
+def test_sphere_of_influence_from_the_formula(planet, soi_m):
+    """r_SOI = a (m / M)^(2/5) with the data's semi-major axis, against the textbook values."""
+    body = get_body(planet)
+    assert body.sphere_of_influence_m == pytest.approx(body.semi_major_axis_m * (body.mu_m3_s2 / MU_SUN) ** 0.4)
+    assert body.sphere_of_influence_m == pytest.approx(soi_m, rel=2e-3)
+
+
+def test_every_body_has_a_sphere_of_influence():
+    for body in bodies().values():
+        assert 10 * body.radius_m < body.sphere_of_influence_m < body.semi_major_axis_m, body.name
+    titan, saturn = get_body("Titan"), get_body("Saturn")  # a moon's sphere is measured against its planet
+    assert titan.sphere_of_influence_m == pytest.approx(
+        titan.semi_major_axis_m * (titan.mu_m3_s2 / saturn.mu_m3_s2) ** 0.4
+    )
+    assert titan.sphere_of_influence_m == pytest.approx(4.33e7, rel=1e-2)

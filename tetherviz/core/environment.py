@@ -11,7 +11,8 @@ from importlib import resources
 from .errors import ParameterError
 
 G0 = 9.80665  # standard gravity, m/s^2 (propellant and deceleration in g)
-MU_SUN = 1.32712440018e20  # m^3/s^2, for Hohmann excess speeds
+MU_SUN = 1.32712440018e20  # m^3/s^2, for Hohmann excess speeds and the planets' spheres of influence
+SPHERE_OF_INFLUENCE_EXPONENT = 0.4  # r_SOI = a (m / M)^(2/5) (Laplace)
 
 
 @dataclass(frozen=True)
@@ -40,7 +41,14 @@ class Body:
     radius_m: float
     mu_m3_s2: float
     atmosphere: Atmosphere
+    semi_major_axis_m: float  # of its orbit about its primary
+    primary_mu_m3_s2: float  # the Sun's, or the planet's a moon orbits
     hohmann_v_inf_m_s: float | None = None
+
+    @property
+    def sphere_of_influence_m(self) -> float:
+        """r_SOI = a (m / M)^(2/5): beyond it the primary's pull dominates, so no orbit of this body reaches past it."""
+        return self.semi_major_axis_m * (self.mu_m3_s2 / self.primary_mu_m3_s2) ** SPHERE_OF_INFLUENCE_EXPONENT
 
 
 @dataclass(frozen=True)
@@ -58,7 +66,8 @@ def _read(name: str) -> dict:
 @cache
 def bodies() -> dict[str, Body]:
     out = {}
-    for name, row in _read("bodies.toml").items():
+    rows = _read("bodies.toml")
+    for name, row in rows.items():
         atm = dict(row["atmosphere"])
         radius_ref = atm.pop("radius_ref_m", None)
         if radius_ref is None:
@@ -68,6 +77,8 @@ def bodies() -> dict[str, Body]:
             radius_m=row["radius_m"],
             mu_m3_s2=row["mu_m3_s2"],
             atmosphere=Atmosphere(radius_ref_m=radius_ref, **atm),
+            semi_major_axis_m=row["semi_major_axis_m"],
+            primary_mu_m3_s2=rows[row["primary"]]["mu_m3_s2"] if "primary" in row else MU_SUN,
             hohmann_v_inf_m_s=row.get("hohmann_v_inf_m_s"),
         )
     return out
