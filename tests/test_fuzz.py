@@ -138,7 +138,7 @@ def test_hostile_dispersion_files_are_one_line_or_error_rows(tmp_path):
         try:
             dispersions = load_dispersions(path)
         except ParameterError as error:
-            assert "\n" not in str(error) and len(str(error)) < 400, f"file {case}: {error!r}"
+            assert "\n" not in str(error) and len(str(error)) < 500, f"file {case}: {error!r}"
             counts["refused"] += 1
             continue
         if counts["flown"] < 20:  # flying a few is enough: each case is a row, flown or with its error

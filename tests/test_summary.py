@@ -67,3 +67,51 @@ def test_the_summary_carries_the_settings_it_was_flown_with(model, rods):
     assert summary.spring_time_constant_s == system.spring_time_constant_s
     assert (summary.spring_time_constant_s > 0.0) == (model == "flexible")  # locked: no spring, no transient
     assert summary.min_tension_ignores_first_s == TRANSIENT_TIME_CONSTANTS * summary.spring_time_constant_s
+
+
+def _orbit_with_apoapsis(body, periapsis_m: float, apoapsis_m: float):
+    """The orbit of a centre of mass at periapsis, its speed set for the given apoapsis (vis-viva)."""
+    from tetherviz.core.kepler import orbit_elements
+
+    speed = np.sqrt(2 * body.mu_m3_s2 * apoapsis_m / (periapsis_m * (periapsis_m + apoapsis_m)))
+    return orbit_elements(body.mu_m3_s2, np.array([periapsis_m, 0.0]), np.array([0.0, speed]))
+
+
+@pytest.mark.parametrize("planet", ["Mars", "Jupiter"])
+def test_success_needs_an_orbit_inside_the_sphere_of_influence(planet):
+    from tetherviz import get_body
+    from tetherviz.core.result import apoapsis_within, is_success
+
+    body = get_body(planet)
+    soi = body.sphere_of_influence_m
+    for fraction, held in ((0.9, True), (1.1, False)):
+        orbit = _orbit_with_apoapsis(body, 1.05 * body.radius_m, fraction * soi)
+        assert orbit.eccentricity < 1 and orbit.apoapsis_radius_m == pytest.approx(fraction * soi)
+        within = apoapsis_within(orbit.apoapsis_radius_m, soi)
+        assert within is held
+        assert is_success("captured", within) is held
+        assert not is_success("break", within) and not is_success("compression", within)
+    assert not apoapsis_within(None, soi)  # an escape: no apoapsis
+
+
+def test_summary_says_whether_the_planet_holds_the_orbit():
+    """The published e_t = 0.9999 at Mars reaches 7e10 m, beyond the 5.8e8 m sphere: captured, not a success."""
+    strong = load_preset("mars-matched").replace(strength_factor=2.0, output_step_s=10.0)
+    summary = simulate(strong).summary
+    assert summary.outcome == "captured" and summary.apoapsis_radius_m > 1e10
+    assert summary.apoapsis_limit_m == pytest.approx(5.77e8, rel=2e-3)
+    assert summary.apoapsis_within_limit is False and not summary.success
+    wide = simulate(strong.replace(apoapsis_limit_m=1e11)).summary
+    assert wide.apoapsis_limit_m == 1e11 and wide.apoapsis_within_limit and wide.success
+    assert wide.outcome == summary.outcome and wide.e_final == summary.e_final  # the outcome stays the paper's
+
+
+def test_a_summary_without_the_success_fields_still_loads():
+    """Recordings written before success rebuild their Summary from a dict without its fields."""
+    from tetherviz.core.result import Summary
+
+    fields = simulate(load_preset("mars-matched").replace(output_step_s=10.0)).summary.as_dict()
+    for name in ("apoapsis_limit_m", "apoapsis_within_limit"):
+        fields.pop(name)
+    old = Summary(**fields)
+    assert old.apoapsis_within_limit is None and not old.success

@@ -47,3 +47,39 @@ def test_percentiles_and_json_shape(odds):
     data = odds.to_dict()
     assert data["cases"] == 80 and data["seed"] == 2
     assert data["outcomes"]["captured"].keys() == {"count", "p", "ci95"}
+
+
+@pytest.fixture(scope="module")
+def held_odds(rigid):
+    """A tether that never breaks, on the knife edge of e_f = 1: captures with apoapses on both sides of Mars'
+    sphere of influence (the default limit)."""
+    return monte_carlo(rigid.replace(strength_factor=3.0), cases=40, seed=1, workers=0)
+
+
+def test_success_is_reported_beside_the_outcomes(held_odds):
+    from tetherviz.core.result import apoapsis_within, is_success
+
+    limit = held_odds.table.spec.base.body.sphere_of_influence_m
+    rows = held_odds.table.rows()
+    expected = [is_success(r["outcome"], apoapsis_within(r["apoapsis_radius_m"], limit)) for r in rows]
+    assert [r["success"] for r in rows] == expected
+    assert 0 < held_odds.success.count < held_odds.outcomes["captured"].count  # captured is not enough
+    assert held_odds.success.ci95 == wilson_interval(held_odds.success.count, 40)
+    assert held_odds.to_dict()["success"] == {
+        "count": sum(expected),
+        "p": sum(expected) / 40,
+        "ci95": list(wilson_interval(sum(expected), 40)),
+    }
+
+
+def test_a_study_file_written_before_success_still_reads(held_odds, tmp_path):
+    """An older table has no `success` column: read_study computes it from the outcome and the apoapsis."""
+    import pyarrow.parquet as pq
+
+    from tetherviz.study import read_study
+
+    held_odds.table.to_parquet(tmp_path / "new.parquet")
+    old = pq.read_table(tmp_path / "new.parquet")
+    pq.write_table(old.drop_columns(["success"]).replace_schema_metadata(old.schema.metadata), tmp_path / "old.parquet")
+    read = read_study(tmp_path / "old.parquet")
+    assert read.complete and read.results_equal(held_odds.table)

@@ -120,9 +120,16 @@ def test_montecarlo_json_with_default_dispersions(capsys, tmp_path):
     data = json.loads(stdout)
     assert data["cases"] == 60
     assert set(data["outcomes"]) >= {"captured", "escape", "break", "surface impact", "compression"}
-    for share in data["outcomes"].values():
+    for share in [*data["outcomes"].values(), data["success"]]:
         assert share.keys() == {"count", "p", "ci95"} and len(share["ci95"]) == 2
+    assert data["success"]["count"] <= data["outcomes"]["captured"]["count"]  # success: captured, and held
     png(tmp_path / "m.png")
+
+
+def test_montecarlo_text_reports_success_beside_the_outcomes(capsys):
+    code, stdout, _ = run(capsys, "montecarlo", "mars-matched", *QUICK, "--cases", "10")
+    assert code == 0
+    assert "  success " in stdout and "within 577,270 km (Mars's sphere of influence)" in stdout
 
 
 @pytest.fixture

@@ -175,6 +175,13 @@ def _footer(table, args) -> list[str]:
     return lines
 
 
+def _limit_text(base) -> str:
+    """The apoapsis limit of a success, in words."""
+    limit = base.effective_apoapsis_limit_m
+    where = "the set apoapsis_limit_m" if base.apoapsis_limit_m > 0 else f"{base.planet}'s sphere of influence"
+    return f"{limit / 1e3:,.0f} km ({where})"
+
+
 def _counts_text(counts: dict) -> str:
     return ", ".join(f"{name} {n}" for name, n in counts.items() if n) or "none"
 
@@ -205,6 +212,7 @@ def cmd_sweep(args, interrupts):
                 "complete": table.complete,
                 "keys": list(spec.input_keys),
                 "outcomes": table.outcome_counts(),
+                "success": table.successes,
                 "rows": table.rows(),
             }
         )
@@ -229,6 +237,9 @@ def cmd_sweep(args, interrupts):
         if len(table) > TEXT_ROWS:
             print(f"... {len(table) - TEXT_ROWS} more rows in the table (-o FILE.parquet, --csv FILE or --json)")
         print(f"outcomes: {_counts_text(table.outcome_counts())}")
+        print(
+            f"success: {table.successes} of {len(table)} (captured intact, apoapsis radius within {_limit_text(base)})"
+        )
         for line in _footer(table, args):
             print(line)
     _finish(table, args)
@@ -302,8 +313,9 @@ def cmd_montecarlo(args, interrupts):
         source = args.dispersions or studies.DEFAULT_DISPERSIONS
         print(f"Monte Carlo of {base.name}: {result.cases} cases, seed {args.seed}, dispersions from {source}")
         print(f"  {'outcome':<16}{'count':>7}{'p':>9}   95 % Wilson interval")
-        for name, share in result.outcomes.items():
+        for name, share in {**result.outcomes, "success": result.success}.items():
             print(f"  {name:<16}{share.count:>7}{share.p:>9.4f}   [{share.ci95[0]:.4f}, {share.ci95[1]:.4f}]")
+        print(f"  success: captured intact with the apoapsis radius within {_limit_text(base)}")
         print(f"  {'percentiles':<34}" + "".join(f"{q:>14}" for q in next(iter(result.percentiles.values()))))
         for column, values in result.percentiles.items():
             cells = ("-" if v is None else f"{v:.6g}" for v in values.values())

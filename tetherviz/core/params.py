@@ -57,6 +57,8 @@ class Maneuver:
     v_inf_m_s: float = field(default=0.0, metadata=_rng(0, 1e5, unit="m/s"))  # 0: Hohmann value
     start_before_periapsis_s: float = field(default=250.0, metadata=_rng(1, 1e5, unit="s"))
     target_eccentricity: float = field(default=0.9999, metadata=_rng(0, 1, lo_open=True, hi_open=True))
+    # A capture succeeds only into an orbit the planet holds: apoapsis radius at most this; 0: its sphere of influence
+    apoapsis_limit_m: float = field(default=0.0, metadata=_rng(0, 1e14, unit="m"))
     clearance_target_m: float = field(default=12.4e3, metadata=_rng(0, 1e6, unit="m"))
     drag_coefficient: float = field(default=2.0, metadata=_rng(0, 10, unit=""))
     output_step_s: float = field(default=1.0, metadata=_rng(0.01, 100, unit="s"))
@@ -90,6 +92,11 @@ class Maneuver:
     def effective_v_inf_m_s(self) -> float:
         """The hyperbolic excess speed flown: `v_inf_m_s`, or the Hohmann value from Earth when that is 0."""
         return self.v_inf_m_s if self.v_inf_m_s > 0 else self.body.hohmann_v_inf_m_s
+
+    @property
+    def effective_apoapsis_limit_m(self) -> float:
+        """The largest apoapsis radius of a success: `apoapsis_limit_m`, or the body's sphere of influence when 0."""
+        return self.apoapsis_limit_m if self.apoapsis_limit_m > 0 else self.body.sphere_of_influence_m
 
     v_inf = effective_v_inf_m_s  # the old name, still read by dynamics.py and tests/test_dynamics.py
 
@@ -165,6 +172,8 @@ def field_rows() -> list[dict]:
             allowed = "text"
         if f.name == "v_inf_m_s":
             allowed += " (0: the Hohmann value from Earth)"
+        if f.name == "apoapsis_limit_m":
+            allowed += " (0: the planet's sphere of influence)"
         default = "required" if f.name in REQUIRED_FIELDS else _default_text(f.default)
         rows.append({"name": f.name, "unit": unit, "default": default, "allowed": allowed})
     return rows

@@ -32,6 +32,17 @@ def in_compression(min_tension_N: float, breaking_load_N: float) -> bool:
     return min_tension_N < -COMPRESSION_TOLERANCE * breaking_load_N
 
 
+def apoapsis_within(apoapsis_radius_m: float | None, apoapsis_limit_m: float) -> bool:
+    """Whether an orbit's apoapsis (None: not bound) is within the limit, so that the planet holds the orbit."""
+    return apoapsis_radius_m is not None and bool(apoapsis_radius_m <= apoapsis_limit_m)
+
+
+def is_success(outcome: str, apoapsis_within_limit: bool | None) -> bool:
+    """Success, the one definition: captured intact (no break, compression or impact) into an orbit the
+    planet holds (apoapsis within the limit, by default the sphere of influence)."""
+    return outcome == "captured" and bool(apoapsis_within_limit)
+
+
 @dataclass
 class History:
     """Time history of a maneuver, one row per output time. SI units; planar (x, y)."""
@@ -132,6 +143,12 @@ class Summary:
     compute_time_s: float
     message: str = ""
     spring_time_constant_s: float = float("nan")  # sqrt(m_red / K_s), 0 when locked; nan in older recordings
+    apoapsis_limit_m: float = float("nan")  # the largest apoapsis of a success; nan in older recordings
+    apoapsis_within_limit: bool | None = None  # None in older recordings: their success is unknown
+
+    @property
+    def success(self) -> bool:
+        return is_success(self.outcome, self.apoapsis_within_limit)
 
     @property
     def compressed(self) -> bool:

@@ -11,7 +11,7 @@ from .dynamics import StepSamples, TetherSystem
 from .environment import G0
 from .kepler import OrbitElements, orbit_elements
 from .params import Maneuver, wrap_deg
-from .result import BREAK_TOLERANCE, History, Summary, in_compression
+from .result import BREAK_TOLERANCE, History, Summary, apoapsis_within, in_compression
 
 ISP_S = 300.0
 TRANSIENT_TIME_CONSTANTS = 5.0  # T_min and the normal forces skip this many spring time constants of start-up
@@ -196,5 +196,7 @@ def summarise(
         spring_time_constant_s=system.spring_time_constant_s,
         compute_time_s=compute_time,
         message=_message(status, t, hist),
+        apoapsis_limit_m=m.effective_apoapsis_limit_m,
+        apoapsis_within_limit=captured and apoapsis_within(orbit.apoapsis_radius_m, m.effective_apoapsis_limit_m),
     )
     return summary, orbit

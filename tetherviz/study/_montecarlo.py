@@ -46,6 +46,7 @@ class MonteCarloResult:
 
     table: StudyTable
     outcomes: dict[str, OutcomeShare]  # every outcome name (and "error"), in order of precedence
+    success: OutcomeShare  # captured intact into an orbit the planet holds (core.result.is_success)
     percentiles: dict[str, dict[str, float | None]]  # column -> {"p1": ..., "p50": ..., "p99": ...}
 
     @property
@@ -65,23 +66,26 @@ class MonteCarloResult:
             "stopped": self.table.stopped,
             "dispersions": [d.to_dict() for d in self.table.spec.dispersions],
             "outcomes": {name: share.to_dict() for name, share in self.outcomes.items()},
+            "success": self.success.to_dict(),
             "percentiles": self.percentiles,
         }
+
+
+def share_of(count: int, n: int) -> OutcomeShare:
+    """`count` of `n` cases, with its 95 % Wilson interval."""
+    return OutcomeShare(count, count / n if n else 0.0, wilson_interval(count, n))
 
 
 def summarise(table: StudyTable) -> MonteCarloResult:
     n = len(table)
     counts = table.outcome_counts()
-    outcomes = {
-        name: OutcomeShare(counts[name], counts[name] / n if n else 0.0, wilson_interval(counts[name], n))
-        for name in STUDY_OUTCOMES
-    }
+    outcomes = {name: share_of(counts[name], n) for name in STUDY_OUTCOMES}
     percentiles = {}
     for column in PERCENTILE_COLUMNS:
         values = table.column(column)
         values = values[np.isfinite(values)]  # apoapsis only where captured; nothing from failed cases
         percentiles[column] = {f"p{q}": (float(np.percentile(values, q)) if len(values) else None) for q in PERCENTILES}
-    return MonteCarloResult(table, outcomes, percentiles)
+    return MonteCarloResult(table, outcomes, share_of(table.successes, n), percentiles)
 
 
 def monte_carlo(
@@ -129,8 +133,9 @@ def monte_carlo(
     Returns
     -------
     MonteCarloResult
-        The table (one row per case; a case that failed is an "error" row), each outcome's share with
-        its 95 % Wilson interval, and percentiles of e_f, apoapsis, F_max / breaking load and clearance.
+        The table (one row per case; a case that failed is an "error" row), each outcome's share and
+        the share of successes (captured intact, apoapsis within the limit) with its 95 % Wilson interval,
+        and percentiles of e_f, apoapsis, F_max / breaking load and clearance.
 
     Raises
     ------

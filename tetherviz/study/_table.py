@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pyarrow as pa
+import pyarrow.compute as pc
 import pyarrow.csv as pa_csv
 import pyarrow.parquet as pq
 
@@ -17,7 +18,7 @@ from .._version import __version__
 from ..core.errors import TetherVizError
 from ..core.files import atomic_write
 from ..core.params import FIELDS
-from ..core.result import OUTCOMES
+from ..core.result import OUTCOMES, apoapsis_within, is_success
 from ._spec import StudySpec
 
 ERROR = "error"  # the outcome of a case that could not be flown; its `error` column says why
@@ -29,6 +30,7 @@ MEASURED_COLUMNS = ("compute_time_s",)  # measurements of this machine, not resu
 OUTPUT_COLUMNS = (
     ("outcome", pa.string()),
     ("captured", pa.bool_()),
+    ("success", pa.bool_()),  # captured intact with the apoapsis within the limit (core.result.is_success)
     ("e_final", pa.float64()),
     ("apoapsis_radius_m", pa.float64()),  # null unless captured
     ("max_tension_N", pa.float64()),
@@ -61,6 +63,7 @@ def result_columns(result) -> dict:
     return {
         "outcome": s.outcome,
         "captured": bool(s.captured),
+        "success": s.success,
         "e_final": float(s.e_final),
         "apoapsis_radius_m": None if s.apoapsis_radius_m is None else float(s.apoapsis_radius_m),
         "max_tension_N": float(s.max_tension_N),
@@ -78,7 +81,7 @@ def result_columns(result) -> dict:
 
 
 def error_columns(exc: BaseException) -> dict:
-    return {"outcome": ERROR, "error": f"{type(exc).__name__}: {exc}"}
+    return {"outcome": ERROR, "success": False, "error": f"{type(exc).__name__}: {exc}"}
 
 
 def first_line(exc: BaseException) -> str:
@@ -120,6 +123,11 @@ class StudyTable:
 
     def rows(self) -> list[dict]:
         return self.table.to_pylist()
+
+    @property
+    def successes(self) -> int:
+        """Cases that succeeded (captured intact into an orbit the planet holds)."""
+        return int(pc.sum(self.table.column("success")).as_py() or 0)
 
     def outcome_counts(self) -> dict[str, int]:
         counts = Counter(self.table.column("outcome").to_pylist())
@@ -170,6 +178,17 @@ def read_study(path: str | os.PathLike) -> StudyTable:
     return StudyTable(table, spec, complete, stopped)
 
 
+def _with_success(table: pa.Table, spec: StudySpec) -> pa.Table:
+    """A table written before the `success` column, with it: from each row's outcome and apoapsis, against
+    the base maneuver's limit (such a file cannot vary the limit: the field did not exist)."""
+    if not {"outcome", "apoapsis_radius_m", "captured"} <= set(table.column_names):
+        return table  # not a study's columns: the schema check says so
+    limit = spec.base.effective_apoapsis_limit_m
+    outcomes, apoapses = table.column("outcome").to_pylist(), table.column("apoapsis_radius_m").to_pylist()
+    success = [is_success(o, apoapsis_within(a, limit)) for o, a in zip(outcomes, apoapses, strict=True)]
+    return table.add_column(table.column_names.index("captured") + 1, "success", pa.array(success, pa.bool_()))
+
+
 def _is_engine_error(error: str | None) -> bool:
     return error is not None and error.startswith(ENGINE_ERROR_PREFIXES)
 
@@ -192,6 +211,8 @@ def _read_parts(path: str | os.PathLike) -> tuple[pa.Table, StudySpec, dict[str,
     except DAMAGED_METADATA as exc:
         raise StudyFileError(f"{path}: its study metadata is damaged ({first_line(exc)})") from None
     table = table.replace_schema_metadata(None)
+    if "success" not in table.column_names:
+        table = _with_success(table, spec)
     if not table.schema.equals(schema_for(spec)):
         raise StudyFileError(f"{path}: its columns are not those of the study its metadata describes")
     return table, spec, meta
