@@ -3,7 +3,7 @@
 A study is a base maneuver and a description of what varies (`StudySpec`); `run_study` flies its
 cases (serially, on an embedded LocalCluster, or on a cluster given by its scheduler address) and
 returns a `StudyTable` with one row per case. `corridor` and `monte_carlo` answer the two
-questions every aerocapture design is judged by.
+questions every aerocapture design is judged by; `sensitivity` says which dispersed input drives failure.
 """
 
 from __future__ import annotations
@@ -21,8 +21,10 @@ if TYPE_CHECKING:
         plot_corridor,
         plot_corridor_sweep,
         plot_monte_carlo,
+        plot_sensitivity,
         plot_sweep,
     )
+    from ._sensitivity import OUTPUT_LABELS, SensitivityResult, SobolIndices, check_samples, sensitivity
     from ._spec import DEFAULT_DISPERSIONS, Axis, Dispersion, StudySpec, load_dispersions, parse_axis
     from ._table import STUDY_OUTCOMES, StudyFileError, StudyTable, read_study
 
@@ -38,12 +40,16 @@ __all__ = [
     "EngineLost",
     "MonteCarloResult",
     "OUTCOME_COLORS",
+    "OUTPUT_LABELS",
     "OutcomeShare",
     "STUDY_OUTCOMES",
+    "SensitivityResult",
+    "SobolIndices",
     "StudyProgress",
     "StudySpec",
     "StudyFileError",
     "StudyTable",
+    "check_samples",
     "check_sweep_plot",
     "corridor",
     "corridor_sweep",
@@ -56,9 +62,11 @@ __all__ = [
     "plot_corridor_sweep",
     "plot_design_map",
     "plot_monte_carlo",
+    "plot_sensitivity",
     "plot_sweep",
     "read_study",
     "run_study",
+    "sensitivity",
     "wilson_interval",
 ]
 
@@ -75,12 +83,16 @@ _LAZY = {
     "EngineLost": "_engine",
     "MonteCarloResult": "_montecarlo",
     "OUTCOME_COLORS": "_plots",
+    "OUTPUT_LABELS": "_sensitivity",
     "OutcomeShare": "_montecarlo",
     "STUDY_OUTCOMES": "_table",
+    "SensitivityResult": "_sensitivity",
+    "SobolIndices": "_sensitivity",
     "StudyProgress": "_engine",
     "StudySpec": "_spec",
     "StudyFileError": "_table",
     "StudyTable": "_table",
+    "check_samples": "_sensitivity",
     "check_sweep_plot": "_plots",
     "corridor": "_corridor",
     "corridor_sweep": "_corridor",
@@ -93,9 +105,11 @@ _LAZY = {
     "plot_corridor_sweep": "_plots",
     "plot_design_map": "_design_map",
     "plot_monte_carlo": "_plots",
+    "plot_sensitivity": "_plots",
     "plot_sweep": "_plots",
     "read_study": "_table",
     "run_study": "_engine",
+    "sensitivity": "_sensitivity",
     "wilson_interval": "_montecarlo",
 }
 

@@ -313,3 +313,48 @@ def _extent(xv: np.ndarray, yv: np.ndarray) -> list[float]:
         return v[0] - step / 2, v[-1] + step / 2
 
     return [*edges(xv), *edges(yv)]
+
+
+def _sobol_panel(ax, result, output: str, inputs: list[str]) -> None:
+    """Horizontal bars of each input's first-order and total index for one output, with 95 % intervals."""
+    from ._sensitivity import OUTPUT_LABELS
+
+    ax.set_title(OUTPUT_LABELS[output], fontsize=12)
+    if output not in result.indices:
+        ax.text(0.5, 0.5, "no indices:\n" + result.missing[output], ha="center", va="center", wrap=True, fontsize=10)
+        ax.set_axis_off()
+        return
+    found = [result.indices[output][name] for name in inputs]
+    y = np.arange(len(inputs))
+    for offset, label, values, errors, colour in (
+        (-0.2, "first order S1", [i.first_order for i in found], [i.first_order_ci95 for i in found], "blue"),
+        (0.2, "total ST", [i.total for i in found], [i.total_ci95 for i in found], "orange"),
+    ):
+        ax.barh(
+            y + offset, values, height=0.4, xerr=errors, capsize=3, color=hex_colour(OKABE_ITO[colour]), label=label
+        )
+    ax.set_yticks(y, inputs, fontsize=10)
+    ax.invert_yaxis()  # the first input at the top, as in the table
+    ax.axvline(0.0, color="k", lw=0.6)
+    ax.set_xlim(min(-0.05, ax.get_xlim()[0]), max(1.05, ax.get_xlim()[1]))
+    ax.set_xlabel("share of the output's variance", fontsize=10)
+    ax.tick_params(labelsize=10)
+    ax.legend(fontsize=10, loc="lower right")
+
+
+def plot_sensitivity(result, path: str | os.PathLike) -> Path:
+    """Sobol' first-order and total indices of success, F_max / breaking load and e_f to each dispersed input."""
+    from ._sensitivity import OUTPUTS
+
+    inputs = list(result.inputs)
+    fig = Figure(figsize=(15, 2.5 + 0.55 * len(inputs)), layout="constrained")
+    for ax, output in zip(fig.subplots(1, len(OUTPUTS), sharey=True), OUTPUTS, strict=True):
+        _sobol_panel(ax, result, output, inputs)
+    share = result.success
+    fig.suptitle(
+        f"What drives failure, {_title(result.table)}: {len(result.table)} flights, success "
+        f"{100 * share.p:.1f} % [{100 * share.ci95[0]:.1f}, {100 * share.ci95[1]:.1f}]"
+        + ("" if result.complete else " (INCOMPLETE)"),
+        fontsize=12,
+    )
+    return _save(fig, path)

@@ -15,6 +15,7 @@ import reprlib
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
+from statistics import NormalDist
 
 import numpy as np
 
@@ -109,9 +110,19 @@ class Dispersion:
     relative: bool
 
     def draw(self, base_value: float, rng: np.random.Generator) -> float:
+        unit = rng.uniform(-1.0, 1.0) if self.distribution == "uniform" else rng.standard_normal()
+        return self.at(base_value, unit)
+
+    def quantile(self, base_value: float, probability: float) -> float:
+        """The value below which `probability` of the draws fall (the inverse CDF: a uniform [0, 1] sample
+        mapped through it has the distribution of `draw`)."""
+        unit = 2.0 * probability - 1.0 if self.distribution == "uniform" else NormalDist().inv_cdf(probability)
+        return self.at(base_value, unit)
+
+    def at(self, base_value: float, unit: float) -> float:
+        """The value at `unit`: z ~ N(0, 1) for normal and lognormal, u ~ U(-1, 1) for uniform."""
         if self.distribution == "lognormal":
-            return float(base_value * math.exp(self.width * rng.standard_normal()))
-        unit = rng.standard_normal() if self.distribution == "normal" else rng.uniform(-1.0, 1.0)
+            return float(base_value * math.exp(self.width * unit))
         return float(base_value * (1.0 + self.width * unit) if self.relative else base_value + self.width * unit)
 
     def to_dict(self) -> dict:
