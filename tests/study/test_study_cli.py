@@ -1,4 +1,4 @@
-"""`tetherviz sweep`, `corridor` and `montecarlo`: outputs, figures, bad input, Ctrl-C."""
+"""`tetherviz sweep`, `corridor`, `montecarlo` and `sensitivity`: outputs, figures, bad input, Ctrl-C."""
 
 import json
 import os
@@ -132,6 +132,23 @@ def test_montecarlo_text_reports_success_beside_the_outcomes(capsys):
     assert "  success " in stdout and "within 577,270 km (Mars's sphere of influence)" in stdout
 
 
+def test_sensitivity_table_json_figure(capsys, tmp_path):
+    out, figure = tmp_path / "s.parquet", tmp_path / "s.png"
+    args = ["sensitivity", "mars-matched", *QUICK, "--samples", "8", "-o", str(out), "--plot", str(figure)]
+    code, stdout, _ = run(capsys, *args, "--json")
+    assert code == 0
+    data = json.loads(stdout)
+    assert data["cases"] == 8 * (7 + 2) and data["complete"] and data["success"].keys() == {"count", "p", "ci95"}
+    for output, reason in data["missing"].items():  # the published design never succeeds: success has no variance
+        assert output == "success" and reason == "every flight gives 0: no variance to attribute"
+    assert data["indices"]["e_final"]["density_factor"].keys() == {"S1", "S1_ci95", "ST", "ST_ci95"}
+    assert len(read_study(out)) == 72
+    png(figure)
+    code, stdout, _ = run(capsys, *args[:8])  # no files this time
+    assert code == 0 and "first-order (S1) and total (ST) indices" in stdout
+    assert stdout.count("density_factor") == 1 and "success: no indices: every flight gives 0" in stdout
+
+
 @pytest.fixture
 def bad_dispersions(tmp_path):
     path = tmp_path / "bad.toml"
@@ -148,6 +165,8 @@ def bad_dispersions(tmp_path):
         (["corridor", "mars-matched", "--vary", "densty_factor=1:2:2"], "densty_factor: unknown parameter"),
         (["montecarlo", "mars-matched", "--dispersions", "BAD"], "'gaussian' is not one of normal, uniform, lognormal"),
         (["montecarlo", "mars-matched", "--cases", "0"], "cases: expected at least 1 case"),
+        (["sensitivity", "mars-matched", "--samples", "100"], "samples: expected a power of 2, at least 8"),
+        (["sensitivity", "mars-matched", "--seed", "-1"], "seed: expected a whole number >= 0"),
         (["sweep", "mars-matched", "--vary", "rods=1:3:2", "--plot", "x.jpg"], "--plot: expected a file name"),
     ],
 )

@@ -1,4 +1,4 @@
-"""`tetherviz sweep`, `corridor` and `montecarlo`: studies of many maneuvers, flown on Dask.
+"""`tetherviz sweep`, `corridor`, `montecarlo` and `sensitivity`: studies of many maneuvers, flown on Dask.
 
 Each writes its table with -o FILE.parquet (and --csv FILE.csv), a figure with --plot FILE.png, and
 shows a progress bar on stderr. Ctrl-C stops the study, writes the finished rows marked
@@ -325,6 +325,57 @@ def cmd_montecarlo(args, interrupts):
     _finish(result.table, args)
 
 
+def _share_text(share) -> str:
+    return f"{share.count} ({share.p:.4f}, 95 % Wilson interval [{share.ci95[0]:.4f}, {share.ci95[1]:.4f}])"
+
+
+def _sensitivity_text(result) -> list[str]:
+    """The Sobol' indices as a table: one row per input, S1 and ST (with their 95 % half-widths) per output."""
+    shown = list(result.indices)
+    header = "".join(f"{studies.OUTPUT_LABELS[o]:>30}" for o in shown)
+    lines = [f"  {'':<24}{header}", f"  {'input':<24}" + f"{'S1':>15}{'ST':>15}" * len(shown)]
+    for name in result.inputs:
+        cells = ""
+        for output in shown:
+            index = result.indices[output][name]
+            cells += f"{index.first_order:>8.3f} ±{index.first_order_ci95:<5.3f}{index.total:>8.3f} ±{index.total_ci95:<5.3f}"
+        lines.append(f"  {name:<24}{cells}")
+    lines += [f"  {studies.OUTPUT_LABELS[o]}: no indices: {why}" for o, why in result.missing.items()]
+    return lines
+
+
+@_study_command
+def cmd_sensitivity(args, interrupts):
+    base = maneuver_from_args(args)
+    dispersions = studies.load_dispersions(args.dispersions)
+    studies.check_samples(args.samples)  # bad --samples or --seed: say so before flying
+    studies.StudySpec.random(base, dispersions, 1, args.seed)
+    _check_outputs(args)
+    result = _fly(
+        args,
+        interrupts,
+        "sensitivity",
+        lambda engine, display: studies.sensitivity(
+            base, args.samples, args.seed, dispersions, chunk_size=args.chunk_size, progress=display, engine=engine
+        ),
+    )
+    if args.plot and len(result.table):
+        studies.plot_sensitivity(result, args.plot)
+    if args.json:
+        print_json(result.to_dict())
+    else:
+        source = args.dispersions or studies.DEFAULT_DISPERSIONS
+        print(
+            f"Sobol' sensitivity of {base.name}: {len(result.table)} flights ({args.samples} samples x "
+            f"{len(result.inputs) + 2}), seed {args.seed}, dispersions from {source}"
+        )
+        print(f"  success {_share_text(result.success)}: captured intact, apoapsis radius within {_limit_text(base)}")
+        print("  first-order (S1) and total (ST) indices, each ± its 95 % bootstrap half-width")
+        for line in _sensitivity_text(result) + _footer(result.table, args):
+            print(line)
+    _finish(result.table, args)
+
+
 def _add_study_arguments(p) -> None:
     add_output(
         p,
@@ -383,3 +434,21 @@ def register(sub) -> None:
     )
     _add_study_arguments(p)
     p.set_defaults(func=cmd_montecarlo, simulates_on_workers=True)
+
+    p = sub.add_parser("sensitivity", help="which dispersed input drives failure: Sobol' indices")
+    add_maneuver_arguments(p, check=False)
+    p.add_argument(
+        "--samples",
+        type=int,
+        default=256,
+        metavar="N",
+        help="Sobol' base samples, a power of 2: N x (inputs + 2) flights (default: 256)",
+    )
+    p.add_argument("--seed", type=int, default=0, metavar="S", help="seed of the sequence and bootstrap (default: 0)")
+    p.add_argument(
+        "--dispersions",
+        metavar="FILE.toml",
+        help="what is dispersed and how (default: presets/dispersions/default.toml)",
+    )
+    _add_study_arguments(p)
+    p.set_defaults(func=cmd_sensitivity, simulates_on_workers=True)
