@@ -96,11 +96,16 @@ def test_success_needs_an_orbit_inside_the_sphere_of_influence(planet):
 
 def test_summary_says_whether_the_planet_holds_the_orbit():
     """The published e_t = 0.9999 at Mars reaches 7e10 m, beyond the 5.8e8 m sphere: captured, not a success."""
+    from tetherviz.core.result import format_summary
+
     strong = load_preset("mars-matched").replace(strength_factor=2.0, output_step_s=10.0)
     summary = simulate(strong).summary
     assert summary.outcome == "captured" and summary.apoapsis_radius_m > 1e10
     assert summary.apoapsis_limit_m == pytest.approx(5.77e8, rel=2e-3)
     assert summary.apoapsis_within_limit is False and not summary.success
+    assert "beyond the sphere of influence (577,270 km from the centre): not a success" in format_summary(
+        simulate(strong)
+    )
     wide = simulate(strong.replace(apoapsis_limit_m=1e11)).summary
     assert wide.apoapsis_limit_m == 1e11 and wide.apoapsis_within_limit and wide.success
     assert wide.outcome == summary.outcome and wide.e_final == summary.e_final  # the outcome stays the paper's

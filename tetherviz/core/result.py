@@ -250,6 +250,9 @@ def summary_rows(result: ManeuverResult) -> list[tuple[str, str]]:
     if s.apoapsis_radius_m:
         altitude = s.apoapsis_radius_m - m.body.radius_m
         far = "; a long, barely bound orbit" if altitude > 100 * m.body.radius_m else ""
+        if s.apoapsis_within_limit is False:  # None: a recording older than the limit
+            limit = "the sphere of influence" if m.apoapsis_limit_m == 0 else "apoapsis_limit_m"
+            far = f"; beyond {limit} ({_km(s.apoapsis_limit_m, 0)} from the centre): not a success"
         apoapsis = f", apoapsis altitude {_km(altitude, 0)}{far}"
     slack = "   SLACK: the tether is in compression" if s.compressed else ""
     strength = "   above the breaking load: the tether would fail" if load > 1.0 + BREAK_TOLERANCE else ""
