@@ -75,3 +75,19 @@ def test_the_figure_draws_both_indices_in_colour_blind_safe_colours(one_driver, 
     shown = {tuple(int(c) for c in rgb) for rgb in image}
     for name in ("blue", "orange"):  # S1 and ST bars
         assert tuple(OKABE_ITO[name]) in shown, name
+
+
+def test_flights_that_fail_leave_their_outputs_without_indices(rigid):
+    """A diameter drawn below zero cannot be flown: an error row, not a success, and no F_max or e_f to attribute."""
+    too_wide = (
+        Dispersion("tether_diameter_m", "normal", 0.002, False),
+        Dispersion("density_factor", "lognormal", 0.3, True),
+    )
+    result = sensitivity(rigid, samples=8, dispersions=too_wide, workers=0)
+    errors = result.table.outcome_counts()["error"]
+    assert 0 < errors < len(result.table)
+    for output in ("max_tension_over_breaking_load", "e_final"):
+        assert (
+            result.missing[output]
+            == f"{errors} flights have no value (cases that failed: see the table's error column)"
+        )

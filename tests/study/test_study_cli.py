@@ -156,6 +156,27 @@ def bad_dispersions(tmp_path):
     return str(path)
 
 
+@pytest.mark.cli
+def test_ctrl_c_stops_a_sensitivity_study_and_says_it_has_no_indices(cli_command, tmp_path):
+    target = tmp_path / "s.parquet"
+    process = subprocess.Popen(
+        [*cli_command, "sensitivity", "mars-matched", *QUICK, "--samples", "4096", "-o", str(target)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    for line in process.stderr:  # a progress line past 0: rows are finished
+        if "cases" in line and not line.startswith("sensitivity: 0/"):
+            break
+    process.send_signal(signal.SIGINT)
+    stdout, stderr = process.communicate(timeout=60)
+    assert process.returncode == 130, stderr
+    assert "Traceback" not in stderr and "marked incomplete" in stderr
+    assert "e_f: no indices: the study is incomplete" in stdout
+    table = read_study(target)
+    assert not table.complete and 0 < len(table) < 4096 * 9
+
+
 @pytest.mark.parametrize(
     ("args", "expected"),
     [
