@@ -178,7 +178,7 @@ def _footer(table, args) -> list[str]:
 def _limit_text(base) -> str:
     """The apoapsis limit of a success, in words."""
     limit = base.effective_apoapsis_limit_m
-    where = "the set apoapsis_limit_m" if base.apoapsis_limit_m > 0 else f"{base.planet}'s sphere of influence"
+    where = "apoapsis_limit_m" if base.apoapsis_limit_m > 0 else f"{base.planet}'s sphere of influence"
     return f"{limit / 1e3:,.0f} km ({where})"
 
 
