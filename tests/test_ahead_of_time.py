@@ -37,7 +37,12 @@ def fly_in_a_process(**environment) -> dict:
     return json.loads(done.stdout)
 
 
-def test_the_suite_runs_the_kernels_built_ahead_of_time():
+def test_the_suite_runs_the_kernels_it_was_asked_for():
+    """The fast lane runs the kernels built ahead of time; the JIT lane (tools/check.sh) numba's JIT."""
+    simulate(load_preset("mars-matched"))
+    if _compiled.forced_jit():
+        assert _compiled.kind() == _compiled.JIT and _compiled.jit_loaded()
+        return
     assert _ahead_of_time.build_failure() is None, _ahead_of_time.build_failure()
     assert _compiled.kind() == _compiled.AHEAD_OF_TIME  # conftest built them before the first simulation
 

@@ -7,6 +7,9 @@ pip install -e '.[test]'
 ruff format --check .
 ruff check .
 python -m pytest -m "not browser and not slow and not distributed and not cli" -q  # fast lane: physics and units, under a minute
+# JIT lane: the physics tests on numba's JIT kernels, the path every command takes until its fast start is built
+TETHERVIZ_KERNELS=jit python -m pytest -m "not slow" -q tests/test_dynamics.py tests/test_chain_solver.py tests/test_summary.py \
+    tests/test_ahead_of_time.py::test_the_suite_runs_the_kernels_it_was_asked_for
 # The package as a user installs it: a wheel, in a fresh environment outside the checkout.
 wheel_dir=$(mktemp -d)
 pip wheel --no-deps -q -w "$wheel_dir" .
