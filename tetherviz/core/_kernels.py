@@ -217,6 +217,37 @@ def rod_loads(y, chain, force, moment, orbiter_load, probe_load, cos_t=None, sin
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
+def orbiter_on_rod(y, par, n_rods, spring_free, c, s, orbiter_load):
+    """What the orbiter exerts on rod N (its cos and sin c, s) for the chain solver, H = z - K a:
+    (K_xx, K_xy, K_yy, z_x, z_y), then the spring's stretch and its force on the orbiter along rod N."""
+    n = n_dof(n_rods, spring_free)
+    mo = par[M_ORBITER]
+    if not spring_free:
+        return mo, 0.0, mo, orbiter_load[0], orbiter_load[1], 0.0, 0.0
+    thd = y[n + 1 + n_rods]
+    stretch = y[n - 1]
+    stretch_rate = y[2 * n - 1]
+    spring_force = -par[K_SPRING] * stretch - par[C_SPRING] * stretch_rate
+    # the slider passes on only the orbiter's inertia across rod N
+    normal_load = -s * orbiter_load[0] + c * orbiter_load[1] - 2.0 * mo * stretch_rate * thd
+    bias_x = -s * normal_load - c * spring_force
+    bias_y = c * normal_load - s * spring_force
+    return mo * s * s, -mo * s * c, mo * c * c, bias_x, bias_y, stretch, spring_force
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
+def probe_acceleration(probe_mass, inertia_xx, inertia_xy, inertia_yy, bias_x, bias_y, probe_load):
+    """The probe's acceleration a from (m_p I + K) a = F_p + z, K the chain's articulated inertia at
+    the probe and z its bias force."""
+    a_xx = probe_mass + inertia_xx
+    a_yy = probe_mass + inertia_yy
+    fx = probe_load[0] + bias_x
+    fy = probe_load[1] + bias_y
+    det = a_xx * a_yy - inertia_xy * inertia_xy
+    return (a_yy * fx - inertia_xy * fy) / det, (a_xx * fy - inertia_xy * fx) / det
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
 def accelerations(y, chain, rhs, qdd):
     """Generalised accelerations q'' (written over `qdd`) at state y; also leaves the external loads.
 
@@ -231,7 +262,6 @@ def accelerations(y, chain, rhs, qdd):
     n = n_dof(N, spring_free)
     L = par[L_ROD]
     mr = par[M_ROD]
-    mo = par[M_ORBITER]
     scratch = work.reshape(work.size)
     cos_t = scratch[0:N]
     sin_t = scratch[N : 2 * N]
@@ -241,25 +271,9 @@ def accelerations(y, chain, rhs, qdd):
     rod_first_moment = 0.5 * mr * L
     rod_end_inertia = mr * L * L / 3.0
 
-    # What the orbiter exerts on rod N (K, z), at its lever from the probe end of rod N.
-    stretch = 0.0
-    spring_force = 0.0  # on the orbiter, along rod N
-    if spring_free:
-        c = cos_t[N - 1]
-        s = sin_t[N - 1]
-        thd = y[n + 1 + N]
-        stretch = y[n - 1]
-        stretch_rate = y[2 * n - 1]
-        spring_force = -par[K_SPRING] * stretch - par[C_SPRING] * stretch_rate
-        # the slider passes on only the orbiter's inertia across rod N
-        inertia_xx, inertia_xy, inertia_yy = mo * s * s, -mo * s * c, mo * c * c
-        normal_load = -s * orbiter_load[0] + c * orbiter_load[1] - 2.0 * mo * stretch_rate * thd
-        bias_x = -s * normal_load - c * spring_force
-        bias_y = c * normal_load - s * spring_force
-    else:
-        inertia_xx, inertia_xy, inertia_yy = mo, 0.0, mo
-        bias_x = orbiter_load[0]
-        bias_y = orbiter_load[1]
+    inertia_xx, inertia_xy, inertia_yy, bias_x, bias_y, stretch, spring_force = orbiter_on_rod(
+        y, par, N, spring_free, cos_t[N - 1], sin_t[N - 1], orbiter_load
+    )
     lever = L + stretch
 
     for i in range(N - 1, -1, -1):
@@ -294,14 +308,7 @@ def accelerations(y, chain, rhs, qdd):
         inertia_yy += mr - coupling_y * gy
         lever = L
 
-    # The probe: (m_p I + K) a = F_p + z.
-    a_xx = par[M_PROBE] + inertia_xx
-    a_yy = par[M_PROBE] + inertia_yy
-    fx = probe_load[0] + bias_x
-    fy = probe_load[1] + bias_y
-    det = a_xx * a_yy - inertia_xy * inertia_xy
-    ax = (a_yy * fx - inertia_xy * fy) / det
-    ay = (a_xx * fy - inertia_xy * fx) / det
+    ax, ay = probe_acceleration(par[M_PROBE], inertia_xx, inertia_xy, inertia_yy, bias_x, bias_y, probe_load)
     qdd[0] = ax
     qdd[1] = ay
     for i in range(N):
@@ -315,7 +322,7 @@ def accelerations(y, chain, rhs, qdd):
     if spring_free:
         # along rod N only the spring holds the orbiter; (ax, ay) is now the end of rod N
         along_load = c * orbiter_load[0] + s * orbiter_load[1]
-        qdd[n - 1] = (along_load + spring_force) / mo - (c * ax + s * ay) + stretch * thd * thd
+        qdd[n - 1] = (along_load + spring_force) / par[M_ORBITER] - (c * ax + s * ay) + stretch * thd * thd
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
