@@ -6,6 +6,9 @@ stages and the 7th-order dense output. Transcribed from SciPy's
 Rows 0-11 of A are the 12 stages, row 12 the 8th-order solution (B), rows 13-15 the extra stages of
 the dense output; E3 and E5 the 3rd- and 5th-order error estimators (13 weights: the 12 stages and
 the derivative at the new point); D the upper four coefficient rows of the dense output.
+
+Numba freezes these values into the kernels it caches and its cache does not see a change here: touch
+`_kernels.py` too when changing one (as for `_layout`).
 """
 
 import numpy as np
