@@ -143,7 +143,7 @@ def along_spring(y, n, bx, by, bvx, bvy, c, s, thd):
     return px, py, pvx + sd * c, pvy + sd * s
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
 def rhs_scratch(n_rods):
     """Scratch of a right-hand side: (work, force, moment, orbiter load, probe load). After one, `work`
     holds every rod's cos and sin (then the chain solver's gains), the others its external loads."""
@@ -755,7 +755,7 @@ def recover_frames(states, chain, profile, frames):
         recover_frame(states[f], chain, profile, frame)
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
 def end_drag(par, drag_factor, x, y, vx, vy, ends, row):
     """The drag on an end mass at (x, y) moving at (vx, vy), into ends[row]."""
     speed = math.hypot(vx, vy)
@@ -846,7 +846,7 @@ def internal_forces(y, chain, profile, rhs, frame):
     )
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
 def probe_end(y, par, qdd, probe_load, ends):
     """The tether's force on the probe (m a - external: returned too), its velocity and drag, into `ends`."""
     n = qdd.shape[0]
@@ -860,7 +860,7 @@ def probe_end(y, par, qdd, probe_load, ends):
     return fx, fy
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
 def orbiter_end(y, chain, qdd, orbiter_load, tip, ends):
     """The orbiter's position and velocity, the tether's force on it and its drag, into `ends`, from
     `tip`: the position, velocity and acceleration (x, y each) of the end of rod N, then rod N's cos,
