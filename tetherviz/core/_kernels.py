@@ -737,7 +737,7 @@ def fill_sample(t, y, chain, frame, row):
     row[SAMPLE_ROD_ANGLE_SPREAD] = hi - lo
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
 def recover_frame(y, chain, profile, frame):
     """Kinematics and internal forces at one instant, into `frame`: (joints, ends, tension_profile,
     hinge_force, q''), the arrays of `_bundles.Frames` for one frame."""
