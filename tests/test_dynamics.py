@@ -57,7 +57,7 @@ def test_near_point_mass_follows_kepler_hyperbola(mars):
     worst = 0.0
     for t, state in zip(times, states, strict=False):
         position, _ = system.centre_of_mass(state)
-        expected, _ = hyperbola_state(mu, m.periapsis_radius_m, m.v_inf, t - m.start_before_periapsis_s)
+        expected, _ = hyperbola_state(mu, m.periapsis_radius_m, m.effective_v_inf_m_s, t - m.start_before_periapsis_s)
         worst = max(worst, np.linalg.norm(position - expected))
     assert worst < 1e-3  # metres, over 500 s at 5 km/s
     radii = [np.hypot(*system.centre_of_mass(s)[0]) for s in states]

@@ -142,7 +142,7 @@ class TetherSystem:
         which the optimiser's differences need)."""
         m = self.maneuver
         mu = self.par[layout.MU]
-        speed = math.sqrt(m.v_inf**2 + 2.0 * mu / m.periapsis_radius_m)
+        speed = math.sqrt(m.effective_v_inf_m_s**2 + 2.0 * mu / m.periapsis_radius_m)
         return math.sqrt(2.0 * self.par[layout.SCALE_HEIGHT] * m.periapsis_radius_m) / speed / 60.0
 
     @property
@@ -359,7 +359,7 @@ def initial_state(system: TetherSystem, stretch: float = 0.0) -> np.ndarray:
     """Straight, aligned rods spinning together, the centre of mass on the inbound hyperbola."""
     m = system.maneuver
     mu = system.par[layout.MU]
-    r_cm, v_cm = hyperbola_state(mu, m.periapsis_radius_m, m.v_inf, -m.start_before_periapsis_s)
+    r_cm, v_cm = hyperbola_state(mu, m.periapsis_radius_m, m.effective_v_inf_m_s, -m.start_before_periapsis_s)
     radius = np.hypot(*r_cm)
     phi = math.atan2(r_cm[1], r_cm[0])
     phi_rate = (r_cm[0] * v_cm[1] - r_cm[1] * v_cm[0]) / radius**2

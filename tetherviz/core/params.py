@@ -98,8 +98,6 @@ class Maneuver:
         """The largest apoapsis radius of a success: `apoapsis_limit_m`, or the body's sphere of influence when 0."""
         return self.apoapsis_limit_m if self.apoapsis_limit_m > 0 else self.body.sphere_of_influence_m
 
-    v_inf = effective_v_inf_m_s  # the old name, still read by dynamics.py and tests/test_dynamics.py
-
     @property
     def tether_area_m2(self) -> float:
         return math.pi * self.tether_diameter_m**2 / 4.0
