@@ -173,3 +173,20 @@ def test_a_study_whose_workers_loaded_the_jit_prepares_the_fast_start(command, t
     _common.prepare_fast_start(args.command, on_workers=args.simulates_on_workers)
     assert started == [_ahead_of_time.build_command()]  # this process ran the built kernels: only the flag says so
     assert "preparing a fast start" in capsys.readouterr().err
+
+
+def test_a_build_keeps_the_newest_builds_of_other_installs(tmp_path, monkeypatch):
+    monkeypatch.setenv("TETHERVIZ_CACHE_DIR", str(tmp_path))
+    others = []
+    for age in range(6):  # six other installs' builds, the first the newest
+        build = tmp_path / f"key{age}"
+        build.mkdir()
+        os.utime(build, (1e9 - age, 1e9 - age))
+        others.append(build)
+    ours = tmp_path / "ours"
+    ours.mkdir()
+    os.utime(ours, (1.0, 1.0))  # older than all: it is kept anyway
+    (tmp_path / ".building-x").mkdir()  # a build under way elsewhere
+    _ahead_of_time.remove_old_builds(keep=ours)
+    kept = sorted(p.name for p in tmp_path.iterdir())
+    assert kept == sorted([".building-x", "ours", *(b.name for b in others[: _ahead_of_time.KEPT_BUILDS - 1])])

@@ -30,6 +30,8 @@ MODULE_NAME = "_tetherviz_kernels"
 SOURCES = ("_kernels.py", "_layout.py", "_dop853.py", "_bundles.py")  # what the compiled code is made from
 FAILED_MARKER = "failed.txt"  # a build that failed for a key says why here and is not retried
 CACHE_DIR_VARIABLE = "TETHERVIZ_CACHE_DIR"
+# Builds kept in the cache, newest first: two installs (or checkouts) sharing it must not evict each other
+KEPT_BUILDS = 4
 
 
 def cache_dir() -> Path:
@@ -144,7 +146,8 @@ def _signatures():
 
 
 def build() -> Path:
-    """Compile the module for the current key into the cache (atomically) and remove older builds."""
+    """Compile the module for the current key into the cache (atomically); older builds beyond
+    KEPT_BUILDS are removed."""
     import numba.pycc.compiler
     from numba.core.compiler import Flags
     from numba.pycc import CC
@@ -170,10 +173,16 @@ def build() -> Path:
         target.parent.mkdir(parents=True, exist_ok=True)
         os.replace(built, target)
     (target.parent / FAILED_MARKER).unlink(missing_ok=True)
-    for old in cache_dir().iterdir():
-        if old.is_dir() and old.name != target.parent.name and not old.name.startswith("."):
-            shutil.rmtree(old, ignore_errors=True)
+    remove_old_builds(keep=target.parent)
     return target
+
+
+def remove_old_builds(keep: Path) -> None:
+    """Remove all but the KEPT_BUILDS newest builds (by when they were built), never `keep`."""
+    builds = [d for d in cache_dir().iterdir() if d.is_dir() and not d.name.startswith(".") and d != keep]
+    builds.sort(key=lambda d: d.stat().st_mtime, reverse=True)
+    for old in builds[KEPT_BUILDS - 1 :]:
+        shutil.rmtree(old, ignore_errors=True)
 
 
 def main() -> int:
