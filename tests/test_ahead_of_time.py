@@ -32,8 +32,9 @@ print(json.dumps({{
 
 def fly_in_a_process(**environment) -> dict:
     done = subprocess.run(
-        [sys.executable, "-c", FLY], env=dict(os.environ, **environment), capture_output=True, text=True, check=True
+        [sys.executable, "-c", FLY], env=dict(os.environ, **environment), capture_output=True, text=True
     )
+    assert done.returncode == 0, f"the flight with {environment} failed:\n{done.stderr[-3000:]}"
     return json.loads(done.stdout)
 
 
