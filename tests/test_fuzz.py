@@ -150,7 +150,7 @@ def test_hostile_dispersion_files_are_one_line_or_error_rows(tmp_path):
 
 
 TOML_CASES = 120
-REFUSAL_S = 0.5  # a refusal reads at most a page of text: well under a second, even on a loaded machine
+REFUSAL_S = 5.0  # a hang, not a speed: a refusal takes ~2 ms, the old code took 47 s (on a 2-core machine under load: 0.5 s seen)
 LONGEST_MESSAGE = 2000  # characters: one line a person reads, not the input echoed back
 NUMBER_FIELDS = [name for name, f in FIELDS.items() if f.type in ("float", float, "int", int)]
 

@@ -129,7 +129,7 @@ def test_saved_files_are_readable_like_any_other(tmp_path):
     assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~mask
 
 
-QUICK_S = 0.5  # a refusal is one line at once, not after a long parse or a deep recursion
+QUICK_S = 5.0  # a hang, not a speed: a refusal takes ~2 ms, the old deep recursion took 47 s (0.5 s seen under load)
 
 
 def refused(load, *args) -> ParameterError:
