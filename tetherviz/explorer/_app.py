@@ -36,6 +36,7 @@ from ._pool import Job, RunPool
 from ._readouts import comparison_markdown, readouts_markdown
 from ._scene import CAMERA, SceneView, legend_html
 from ._study import StudyPanel, StudyService
+from ._viser_gate import MessageGate
 
 PLAYBACK_HZ = 20.0
 PLAYBACK_PAINTS_PER_S = 200.0  # for all tabs together: thirty tabs playing at once get about 7 frames a second
@@ -120,6 +121,7 @@ class Explorer:
 
             self.replayed = (str(replay), load_recording(replay))
         self.server = viser.ViserServer(host=host, port=port, verbose=False)
+        self.gate = MessageGate(self.server, read_only_path=WATCH_PATH if shared else None)
         initial = self.server.initial_camera
         initial.position, initial.look_at, initial.up = CAMERA["position"], CAMERA["look_at"], CAMERA["up"]
         self.pool = RunPool(threads)
@@ -128,7 +130,7 @@ class Explorer:
         self._results_lock = threading.Lock()
         self._sessions_lock = threading.Lock()
         self.sessions: dict[int, Session] = {}  # by viser client id, in the order the tabs connected
-        self.watchers: set[int] = set()  # shared mode: client ids of read-only tabs
+        self.watchers = self.gate.watchers  # shared mode: client ids of read-only tabs
         self.session: Session | None = None  # shared mode: the one session every tab shows
         self._stop = threading.Event()
         self._player = threading.Thread(target=self._play_loop, name="tetherviz-playback", daemon=True)
@@ -187,8 +189,7 @@ class Explorer:
     def _connect(self, client) -> None:
         aim_camera(client.camera)
         if self.shared:
-            if _websocket_path(self.server, client) == WATCH_PATH:
-                self.watchers.add(client.client_id)
+            if client.client_id in self.watchers:
                 client.gui.main_panel.minimize()  # this tab only; were it opened again, its changes are undone
             return
         # Scene nodes sent before the page's viewer has mounted are lost (labels first of all): the
@@ -208,7 +209,6 @@ class Explorer:
             self.sessions[client.client_id] = session
 
     def _disconnect(self, client) -> None:
-        self.watchers.discard(client.client_id)
         with self._sessions_lock:
             session = self.sessions.pop(client.client_id, None)
         if session is not None:
@@ -332,12 +332,6 @@ class Session:
 
     def accepts(self, client) -> bool:
         return self.explorer.accepts(client)
-
-    def refuse(self) -> None:
-        """A read-only tab moved a control: show everyone the maneuver as it is again."""
-        with self._lock:
-            if self.maneuver is not None:
-                self.controls.sync(self.maneuver)
 
     def close(self) -> None:
         """The tab closed (or the server stops): its runs and studies end, nothing is left behind."""
@@ -868,14 +862,3 @@ def _in_control_units(exc: ParameterError, fields: dict) -> str:
         above = "above" if allowed.group(1) == "(" else "from"
         bounds = f" (allowed: {above} {low:g} {unit}, up to {high:g} {unit})"
     return f"{label}: {fields[exc.field] * factor:g} {unit} is not allowed{bounds}"
-
-
-def _websocket_path(server, client) -> str:
-    """The path the tab's websocket asked for ("/watch" for a read-only tab).
-
-    viser's client connects to the page's address unless told otherwise with `?websocket=`, and
-    the handle does not expose its request, hence this one reach into viser's connection table.
-    """
-    connection = server._websock_server._live_connections.get(client.client_id)
-    request = getattr(connection, "request", None)
-    return (getattr(request, "path", "") or "").partition("?")[0].rstrip("/") or "/"

@@ -2,8 +2,9 @@
 
 Widgets only *show* the maneuver held by the session; a user's change is turned into a field
 change (`app.change(field=value)`) and the session decides what happens. Updates the session
-makes itself arrive with `event.client is None` and are ignored, so syncing never loops; so are
-changes from a read-only tab (`app.accepts(client)`).
+makes itself arrive with `event.client is None` and are ignored, so syncing never loops. What a
+browser may send at all (nothing from a read-only tab, only values a control offers) is decided
+before viser applies it, by the explorer's `MessageGate`.
 """
 
 from __future__ import annotations
@@ -53,8 +54,6 @@ def user_change(app, callback):
     def handler(event):
         if app.accepts(event.client):
             callback(event.target.value)
-        elif event.client is not None:  # a read-only tab: its value is not taken, nor left on screen
-            app.refuse()
 
     return handler
 
