@@ -160,3 +160,29 @@ def test_a_message_the_explorer_never_offers_is_dropped(shared, monkeypatch):
     wait_for(lambda: explorer.session.speed == 10.0)
     time.sleep(0.5)  # the request would go to viser's thread pool
     assert asked == []
+
+
+def test_only_the_offered_presets_load_and_the_teachers_file_is_one(tmp_path, monkeypatch):
+    from tetherviz.core.presets import load_preset, to_toml
+    from tetherviz.explorer import Explorer, _app
+
+    lesson = tmp_path / "lesson.toml"
+    lesson.write_text(to_toml(load_preset("jupiter-matched").replace(name="lesson")))
+    explorer = Explorer(preset=str(lesson), port=free_port(), shared=True)
+    try:
+        session, preset = explorer.session, explorer.session.controls.preset
+        settled(session)
+        assert preset.value == str(lesson) and session.maneuver.name == "lesson"  # Reset reloads it, too
+        reads = []
+        monkeypatch.setattr(_app, "read_preset", lambda name: reads.append(name) or load_preset(name))
+        session.load_preset("/etc/passwd")  # however a name gets here, only an offered one is read
+        assert reads == [] and "is not one of the presets offered" in session.error.content
+        driver = RawTab(explorer.url)
+        driver.update(uuid_of(preset), value="mars-matched")
+        wait_for(lambda: session.maneuver.planet == "Mars")
+        driver.update(uuid_of(preset), value=str(lesson))
+        wait_for(lambda: session.maneuver.name == "lesson")
+        assert reads == ["mars-matched", str(lesson)]
+        driver.close()
+    finally:
+        explorer.stop()

@@ -297,7 +297,7 @@ class Session:
         self.status = gui.add_markdown("Starting…")
         self.progress = gui.add_progress_bar(0.0, animated=False)
         self.error = gui.add_markdown("", visible=False)
-        self.controls = Controls(gui, self, replay=self.replay)
+        self.controls = Controls(gui, self, replay=self.replay, opened=explorer.preset)
         self._show_playing()
         self.results_panel = gui.add_panel()
         with self.results_panel.add_tab("Results"):
@@ -354,8 +354,12 @@ class Session:
 
     # Design changes (from the controls) ---------------------------------------------
     def load_preset(self, name: str) -> None:
-        """Load a preset, or a teaching pair: its second maneuver on screen, its first as the reference."""
+        """Load a preset, or a teaching pair: its second maneuver on screen, its first as the reference.
+        Only a name the Preset control offers: no other file is ever read."""
         with self._lock:
+            if name not in self.controls.preset.options:
+                self._show_error(f"Preset: {name!r} is not one of the presets offered")
+                return
             pair = TEACHING_PAIRS.get(name)
             try:
                 maneuver = read_preset(pair[1] if pair else name)

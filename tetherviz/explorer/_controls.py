@@ -14,7 +14,7 @@ import math
 
 from ..core.environment import bodies, get_body
 from ..core.params import MODELS
-from ..core.presets import PRESET_DIR
+from ..core.presets import preset_names
 from ._scene import VIEWS
 
 SPEEDS = ("1x", "5x", "10x", "20x", "50x", "100x")
@@ -34,9 +34,11 @@ TEACHING_PAIRS = {
 }
 
 
-def preset_names() -> list[str]:
-    """The shipped presets, then the teaching pairs."""
-    return sorted(p.stem for p in PRESET_DIR.glob("*.toml")) + list(TEACHING_PAIRS)
+def offered_presets(opened: str | None = None) -> list[str]:
+    """The shipped presets, then the teaching pairs, then the preset the explorer was started with if it
+    is none of them (a file the teacher named): all a tab may load."""
+    names = preset_names() + list(TEACHING_PAIRS)
+    return names + [opened] if opened is not None and opened not in names else names
 
 
 def periapsis_range_km(planet: str) -> tuple[float, float]:
@@ -69,7 +71,7 @@ def clicked(app, callback):
 
 
 class Controls:
-    def __init__(self, gui, app, replay: bool):
+    def __init__(self, gui, app, replay: bool, opened: str | None = None):
         self.gui = gui
         _user = functools.partial(user_change, app)
         _clicked = functools.partial(clicked, app)
@@ -87,7 +89,7 @@ class Controls:
 
         self.design = gui.add_folder("Maneuver", visible=not replay)
         with self.design:
-            names = preset_names()
+            names = offered_presets(opened)
             self.preset = gui.add_dropdown(
                 "Preset",
                 names,
