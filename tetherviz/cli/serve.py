@@ -17,7 +17,10 @@ PORTS_TRIED = 20  # without --port: the first free one of 8080, 8081, ...
 
 
 def port_free(host: str, port: int) -> bool:
+    """Whether a server could listen on `port` now: as the server binds, with SO_REUSEADDR, so the closed
+    connections of a server just stopped (TIME-WAIT) do not count as in use; a listening socket does."""
     with socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
             s.bind((host, port))
         except OSError as exc:

@@ -1,0 +1,85 @@
+"""`tetherviz serve` as a teacher runs it: says what it does, listens at once, stops at once, restarts on its port."""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+import time
+
+import pytest
+
+COMMAND = [sys.executable, "-m", "tetherviz.cli"]
+STOP_S = 5.0  # Ctrl-C to exit, at any moment; the server's own teardown is about 1 s
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def open_tab(url: str):
+    """A websocket as a tab opens it: one the server closes first when it stops (TIME-WAIT on its port)."""
+    import viser
+    from websockets.sync.client import connect
+
+    return connect(url.replace("http", "ws", 1), subprotocols=[f"viser-v{viser.__version__}"], max_queue=None)
+
+
+class Serving:
+    """`tetherviz serve ARGS` in a subprocess: its address once it listens, then Ctrl-C."""
+
+    def __init__(self, *args, env=None, timeout: float = 60.0):
+        self.started = time.monotonic()
+        self.process = subprocess.Popen(
+            [*COMMAND, "serve", *map(str, args)],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            env={**os.environ, **(env or {})},
+        )
+        for line in self.process.stdout:  # after viser's own banner
+            if line.startswith("tetherviz explorer: http://"):
+                break
+        else:
+            pytest.fail(f"no address printed; stderr: {self.process.communicate(timeout=60)[1]}")
+        self.listening_after_s = time.monotonic() - self.started
+        self.url = line.split(": ", 1)[1].strip()
+
+    def interrupt(self) -> tuple[int, str, float]:
+        """Ctrl-C: (exit code, stderr, seconds it took to exit)."""
+        pressed = time.monotonic()
+        self.process.send_signal(signal.SIGINT)
+        _, err = self.process.communicate(timeout=60)
+        return self.process.returncode, err, time.monotonic() - pressed
+
+
+def test_a_port_whose_last_connections_are_closing_is_free():
+    from tetherviz.cli.serve import port_free
+
+    with socket.socket() as server:
+        server.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+        server.bind(("127.0.0.1", 0))
+        server.listen()
+        port = server.getsockname()[1]
+        client = socket.create_connection(("127.0.0.1", port))
+        accepted, _ = server.accept()
+        assert not port_free("127.0.0.1", port)  # listening: in use
+        accepted.close()  # the server's side closes first, as a stopped server does: TIME-WAIT
+        client.close()
+    assert port_free("127.0.0.1", port)
+
+
+def test_serve_restarts_on_its_port_at_once():
+    port = free_port()
+    first = Serving("--port", port)
+    with open_tab(first.url):
+        code, err, took = first.interrupt()
+    assert code == 0 and took < STOP_S, err
+    again = Serving("--port", port)
+    assert again.url == first.url
+    code, err, _ = again.interrupt()
+    assert code == 0 and "in use" not in err, err
