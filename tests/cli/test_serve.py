@@ -13,6 +13,7 @@ import pytest
 
 COMMAND = [sys.executable, "-m", "tetherviz.cli"]
 STOP_S = 5.0  # Ctrl-C to exit, at any moment; the server's own teardown is about 1 s
+COMPILING = "compiling the simulation kernels, first run only"
 
 
 def free_port() -> int:
@@ -83,3 +84,22 @@ def test_serve_restarts_on_its_port_at_once():
     assert again.url == first.url
     code, err, _ = again.interrupt()
     assert code == 0 and "in use" not in err, err
+
+
+def test_serve_says_it_compiles_listens_at_once_and_stops_at_once_while_compiling(tmp_path):
+    # a first run after an install: no fast start built, nothing in numba's cache
+    cold = {"TETHERVIZ_CACHE_DIR": str(tmp_path / "built"), "NUMBA_CACHE_DIR": str(tmp_path / "numba")}
+    serving = Serving("--port", free_port(), env=cold)
+    assert serving.listening_after_s < 15  # the first maneuver's compilation alone takes longer
+    code, err, took = serving.interrupt()
+    assert code == 0 and took < STOP_S, err  # nor is a fast start built on the way out
+    assert err.count(COMPILING) == 1 and "fast start" not in err and "Traceback" not in err, err
+
+
+@pytest.mark.parametrize("shared", [False, True])
+def test_serve_stops_at_once_after_its_first_maneuver(shared):
+    serving = Serving("--port", free_port(), *(["--shared"] if shared else []))
+    with open_tab(serving.url):
+        time.sleep(3.0)  # the first maneuver flown, or flying
+        code, err, took = serving.interrupt()
+    assert code == 0 and took < STOP_S and "fast start" not in err, err

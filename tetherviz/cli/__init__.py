@@ -46,7 +46,8 @@ def main(argv=None) -> int:
     try:
         check_outputs(args)  # before any work: a result is never computed only to be lost
         code = args.func(args) or 0
-        if code in (EXIT_OK, EXIT_NOT_CAPTURED):  # the command flew what it was asked to
+        flew = code in (EXIT_OK, EXIT_NOT_CAPTURED)  # the command flew what it was asked to
+        if flew and getattr(args, "prepares_fast_start", True):  # serve does not: it stops at once on Ctrl-C
             prepare_fast_start(args.command, on_workers=getattr(args, "simulates_on_workers", False))
         return code
     except (KeyboardInterrupt, OptimizationInterrupted) as exc:  # Ctrl-C: every command stops, saying what it kept

@@ -10,8 +10,9 @@ from pathlib import Path
 from ..core.errors import ParameterError
 from ..core.presets import load_preset
 from ..explorer import DEFAULT_PRESET, RUN_BUDGET_S
-from ._common import CommandError, say
+from ._common import CommandError, kernels_compiled, say
 
+COMPILING = "compiling the simulation kernels, first run only"
 DEFAULT_PORT = 8080
 PORTS_TRIED = 20  # without --port: the first free one of 8080, 8081, ...
 
@@ -86,6 +87,8 @@ def cmd_serve(args) -> None:
     warning = exposure_warning(args.host, port)
     if warning:
         say("serve", warning)
+    if args.replay is None and not kernels_compiled():
+        say("serve", COMPILING)  # the first maneuver compiles them, while the server already listens
     serve(
         preset=args.preset or DEFAULT_PRESET,
         host=args.host,
@@ -116,4 +119,5 @@ def register(sub) -> None:
         help=f"wall time one simulation may take before it is stopped, so no tab holds the machine "
         f"(default {RUN_BUDGET_S:g})",
     )
-    p.set_defaults(func=cmd_serve)
+    # a build of the fast start on the way out would hold Ctrl-C for some 10 s; the other commands make it
+    p.set_defaults(func=cmd_serve, prepares_fast_start=False)

@@ -790,17 +790,19 @@ class Session:
 
 
 def serve(**options) -> None:
-    """Start the explorer (`options` as `Explorer` takes them), print its URLs, and serve until interrupted."""
-    explorer = Explorer(**options)
-    explorer.wait_until_idle()
-    print("\n".join(address_lines(explorer.urls, explorer.shared)), flush=True)
+    """Start the explorer (`options` as `Explorer` takes them), print its URLs as soon as it listens (the
+    first maneuver flies meanwhile), and serve until Ctrl-C, which stops it at any moment."""
+    explorer = None
     try:
+        explorer = Explorer(**options)
+        print("\n".join(address_lines(explorer.urls, explorer.shared)), flush=True)
         while True:
             time.sleep(3600)
     except KeyboardInterrupt:
         pass
     finally:
-        explorer.stop()
+        if explorer is not None:
+            explorer.stop()
 
 
 def browser_hosts(bound: str) -> list[str]:
