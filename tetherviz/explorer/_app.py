@@ -11,12 +11,15 @@ and tabs opened at the watch address follow it without controls.
 
 from __future__ import annotations
 
+import asyncio
 import contextlib
 import functools
+import itertools
 import re
 import socket
 import threading
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -133,6 +136,7 @@ class Explorer:
         self.watchers = self.gate.watchers  # shared mode: client ids of read-only tabs
         self.session: Session | None = None  # shared mode: the one session every tab shows
         self._stop = threading.Event()
+        self._builder = ThreadPoolExecutor(1, thread_name_prefix="tetherviz-sessions")  # new tabs, one at a time
         self._player = threading.Thread(target=self._play_loop, name="tetherviz-playback", daemon=True)
         self._warm = None
         if shared:
@@ -178,6 +182,7 @@ class Explorer:
 
     def stop(self) -> None:
         self._stop.set()
+        self._builder.shutdown(wait=False, cancel_futures=True)
         for session in self.all_sessions():
             session.close()
         self.pool.stop()
@@ -186,24 +191,38 @@ class Explorer:
         self.server.stop()
 
     # Sessions --------------------------------------------------------------------------
-    def _connect(self, client) -> None:
+    async def _connect(self, client) -> None:
+        """In viser's event loop, waiting for nothing: a tab's connect never holds another tab's change."""
         aim_camera(client.camera)
         if self.shared:
             if client.client_id in self.watchers:
                 client.gui.main_panel.minimize()  # this tab only; were it opened again, its changes are undone
             return
         # Scene nodes sent before the page's viewer has mounted are lost (labels first of all): the
-        # session is built once the page reports its camera, which it does from the mounted viewer.
-        mounted = threading.Event()
+        # session is built once the page reports its camera from the mounted viewer (or after a while).
+        asked = []
 
-        async def on_camera(camera) -> None:  # in viser's event loop, never behind a busy thread pool
-            mounted.set()
+        def build_once(*_) -> None:  # in the event loop, both ways: no race between the two
+            if not asked:
+                asked.append(True)
+                self._builder.submit(self._open_session, client)
+
+        reports = itertools.count()
+
+        async def on_camera(camera) -> None:
+            if next(reports):  # the first is the report that connected the tab, which viser hands on too
+                build_once()
 
         client.camera.on_update(on_camera)
-        mounted.wait(VIEWER_MOUNT_TIMEOUT_S)
+        asyncio.get_running_loop().call_later(VIEWER_MOUNT_TIMEOUT_S, build_once)
+
+    def _open_session(self, client) -> None:
+        """Build a tab's session (on the explorer's own thread, not viser's callback pool)."""
+        if client.client_id not in self.server.get_clients():
+            return  # the tab closed before its session began
         session = Session(self, client.gui, client.scene, client=client)
-        with self._sessions_lock:
-            if self._stop.is_set():  # the server stops: this tab's session ends before it began
+        with self._sessions_lock:  # viser drops the client before it calls _disconnect, which takes this lock
+            if self._stop.is_set() or client.client_id not in self.server.get_clients():
                 session.close()
                 return
             self.sessions[client.client_id] = session

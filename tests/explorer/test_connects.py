@@ -1,0 +1,68 @@
+"""Many tabs connecting at once (raw websockets, no browser): none holds another's change, none leaves memory."""
+
+from __future__ import annotations
+
+import gc
+import time
+import tracemalloc
+
+import pytest
+from explorer_page import free_port
+from raw_tab import CAMERA, RawTab
+
+from tetherviz.explorer._viser_gate import uuid_of
+
+IDLE_TABS = 40  # more than viser's 32 callback threads: each blocked one delayed every tab's change
+CHANGE_LANDS_S = 2.0  # a Spin change on an idle server lands in some 0.05 s
+
+
+@pytest.fixture(scope="module")
+def explorer():
+    from tetherviz.explorer import Explorer
+
+    explorer = Explorer(port=free_port())
+    assert explorer.wait_until_idle(120)
+    yield explorer
+    explorer.stop()
+
+
+def wait_for(condition, timeout: float = 30.0) -> float:
+    started = time.monotonic()
+    while not condition():
+        assert time.monotonic() - started < timeout, "timed out"
+        time.sleep(0.01)
+    return time.monotonic() - started
+
+
+def test_tabs_connecting_hold_no_other_tabs_change(explorer):
+    driver = RawTab(explorer.url)
+    driver.send(CAMERA)  # its viewer mounted: its session is built
+    wait_for(lambda: len(explorer.sessions) == 1)
+    (session,) = explorer.sessions.values()
+    assert session.wait_until_idle(60)
+    idle = [RawTab(explorer.url) for _ in range(IDLE_TABS)]  # connected, their viewers never report again
+    wait_for(lambda: len(explorer.server.get_clients()) == IDLE_TABS + 1)
+    driver.update(uuid_of(session.controls.spin), value=21.0)
+    took = wait_for(lambda: session.maneuver.spin_rate_rad_s == pytest.approx(0.021))
+    for tab in idle:
+        tab.close()
+    driver.close()
+    assert took < CHANGE_LANDS_S, f"the change took {took:.1f} s"
+    wait_for(lambda: not explorer.sessions and not explorer.server.get_clients())
+
+
+def test_a_tab_closed_before_its_session_was_built_leaves_nothing(explorer):
+    from tetherviz.explorer._app import VIEWER_MOUNT_TIMEOUT_S
+
+    gc.collect()
+    tracemalloc.start()
+    before = tracemalloc.get_traced_memory()[0]
+    for _ in range(10):
+        RawTab(explorer.url).close()  # connected (its first camera), gone before its viewer reported again
+    time.sleep(VIEWER_MOUNT_TIMEOUT_S + 2)  # when its session would be built
+    wait_for(lambda: not explorer.server.get_clients())
+    gc.collect()
+    held = (tracemalloc.get_traced_memory()[0] - before) / 10
+    tracemalloc.stop()
+    assert not explorer.sessions  # none built for a tab that is gone
+    assert held < 200e3, f"{held / 1e6:.2f} MB held per closed tab"
