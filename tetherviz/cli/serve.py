@@ -7,6 +7,7 @@ import ipaddress
 import socket
 from pathlib import Path
 
+from ..core import _compiled
 from ..core.errors import ParameterError
 from ..core.presets import load_preset
 from ..explorer import DEFAULT_PRESET, RUN_BUDGET_S
@@ -17,7 +18,10 @@ PORTS_TRIED = 20  # without --port: the first free one of 8080, 8081, ...
 
 
 def port_free(host: str, port: int) -> bool:
+    """Whether a server could listen on `port` now: as the server binds, with SO_REUSEADDR, so the closed
+    connections of a server just stopped (TIME-WAIT) do not count as in use; a listening socket does."""
     with socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET, socket.SOCK_STREAM) as s:
+        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
         try:
             s.bind((host, port))
         except OSError as exc:
@@ -83,6 +87,8 @@ def cmd_serve(args) -> None:
     warning = exposure_warning(args.host, port)
     if warning:
         say("serve", warning)
+    if args.replay is None:  # the first maneuver compiles them, if need be, while the server already listens
+        _compiled.when_compiling(lambda: say("serve", _compiled.COMPILING))
     serve(
         preset=args.preset or DEFAULT_PRESET,
         host=args.host,
@@ -113,4 +119,5 @@ def register(sub) -> None:
         help=f"wall time one simulation may take before it is stopped, so no tab holds the machine "
         f"(default {RUN_BUDGET_S:g})",
     )
-    p.set_defaults(func=cmd_serve)
+    # a build of the fast start on the way out would hold Ctrl-C for some 10 s; the other commands make it
+    p.set_defaults(func=cmd_serve, prepares_fast_start=False)

@@ -11,12 +11,15 @@ and tabs opened at the watch address follow it without controls.
 
 from __future__ import annotations
 
+import asyncio
 import contextlib
 import functools
+import itertools
 import re
 import socket
 import threading
 import time
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
@@ -36,6 +39,7 @@ from ._pool import Job, RunPool
 from ._readouts import comparison_markdown, readouts_markdown
 from ._scene import CAMERA, SceneView, legend_html
 from ._study import StudyPanel, StudyService
+from ._viser_gate import MessageGate
 
 PLAYBACK_HZ = 20.0
 PLAYBACK_PAINTS_PER_S = 200.0  # for all tabs together: thirty tabs playing at once get about 7 frames a second
@@ -120,6 +124,7 @@ class Explorer:
 
             self.replayed = (str(replay), load_recording(replay))
         self.server = viser.ViserServer(host=host, port=port, verbose=False)
+        self.gate = MessageGate(self.server, read_only_path=WATCH_PATH if shared else None)
         initial = self.server.initial_camera
         initial.position, initial.look_at, initial.up = CAMERA["position"], CAMERA["look_at"], CAMERA["up"]
         self.pool = RunPool(threads)
@@ -128,9 +133,10 @@ class Explorer:
         self._results_lock = threading.Lock()
         self._sessions_lock = threading.Lock()
         self.sessions: dict[int, Session] = {}  # by viser client id, in the order the tabs connected
-        self.watchers: set[int] = set()  # shared mode: client ids of read-only tabs
+        self.watchers = self.gate.watchers  # shared mode: client ids of read-only tabs
         self.session: Session | None = None  # shared mode: the one session every tab shows
         self._stop = threading.Event()
+        self._builder = ThreadPoolExecutor(1, thread_name_prefix="tetherviz-sessions")  # new tabs, one at a time
         self._player = threading.Thread(target=self._play_loop, name="tetherviz-playback", daemon=True)
         self._warm = None
         if shared:
@@ -176,6 +182,7 @@ class Explorer:
 
     def stop(self) -> None:
         self._stop.set()
+        self._builder.shutdown(wait=False, cancel_futures=True)
         for session in self.all_sessions():
             session.close()
         self.pool.stop()
@@ -184,31 +191,43 @@ class Explorer:
         self.server.stop()
 
     # Sessions --------------------------------------------------------------------------
-    def _connect(self, client) -> None:
+    async def _connect(self, client) -> None:
+        """In viser's event loop, waiting for nothing: a tab's connect never holds another tab's change."""
         aim_camera(client.camera)
         if self.shared:
-            if _websocket_path(self.server, client) == WATCH_PATH:
-                self.watchers.add(client.client_id)
+            if client.client_id in self.watchers:
                 client.gui.main_panel.minimize()  # this tab only; were it opened again, its changes are undone
             return
         # Scene nodes sent before the page's viewer has mounted are lost (labels first of all): the
-        # session is built once the page reports its camera, which it does from the mounted viewer.
-        mounted = threading.Event()
+        # session is built once the page reports its camera from the mounted viewer (or after a while).
+        asked = []
 
-        async def on_camera(camera) -> None:  # in viser's event loop, never behind a busy thread pool
-            mounted.set()
+        def build_once(*_) -> None:  # in the event loop, both ways: no race between the two
+            if not asked:
+                asked.append(True)
+                self._builder.submit(self._open_session, client)
+
+        reports = itertools.count()
+
+        async def on_camera(camera) -> None:
+            if next(reports):  # the first is the report that connected the tab, which viser hands on too
+                build_once()
 
         client.camera.on_update(on_camera)
-        mounted.wait(VIEWER_MOUNT_TIMEOUT_S)
+        asyncio.get_running_loop().call_later(VIEWER_MOUNT_TIMEOUT_S, build_once)
+
+    def _open_session(self, client) -> None:
+        """Build a tab's session (on the explorer's own thread, not viser's callback pool)."""
+        if client.client_id not in self.server.get_clients():
+            return  # the tab closed before its session began
         session = Session(self, client.gui, client.scene, client=client)
-        with self._sessions_lock:
-            if self._stop.is_set():  # the server stops: this tab's session ends before it began
+        with self._sessions_lock:  # viser drops the client before it calls _disconnect, which takes this lock
+            if self._stop.is_set() or client.client_id not in self.server.get_clients():
                 session.close()
                 return
             self.sessions[client.client_id] = session
 
     def _disconnect(self, client) -> None:
-        self.watchers.discard(client.client_id)
         with self._sessions_lock:
             session = self.sessions.pop(client.client_id, None)
         if session is not None:
@@ -297,7 +316,7 @@ class Session:
         self.status = gui.add_markdown("Starting…")
         self.progress = gui.add_progress_bar(0.0, animated=False)
         self.error = gui.add_markdown("", visible=False)
-        self.controls = Controls(gui, self, replay=self.replay)
+        self.controls = Controls(gui, self, replay=self.replay, opened=explorer.preset)
         self._show_playing()
         self.results_panel = gui.add_panel()
         with self.results_panel.add_tab("Results"):
@@ -333,12 +352,6 @@ class Session:
     def accepts(self, client) -> bool:
         return self.explorer.accepts(client)
 
-    def refuse(self) -> None:
-        """A read-only tab moved a control: show everyone the maneuver as it is again."""
-        with self._lock:
-            if self.maneuver is not None:
-                self.controls.sync(self.maneuver)
-
     def close(self) -> None:
         """The tab closed (or the server stops): its runs and studies end, nothing is left behind."""
         with self._lock:  # a frame being painted finishes first; none follows
@@ -360,8 +373,12 @@ class Session:
 
     # Design changes (from the controls) ---------------------------------------------
     def load_preset(self, name: str) -> None:
-        """Load a preset, or a teaching pair: its second maneuver on screen, its first as the reference."""
+        """Load a preset, or a teaching pair: its second maneuver on screen, its first as the reference.
+        Only a name the Preset control offers: no other file is ever read."""
         with self._lock:
+            if name not in self.controls.preset.options:
+                self._show_error(f"Preset: {name!r} is not one of the presets offered")
+                return
             pair = TEACHING_PAIRS.get(name)
             try:
                 maneuver = read_preset(pair[1] if pair else name)
@@ -792,17 +809,19 @@ class Session:
 
 
 def serve(**options) -> None:
-    """Start the explorer (`options` as `Explorer` takes them), print its URLs, and serve until interrupted."""
-    explorer = Explorer(**options)
-    explorer.wait_until_idle()
-    print("\n".join(address_lines(explorer.urls, explorer.shared)), flush=True)
+    """Start the explorer (`options` as `Explorer` takes them), print its URLs as soon as it listens (the
+    first maneuver flies meanwhile), and serve until Ctrl-C, which stops it at any moment."""
+    explorer = None
     try:
+        explorer = Explorer(**options)
+        print("\n".join(address_lines(explorer.urls, explorer.shared)), flush=True)
         while True:
             time.sleep(3600)
     except KeyboardInterrupt:
         pass
     finally:
-        explorer.stop()
+        if explorer is not None:
+            explorer.stop()
 
 
 def browser_hosts(bound: str) -> list[str]:
@@ -868,14 +887,3 @@ def _in_control_units(exc: ParameterError, fields: dict) -> str:
         above = "above" if allowed.group(1) == "(" else "from"
         bounds = f" (allowed: {above} {low:g} {unit}, up to {high:g} {unit})"
     return f"{label}: {fields[exc.field] * factor:g} {unit} is not allowed{bounds}"
-
-
-def _websocket_path(server, client) -> str:
-    """The path the tab's websocket asked for ("/watch" for a read-only tab).
-
-    viser's client connects to the page's address unless told otherwise with `?websocket=`, and
-    the handle does not expose its request, hence this one reach into viser's connection table.
-    """
-    connection = server._websock_server._live_connections.get(client.client_id)
-    request = getattr(connection, "request", None)
-    return (getattr(request, "path", "") or "").partition("?")[0].rstrip("/") or "/"

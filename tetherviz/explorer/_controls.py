@@ -2,8 +2,9 @@
 
 Widgets only *show* the maneuver held by the session; a user's change is turned into a field
 change (`app.change(field=value)`) and the session decides what happens. Updates the session
-makes itself arrive with `event.client is None` and are ignored, so syncing never loops; so are
-changes from a read-only tab (`app.accepts(client)`).
+makes itself arrive with `event.client is None` and are ignored, so syncing never loops. What a
+browser may send at all (nothing from a read-only tab, only values a control offers) is decided
+before viser applies it, by the explorer's `MessageGate`.
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ import math
 
 from ..core.environment import bodies, get_body
 from ..core.params import MODELS
-from ..core.presets import PRESET_DIR
+from ..core.presets import preset_names
 from ._scene import VIEWS
 
 SPEEDS = ("1x", "5x", "10x", "20x", "50x", "100x")
@@ -33,9 +34,11 @@ TEACHING_PAIRS = {
 }
 
 
-def preset_names() -> list[str]:
-    """The shipped presets, then the teaching pairs."""
-    return sorted(p.stem for p in PRESET_DIR.glob("*.toml")) + list(TEACHING_PAIRS)
+def offered_presets(opened: str | None = None) -> list[str]:
+    """The shipped presets, then the teaching pairs, then the preset the explorer was started with if it
+    is none of them (a file the teacher named): all a tab may load."""
+    names = preset_names() + list(TEACHING_PAIRS)
+    return names + [opened] if opened is not None and opened not in names else names
 
 
 def periapsis_range_km(planet: str) -> tuple[float, float]:
@@ -53,8 +56,6 @@ def user_change(app, callback):
     def handler(event):
         if app.accepts(event.client):
             callback(event.target.value)
-        elif event.client is not None:  # a read-only tab: its value is not taken, nor left on screen
-            app.refuse()
 
     return handler
 
@@ -70,7 +71,7 @@ def clicked(app, callback):
 
 
 class Controls:
-    def __init__(self, gui, app, replay: bool):
+    def __init__(self, gui, app, replay: bool, opened: str | None = None):
         self.gui = gui
         _user = functools.partial(user_change, app)
         _clicked = functools.partial(clicked, app)
@@ -88,7 +89,7 @@ class Controls:
 
         self.design = gui.add_folder("Maneuver", visible=not replay)
         with self.design:
-            names = preset_names()
+            names = offered_presets(opened)
             self.preset = gui.add_dropdown(
                 "Preset",
                 names,
