@@ -22,13 +22,16 @@ class Recorder:
         )
 
 
-def sleeper(seconds: float, value, running: list, peak: list, lock: threading.Lock):
-    """A job that holds a thread for `seconds`, checking for cancellation, and notes how many run at once."""
+def sleeper(seconds: float, value, running: list, peak: list, lock: threading.Lock, started=None):
+    """A job that holds a thread for `seconds`, checking for cancellation, and notes how many run at once;
+    `started` (an Event) is set once it runs."""
 
     def run(job):
         with lock:
             running.append(1)
             peak.append(len(running))
+        if started is not None:
+            started.set()
         try:
             deadline = time.monotonic() + seconds
             while time.monotonic() < deadline:
@@ -60,8 +63,9 @@ def test_the_newest_change_replaces_a_queued_one_and_cancels_the_running_one():
     running, peak, lock = [], [], threading.Lock()
     recorder = Recorder()
     lane = recorder.lane(pool)
-    first = lane.submit(Job("simulate", sleeper(5.0, "first", running, peak, lock)))
-    time.sleep(0.05)  # first is running
+    first_runs = threading.Event()
+    first = lane.submit(Job("simulate", sleeper(5.0, "first", running, peak, lock, first_runs)))
+    assert first_runs.wait(5)
     lane.submit(Job("simulate", sleeper(0.01, "second", running, peak, lock)))
     lane.submit(Job("simulate", sleeper(0.01, "third", running, peak, lock)))
     assert lane.wait_until_done(5)
@@ -75,12 +79,12 @@ def test_a_closed_lane_cancels_its_run_and_takes_no_more():
     running, peak, lock = [], [], threading.Lock()
     recorder = Recorder()
     lane = recorder.lane(pool)
-    job = lane.submit(Job("simulate", sleeper(5.0, "long", running, peak, lock)))
-    time.sleep(0.05)
+    runs = threading.Event()
+    job = lane.submit(Job("simulate", sleeper(5.0, "long", running, peak, lock, runs)))
+    assert runs.wait(5)
     lane.close()
     assert lane.wait_until_done(2)
-    late = lane.submit(Job("simulate", sleeper(0.01, "late", running, peak, lock)))
-    time.sleep(0.1)
+    late = lane.submit(Job("simulate", sleeper(0.01, "late", running, peak, lock)))  # refused at once
     pool.stop()
     assert job.cancelled and late.cancelled and recorder.done == [] and not lane.busy
 
@@ -108,8 +112,11 @@ def test_a_lane_waits_its_turn_behind_lanes_that_asked_first():
         return run
 
     lanes = [Recorder().lane(pool) for _ in range(3)]
-    blocker = lanes[0].submit(Job("simulate", sleeper(0.1, None, [], [], threading.Lock())))
-    time.sleep(0.05)  # the blocker holds the one thread
+    blocking = threading.Event()
+    blocker = lanes[0].submit(
+        Job("simulate", sleeper(5.0, None, [], [], threading.Lock(), blocking))
+    )  # until a replaces it
+    assert blocking.wait(5)  # the blocker holds the one thread
     lanes[1].submit(Job("simulate", note("b")))
     lanes[2].submit(Job("simulate", note("c")))
     lanes[0].submit(Job("simulate", note("a")))  # replaces nothing queued; waits behind b and c
