@@ -10,10 +10,17 @@ T = TypeVar("T")
 POLL_INTERVAL_S = 0.02
 
 
-def wait_until(predicate: Callable[[], T], timeout: float, message: str, interval: float = POLL_INTERVAL_S) -> T:
+def wait_until(
+    predicate: Callable[[], T],
+    timeout: float,
+    message: str,
+    interval: float = POLL_INTERVAL_S,
+    pause: Callable[[float], object] = time.sleep,
+) -> T:
     """Call `predicate` until it returns something truthy, and return that; fail with `message` after
     `timeout` seconds. The predicate is called once more at the deadline, so a slow machine that
-    got there just in time still passes."""
+    got there just in time still passes. `pause(seconds)` waits between calls (a playwright page's
+    wait keeps its events flowing)."""
     deadline = time.monotonic() + timeout
     while True:
         found = predicate()
@@ -24,4 +31,4 @@ def wait_until(predicate: Callable[[], T], timeout: float, message: str, interva
             if found:
                 return found
             raise AssertionError(f"{message} (waited {timeout:g} s)")
-        time.sleep(interval)
+        pause(interval)

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import contextlib
 import socket
-import time
 
 from playwright.sync_api import Error as PlaywrightError
+from waiting import wait_until
 
 
 def free_port() -> int:
@@ -95,10 +95,13 @@ def fill(page, label: str, value: str, submit: bool = True):
 
 def settle(page, app, done, timeout_s: float = 20.0):
     """Wait until `done(app)` holds and the session's runs are done, then until the page shows that run."""
-    deadline = time.monotonic() + timeout_s
-    while not (done(app) and not app.lane.busy):
-        assert time.monotonic() < deadline, "the explorer did not settle"
-        page.wait_for_timeout(50)
+    wait_until(
+        lambda: done(app) and not app.lane.busy,
+        timeout_s,
+        "the explorer did not settle",
+        interval=0.05,
+        pause=lambda seconds: page.wait_for_timeout(seconds * 1000),
+    )
     wait_for_run(page, app.run_number)
 
 

@@ -9,11 +9,13 @@ import tracemalloc
 import pytest
 from explorer_page import free_port
 from raw_tab import CAMERA, RawTab
+from waiting import wait_until
 
 from tetherviz.explorer._viser_gate import uuid_of
 
 IDLE_TABS = 40  # more than viser's 32 callback threads: each blocked one delayed every tab's change
 CHANGE_LANDS_S = 2.0  # a Spin change on an idle server lands in some 0.05 s
+WAIT_S = 30.0  # what a server on a loaded 2-core machine may take to answer
 
 
 @pytest.fixture(scope="module")
@@ -26,29 +28,35 @@ def explorer():
     explorer.stop()
 
 
-def wait_for(condition, timeout: float = 30.0) -> float:
-    started = time.monotonic()
-    while not condition():
-        assert time.monotonic() - started < timeout, "timed out"
-        time.sleep(0.01)
-    return time.monotonic() - started
-
-
 def test_tabs_connecting_hold_no_other_tabs_change(explorer):
     driver = RawTab(explorer.url)
     driver.send(CAMERA)  # its viewer mounted: its session is built
-    wait_for(lambda: len(explorer.sessions) == 1)
+    wait_until(lambda: len(explorer.sessions) == 1, WAIT_S, "never came: len(explorer.sessions) == 1")
     (session,) = explorer.sessions.values()
     assert session.wait_until_idle(60)
     idle = [RawTab(explorer.url) for _ in range(IDLE_TABS)]  # connected, their viewers never report again
-    wait_for(lambda: len(explorer.server.get_clients()) == IDLE_TABS + 1)
+    wait_until(
+        lambda: len(explorer.server.get_clients()) == IDLE_TABS + 1,
+        WAIT_S,
+        "never came: len(explorer.server.get_clients()) == IDLE_TABS + 1",
+    )
     driver.update(uuid_of(session.controls.spin), value=21.0)
-    took = wait_for(lambda: session.maneuver.spin_rate_rad_s == pytest.approx(0.021))
+    started = time.monotonic()
+    wait_until(
+        lambda: session.maneuver.spin_rate_rad_s == pytest.approx(0.021),
+        WAIT_S,
+        "never came: session.maneuver.spin_rate_rad_s == pytest.approx(0.021)",
+    )
+    took = time.monotonic() - started
     for tab in idle:
         tab.close()
     driver.close()
     assert took < CHANGE_LANDS_S, f"the change took {took:.1f} s"
-    wait_for(lambda: not explorer.sessions and not explorer.server.get_clients())
+    wait_until(
+        lambda: not explorer.sessions and not explorer.server.get_clients(),
+        WAIT_S,
+        "never came: not explorer.sessions and not explorer.server.get_clients()",
+    )
 
 
 def test_a_tab_closed_before_its_session_was_built_leaves_nothing(explorer):
@@ -60,7 +68,7 @@ def test_a_tab_closed_before_its_session_was_built_leaves_nothing(explorer):
     for _ in range(10):
         RawTab(explorer.url).close()  # connected (its first camera), gone before its viewer reported again
     time.sleep(VIEWER_MOUNT_TIMEOUT_S + 2)  # when its session would be built
-    wait_for(lambda: not explorer.server.get_clients())
+    wait_until(lambda: not explorer.server.get_clients(), WAIT_S, "never came: not explorer.server.get_clients()")
     gc.collect()
     held = (tracemalloc.get_traced_memory()[0] - before) / 10
     tracemalloc.stop()

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import contextlib
-import time
 
 from explorer_page import free_port
 
@@ -19,15 +18,6 @@ def idle_explorer(preset: str):
         yield server.session
     finally:
         server.stop()
-
-
-def _wait_for(condition, timeout_s: float) -> bool:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        if condition():
-            return True
-        time.sleep(0.05)
-    return False
 
 
 def test_cancelled_optimisation_keeps_its_best_point():

@@ -7,6 +7,7 @@ import time
 
 import pytest
 from explorer_page import choose, dismiss_notifications, free_port, readouts_text, wait_for_run
+from waiting import wait_until
 
 pytestmark = pytest.mark.browser
 
@@ -31,10 +32,7 @@ def new_tab(browser, explorer, url=None):
     page.goto(url or explorer.url)
     session = None
     if not explorer.shared:
-        deadline = time.monotonic() + 30
-        while not (set(explorer.sessions) - known):
-            assert time.monotonic() < deadline, "no session for the new tab"
-            time.sleep(0.05)
+        wait_until(lambda: set(explorer.sessions) - known, 30, "no session for the new tab")
         (client_id,) = set(explorer.sessions) - known
         session = explorer.sessions[client_id]
         assert session.wait_until_idle(60)
@@ -72,10 +70,11 @@ def test_each_tab_has_its_own_maneuver(browser):
         second, theirs = new_tab(browser, explorer)
         assert mine is not theirs
         choose(first, "Preset", "jupiter-matched")  # a person's change in the first tab only
-        deadline = time.monotonic() + 30
-        while not (mine.result and mine.result.maneuver.planet == "Jupiter" and not mine.lane.busy):
-            assert time.monotonic() < deadline
-            time.sleep(0.05)
+        wait_until(
+            lambda: mine.result and mine.result.maneuver.planet == "Jupiter" and not mine.lane.busy,
+            30,
+            "the first tab did not fly its new preset",
+        )
         wait_for_run(first, mine.run_number)
         assert mine.maneuver.planet == "Jupiter" and theirs.maneuver.planet == "Mars"
         assert f"{mine.result.summary.e_final:.6f}" in readouts_text(first)
@@ -91,10 +90,7 @@ def test_a_closed_tab_ends_its_session_and_its_run(browser):
         session.change(rods=100, spring="unstretched", tolerance=1e-12)  # a run of several seconds
         time.sleep(0.2)
         page.context.close()
-        deadline = time.monotonic() + 10
-        while session.lane.busy or explorer.sessions:
-            assert time.monotonic() < deadline, "the closed tab's run went on"
-            time.sleep(0.05)
+        wait_until(lambda: not (session.lane.busy or explorer.sessions), 10, "the closed tab's run went on")
         assert session.closed and explorer.known_result(session.maneuver) is None  # the half-run left nothing
 
 
@@ -123,10 +119,11 @@ def test_shared_mode_shows_one_maneuver_everywhere_and_watch_tabs_have_no_contro
         assert audience.locator(".uplot").first.is_visible()  # plots and readouts stay
         choose(presenter, "Preset", "jupiter-matched")
         session = explorer.session
-        deadline = time.monotonic() + 30
-        while not (session.result.maneuver.planet == "Jupiter" and not session.lane.busy):
-            assert time.monotonic() < deadline
-            time.sleep(0.05)
+        wait_until(
+            lambda: session.result.maneuver.planet == "Jupiter" and not session.lane.busy,
+            30,
+            "the shared maneuver did not fly the presenter's preset",
+        )
         wait_for_run(presenter, session.run_number)
         shown = f"{session.result.summary.e_final:.6f}"
         for page in (presenter, audience):  # the audience has no status line: it follows the readouts

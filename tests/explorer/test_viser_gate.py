@@ -8,10 +8,12 @@ import time
 import pytest
 from explorer_page import free_port
 from raw_tab import RawTab
+from waiting import wait_until
 
 from tetherviz.explorer._viser_gate import uuid_of
 
 ANSWER_S = 5.0  # a refused value is sent back at once; this is only the bound of the wait
+WAIT_S = 30.0  # what a server on a loaded 2-core machine may take to answer
 
 
 @pytest.fixture(scope="module")
@@ -22,18 +24,15 @@ def shared():
     explorer = Explorer(preset="mars-matched", port=free_port(), shared=True)
     assert explorer.wait_until_idle(120)
     driver, watcher = RawTab(explorer.url), RawTab(explorer.url, "/watch")
-    wait_for(lambda: len(explorer.server.get_clients()) == 2 and explorer.watchers)
+    wait_until(
+        lambda: len(explorer.server.get_clients()) == 2 and explorer.watchers,
+        WAIT_S,
+        "never came: len(explorer.server.get_clients()) == 2 and explorer.watchers",
+    )
     yield explorer, driver, watcher
     driver.close()
     watcher.close()
     explorer.stop()
-
-
-def wait_for(condition, timeout: float = 20.0) -> None:
-    deadline = time.monotonic() + timeout
-    while not condition():
-        assert time.monotonic() < deadline, "timed out"
-        time.sleep(0.02)
 
 
 def settled(session, *tabs) -> None:
@@ -74,15 +73,27 @@ def test_a_watch_tab_changes_nothing_for_the_driver(shared):
     watcher.update(spin, removed=True)  # would remove it
     watcher.update(spin, value=30.0)
     driver.update(text, value="tether_length_m=20000")
-    wait_for(lambda: controls.override.value == "tether_length_m=20000")
+    wait_until(
+        lambda: controls.override.value == "tether_length_m=20000",
+        WAIT_S,
+        "never came: controls.override.value == 'tether_length_m=20000'",
+    )
     watcher.update(text, value="v_inf_m_s=9999")  # what the driver's next Apply would fly
     assert watcher.updates_of(text, ANSWER_S)[-1:] == [{"value": "tether_length_m=20000"}]  # shown back as it is
     v_inf = session.maneuver.v_inf_m_s
     driver.update(uuid_of(controls.apply_override), value=True)
-    wait_for(lambda: session.maneuver.tether_length_m == 20000)
+    wait_until(
+        lambda: session.maneuver.tether_length_m == 20000,
+        WAIT_S,
+        "never came: session.maneuver.tether_length_m == 20000",
+    )
     assert session.maneuver.v_inf_m_s == v_inf
     driver.update(spin, value=21.5)  # the slider still works for the driver
-    wait_for(lambda: session.maneuver.spin_rate_rad_s == pytest.approx(0.0215))
+    wait_until(
+        lambda: session.maneuver.spin_rate_rad_s == pytest.approx(0.0215),
+        WAIT_S,
+        "never came: session.maneuver.spin_rate_rad_s == pytest.approx(0.0215)",
+    )
     assert controls.spin.value == 21.5
     settled(session)
 
@@ -145,7 +156,7 @@ def test_only_a_value_is_taken_and_only_from_a_shown_enabled_control(shared):
     driver.update(uuid_of(controls.cancel), value=True)  # a disabled button
     driver.update(uuid_of(controls.trim), value=False)  # a button's only value is its click
     driver.update(uuid_of(controls.speed), value="50x")  # then a change that lands, after both
-    wait_for(lambda: session.speed == 50.0)
+    wait_until(lambda: session.speed == 50.0, WAIT_S, "never came: session.speed == 50.0")
     assert session.run_number == generation
 
 
@@ -157,7 +168,7 @@ def test_a_message_the_explorer_never_offers_is_dropped(shared, monkeypatch):
         tab.send({"type": "ShareUrlRequest"})  # would open a public tunnel to this server
         tab.send({"type": "GuiFormDirtyMessage", "uuid": "x"})  # would be sent on to every tab
     driver.update(uuid_of(explorer.session.controls.speed), value="10x")
-    wait_for(lambda: explorer.session.speed == 10.0)
+    wait_until(lambda: explorer.session.speed == 10.0, WAIT_S, "never came: explorer.session.speed == 10.0")
     time.sleep(0.5)  # the request would go to viser's thread pool
     assert asked == []
 
@@ -179,9 +190,9 @@ def test_only_the_offered_presets_load_and_the_teachers_file_is_one(tmp_path, mo
         assert reads == [] and "is not one of the presets offered" in session.error.content
         driver = RawTab(explorer.url)
         driver.update(uuid_of(preset), value="mars-matched")
-        wait_for(lambda: session.maneuver.planet == "Mars")
+        wait_until(lambda: session.maneuver.planet == "Mars", WAIT_S, "never came: session.maneuver.planet == 'Mars'")
         driver.update(uuid_of(preset), value=str(lesson))
-        wait_for(lambda: session.maneuver.name == "lesson")
+        wait_until(lambda: session.maneuver.name == "lesson", WAIT_S, "never came: session.maneuver.name == 'lesson'")
         assert reads == ["mars-matched", str(lesson)]
         driver.close()
     finally:
