@@ -2,10 +2,10 @@
 
 import re
 import subprocess
-import time
 
 import numpy as np
 import pytest
+from waiting import wait_until
 
 from tetherviz.study import (
     EngineError,
@@ -125,10 +125,7 @@ def _lose_the_scheduler(cluster, engine, until: str):
     """Kill the scheduler and wait until the engine's client says `until` ("connecting" again, or "closed"
     after it gave up reconnecting): either way before a study's first task is sent."""
     cluster.kill_scheduler()
-    deadline = time.monotonic() + 30
-    while engine.client.status != until and time.monotonic() < deadline:
-        time.sleep(0.02)
-    assert engine.client.status == until, engine.client.status
+    wait_until(lambda: engine.client.status == until, 30, f"the client never became {until!r}")
 
 
 @pytest.mark.parametrize("client_status", ["connecting", "closed"])
