@@ -76,8 +76,9 @@ def test_ctrl_c_just_after_the_recording_is_written_is_one_line(tmp_path):
     out, err = process.communicate(timeout=60)
     assert process.returncode in (0, 130), err
     assert "Traceback" not in err and "Exception ignored" not in err
-    if process.returncode == 130:
-        assert err.strip().splitlines()[-1] == EXIT_LINE
+    if process.returncode == 130:  # pressed before the command returned, or while the process exits
+        kept = f"tetherviz record: interrupted: the recording {target} is complete"
+        assert err.strip().splitlines()[-1] in (kept, EXIT_LINE), err
     assert load_recording(target).maneuver.rods == 2
 
 
@@ -128,3 +129,19 @@ def test_ctrl_c_while_reporting_a_written_file_says_it_is_complete(tmp_path, mon
 
 def _pressed_ctrl_c(*args, **kwargs):
     raise KeyboardInterrupt
+
+
+def test_ctrl_c_after_the_command_returned_says_its_file_is_complete(tmp_path, monkeypatch, capsys):
+    """The window between a command's return and the exit (the fast start, then the exit's own Ctrl-C
+    handler): its file is written, and the one line says so."""
+    import tetherviz.cli
+
+    def pressed(*_args, **_kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(tetherviz.cli, "prepare_fast_start", pressed)
+    target = tmp_path / "flyby.rrd"
+    assert tetherviz.cli.main([*RECORD, "-o", str(target)]) == 130
+    assert capsys.readouterr().err.strip().splitlines()[-1] == (
+        f"tetherviz record: interrupted: the recording {target} is complete"
+    )

@@ -60,8 +60,8 @@ def main(argv=None) -> int:
             kept = exc.kept
         elif isinstance(exc, OptimizationInterrupted):
             kept = f"{exc}; nothing written"
-        else:
-            kept = "stopped; nothing written"
+        else:  # a command that wrote its file says so on args.kept, for a Ctrl-C from then until the exit
+            kept = getattr(args, "kept", "stopped; nothing written")
         with _further_interrupts_ignored():
             print(f"tetherviz {args.command}: interrupted: {kept}", file=sys.stderr, flush=True)
         return EXIT_INTERRUPTED

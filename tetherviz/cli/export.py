@@ -6,7 +6,6 @@ import argparse
 
 from ..core.errors import ParameterError
 from ._common import (
-    CommandInterrupted,
     add_maneuver_arguments,
     add_output,
     fly_with_progress,
@@ -26,13 +25,11 @@ def cmd_export(args: argparse.Namespace) -> int:
         raise ParameterError("--bending", f"{args.bending:g} is outside the allowed range [1, {MAX_BENDING:g}]")
     result = fly_with_progress("export", maneuver_from_args(args))
     path = save_scene_html(result, args.output, view=args.view, exaggeration=args.bending)
-    try:
-        print_result(
-            args, result, f"scene written to {path}: open it in any browser (no Python, no network needed)", scene=path
-        )
-        return outcome_status("export", args, result)
-    except KeyboardInterrupt:
-        raise CommandInterrupted(f"the scene {path} is complete") from None
+    args.kept = f"the scene {path} is complete"  # what a Ctrl-C from here until the process ends says
+    print_result(
+        args, result, f"scene written to {path}: open it in any browser (no Python, no network needed)", scene=path
+    )
+    return outcome_status("export", args, result)
 
 
 def register(sub) -> None:

@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 
 from ._common import (
-    CommandInterrupted,
     add_maneuver_arguments,
     add_output,
     fly_with_progress,
@@ -21,17 +20,15 @@ def cmd_record(args: argparse.Namespace) -> None:
     check_target(args.output, force=args.force)  # before the simulation, not after it (main() checks it too)
     result = fly_with_progress("record", maneuver_from_args(args))
     path = write_recording(result, args.output, force=args.force)
-    try:
-        size_mb = path.stat().st_size / 1e6
-        print_result(
-            args,
-            result,
-            f"recording written to {path} ({size_mb:.1f} MB); replay it with: rerun {path}",
-            recording=str(path),
-        )
-        return outcome_status("record", args, result)
-    except KeyboardInterrupt:
-        raise CommandInterrupted(f"the recording {path} is complete") from None
+    args.kept = f"the recording {path} is complete"  # what a Ctrl-C from here until the process ends says
+    size_mb = path.stat().st_size / 1e6
+    print_result(
+        args,
+        result,
+        f"recording written to {path} ({size_mb:.1f} MB); replay it with: rerun {path}",
+        recording=str(path),
+    )
+    return outcome_status("record", args, result)
 
 
 def register(sub) -> None:
