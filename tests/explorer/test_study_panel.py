@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 from explorer_page import dismiss_notifications, free_port, open_explorer
-from test_jobs import _wait_for
+from waiting import wait_until
 
 from tetherviz.core.presets import load_preset
 from tetherviz.explorer._study import outcome_markdown
@@ -56,7 +56,7 @@ def test_corridor_of_the_maneuver_on_screen_is_shown_with_its_figure_and_table(a
 @distributed
 def test_a_running_study_leaves_the_explorer_responsive(app):
     app.study.start("monte carlo")
-    assert _wait_for(lambda: app.study.progress.value > 0, 120)  # the engine is up, cases are landing
+    wait_until(lambda: app.study.progress.value > 0, 120, "no case landed")  # the engine is up, cases are landing
     app.change(alpha0_deg=app.maneuver.alpha0_deg + 0.25)  # the explorer's own run does not queue behind the study
     assert app.wait_until_idle(30)
     assert app.study.running  # it was done while the study was still flying its cases
@@ -66,7 +66,7 @@ def test_a_running_study_leaves_the_explorer_responsive(app):
 @distributed
 def test_a_study_can_be_cancelled_and_keeps_what_it_flew(app):
     app.study.start("monte carlo")
-    assert _wait_for(lambda: app.study.progress.value > 0, 120)  # the engine is up, cases are landing
+    wait_until(lambda: app.study.progress.value > 0, 120, "no case landed")  # the engine is up, cases are landing
     app.study.cancel()
     assert app.study.wait(60)
     result = app.study.result
