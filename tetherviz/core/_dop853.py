@@ -6,9 +6,6 @@ stages and the 7th-order dense output. Transcribed from SciPy's
 Rows 0-11 of A are the 12 stages, row 12 the 8th-order solution (B), rows 13-15 the extra stages of
 the dense output; E3 and E5 the 3rd- and 5th-order error estimators (13 weights: the 12 stages and
 the derivative at the new point); D the upper four coefficient rows of the dense output.
-
-Numba freezes these values into the kernels it caches and its cache does not see a change here: touch
-`_kernels.py` too when changing one (as for `_layout`).
 """
 
 import numpy as np
@@ -16,14 +13,6 @@ import numpy as np
 N_STAGES = 12
 N_STAGES_EXTENDED = 16
 INTERPOLATOR_POWER = 7
-
-# The step-size controller (scipy's `rk.py`): the next step is the last one times
-# SAFETY * norm**ERROR_EXPONENT, kept within [MIN_FACTOR, MAX_FACTOR]; the error estimate is of order 7.
-SAFETY = 0.9
-MIN_FACTOR = 0.2
-MAX_FACTOR = 5.0
-ERROR_EXPONENT = -1.0 / 8.0
-SMALLEST_NORM = 1e-10  # an error norm below this grows the step as much as this would (no division by zero)
 
 A = np.zeros((N_STAGES_EXTENDED, N_STAGES_EXTENDED))
 A[1, 0] = 5.26001519587677318785587544488e-2

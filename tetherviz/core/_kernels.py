@@ -85,29 +85,15 @@ N_STAGES_EXTENDED = _dop853.N_STAGES_EXTENDED  # k[13..15]: the dense output's e
 INTERPOLATOR_POWER = _dop853.INTERPOLATOR_POWER
 
 
-# The step-size controller's constants, named once in `_dop853`.
-SAFETY, MIN_FACTOR, MAX_FACTOR = _dop853.SAFETY, _dop853.MIN_FACTOR, _dop853.MAX_FACTOR
-ERROR_EXPONENT, SMALLEST_NORM = _dop853.ERROR_EXPONENT, _dop853.SMALLEST_NORM
-DENSE_RHS = N_STAGES_EXTENDED - N_STAGES - 1  # right-hand sides the dense output adds to a step
-SMALLEST_STEP = 1e-9  # s: a step rejected below this is a failure (the state has blown up)
-EXIT_RADIUS_TOLERANCE = 1e-6  # m: how close to the exit radius the exit is located
-EXIT_ITERATIONS = 60  # at most, of the exit's location
-
-
-@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
-def density(r, par):
-    """The atmosphere's density at radius r (exponential in the height above the reference radius)."""
-    return par[RHO_REF] * math.exp(-(r - par[R_REF]) / par[SCALE_HEIGHT])
-
-
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
 def point_load(x, y, vx, vy, mass, drag_factor, par):
     """Gravity plus drag on a point (or, per unit length, on a rod element)."""
     r2 = x * x + y * y
     r = math.sqrt(r2)
     g = -par[MU] * mass / (r2 * r)
+    rho = par[RHO_REF] * math.exp(-(r - par[R_REF]) / par[SCALE_HEIGHT])
     speed = math.sqrt(vx * vx + vy * vy)
-    d = -drag_factor * density(r, par) * speed
+    d = -drag_factor * rho * speed
     return g * x + d * vx, g * y + d * vy
 
 
@@ -143,23 +129,19 @@ def along_spring(y, n, bx, by, bvx, bvy, c, s, thd):
     return px, py, pvx + sd * c, pvy + sd * s
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
-def rhs_scratch(n_rods):
-    """Scratch of a right-hand side: (work, force, moment, orbiter load, probe load). After one, `work`
-    holds every rod's cos and sin (then the chain solver's gains), the others its external loads."""
-    return np.empty(4 * n_rods), np.empty((n_rods, 2)), np.empty((n_rods, 2)), np.empty(2), np.empty(2)
-
-
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def rod_loads(y, chain, force, moment, orbiter_load, probe_load, cos_t=None, sin_t=None):
+def rod_loads(
+    y, par, n_rods, spring_free, nodes, weights, force, moment, orbiter_load, probe_load, cos_t=None, sin_t=None
+):
     """Total external force on every rod and its first moment about the rod's probe end,
     and the external loads on both end masses; every rod's cos and sin into cos_t, sin_t if given."""
-    par, n_rods, spring_free, nodes, weights = chain
     n = n_dof(n_rods, spring_free)
     L = par[L_ROD]
     lam = par[LINEAR_DENSITY]
     cdl = par[DRAG_PER_LENGTH]
     gravity = -par[MU] * lam
+    rho_ref = par[RHO_REF]
+    r_ref = par[R_REF]
     inv_h = 1.0 / par[SCALE_HEIGHT]
     # along a short rod the density follows from its value at the first node by a short series
     short = L * inv_h <= SHORT_ROD_SCALE_HEIGHTS
@@ -191,7 +173,7 @@ def rod_loads(y, chain, force, moment, orbiter_load, probe_load, cos_t=None, sin
             r2 = px * px + py * py
             r = math.sqrt(r2)
             if k == 0 or not short:
-                rho = density(r, par)
+                rho = rho_ref * math.exp(-(r - r_ref) * inv_h)
                 r_first = r
                 rho_first = rho
             else:
@@ -217,63 +199,48 @@ def rod_loads(y, chain, force, moment, orbiter_load, probe_load, cos_t=None, sin
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def orbiter_on_rod(y, par, n_rods, spring_free, c, s, orbiter_load):
-    """What the orbiter exerts on rod N (its cos and sin c, s) for the chain solver, H = z - K a:
-    (K_xx, K_xy, K_yy, z_x, z_y), then the spring's stretch and its force on the orbiter along rod N."""
-    n = n_dof(n_rods, spring_free)
-    mo = par[M_ORBITER]
-    if not spring_free:
-        return mo, 0.0, mo, orbiter_load[0], orbiter_load[1], 0.0, 0.0
-    thd = y[n + 1 + n_rods]
-    stretch = y[n - 1]
-    stretch_rate = y[2 * n - 1]
-    spring_force = -par[K_SPRING] * stretch - par[C_SPRING] * stretch_rate
-    # the slider passes on only the orbiter's inertia across rod N
-    normal_load = -s * orbiter_load[0] + c * orbiter_load[1] - 2.0 * mo * stretch_rate * thd
-    bias_x = -s * normal_load - c * spring_force
-    bias_y = c * normal_load - s * spring_force
-    return mo * s * s, -mo * s * c, mo * c * c, bias_x, bias_y, stretch, spring_force
-
-
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
-def probe_acceleration(probe_mass, inertia_xx, inertia_xy, inertia_yy, bias_x, bias_y, probe_load):
-    """The probe's acceleration a from (m_p I + K) a = F_p + z, K the chain's articulated inertia at
-    the probe and z its bias force."""
-    a_xx = probe_mass + inertia_xx
-    a_yy = probe_mass + inertia_yy
-    fx = probe_load[0] + bias_x
-    fy = probe_load[1] + bias_y
-    det = a_xx * a_yy - inertia_xy * inertia_xy
-    return (a_yy * fx - inertia_xy * fy) / det, (a_xx * fy - inertia_xy * fx) / det
-
-
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
-def accelerations(y, chain, rhs, qdd):
+def accelerations(y, par, n_rods, spring_free, nodes, weights, work, qdd, force, moment, orbiter_load, probe_load):
     """Generalised accelerations q'' (written over `qdd`) at state y; also leaves the external loads.
 
     Solves M q'' = Q - h in O(N) by the articulated-body recursion. A sweep from the orbiter to
     the probe reduces everything beyond a joint to the force it exerts there, H = z - K a (K the
     2x2 articulated inertia, z the bias force, a the joint's acceleration); the probe's 2x2
     equation gives its acceleration, and a sweep back out every rod's angular acceleration.
-    `rhs` is its scratch (`rhs_scratch`); its `work` may be any C-contiguous shape of at least 4 * n_rods floats.
+    `work` is scratch of at least 4 * n_rods floats (any C-contiguous shape).
     """
-    par, N, spring_free, _, _ = chain
-    work, force, moment, orbiter_load, probe_load = rhs
-    n = n_dof(N, spring_free)
+    n = n_dof(n_rods, spring_free)
+    N = n_rods
     L = par[L_ROD]
     mr = par[M_ROD]
+    mo = par[M_ORBITER]
     scratch = work.reshape(work.size)
     cos_t = scratch[0:N]
     sin_t = scratch[N : 2 * N]
     gain_x = scratch[2 * N : 3 * N]  # d(theta_i'') / d(acceleration of the probe end of rod i)
     gain_y = scratch[3 * N : 4 * N]
-    rod_loads(y, chain, force, moment, orbiter_load, probe_load, cos_t, sin_t)
+    rod_loads(y, par, N, spring_free, nodes, weights, force, moment, orbiter_load, probe_load, cos_t, sin_t)
     rod_first_moment = 0.5 * mr * L
     rod_end_inertia = mr * L * L / 3.0
 
-    inertia_xx, inertia_xy, inertia_yy, bias_x, bias_y, stretch, spring_force = orbiter_on_rod(
-        y, par, N, spring_free, cos_t[N - 1], sin_t[N - 1], orbiter_load
-    )
+    # What the orbiter exerts on rod N (K, z), at its lever from the probe end of rod N.
+    stretch = 0.0
+    spring_force = 0.0  # on the orbiter, along rod N
+    if spring_free:
+        c = cos_t[N - 1]
+        s = sin_t[N - 1]
+        thd = y[n + 1 + N]
+        stretch = y[n - 1]
+        stretch_rate = y[2 * n - 1]
+        spring_force = -par[K_SPRING] * stretch - par[C_SPRING] * stretch_rate
+        # the slider passes on only the orbiter's inertia across rod N
+        inertia_xx, inertia_xy, inertia_yy = mo * s * s, -mo * s * c, mo * c * c
+        normal_load = -s * orbiter_load[0] + c * orbiter_load[1] - 2.0 * mo * stretch_rate * thd
+        bias_x = -s * normal_load - c * spring_force
+        bias_y = c * normal_load - s * spring_force
+    else:
+        inertia_xx, inertia_xy, inertia_yy = mo, 0.0, mo
+        bias_x = orbiter_load[0]
+        bias_y = orbiter_load[1]
     lever = L + stretch
 
     for i in range(N - 1, -1, -1):
@@ -308,7 +275,14 @@ def accelerations(y, chain, rhs, qdd):
         inertia_yy += mr - coupling_y * gy
         lever = L
 
-    ax, ay = probe_acceleration(par[M_PROBE], inertia_xx, inertia_xy, inertia_yy, bias_x, bias_y, probe_load)
+    # The probe: (m_p I + K) a = F_p + z.
+    a_xx = par[M_PROBE] + inertia_xx
+    a_yy = par[M_PROBE] + inertia_yy
+    fx = probe_load[0] + bias_x
+    fy = probe_load[1] + bias_y
+    det = a_xx * a_yy - inertia_xy * inertia_xy
+    ax = (a_yy * fx - inertia_xy * fy) / det
+    ay = (a_xx * fy - inertia_xy * fx) / det
     qdd[0] = ax
     qdd[1] = ay
     for i in range(N):
@@ -322,22 +296,20 @@ def accelerations(y, chain, rhs, qdd):
     if spring_free:
         # along rod N only the spring holds the orbiter; (ax, ay) is now the end of rod N
         along_load = c * orbiter_load[0] + s * orbiter_load[1]
-        qdd[n - 1] = (along_load + spring_force) / par[M_ORBITER] - (c * ax + s * ay) + stretch * thd * thd
+        qdd[n - 1] = (along_load + spring_force) / mo - (c * ax + s * ay) + stretch * thd * thd
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def derivative(y, chain, rhs, dydt):
-    """The right-hand side y' = (q', q'') into dydt (`rhs` its scratch, see `rhs_scratch`)."""
-    n = n_dof(chain[1], chain[2])
+def derivative(y, par, n_rods, spring_free, nodes, weights, work, force, moment, orbiter_load, probe_load, dydt):
+    n = n_dof(n_rods, spring_free)
     for i in range(n):
         dydt[i] = y[n + i]
-    accelerations(y, chain, rhs, dydt[n:])
+    accelerations(y, par, n_rods, spring_free, nodes, weights, work, dydt[n:], force, moment, orbiter_load, probe_load)
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def centre_of_mass(y, chain, cos_t, sin_t):
+def centre_of_mass(y, par, n_rods, spring_free, cos_t, sin_t):
     """Centre-of-mass position and velocity of the whole system (every rod's cos and sin in cos_t, sin_t)."""
-    par, n_rods, spring_free, _, _ = chain
     n = n_dof(n_rods, spring_free)
     L = par[L_ROD]
     mr = par[M_ROD]
@@ -369,10 +341,9 @@ def centre_of_mass(y, chain, cos_t, sin_t):
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def lowest_radius(y, chain, cos_t, sin_t):
+def lowest_radius(y, par, n_rods, spring_free, cos_t, sin_t):
     """Smallest distance from the planet centre of the probe, every joint and the orbiter (every
     rod's cos and sin in cos_t, sin_t)."""
-    par, n_rods, spring_free, _, _ = chain
     n = n_dof(n_rods, spring_free)
     L = par[L_ROD]
     bx, by = y[0], y[1]
@@ -391,22 +362,6 @@ def lowest_radius(y, chain, cos_t, sin_t):
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def rod_directions(y, n_rods, cos_t, sin_t):
-    """Every rod's cos and sin at state y into cos_t, sin_t (what a right-hand side leaves in `work`)."""
-    for i in range(n_rods):
-        cos_t[i] = math.cos(y[2 + i])
-        sin_t[i] = math.sin(y[2 + i])
-
-
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
-def step_scratch(m):
-    """Scratch of a DOP853 step of m state components: (k, ytmp, ynew, coefficients): the stages
-    (k[0] = f(y), k[1..11], k[12] = f(ynew), k[13..15] the dense output's), a stage's state, the new
-    state and the dense output's INTERPOLATOR_POWER coefficient rows."""
-    return np.empty((N_STAGES_EXTENDED, m)), np.empty(m), np.empty(m), np.empty((INTERPOLATOR_POWER, m))
-
-
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
 def _combine(y, h, k, row, out):
     """out = y + h sum_j _A[row, j] k[j] over the rows of k before `row` (those an explicit stage uses)."""
     out[:] = y
@@ -418,26 +373,25 @@ def _combine(y, h, k, row, out):
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def dop853_step(y, h, chain, rhs, step):
-    """One DOP853 step from y (k[0] holds f(y)): fills k[1..12] and ynew, k[12] = f(ynew). The last
-    right-hand side is the one at ynew: `rhs` holds its rod directions and loads."""
-    k, ytmp, ynew, _ = step
+def _dop853_step(y, h, k, ytmp, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, ynew):
+    """One DOP853 step from y (k[0] holds f(y)): fills k[1..11], ynew and k[12] = f(ynew). The
+    last right-hand side is the one at ynew: `work` (rod cos, sin), force, moment, ol, pl are its."""
     for stage in range(1, N_STAGES):
         _combine(y, h, k, stage, ytmp)
-        derivative(ytmp, chain, rhs, k[stage])
+        derivative(ytmp, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, k[stage])
     _combine(y, h, k, N_STAGES, ynew)
-    derivative(ynew, chain, rhs, k[N_STAGES])
+    derivative(ynew, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, k[N_STAGES])
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def error_norm(y, ynew, h, k, control):
+def _error_norm(y, ynew, h, k, tol, scale):
     """DOP853's error measure of the step (its 5th-order estimate, damped by the 3rd-order one where
     that is the larger), each component relative to tol * max(|y|, |ynew|, scale); accept if <= 1."""
     m = y.shape[0]
     e5 = 0.0
     e3 = 0.0
     for i in range(m):
-        sc = control.tolerance * max(abs(y[i]), abs(ynew[i]), control.scale[i])
+        sc = tol * max(abs(y[i]), abs(ynew[i]), scale[i])
         a5 = 0.0
         a3 = 0.0
         for j in range(N_STAGES + 1):
@@ -451,24 +405,15 @@ def error_norm(y, ynew, h, k, control):
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def attempt_step(y, h, chain, rhs, control, step):
-    """Try a step of size h from y (k[0] holds f(y)): (accepted, error norm, the step to try next).
-    The new state is left in the step's ynew, its stages in k."""
-    dop853_step(y, h, chain, rhs, step)
-    norm = error_norm(y, step[2], h, step[0], control)
-    factor = min(MAX_FACTOR, max(MIN_FACTOR, SAFETY * max(norm, SMALLEST_NORM) ** ERROR_EXPONENT))
-    return norm <= 1.0, norm, h * factor
-
-
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
-def prepare_dense_output(y, h, chain, rhs, step):
+def prepare_dense_output(
+    y, h, k, ynew, ytmp, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, coefficients
+):
     """DOP853's 7th-order dense output of the step from y to ynew (k[0..12] its stages): three more
     right-hand sides into k[13..15], then the INTERPOLATOR_POWER rows of `coefficients`."""
-    k, ytmp, ynew, coefficients = step
     m = y.shape[0]
     for stage in range(N_STAGES + 1, N_STAGES_EXTENDED):
         _combine(y, h, k, stage, ytmp)
-        derivative(ytmp, chain, rhs, k[stage])
+        derivative(ytmp, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, k[stage])
     for i in range(m):
         delta = ynew[i] - y[i]
         coefficients[0, i] = delta
@@ -495,216 +440,205 @@ def dense_output(y, coefficients, theta, out):
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def exit_fraction(y, chain, rhs, step, excess_before, excess_after, exit_radius):
-    """The fraction of the step from y at which the centre of mass crosses `exit_radius`, on the step's
-    dense output: Illinois iteration from the radius's excess over it at the step's start and end
-    (of opposite signs), to EXIT_RADIUS_TOLERANCE."""
-    n_rods = chain[1]
-    ytmp, coefficients = step[1], step[3]
-    cos_t = rhs[0][0:n_rods]
-    sin_t = rhs[0][n_rods : 2 * n_rods]
-    a, ga = 0.0, excess_before
-    b, gb = 1.0, excess_after
-    theta = 1.0
-    for _ in range(EXIT_ITERATIONS):
-        theta = b - gb * (b - a) / (gb - ga)
-        dense_output(y, coefficients, theta, ytmp)
-        rod_directions(ytmp, n_rods, cos_t, sin_t)
-        x, z, _, _ = centre_of_mass(ytmp, chain, cos_t, sin_t)
-        g = math.hypot(x, z) - exit_radius
-        if abs(g) < EXIT_RADIUS_TOLERANCE:
-            break
-        if g * gb < 0:
-            a, ga = b, gb
-        else:
-            ga *= 0.5
-        b, gb = theta, g
-    return theta
-
-
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
-def dense_outputs(t, y, h, coefficients, t_until, y_until, include_until, outputs, i_out):
-    """Store the states at the output times from i_out on that fall in the step of size h from (t, y)
-    with dense output `coefficients`, up to t_until (the state there y_until): up to and including it
-    if `include_until`, else only those before it. Returns the next output index."""
-    times, states = outputs
-    eps = 1e-12 * max(1.0, abs(t_until))
-    while i_out < times.shape[0]:
-        at = times[i_out]
-        if at >= t_until - eps:
-            if not include_until or at > t_until + eps:
-                break
-            states[i_out, :] = y_until
-        else:
-            dense_output(y, coefficients, (at - t) / h, states[i_out])
-        i_out += 1
-    return i_out
-
-
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
-def record_step(t, y, h, t_until, include_until, step, record, progress):
-    """The outputs and samples of the step of size h from (t, y), up to t_until (where the state is
-    the step's ynew when `include_until`; else only those before t_until), from the step's dense
-    output, prepared when one falls inside. `record` is (outputs, samples, sampling), `progress`
-    (i_out, i_sample, next_sample) before the step; returns it after."""
-    _, ytmp, ynew, coefficients = step
-    outputs, samples, sampling = record
-    i_out, i_sample, next_sample = progress
-    eps = 1e-12 * max(1.0, abs(t_until))
-    last_sample = t_until + eps if include_until else t_until - eps
-    while next_sample <= last_sample:
-        dense_output(y, coefficients, min((next_sample - t) / h, 1.0), ytmp)
-        sample_state(next_sample, ytmp, sampling, samples.rows[i_sample])
-        i_sample += 1
-        next_sample += samples.spacing
-    i_out = dense_outputs(t, y, h, coefficients, t_until, ynew, include_until, outputs, i_out)
-    return i_out, i_sample, next_sample
-
-
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
-def needs_dense_output(t_until, outputs, i_out, next_sample):
-    """Whether a sample or an output time falls in a step ending at t_until (not counting an output at its end)."""
-    eps = 1e-12 * max(1.0, abs(t_until))
-    times = outputs.times
-    return next_sample <= t_until + eps or (i_out < times.shape[0] and times[i_out] < t_until - eps)
-
-
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
-def record_last(t, y, record, i_out, i_sample):
-    """The state that ends a run (exit or impact) as the last output and the last sample, unless
-    already there; returns (outputs written, samples written)."""
-    outputs, samples, sampling = record
-    if i_out == 0 or outputs.times[i_out - 1] < t:
-        outputs.times[i_out] = t
-        outputs.states[i_out, :] = y
-        i_out += 1
-    if samples.rows[i_sample - 1, SAMPLE_TIME] < t:
-        sample_state(t, y, sampling, samples.rows[i_sample])
-        i_sample += 1
-    return i_out, i_sample
-
-
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
-def record_exit(t, y, h, r0, r1, chain, rhs, control, step, record, progress):
-    """The accepted step of size h from (t, y) climbs through the exit radius (from r0 to r1): locate
-    the exit on its dense output, record the outputs and samples before it, then the exit state, a
-    step of the integrator to the exit; y becomes that state. Returns (exit time, outputs written,
-    samples written); `progress` is (i_out, i_sample, next_sample) before the step."""
-    exit_radius = control.exit_radius
-    prepare_dense_output(y, h, chain, rhs, step)
-    theta = exit_fraction(y, chain, rhs, step, r0 - exit_radius, r1 - exit_radius, exit_radius)
-    t_exit = t + theta * h
-    i_out, i_sample, _ = record_step(t, y, h, t_exit, False, step, record, progress)
-    dop853_step(y, theta * h, chain, rhs, step)
-    record[1].stats[STAT_RHS] += DENSE_RHS + N_STAGES
-    y[:] = step[2]
-    return (t_exit, *record_last(t_exit, y, record, i_out, i_sample))
-
-
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
-def integrate(t, y, h, t_stop, chain, profile, control, outputs, n_out_done, samples, n_samples_done):
+def integrate(
+    t,
+    y,
+    h,
+    t_stop,
+    out_times,
+    out_states,
+    n_out_done,
+    par,
+    n_rods,
+    spring_free,
+    nodes,
+    weights,
+    tol,
+    scale,
+    exit_radius,
+    t_min_exit,
+    max_steps,
+    sub_nodes,
+    sub_weights,
+    subdivisions,
+    samples,
+    n_samples_done,
+    sample_spacing,
+    stats,
+):
     """Adaptive DOP853 from (t, y) until t reaches t_stop, the states at the output times read from
     every step's dense output (the steps follow the accuracy demand alone, not the output grid;
     only the last output time is landed on exactly).
 
-    The state is sampled into `samples` every `samples.spacing` seconds after the first sample (the
-    start state, taken when `n_samples_done` is 0), whatever the steps, and at the state that ends
-    the run. Stops early when the centre of mass climbs back through `control.exit_radius` (see
-    `record_exit`), on surface impact, on step-size collapse, after `control.max_steps` steps
-    (PAUSED), or when `samples` has less than MAX_SAMPLES_PER_STEP rows free. Returns (status, t, h,
-    outputs written, samples written); y is updated in place, `samples.stats` counts the work.
+    The state is sampled into `samples` (columns SAMPLE_*) from the dense output every
+    `sample_spacing` seconds after the first sample (the start state, taken when `n_samples_done`
+    is 0), whatever the steps, and at the exit or impact state that ends the run. Stops early when the centre of mass climbs back
+    through `exit_radius` (located to 1e-6 s and stored as the last output), on surface impact, on
+    step-size collapse, after `max_steps` steps (PAUSED), or when `samples` has less than
+    MAX_SAMPLES_PER_STEP rows free. Returns (status, t, h, outputs written, samples written);
+    y is updated in place and `stats` (STAT_*) counts steps and right-hand sides.
     """
-    par, n_rods, spring_free, _, _ = chain
-    rhs = rhs_scratch(n_rods)
-    step = step_scratch(y.shape[0])
-    k, _, ynew, _ = step
-    record = (outputs, samples, (chain, profile, frame_scratch(chain, profile)))
-    stats = samples.stats
+    m = y.shape[0]
+    n = n_dof(n_rods, spring_free)
+    work = np.empty(4 * n_rods)
+    force = np.empty((n_rods, 2))
+    moment = np.empty((n_rods, 2))
+    ol = np.empty(2)
+    pl = np.empty(2)
+    k = np.empty((N_STAGES_EXTENDED, m))
+    coefficients = np.empty((INTERPOLATOR_POWER, m))
+    ytmp = np.empty(m)
+    ynew = np.empty(m)
+    ysave = np.empty(m)
+    # scratch of the per-step recovery: joints, ends, tension profile, hinge forces, q''
+    frame = (
+        np.empty((n_rods + 1, 2)),
+        np.empty((N_ENDS, 2)),
+        np.empty(n_rods * subdivisions + 1),
+        np.empty((max(n_rods - 1, 0), 2)),
+        np.empty(n),
+    )
     i_sample = n_samples_done
+    capacity = samples.shape[0]
+    profile = (sub_nodes, sub_weights, subdivisions)
+    sampling = (par, n_rods, spring_free, nodes, weights, profile, frame)
     if i_sample == 0:
-        sample_state(t, y, record[2], samples.rows[0])
+        sample_state(t, y, *sampling, samples[0])
         i_sample = 1
-    # the samples lie on a grid of times `spacing` apart from the first: the same for any step
-    # sequence, so peaks read from them are smooth functions of the maneuver
-    next_sample = samples.rows[i_sample - 1, SAMPLE_TIME] + samples.spacing
-    derivative(y, chain, rhs, k[0])
+    # the samples lie on a grid of times `sample_spacing` apart from the first: the same for any
+    # step sequence, so peaks read from them are smooth functions of the maneuver
+    next_sample = samples[i_sample - 1, SAMPLE_TIME] + sample_spacing
+    derivative(y, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, k[0])
     stats[STAT_RHS] += 1
-    cos_t, sin_t = rhs[0][0:n_rods], rhs[0][n_rods : 2 * n_rods]  # a right-hand side leaves them there
-    x0, y0, _, _ = centre_of_mass(y, chain, cos_t, sin_t)
+    # after a right-hand side, `work` holds every rod's cos and sin at its state
+    cos_t = work[0:n_rods]
+    sin_t = work[n_rods : 2 * n_rods]
+    x0, y0, _, _ = centre_of_mass(y, par, n_rods, spring_free, cos_t, sin_t)
     r0 = math.hypot(x0, y0)
-    i_out, steps, t_end = n_out_done, 0, outputs.times[-1]
-    while i_out < outputs.times.shape[0] and t < t_stop and samples.rows.shape[0] - i_sample >= MAX_SAMPLES_PER_STEP:
-        h_try = min(h, t_end - t, (MAX_SAMPLES_PER_STEP - 1) * samples.spacing)
+    n_out = out_times.shape[0]
+    i_out = n_out_done
+    t_end = out_times[n_out - 1]
+    steps = 0
+    scratch = (par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl)
+    while i_out < n_out and t < t_stop and capacity - i_sample >= MAX_SAMPLES_PER_STEP:
+        h_try = min(h, t_end - t, (MAX_SAMPLES_PER_STEP - 1) * sample_spacing)
         landing = h_try >= t_end - t - 1e-12 * max(1.0, abs(t))
         if landing:
             h_try = t_end - t
-        accepted, norm, h_next = attempt_step(y, h_try, chain, rhs, control, step)
+        _dop853_step(y, h_try, k, ytmp, *scratch, ynew)
         stats[STAT_RHS] += N_STAGES
+        norm = _error_norm(y, ynew, h_try, k, tol, scale)
         if math.isnan(norm):
             return STEP_FAILURE, t, h, i_out, i_sample
         steps += 1
-        if steps > control.max_steps:
+        if steps > max_steps:
             return PAUSED, t, h, i_out, i_sample
-        if not accepted:
+        if norm > 1.0:
             stats[STAT_REJECTED] += 1
-            h = h_next
-            if h < SMALLEST_STEP:
+            h = h_try * max(0.2, 0.9 * norm**-0.125)
+            if h < 1e-9:
                 return STEP_FAILURE, t, h, i_out, i_sample
             continue
         stats[STAT_ACCEPTED] += 1
         # the step's last right-hand side was at ynew: its rod directions, loads and q'' are at hand
-        x1, y1, vx1, vy1 = centre_of_mass(ynew, chain, cos_t, sin_t)
+        x1, y1, vx1, vy1 = centre_of_mass(ynew, par, n_rods, spring_free, cos_t, sin_t)
         r1 = math.hypot(x1, y1)
-        exit_radius = control.exit_radius
-        if t + h_try > control.exit_after and r1 >= exit_radius and r0 < exit_radius and x1 * vx1 + y1 * vy1 > 0:
-            progress = (i_out, i_sample, next_sample)
-            t, i_out, i_sample = record_exit(t, y, h_try, r0, r1, chain, rhs, control, step, record, progress)
-            return EXITED, t, h, i_out, i_sample
-        impact = lowest_radius(ynew, chain, cos_t, sin_t) <= par[R_PLANET]
+        if t + h_try > t_min_exit and r1 >= exit_radius and r0 < exit_radius and x1 * vx1 + y1 * vy1 > 0:
+            # Locate the exit by secant iteration on the step size (Illinois variant).
+            ysave[:] = y
+            ha, ga = 0.0, r0 - exit_radius
+            hb, gb = h_try, r1 - exit_radius
+            hs = h_try
+            for _ in range(60):
+                hs = hb - gb * (hb - ha) / (gb - ga)
+                _dop853_step(ysave, hs, k, ytmp, *scratch, ynew)
+                stats[STAT_RHS] += N_STAGES
+                xs, ys, _, _ = centre_of_mass(ynew, par, n_rods, spring_free, cos_t, sin_t)
+                gs = math.hypot(xs, ys) - exit_radius
+                if abs(gs) < 1e-6:
+                    break
+                if gs * gb < 0:
+                    ha, ga = hb, gb
+                else:
+                    ga *= 0.5
+                hb, gb = hs, gs
+            # the samples and outputs before the exit from the dense output of the step that reaches it
+            if next_sample < t + hs or (i_out < n_out and out_times[i_out] < t + hs):
+                prepare_dense_output(ysave, hs, k, ynew, ytmp, *scratch, coefficients)
+                stats[STAT_RHS] += N_STAGES_EXTENDED - N_STAGES - 1
+                i_out = dense_outputs(t, ysave, hs, coefficients, ynew, out_times, out_states, i_out, False)
+                while next_sample < t + hs:
+                    dense_output(ysave, coefficients, (next_sample - t) / hs, ytmp)
+                    sample_state(next_sample, ytmp, *sampling, samples[i_sample])
+                    i_sample += 1
+                    next_sample += sample_spacing
+            y[:] = ynew
+            t += hs
+            out_times[i_out] = t
+            out_states[i_out, :] = y
+            sample_state(t, y, *sampling, samples[i_sample])
+            return EXITED, t, h, i_out + 1, i_sample + 1
+        impact = lowest_radius(ynew, par, n_rods, spring_free, cos_t, sin_t) <= par[R_PLANET]
         t_new = t_end if landing else t + h_try
-        if needs_dense_output(t_new, outputs, i_out, next_sample):
-            prepare_dense_output(y, h_try, chain, rhs, step)
-            stats[STAT_RHS] += DENSE_RHS
-        i_out, i_sample, next_sample = record_step(
-            t, y, h_try, t_new, True, step, record, (i_out, i_sample, next_sample)
-        )
+        eps = 1e-12 * max(1.0, abs(t_new))
+        if next_sample <= t_new + eps or (i_out < n_out and out_times[i_out] < t_new - eps):
+            prepare_dense_output(y, h_try, k, ynew, ytmp, *scratch, coefficients)
+            stats[STAT_RHS] += N_STAGES_EXTENDED - N_STAGES - 1
+            while next_sample <= t_new + eps:
+                dense_output(y, coefficients, min((next_sample - t) / h_try, 1.0), ytmp)
+                sample_state(next_sample, ytmp, *sampling, samples[i_sample])
+                i_sample += 1
+                next_sample += sample_spacing
+        i_out = dense_outputs(t, y, h_try, coefficients, ynew, out_times, out_states, i_out, True)
         y[:] = ynew
         k[0, :] = k[N_STAGES]
         r0 = r1
         t = t_new
+        h_next = h_try * min(5.0, max(0.2, 0.9 * max(norm, 1e-10) ** -0.125))
         h = max(h_next, h) if landing else h_next
         if impact:
-            i_out, i_sample = record_last(t, y, record, i_out, i_sample)
+            if i_out == 0 or out_times[i_out - 1] < t:
+                out_times[i_out] = t
+                out_states[i_out, :] = y
+                i_out += 1
+            if samples[i_sample - 1, SAMPLE_TIME] < t:
+                sample_state(t, y, *sampling, samples[i_sample])
+                i_sample += 1
             return IMPACT, t, h, i_out, i_sample
     return RUNNING, t, h, i_out, i_sample
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def frame_scratch(chain, profile):
-    """One frame of what `recover_frame` fills: (joints, ends, tension profile, hinge forces, q'')."""
-    n_rods = chain[1]
-    return (
-        np.empty((n_rods + 1, 2)),
-        np.empty((N_ENDS, 2)),
-        np.empty(n_rods * profile[2] + 1),
-        np.empty((max(n_rods - 1, 0), 2)),
-        np.empty(n_dof(n_rods, chain[2])),
-    )
+def dense_outputs(t, y, h, coefficients, y_end, out_times, out_states, i_out, include_end):
+    """Store the states at the output times from i_out on that fall in the step of size h from
+    (t, y) with dense output `coefficients` and end state y_end: up to and including t + h if
+    `include_end`, else only those before it. Returns the next output index."""
+    n_out = out_times.shape[0]
+    t_new = t + h
+    eps = 1e-12 * max(1.0, abs(t_new))
+    while i_out < n_out:
+        at = out_times[i_out]
+        if at >= t_new - eps:
+            if not include_end or at > t_new + eps:
+                break
+            out_states[i_out, :] = y_end
+        else:
+            dense_output(y, coefficients, (at - t) / h, out_states[i_out])
+        i_out += 1
+    return i_out
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def sample_state(t, y, sampling, row):
-    """Fill one row of SAMPLE_* columns at state y (the forces by `recover_frame`); `sampling` is
-    (chain, profile, a frame of scratch from `frame_scratch`)."""
-    chain, profile, frame = sampling
-    recover_frame(y, chain, profile, frame)
-    fill_sample(t, y, chain, frame, row)
+def sample_state(t, y, par, n_rods, spring_free, nodes, weights, profile, frame, row):
+    """Fill one row of SAMPLE_* columns at state y (the forces by `recover_frame`)."""
+    sub_nodes, sub_weights, subdivisions = profile
+    recover_frame(y, par, n_rods, spring_free, nodes, weights, sub_nodes, sub_weights, subdivisions, *frame)
+    fill_sample(t, y, par, n_rods, spring_free, frame, row)
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def fill_sample(t, y, chain, frame, row):
+def fill_sample(t, y, par, n_rods, spring_free, frame, row):
     """One row of SAMPLE_* columns from a recovered frame at state y."""
-    par, n_rods, spring_free, _, _ = chain
     n = n_dof(n_rods, spring_free)
     ends = frame[1]
     profile = frame[2]
@@ -720,7 +654,8 @@ def fill_sample(t, y, chain, frame, row):
     r_probe = math.hypot(y[0], y[1])
     ox, oy = ends[END_ORBITER_POSITION]
     r_orbiter = math.hypot(ox, oy)
-    row[SAMPLE_DYNAMIC_PRESSURE_AT_PROBE] = 0.5 * density(r_probe, par) * (y[n] ** 2 + y[n + 1] ** 2)
+    rho = par[RHO_REF] * math.exp(-(r_probe - par[R_REF]) / par[SCALE_HEIGHT])
+    row[SAMPLE_DYNAMIC_PRESSURE_AT_PROBE] = 0.5 * rho * (y[n] ** 2 + y[n + 1] ** 2)
     row[SAMPLE_ALTITUDE_PROBE] = r_probe - par[R_PLANET]
     row[SAMPLE_CLEARANCE] = r_orbiter - r_probe
     cx, cy = ends[END_CM_POSITION]
@@ -737,52 +672,99 @@ def fill_sample(t, y, chain, frame, row):
     row[SAMPLE_ROD_ANGLE_SPREAD] = hi - lo
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
-def recover_frame(y, chain, profile, frame):
-    """Kinematics and internal forces at one instant, into `frame`: (joints, ends, tension_profile,
-    hinge_force, q''), the arrays of `_bundles.Frames` for one frame."""
-    rhs = rhs_scratch(chain[1])
-    accelerations(y, chain, rhs, frame[4])
-    internal_forces(y, chain, profile, rhs, frame)
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
+def recover_frame(
+    y,
+    par,
+    n_rods,
+    spring_free,
+    nodes,
+    weights,
+    sub_nodes,
+    sub_weights,
+    subdivisions,
+    joints,
+    ends,
+    tension_profile,
+    hinge_force,
+    qdd_out,
+):
+    """Kinematics and internal forces at one instant.
+
+    Fills joints (N+1, 2) [probe end of rod 1 .. orbiter end of rod N], ends (N_ENDS, 2) (rows
+    named END_*: end-mass kinematics, the tether's force on each end mass, drag, centre of mass),
+    the tension along the tether at N*subdivisions+1 stations, the internal force vector at every
+    hinge (N-1, 2), and q''.
+    """
+    work = np.empty(4 * n_rods)
+    force = np.empty((n_rods, 2))
+    moment = np.empty((n_rods, 2))
+    ol = np.empty(2)
+    pl = np.empty(2)
+    accelerations(y, par, n_rods, spring_free, nodes, weights, work, qdd_out, force, moment, ol, pl)
+    internal_forces(
+        y,
+        par,
+        n_rods,
+        spring_free,
+        sub_nodes,
+        sub_weights,
+        subdivisions,
+        qdd_out,
+        force,
+        ol,
+        pl,
+        work[0:n_rods],
+        work[n_rods : 2 * n_rods],
+        joints,
+        ends,
+        tension_profile,
+        hinge_force,
+    )
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def recover_frames(states, chain, profile, frames):
-    """`recover_frame` for every row of `states`, into the rows of `frames` (`_bundles.Frames`)."""
-    joints, ends, tension_profile, hinge_force, accelerations_out = frames
-    for f in range(states.shape[0]):
-        frame = (joints[f], ends[f], tension_profile[f], hinge_force[f], accelerations_out[f])
-        recover_frame(states[f], chain, profile, frame)
-
-
-@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
-def end_drag(par, drag_factor, x, y, vx, vy, ends, row):
-    """The drag on an end mass at (x, y) moving at (vx, vy), into ends[row]."""
-    speed = math.hypot(vx, vy)
-    rho = density(math.hypot(x, y), par)
-    ends[row, 0] = -drag_factor * rho * speed * vx
-    ends[row, 1] = -drag_factor * rho * speed * vy
-
-
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
-def internal_forces(y, chain, profile, rhs, frame):
-    """`recover_frame` once the right-hand side at y is known (`rhs`: every rod's cos and sin, the
-    external force on every rod from the equations' own quadrature, the loads on the end masses;
-    frame[4]: q''). Every piece of a rod but its last is integrated by the profile's rule; the last
-    takes the rest of the rod's load, so the hinge and end forces balance the equations of motion."""
-    par, N, spring_free, _, _ = chain
-    sub_nodes, sub_weights, subdivisions = profile
-    work, force, _, orbiter_load, probe_load = rhs
-    joints, ends, tension_profile, hinge_force, qdd = frame
-    cos_t = work[0:N]
-    sin_t = work[N : 2 * N]
-    n = n_dof(N, spring_free)
+def internal_forces(
+    y,
+    par,
+    n_rods,
+    spring_free,
+    sub_nodes,
+    sub_weights,
+    subdivisions,
+    qdd_out,
+    force,
+    ol,
+    pl,
+    cos_t,
+    sin_t,
+    joints,
+    ends,
+    tension_profile,
+    hinge_force,
+):
+    """`recover_frame` once the right-hand side at y is known: q'', the external force on every
+    rod (`force`, from the equations' own quadrature), on the end masses (ol, pl), and every rod's
+    cos and sin. Every piece of a rod but its last is integrated by the sub-rule; the last takes
+    the rest of the rod's load, so the hinge and end forces balance the equations of motion."""
+    n = n_dof(n_rods, spring_free)
+    N = n_rods
     L = par[L_ROD]
     lam = par[LINEAR_DENSITY]
 
-    nx, ny = probe_end(y, par, qdd, probe_load, ends)
-    ax, ay = qdd[0], qdd[1]
+    # Probe: force of the tether = m a - external.
+    ax, ay = qdd_out[0], qdd_out[1]
+    nx = par[M_PROBE] * ax - pl[0]
+    ny = par[M_PROBE] * ay - pl[1]
+    ends[END_FORCE_ON_PROBE, 0] = nx
+    ends[END_FORCE_ON_PROBE, 1] = ny
     bx, by, bvx, bvy = y[0], y[1], y[n], y[n + 1]
+    speed = math.hypot(bvx, bvy)
+    rho = par[RHO_REF] * math.exp(-(math.hypot(bx, by) - par[R_REF]) / par[SCALE_HEIGHT])
+    ends[END_DRAG_ON_PROBE, 0] = -par[DRAG_PROBE] * rho * speed * bvx
+    ends[END_DRAG_ON_PROBE, 1] = -par[DRAG_PROBE] * rho * speed * bvy
+    ends[END_PROBE_VELOCITY, 0] = bvx
+    ends[END_PROBE_VELOCITY, 1] = bvy
     joints[0, 0] = bx
     joints[0, 1] = by
     station = 0
@@ -793,7 +775,7 @@ def internal_forces(y, chain, profile, rhs, frame):
     seg = L / subdivisions
     for i in range(N):
         thd = y[n + 2 + i]
-        thdd = qdd[2 + i]
+        thdd = qdd_out[2 + i]
         c = cos_t[i]
         s = sin_t[i]
         rest_x = force[i, 0]  # the external load on the rod not yet assigned to a piece
@@ -816,8 +798,15 @@ def internal_forces(y, chain, profile, rhs, frame):
                 for kk in range(sub_nodes.shape[0]):
                     sig = s0 + sub_nodes[kk] * seg
                     w = sub_weights[kk] * seg
-                    px, py, pvx, pvy = along_rod(bx, by, bvx, bvy, c, s, thd, sig)
-                    fx, fy = point_load(px, py, pvx, pvy, lam, par[DRAG_PER_LENGTH], par)
+                    fx, fy = point_load(
+                        bx + sig * c,
+                        by + sig * s,
+                        bvx - sig * thd * s,
+                        bvy + sig * thd * c,
+                        lam,
+                        par[DRAG_PER_LENGTH],
+                        par,
+                    )
                     ix -= w * fx
                     iy -= w * fy
                     rest_x -= w * fx
@@ -840,38 +829,11 @@ def internal_forces(y, chain, profile, rhs, frame):
         bx, by, bvx, bvy = along_rod(bx, by, bvx, bvy, c, s, thd, L)
         joints[i + 1, 0] = bx
         joints[i + 1, 1] = by
-    orbiter_end(y, chain, qdd, orbiter_load, (bx, by, bvx, bvy, ax, ay, c, s, thd, thdd), ends)
-    ends[END_CM_POSITION, 0], ends[END_CM_POSITION, 1], ends[END_CM_VELOCITY, 0], ends[END_CM_VELOCITY, 1] = (
-        centre_of_mass(y, chain, cos_t, sin_t)
-    )
-
-
-@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
-def probe_end(y, par, qdd, probe_load, ends):
-    """The tether's force on the probe (m a - external: returned too), its velocity and drag, into `ends`."""
-    n = qdd.shape[0]
-    fx = par[M_PROBE] * qdd[0] - probe_load[0]
-    fy = par[M_PROBE] * qdd[1] - probe_load[1]
-    ends[END_FORCE_ON_PROBE, 0] = fx
-    ends[END_FORCE_ON_PROBE, 1] = fy
-    ends[END_PROBE_VELOCITY, 0] = y[n]
-    ends[END_PROBE_VELOCITY, 1] = y[n + 1]
-    end_drag(par, par[DRAG_PROBE], y[0], y[1], y[n], y[n + 1], ends, END_DRAG_ON_PROBE)
-    return fx, fy
-
-
-@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
-def orbiter_end(y, chain, qdd, orbiter_load, tip, ends):
-    """The orbiter's position and velocity, the tether's force on it and its drag, into `ends`, from
-    `tip`: the position, velocity and acceleration (x, y each) of the end of rod N, then rod N's cos,
-    sin, rate and angular acceleration."""
-    par, _, spring_free, _, _ = chain
-    bx, by, bvx, bvy, ax, ay, c, s, thd, thdd = tip
-    n = qdd.shape[0]
+    # Orbiter kinematics.
     if spring_free:
         st = y[n - 1]
         sd = y[2 * n - 1]
-        sdd = qdd[n - 1]
+        sdd = qdd_out[n - 1]
         ox, oy, ovx, ovy = along_spring(y, n, bx, by, bvx, bvy, c, s, thd)
         aox = ax + sdd * c + 2.0 * sd * thd * (-s) + st * (-thdd * s - thd * thd * c)
         aoy = ay + sdd * s + 2.0 * sd * thd * c + st * (thdd * c - thd * thd * s)
@@ -881,6 +843,49 @@ def orbiter_end(y, chain, qdd, orbiter_load, tip, ends):
     ends[END_ORBITER_POSITION, 1] = oy
     ends[END_ORBITER_VELOCITY, 0] = ovx
     ends[END_ORBITER_VELOCITY, 1] = ovy
-    ends[END_FORCE_ON_ORBITER, 0] = par[M_ORBITER] * aox - orbiter_load[0]
-    ends[END_FORCE_ON_ORBITER, 1] = par[M_ORBITER] * aoy - orbiter_load[1]
-    end_drag(par, par[DRAG_ORBITER], ox, oy, ovx, ovy, ends, END_DRAG_ON_ORBITER)
+    ends[END_FORCE_ON_ORBITER, 0] = par[M_ORBITER] * aox - ol[0]
+    ends[END_FORCE_ON_ORBITER, 1] = par[M_ORBITER] * aoy - ol[1]
+    speed = math.hypot(ovx, ovy)
+    rho = par[RHO_REF] * math.exp(-(math.hypot(ox, oy) - par[R_REF]) / par[SCALE_HEIGHT])
+    ends[END_DRAG_ON_ORBITER, 0] = -par[DRAG_ORBITER] * rho * speed * ovx
+    ends[END_DRAG_ON_ORBITER, 1] = -par[DRAG_ORBITER] * rho * speed * ovy
+    ends[END_CM_POSITION, 0], ends[END_CM_POSITION, 1], ends[END_CM_VELOCITY, 0], ends[END_CM_VELOCITY, 1] = (
+        centre_of_mass(y, par, N, spring_free, cos_t, sin_t)
+    )
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
+def recover_frames(
+    states,
+    par,
+    n_rods,
+    spring_free,
+    nodes,
+    weights,
+    sub_nodes,
+    sub_weights,
+    subdivisions,
+    joints,
+    ends,
+    tension_profile,
+    hinge_force,
+    qdd,
+):
+    """`recover_frame` for every row of `states`."""
+    for f in range(states.shape[0]):
+        recover_frame(
+            states[f],
+            par,
+            n_rods,
+            spring_free,
+            nodes,
+            weights,
+            sub_nodes,
+            sub_weights,
+            subdivisions,
+            joints[f],
+            ends[f],
+            tension_profile[f],
+            hinge_force[f],
+            qdd[f],
+        )

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _bundles, _compiled
+from . import _compiled
 from . import _layout as layout
 from .kepler import hyperbola_state
 from .params import Maneuver
@@ -120,16 +120,6 @@ class TetherSystem:
         return m.orbiter_mass_kg + m.probe_mass_kg + m.tether_mass_kg
 
     @property
-    def chain(self) -> _bundles.Chain:
-        """What the kernels' right-hand side reads of this system."""
-        return _bundles.Chain(self.par, self.n_rods, self.spring_free, self.nodes, self.weights)
-
-    @property
-    def profile(self) -> _bundles.Profile:
-        """Where the kernels recover the tension along the tether."""
-        return _bundles.Profile(*PROFILE_RULE, self.profile_subdivisions)
-
-    @property
     def profile_subdivisions(self) -> int:
         """Pieces of every rod at whose ends the tension profile is evaluated."""
         return max(1, math.ceil(PROFILE_STATIONS / self.n_rods))
@@ -198,9 +188,7 @@ class TetherSystem:
         climbs back through `exit_radius_m` after `exit_after_s`, or at surface impact.
         Returns (status, t, next step size, outputs done).
         """
-        chain, profile = self.chain, self.profile
-        control = _bundles.Control(tolerance, self.state_scale(), exit_radius_m, exit_after_s, max_steps)
-        outputs = _bundles.Outputs(out_times, out_states)
+        sub_nodes, sub_weights = PROFILE_RULE
         while True:
             samples.make_room()
             status, t, h, done, samples.count = _compiled.kernels().integrate(
@@ -208,28 +196,56 @@ class TetherSystem:
                 y,
                 h,
                 t_stop,
-                chain,
-                profile,
-                control,
-                outputs,
+                out_times,
+                out_states,
                 done,
-                _bundles.Samples(samples.rows, self.sample_spacing_s, samples.stats),
+                self.par,
+                self.n_rods,
+                self.spring_free,
+                self.nodes,
+                self.weights,
+                tolerance,
+                self.state_scale(),
+                exit_radius_m,
+                exit_after_s,
+                max_steps,
+                sub_nodes,
+                sub_weights,
+                self.profile_subdivisions,
+                samples.rows,
                 samples.count,
+                self.sample_spacing_s,
+                samples.stats,
             )
             if status != layout.RUNNING or samples.has_room:
                 return status, t, h, done
 
-    def recover(self, states: np.ndarray) -> _bundles.Frames:
+    def recover(self, states: np.ndarray, subdivisions: int, sub_nodes: np.ndarray, sub_weights: np.ndarray) -> dict:
         """Kinematics and internal forces for every row of `states` (see `_kernels.recover_frame`)."""
         frames = len(states)
-        out = _bundles.Frames(
-            joints=np.empty((frames, self.n_rods + 1, 2)),
-            ends=np.empty((frames, layout.N_ENDS, 2)),
-            tension_profile=np.empty((frames, self.n_rods * self.profile_subdivisions + 1)),
-            hinge_force=np.empty((frames, self.n_rods - 1, 2)),
-            accelerations=np.empty((frames, self.n_dof)),
+        out = {
+            "joints": np.empty((frames, self.n_rods + 1, 2)),
+            "ends": np.empty((frames, layout.N_ENDS, 2)),
+            "tension_profile": np.empty((frames, self.n_rods * subdivisions + 1)),
+            "hinge_force": np.empty((frames, self.n_rods - 1, 2)),
+            "accelerations": np.empty((frames, self.n_dof)),
+        }
+        _compiled.kernels().recover_frames(
+            np.ascontiguousarray(states),
+            self.par,
+            self.n_rods,
+            self.spring_free,
+            self.nodes,
+            self.weights,
+            sub_nodes,
+            sub_weights,
+            subdivisions,
+            out["joints"],
+            out["ends"],
+            out["tension_profile"],
+            out["hinge_force"],
+            out["accelerations"],
         )
-        _compiled.kernels().recover_frames(np.ascontiguousarray(states), self.chain, self.profile, out)
         return out
 
     def lengthened(self, extra_m: float) -> TetherSystem:

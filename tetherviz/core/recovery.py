@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _layout as layout
-from .dynamics import TetherSystem
+from .dynamics import PROFILE_RULE, TetherSystem
 from .environment import G0
 from .params import wrap_deg
 from .result import History
@@ -21,6 +21,8 @@ class Recovery:
 
     def __init__(self, system: TetherSystem):
         self.system = system
+        self.subdivisions = system.profile_subdivisions
+        self.sub_nodes, self.sub_weights = PROFILE_RULE
         self.columns: dict[str, list[np.ndarray]] = {}
 
     def add(self, times: np.ndarray, states: np.ndarray):
@@ -28,13 +30,8 @@ class Recovery:
         m = s.maneuver
         frames = len(times)
         n_rods = s.n_rods
-        recovered = s.recover(states)
-        joints, ends, profile, hinge = (
-            recovered.joints,
-            recovered.ends,
-            recovered.tension_profile,
-            recovered.hinge_force,
-        )
+        recovered = s.recover(states, self.subdivisions, self.sub_nodes, self.sub_weights)
+        joints, ends, profile, hinge = (recovered[k] for k in ("joints", "ends", "tension_profile", "hinge_force"))
         cm_pos, cm_vel = ends[:, layout.END_CM_POSITION], ends[:, layout.END_CM_VELOCITY]
         phi = np.arctan2(cm_pos[:, 1], cm_pos[:, 0])
         n = s.n_dof
@@ -100,5 +97,5 @@ class Recovery:
 
     def history(self) -> History:
         joined = {k: np.concatenate(v) for k, v in self.columns.items()}
-        stations = self.system.n_rods * self.system.profile_subdivisions + 1
+        stations = self.system.n_rods * self.subdivisions + 1
         return History(station_arclength_m=np.linspace(0.0, self.system.maneuver.tether_length_m, stations), **joined)
