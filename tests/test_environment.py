@@ -58,3 +58,17 @@ def test_every_body_has_a_sphere_of_influence():
         titan.semi_major_axis_m * (titan.mu_m3_s2 / saturn.mu_m3_s2) ** 0.4
     )
     assert titan.sphere_of_influence_m == pytest.approx(4.33e7, rel=1e-2)
+
+
+@pytest.mark.parametrize(
+    "planet, equator_m_s", [("Mars", 240.7), ("Jupiter", 12.57e3), ("Earth", 465.1), ("Venus", 1.81), ("Uranus", 2588)]
+)
+def test_equatorial_speeds_from_the_sidereal_periods(planet, equator_m_s):
+    """omega R from the fact sheets' sidereal periods; Venus and Uranus turn retrograde, at the same rate."""
+    body = get_body(planet)
+    assert body.rotation_rate_rad_s * body.radius_m == pytest.approx(equator_m_s, rel=1e-3)
+    assert (body.sidereal_rotation_period_h < 0) == (planet in ("Venus", "Uranus"))
+
+
+def test_every_body_turns():
+    assert all(body.rotation_rate_rad_s > 0 for body in bodies().values())

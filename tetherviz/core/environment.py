@@ -13,11 +13,12 @@ from .errors import ParameterError
 G0 = 9.80665  # standard gravity, m/s^2 (propellant and deceleration in g)
 MU_SUN = 1.32712440018e20  # m^3/s^2, for Hohmann excess speeds and the planets' spheres of influence
 SPHERE_OF_INFLUENCE_EXPONENT = 0.4  # r_SOI = a (m / M)^(2/5) (Laplace)
+SECONDS_PER_HOUR = 3600.0
 
 
 @dataclass(frozen=True)
 class Atmosphere:
-    """Exponential, non-rotating atmosphere: rho(r) = density_ref * exp(-(r - radius_ref) / H)."""
+    """Exponential atmosphere: rho(r) = density_ref * exp(-(r - radius_ref) / H)."""
 
     scale_height_m: float
     density_ref_kg_m3: float
@@ -43,7 +44,13 @@ class Body:
     atmosphere: Atmosphere
     semi_major_axis_m: float  # of its orbit about its primary
     primary_mu_m3_s2: float  # the Sun's, or the planet's a moon orbits
+    sidereal_rotation_period_h: float  # negative for a body turning retrograde (Venus, Uranus)
     hohmann_v_inf_m_s: float | None = None
+
+    @property
+    def rotation_rate_rad_s(self) -> float:
+        """The body's sidereal spin rate, 2 pi / |period|, whichever way it turns."""
+        return 2.0 * math.pi / (abs(self.sidereal_rotation_period_h) * SECONDS_PER_HOUR)
 
     @property
     def sphere_of_influence_m(self) -> float:
@@ -79,6 +86,7 @@ def bodies() -> dict[str, Body]:
             atmosphere=Atmosphere(radius_ref_m=radius_ref, **atm),
             semi_major_axis_m=row["semi_major_axis_m"],
             primary_mu_m3_s2=rows[row["primary"]]["mu_m3_s2"] if "primary" in row else MU_SUN,
+            sidereal_rotation_period_h=row["sidereal_rotation_period_h"],
             hohmann_v_inf_m_s=row.get("hohmann_v_inf_m_s"),
         )
     return out
