@@ -101,10 +101,13 @@ def test_quadrature_refinement_changes_forces_below_1e6(mars):
             assert np.abs(getattr(base, name) - getattr(fine, name)).max() <= 1e-6 * scale, name
 
 
-@pytest.mark.parametrize("case", ["mars-matched", "jupiter-matched"])
-def test_single_locked_rod_is_the_rigid_model(published, case):
-    """The N-rod core with N = 1 and the spring locked against an independent rigid dumbbell."""
-    m = published[case]
+@pytest.mark.parametrize(
+    "case, rotation", [("mars-matched", "none"), ("jupiter-matched", "none"), ("jupiter-matched", "retrograde")]
+)
+def test_single_locked_rod_is_the_rigid_model(published, case, rotation):
+    """The N-rod core with N = 1 and the spring locked against an independent rigid dumbbell (in a
+    rotating atmosphere too)."""
+    m = published[case].replace(atmosphere_rotation=rotation)
     core_run = simulate(m.replace(tolerance=1e-11))
     reference = fly_rigid_reference(m, rtol=1e-11)
     h = core_run.history

@@ -18,7 +18,7 @@ import pytest
 
 from tetherviz import Budget, ParameterError, SimulationError, TetherVizError, load_preset, simulate
 from tetherviz.core.environment import bodies, get_body, materials
-from tetherviz.core.params import FIELDS, SPRING_STATES, apply_overrides, from_dict
+from tetherviz.core.params import ATMOSPHERE_ROTATIONS, FIELDS, SPRING_STATES, apply_overrides, from_dict
 from tetherviz.core.presets import MAX_EXTENDS_DEPTH
 
 CASES = 400
@@ -30,6 +30,7 @@ CHOICES = {
     "planet": (*bodies(), "Pluto"),
     "material": (*materials(), "unobtainium"),
     "spring": (*SPRING_STATES, "floppy"),
+    "atmosphere_rotation": (*ATMOSPHERE_ROTATIONS, "sideways"),
 }
 
 

@@ -42,6 +42,7 @@ REQUIRED_KEYS = [
         ({"planet": "Vulcan"}, "planet", "Mars"),
         ({"periapsis_radius_m": 3000e3}, "periapsis_radius_m", "above the surface of Mars"),
         ({"spring": "bouncy"}, "spring", "unstretched"),
+        ({"atmosphere_rotation": "eastward"}, "atmosphere_rotation", "none, prograde, retrograde"),
         ({"material": "cheese"}, "material", "graphite"),
         ({"alpha0_deg": 270.0}, "alpha0_deg", "(-180, 180] deg"),
         ({"rods": 2.5}, "rods", "whole number"),

@@ -22,6 +22,7 @@ from numba import njit
 
 from . import _dop853
 from ._layout import (  # the kernels' array layout and status codes, shared with the Python layers
+    ATMOSPHERE_RATE,
     C_SPRING,
     DRAG_ORBITER,
     DRAG_PER_LENGTH,
@@ -85,6 +86,12 @@ N_STAGES_EXTENDED = _dop853.N_STAGES_EXTENDED  # k[13..15]: the dense output's e
 INTERPOLATOR_POWER = _dop853.INTERPOLATOR_POWER
 
 
+@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
+def airspeed(x, y, vx, vy, rate):
+    """The velocity v - omega x r relative to an atmosphere turning at `rate` about +z (v itself when 0)."""
+    return vx + rate * y, vy - rate * x
+
+
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
 def point_load(x, y, vx, vy, mass, drag_factor, par):
     """Gravity plus drag on a point (or, per unit length, on a rod element)."""
@@ -92,9 +99,9 @@ def point_load(x, y, vx, vy, mass, drag_factor, par):
     r = math.sqrt(r2)
     g = -par[MU] * mass / (r2 * r)
     rho = par[RHO_REF] * math.exp(-(r - par[R_REF]) / par[SCALE_HEIGHT])
-    speed = math.sqrt(vx * vx + vy * vy)
-    d = -drag_factor * rho * speed
-    return g * x + d * vx, g * y + d * vy
+    ux, uy = airspeed(x, y, vx, vy, par[ATMOSPHERE_RATE])
+    d = -drag_factor * rho * math.sqrt(ux * ux + uy * uy)
+    return g * x + d * ux, g * y + d * uy
 
 
 SHORT_ROD_SCALE_HEIGHTS = 0.1  # rods shorter than this many scale heights take `exp_small` along them
@@ -140,6 +147,7 @@ def rod_loads(
     lam = par[LINEAR_DENSITY]
     cdl = par[DRAG_PER_LENGTH]
     gravity = -par[MU] * lam
+    rate = par[ATMOSPHERE_RATE]
     rho_ref = par[RHO_REF]
     r_ref = par[R_REF]
     inv_h = 1.0 / par[SCALE_HEIGHT]
@@ -179,9 +187,10 @@ def rod_loads(
             else:
                 rho = rho_first * exp_small(-(r - r_first) * inv_h)
             g = gravity / (r2 * r)
-            d = -cdl * rho * math.sqrt(vx * vx + vy * vy)
-            fx = g * px + d * vx
-            fy = g * py + d * vy
+            ux, uy = airspeed(px, py, vx, vy, rate)
+            d = -cdl * rho * math.sqrt(ux * ux + uy * uy)
+            fx = g * px + d * ux
+            fy = g * py + d * uy
             fxs += w * fx
             fys += w * fy
             mxs += w * sig * fx
@@ -655,7 +664,8 @@ def fill_sample(t, y, par, n_rods, spring_free, frame, row):
     ox, oy = ends[END_ORBITER_POSITION]
     r_orbiter = math.hypot(ox, oy)
     rho = par[RHO_REF] * math.exp(-(r_probe - par[R_REF]) / par[SCALE_HEIGHT])
-    row[SAMPLE_DYNAMIC_PRESSURE_AT_PROBE] = 0.5 * rho * (y[n] ** 2 + y[n + 1] ** 2)
+    ux, uy = airspeed(y[0], y[1], y[n], y[n + 1], par[ATMOSPHERE_RATE])
+    row[SAMPLE_DYNAMIC_PRESSURE_AT_PROBE] = 0.5 * rho * (ux * ux + uy * uy)
     row[SAMPLE_ALTITUDE_PROBE] = r_probe - par[R_PLANET]
     row[SAMPLE_CLEARANCE] = r_orbiter - r_probe
     cx, cy = ends[END_CM_POSITION]
@@ -759,10 +769,11 @@ def internal_forces(
     ends[END_FORCE_ON_PROBE, 0] = nx
     ends[END_FORCE_ON_PROBE, 1] = ny
     bx, by, bvx, bvy = y[0], y[1], y[n], y[n + 1]
-    speed = math.hypot(bvx, bvy)
+    ux, uy = airspeed(bx, by, bvx, bvy, par[ATMOSPHERE_RATE])
+    speed = math.hypot(ux, uy)
     rho = par[RHO_REF] * math.exp(-(math.hypot(bx, by) - par[R_REF]) / par[SCALE_HEIGHT])
-    ends[END_DRAG_ON_PROBE, 0] = -par[DRAG_PROBE] * rho * speed * bvx
-    ends[END_DRAG_ON_PROBE, 1] = -par[DRAG_PROBE] * rho * speed * bvy
+    ends[END_DRAG_ON_PROBE, 0] = -par[DRAG_PROBE] * rho * speed * ux
+    ends[END_DRAG_ON_PROBE, 1] = -par[DRAG_PROBE] * rho * speed * uy
     ends[END_PROBE_VELOCITY, 0] = bvx
     ends[END_PROBE_VELOCITY, 1] = bvy
     joints[0, 0] = bx
@@ -845,10 +856,11 @@ def internal_forces(
     ends[END_ORBITER_VELOCITY, 1] = ovy
     ends[END_FORCE_ON_ORBITER, 0] = par[M_ORBITER] * aox - ol[0]
     ends[END_FORCE_ON_ORBITER, 1] = par[M_ORBITER] * aoy - ol[1]
-    speed = math.hypot(ovx, ovy)
+    ux, uy = airspeed(ox, oy, ovx, ovy, par[ATMOSPHERE_RATE])
+    speed = math.hypot(ux, uy)
     rho = par[RHO_REF] * math.exp(-(math.hypot(ox, oy) - par[R_REF]) / par[SCALE_HEIGHT])
-    ends[END_DRAG_ON_ORBITER, 0] = -par[DRAG_ORBITER] * rho * speed * ovx
-    ends[END_DRAG_ON_ORBITER, 1] = -par[DRAG_ORBITER] * rho * speed * ovy
+    ends[END_DRAG_ON_ORBITER, 0] = -par[DRAG_ORBITER] * rho * speed * ux
+    ends[END_DRAG_ON_ORBITER, 1] = -par[DRAG_ORBITER] * rho * speed * uy
     ends[END_CM_POSITION, 0], ends[END_CM_POSITION, 1], ends[END_CM_VELOCITY, 0], ends[END_CM_VELOCITY, 1] = (
         centre_of_mass(y, par, N, spring_free, cos_t, sin_t)
     )

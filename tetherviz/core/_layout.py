@@ -8,7 +8,8 @@ change made here: touch `_kernels.py` too when changing one (the ahead-of-time b
 # Layout of the parameter vector `par`.
 MU, RHO_REF, R_REF, SCALE_HEIGHT, M_ORBITER, M_PROBE, M_ROD, L_ROD, LINEAR_DENSITY = range(9)
 DRAG_ORBITER, DRAG_PROBE, DRAG_PER_LENGTH, K_SPRING, C_SPRING, R_PLANET = range(9, 15)
-N_PAR = 15
+ATMOSPHERE_RATE = 15  # the atmosphere's angular velocity about +z, rad/s (0: at rest, the paper's)
+N_PAR = 16
 
 # Rows of the `ends` array that `recover_frame` fills, each a planar vector.
 (

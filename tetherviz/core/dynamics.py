@@ -368,6 +368,7 @@ def build_system(m: Maneuver, spring_free: bool | None = None, quadrature_points
     par[layout.K_SPRING] = stiffness
     par[layout.C_SPRING] = damping
     par[layout.R_PLANET] = body.radius_m
+    par[layout.ATMOSPHERE_RATE] = m.atmosphere_rate_rad_s
     return TetherSystem(m, par, n_rods, int(free), nodes, weights, stiffness, damping)
 
 

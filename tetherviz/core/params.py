@@ -18,6 +18,9 @@ SPRING_STATES = ("unstretched", "prestretched", "locked")
 # orbiter by the axial spring of the tether's stiffness (flexible); N hinged rods pinned to the
 # orbiter with no spring (pinned chain, an idealisation of an inextensible tether).
 MODELS = ("rigid", "flexible", "pinned-chain")
+# How the atmosphere turns: not at all (the paper's), or with the body's sidereal rate the same way as the
+# orbit (prograde) or against it (retrograde); the body's own sense of rotation does not enter the planar model.
+ATMOSPHERE_ROTATIONS = ("none", "prograde", "retrograde")
 MAX_FRAMES = 200_000  # time-history rows; beyond this a run is a memory hazard, not a maneuver
 TIME_LIMIT_FACTOR = 4.0  # a run stops at this many times the start-to-periapsis time at the latest
 MAX_TEXT_CHARS = 4000  # a name or description longer than this is a mistake (the longest preset's is 700)
@@ -61,6 +64,7 @@ class Maneuver:
     apoapsis_limit_m: float = field(default=0.0, metadata=_rng(0, 1e14, unit="m"))
     clearance_target_m: float = field(default=12.4e3, metadata=_rng(0, 1e6, unit="m"))
     drag_coefficient: float = field(default=2.0, metadata=_rng(0, 10, unit=""))
+    atmosphere_rotation: str = "none"  # one of ATMOSPHERE_ROTATIONS; drag acts on the velocity relative to the wind
     output_step_s: float = field(default=1.0, metadata=_rng(0.01, 100, unit="s"))
     tolerance: float = field(default=1e-8, metadata=_rng(1e-14, 1e-4))
     # What a dispersion study varies; 1 everywhere is the nominal model.
@@ -97,6 +101,13 @@ class Maneuver:
     def effective_apoapsis_limit_m(self) -> float:
         """The largest apoapsis radius of a success: `apoapsis_limit_m`, or the body's sphere of influence when 0."""
         return self.apoapsis_limit_m if self.apoapsis_limit_m > 0 else self.body.sphere_of_influence_m
+
+    @property
+    def atmosphere_rate_rad_s(self) -> float:
+        """The atmosphere's angular velocity about +z, the sense of every orbit flown (the hyperbola of
+        `kepler.hyperbola_state` turns counter-clockwise): +Omega prograde, -Omega retrograde, 0 for none."""
+        rate = self.body.rotation_rate_rad_s
+        return {"none": 0.0, "prograde": rate, "retrograde": -rate}[self.atmosphere_rotation]
 
     @property
     def tether_area_m2(self) -> float:
@@ -162,6 +173,8 @@ def field_rows() -> list[dict]:
             allowed = "one of " + ", ".join(materials())
         elif f.name == "spring":
             allowed = "one of " + ", ".join(SPRING_STATES)
+        elif f.name == "atmosphere_rotation":
+            allowed = "one of " + ", ".join(ATMOSPHERE_ROTATIONS) + " (co-rotating at the planet's sidereal rate)"
         elif f.name == "periapsis_radius_m":
             unit, allowed = "m", "(planet radius, 20 planet radii]"
         elif f.type in ("bool", bool):
@@ -247,6 +260,11 @@ def validate(m: Maneuver) -> None:
     if m.spring not in SPRING_STATES:
         allowed = ", ".join(SPRING_STATES)
         raise ParameterError("spring", f"{shown(m.spring)} is not one of {allowed}", allowed=allowed)
+    if m.atmosphere_rotation not in ATMOSPHERE_ROTATIONS:
+        allowed = ", ".join(ATMOSPHERE_ROTATIONS)
+        raise ParameterError(
+            "atmosphere_rotation", f"{shown(m.atmosphere_rotation)} is not one of {allowed}", allowed=allowed
+        )
     body = get_body(m.planet)
     if m.v_inf_m_s == 0 and body.hohmann_v_inf_m_s is None:
         raise ParameterError(

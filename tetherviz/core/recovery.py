@@ -53,7 +53,11 @@ class Recovery:
         r_probe = np.hypot(probe[:, 0], probe[:, 1])
         r_orbiter = np.hypot(orbiter[:, 0], orbiter[:, 1])
         density_probe = atm.density_ref_kg_m3 * np.exp(-(r_probe - atm.radius_ref_m) / atm.scale_height_m)
-        speed_probe = np.linalg.norm(ends[:, layout.END_PROBE_VELOCITY], axis=1)
+        # the probe's speed through the air: v - omega x r, omega the atmosphere's rate about +z
+        airspeed = ends[:, layout.END_PROBE_VELOCITY] - m.atmosphere_rate_rad_s * np.stack(
+            [-probe[:, 1], probe[:, 0]], 1
+        )
+        speed_probe = np.linalg.norm(airspeed, axis=1)
         chord = orbiter - probe
         mu = body.mu_m3_s2
         # eccentricity vector of the CM osculating orbit

@@ -35,6 +35,7 @@ class RigidDumbbell:
         body = m.body
         self.mu = body.mu_m3_s2
         self.atm = body.atmosphere
+        self.wind_rate = m.atmosphere_rate_rad_s
         self.m_o, self.m_p, self.m_t = m.orbiter_mass_kg, m.probe_mass_kg, m.tether_mass_kg
         self.length = m.tether_length_m
         self.m_total = self.m_o + self.m_p + self.m_t
@@ -60,8 +61,10 @@ class RigidDumbbell:
     def _loads(self, pos, vel, mass, drag):
         r = np.hypot(pos[..., 0], pos[..., 1])[..., None]
         rho = self.atm.density_ref_kg_m3 * np.exp(-(r - self.atm.radius_ref_m) / self.atm.scale_height_m)
-        speed = np.hypot(vel[..., 0], vel[..., 1])[..., None]
-        return -self.mu * mass[..., None] * pos / r**3 - drag[..., None] * rho * speed * vel
+        # drag acts on the velocity relative to the atmosphere turning at self.wind_rate about +z
+        airspeed = vel - self.wind_rate * np.stack([-pos[..., 1], pos[..., 0]], axis=-1)
+        speed = np.hypot(airspeed[..., 0], airspeed[..., 1])[..., None]
+        return -self.mu * mass[..., None] * pos / r**3 - drag[..., None] * rho * speed * airspeed
 
     def _points(self, state):
         x, y, th, vx, vy, w = state
