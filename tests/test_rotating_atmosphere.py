@@ -12,6 +12,7 @@ from tetherviz import simulate
 from tetherviz.core import _kernels as core
 from tetherviz.core.dynamics import build_system, gauss_legendre_01, initial_state
 from tetherviz.core.params import ATMOSPHERE_ROTATIONS, field_rows
+from tetherviz.core.result import format_summary
 
 
 @pytest.fixture(scope="module")
@@ -150,6 +151,12 @@ def test_the_dynamic_pressure_is_that_of_the_relative_wind(jupiter):
     assert h.dynamic_pressure_at_probe_Pa == pytest.approx(expected, rel=1e-12)
     assert result.summary.peak_dynamic_pressure_Pa == pytest.approx(expected.max(), rel=1e-3)
     assert result.summary.peak_dynamic_pressure_Pa < 0.7 * still.summary.peak_dynamic_pressure_Pa
+
+
+def test_the_summary_says_the_atmosphere_turns(jupiter):
+    still, turning = simulate(jupiter), simulate(jupiter.replace(atmosphere_rotation="retrograde"))
+    assert "turns" not in format_summary(still)
+    assert "note: the atmosphere turns retrograde with Jupiter's sidereal rate (12.64 km/s" in format_summary(turning)
 
 
 def test_prograde_converges_in_tolerance(jupiter):

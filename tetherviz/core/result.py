@@ -329,6 +329,12 @@ def summary_notes(result: ManeuverResult) -> list[str]:
         )
     if not m.body.atmosphere.calibrated:
         notes.append(f"the {m.planet} atmosphere is an illustrative exponential fit, not calibrated")
+    if m.atmosphere_rotation != "none":
+        wind = abs(m.atmosphere_rate_rad_s) * m.periapsis_radius_m
+        notes.append(
+            f"the atmosphere turns {m.atmosphere_rotation} with {m.planet}'s sidereal rate ({wind / 1e3:.2f} km/s at "
+            "periapsis): the drag acts on the relative wind; the published optima assume it at rest"
+        )
     return notes
 
 
