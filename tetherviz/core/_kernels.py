@@ -665,7 +665,7 @@ def fill_sample(t, y, par, n_rods, spring_free, frame, row):
     r_orbiter = math.hypot(ox, oy)
     rho = par[RHO_REF] * math.exp(-(r_probe - par[R_REF]) / par[SCALE_HEIGHT])
     ux, uy = airspeed(y[0], y[1], y[n], y[n + 1], par[ATMOSPHERE_RATE])
-    row[SAMPLE_DYNAMIC_PRESSURE_AT_PROBE] = 0.5 * rho * (ux * ux + uy * uy)
+    row[SAMPLE_DYNAMIC_PRESSURE_AT_PROBE] = 0.5 * rho * (ux**2 + uy**2)
     row[SAMPLE_ALTITUDE_PROBE] = r_probe - par[R_PLANET]
     row[SAMPLE_CLEARANCE] = r_orbiter - r_probe
     cx, cy = ends[END_CM_POSITION]
