@@ -769,11 +769,11 @@ def internal_forces(
     ends[END_FORCE_ON_PROBE, 0] = nx
     ends[END_FORCE_ON_PROBE, 1] = ny
     bx, by, bvx, bvy = y[0], y[1], y[n], y[n + 1]
-    ux, uy = airspeed(bx, by, bvx, bvy, par[ATMOSPHERE_RATE])
-    speed = math.hypot(ux, uy)
+    air_x, air_y = airspeed(bx, by, bvx, bvy, par[ATMOSPHERE_RATE])
+    speed = math.hypot(air_x, air_y)
     rho = par[RHO_REF] * math.exp(-(math.hypot(bx, by) - par[R_REF]) / par[SCALE_HEIGHT])
-    ends[END_DRAG_ON_PROBE, 0] = -par[DRAG_PROBE] * rho * speed * ux
-    ends[END_DRAG_ON_PROBE, 1] = -par[DRAG_PROBE] * rho * speed * uy
+    ends[END_DRAG_ON_PROBE, 0] = -par[DRAG_PROBE] * rho * speed * air_x
+    ends[END_DRAG_ON_PROBE, 1] = -par[DRAG_PROBE] * rho * speed * air_y
     ends[END_PROBE_VELOCITY, 0] = bvx
     ends[END_PROBE_VELOCITY, 1] = bvy
     joints[0, 0] = bx
@@ -856,11 +856,11 @@ def internal_forces(
     ends[END_ORBITER_VELOCITY, 1] = ovy
     ends[END_FORCE_ON_ORBITER, 0] = par[M_ORBITER] * aox - ol[0]
     ends[END_FORCE_ON_ORBITER, 1] = par[M_ORBITER] * aoy - ol[1]
-    ux, uy = airspeed(ox, oy, ovx, ovy, par[ATMOSPHERE_RATE])
-    speed = math.hypot(ux, uy)
+    air_x, air_y = airspeed(ox, oy, ovx, ovy, par[ATMOSPHERE_RATE])
+    speed = math.hypot(air_x, air_y)
     rho = par[RHO_REF] * math.exp(-(math.hypot(ox, oy) - par[R_REF]) / par[SCALE_HEIGHT])
-    ends[END_DRAG_ON_ORBITER, 0] = -par[DRAG_ORBITER] * rho * speed * ux
-    ends[END_DRAG_ON_ORBITER, 1] = -par[DRAG_ORBITER] * rho * speed * uy
+    ends[END_DRAG_ON_ORBITER, 0] = -par[DRAG_ORBITER] * rho * speed * air_x
+    ends[END_DRAG_ON_ORBITER, 1] = -par[DRAG_ORBITER] * rho * speed * air_y
     ends[END_CM_POSITION, 0], ends[END_CM_POSITION, 1], ends[END_CM_VELOCITY, 0], ends[END_CM_VELOCITY, 1] = (
         centre_of_mass(y, par, N, spring_free, cos_t, sin_t)
     )
