@@ -50,6 +50,9 @@ def periapsis_range_km(planet: str) -> tuple[float, float]:
     return math.floor(lo / 1e3), math.ceil(hi / 1e3)
 
 
+INITIAL_PLANET = "Mars"  # what the panel shows before the first maneuver arrives
+
+
 def user_change(app, callback):
     """An on_update handler: `callback(value)` only for changes a person made in a browser that may change things."""
 
@@ -73,20 +76,38 @@ def clicked(app, callback):
 class Controls:
     def __init__(self, gui, app, replay: bool, opened: str | None = None):
         self.gui = gui
-        _user = functools.partial(user_change, app)
-        _clicked = functools.partial(clicked, app)
+        self._user = functools.partial(user_change, app)
+        self._clicked = functools.partial(clicked, app)
+        self._add_playback(app)
+        self._add_maneuver(app, replay, opened)
+        self._add_view(app)
+        with gui.add_folder("Design", visible=not replay):
+            self._add_design(app)
+        self._add_actions(app, replay)
+        self.advanced = gui.add_folder("Advanced", expand_by_default=False)
+        with self.advanced:
+            self._add_playback_options(app)
+            with gui.add_folder("More design", visible=not replay):
+                self._add_model(app)
+                self._add_tether_options(app)
+                self._add_switches_and_override(app)
+            self._add_downloads(app)
 
+    def _add_playback(self, app) -> None:
+        gui, clicked = self.gui, self._clicked
         self.play = gui.add_button("Pause", color="green", icon=PAUSE_ICON)
-        self.play.on_click(_clicked(lambda client: app.toggle_playing()))
+        self.play.on_click(clicked(lambda client: app.toggle_playing()))
         self.closest = gui.add_button(
             "Jump to closest approach", color="gray", hint="show the moment the tether is deepest in the air"
         )
-        self.closest.on_click(_clicked(lambda client: app.jump_to_closest_approach()))
+        self.closest.on_click(clicked(lambda client: app.jump_to_closest_approach()))
         self.time = gui.add_slider(
             "Time (s)", min=0.0, max=1.0, step=1.0, initial_value=0.0, hint="seconds since the start of the flythrough"
         )
-        self.time.on_update(_user(app.seek))
+        self.time.on_update(self._user(app.seek))
 
+    def _add_maneuver(self, app, replay: bool, opened: str | None) -> None:
+        gui = self.gui
         self.design = gui.add_folder("Maneuver", visible=not replay)
         with self.design:
             names = offered_presets(opened)
@@ -96,12 +117,15 @@ class Controls:
                 initial_value=names[0],
                 hint="a ready-made maneuver; teach-* presets come with a lesson, compare: * shows a pair at once",
             )
-            self.preset.on_update(_user(app.load_preset))
+            self.preset.on_update(self._user(app.load_preset))
             self.description = gui.add_markdown("")
             self.reset = gui.add_button(
                 "Reset", color="gray", hint="load the preset again, as published", icon=RESET_ICON
             )
-            self.reset.on_click(_clicked(lambda client: app.load_preset(self.preset.value)))
+            self.reset.on_click(self._clicked(lambda client: app.load_preset(self.preset.value)))
+
+    def _add_view(self, app) -> None:
+        gui = self.gui
         with gui.add_folder("View"):
             self.view = gui.add_dropdown(
                 "View",
@@ -110,44 +134,48 @@ class Controls:
                 hint="follow: ride along with the tether, straight up is away from the planet; "
                 "orbit: the whole pass past the planet",
             )
-            self.view.on_update(_user(app.set_view))
+            self.view.on_update(self._user(app.set_view))
             self.exaggeration = gui.add_dropdown(
                 "Bending x",
                 EXAGGERATIONS,
                 initial_value="1",
                 hint="draw the tether's bend magnified sideways (1: true to scale); capped so it never folds",
             )
-            self.exaggeration.on_update(_user(lambda v: app.set_exaggeration(float(v))))
-        with gui.add_folder("Design", visible=not replay):
-            self.spin = gui.add_slider(
-                "Spin (mrad/s)",
-                min=0.0,
-                max=40.0,
-                step=0.01,
-                initial_value=17.4,
-                hint="how fast the tether turns end over end; spin keeps it taut",
-            )
-            self.spin.on_update(_user(lambda v: app.change(spin_rate_rad_s=v / 1e3)))
-            lo, hi = periapsis_range_km("Mars")
-            self.periapsis = gui.add_slider(
-                "Periapsis radius (km)",
-                min=lo,
-                max=hi,
-                step=0.1,
-                initial_value=3484.0,
-                hint="closest approach of the centre of mass, as a radius from the planet's centre",
-            )
-            self.periapsis.on_update(_user(lambda v: app.change(periapsis_radius_m=v * 1e3)))
-            self.length = gui.add_slider(
-                "Length (km)",
-                min=1.0,
-                max=100.0,
-                step=0.1,
-                initial_value=19.0,
-                hint="the tether's length; the probe at its lower end dips deeper into the air",
-            )
-            self.length.on_update(_user(lambda v: app.change(tether_length_m=v * 1e3)))
+            self.exaggeration.on_update(self._user(lambda v: app.set_exaggeration(float(v))))
 
+    def _add_design(self, app) -> None:
+        gui = self.gui
+        self.spin = gui.add_slider(
+            "Spin (mrad/s)",
+            min=0.0,
+            max=40.0,
+            step=0.01,
+            initial_value=17.4,
+            hint="how fast the tether turns end over end; spin keeps it taut",
+        )
+        self.spin.on_update(self._user(lambda v: app.change(spin_rate_rad_s=v / 1e3)))
+        lo, hi = periapsis_range_km(INITIAL_PLANET)
+        self.periapsis = gui.add_slider(
+            "Periapsis radius (km)",
+            min=lo,
+            max=hi,
+            step=0.1,
+            initial_value=3484.0,
+            hint="closest approach of the centre of mass, as a radius from the planet's centre",
+        )
+        self.periapsis.on_update(self._user(lambda v: app.change(periapsis_radius_m=v * 1e3)))
+        self.length = gui.add_slider(
+            "Length (km)",
+            min=1.0,
+            max=100.0,
+            step=0.1,
+            initial_value=19.0,
+            hint="the tether's length; the probe at its lower end dips deeper into the air",
+        )
+        self.length.on_update(self._user(lambda v: app.change(tether_length_m=v * 1e3)))
+
+    def _add_actions(self, app, replay: bool) -> None:
+        gui, clicked = self.gui, self._clicked
         self.actions = gui.add_folder("Actions")
         with self.actions:
             self.trim = gui.add_button(
@@ -155,101 +183,112 @@ class Controls:
                 hint="find the starting angle alpha0 that ends in the target orbit",
                 visible=not replay,
             )
-            self.trim.on_click(_clicked(lambda client: app.trim()))
+            self.trim.on_click(clicked(lambda client: app.trim()))
             self.optimise = gui.add_button(
                 "Optimise",
                 hint="search spin, periapsis and length for the lightest tether that captures (can take minutes)",
                 visible=not replay,
             )
-            self.optimise.on_click(_clicked(lambda client: app.optimise()))
+            self.optimise.on_click(clicked(lambda client: app.optimise()))
             self.pin = gui.add_button(
                 "Pin as reference",
                 hint="keep the maneuver on screen to compare with: it stays drawn pale and thin, its curves in the plots",
                 visible=not replay,
             )
-            self.pin.on_click(_clicked(lambda client: app.pin_reference()))
+            self.pin.on_click(clicked(lambda client: app.pin_reference()))
             self.unpin = gui.add_button("Clear reference", disabled=True, visible=not replay)
-            self.unpin.on_click(_clicked(lambda client: app.clear_reference()))
+            self.unpin.on_click(clicked(lambda client: app.clear_reference()))
             self.cancel = gui.add_button("Cancel", disabled=True, color="red")
-            self.cancel.on_click(_clicked(lambda client: app.cancel()))
+            self.cancel.on_click(clicked(lambda client: app.cancel()))
             self.feedback = gui.add_markdown("")  # what the last action did, next to its button
 
-        self.advanced = gui.add_folder("Advanced", expand_by_default=False)
-        with self.advanced:
-            self.speed = gui.add_dropdown(
-                "Speed", SPEEDS, initial_value="20x", hint="playback, simulated seconds per second"
-            )
-            self.speed.on_update(_user(lambda v: app.set_speed(float(v.rstrip("x")))))
-            self.forces = gui.add_checkbox("Force arrows", True, hint="draw the forces on the two end masses")
-            self.forces.on_update(_user(app.set_show_forces))
-            self.reset_camera = gui.add_button("Reset camera")
-            self.reset_camera.on_click(_clicked(lambda client: app.reset_camera(client)))
-            with gui.add_folder("More design", visible=not replay):
-                self.planet = gui.add_dropdown(
-                    "Planet", tuple(bodies()), initial_value="Mars", hint="the planet whose air brakes the tether"
-                )
-                self.planet.on_update(_user(app.change_planet))
-                self.model = gui.add_dropdown(
-                    "Model",
-                    MODELS,
-                    initial_value="rigid",
-                    hint="rigid: one straight rod; flexible: hinged rods that can bend; pinned-chain: hinged rods, no spring",
-                )
-                self.model.on_update(_user(lambda v: app.change_model(model=v)))
-                self.rods = gui.add_slider("Rods", min=1, max=100, step=1, initial_value=3)
-                self.rods.on_update(_user(lambda v: app.change_model(rods=int(v))))
-                self.spring = gui.add_dropdown(
-                    "Spring start",
-                    SPRING_STARTS,
-                    initial_value="unstretched",
-                    hint="the spring at the orbiter end: starting unstretched or already stretched by the spin",
-                )
-                self.spring.on_update(_user(lambda v: app.change_model(spring=v)))
-                self.alpha0 = gui.add_slider(
-                    "alpha0 (deg)",
-                    min=-180.0,
-                    max=180.0,
-                    step=0.01,
-                    initial_value=0.0,
-                    hint="the tether's angle from the local vertical at the start (Trim sets it)",
-                )
-                self.alpha0.on_update(_user(lambda v: app.change(alpha0_deg=v)))
-                self.area = gui.add_slider(
-                    "Probe area (m²)",
-                    min=0.0,
-                    max=3000.0,
-                    step=1.0,
-                    initial_value=560.0,
-                    hint="the probe's drag area: larger brakes harder",
-                )
-                self.area.on_update(_user(lambda v: app.change(probe_area_m2=v)))
-                self.diameter = gui.add_number(
-                    "Diameter (mm)", 1.52, step=0.001, hint="the tether's thickness; ignored when Auto-size is on"
-                )
-                self.diameter.on_update(_user(lambda v: app.change(tether_diameter_m=v / 1e3)))
-                self.auto_size = gui.add_checkbox(
-                    "Auto-size", False, hint="make the tether just thick enough to carry its peak tension"
-                )
-                self.auto_size.on_update(_user(lambda v: app.change(auto_size=v)))
-                self.damper = gui.add_checkbox(
-                    "Damper", True, hint="damping in the orbiter's spring (flexible model), calms oscillations"
-                )
-                self.damper.on_update(_user(lambda v: app.change(damper=v)))
-                self.override = gui.add_text("Set field", "", hint="any preset field: KEY=VALUE, e.g. v_inf_m_s=3000")
-                self.apply_override = gui.add_button("Apply")
-                self.apply_override.on_click(_clicked(lambda client: app.apply_override(self.override.value)))
-            self.save = gui.add_button("Save recording (.rrd)", hint="replay offline: rerun FILE.rrd")
-            self.save.on_click(_clicked(lambda client: app.download(client, "rrd")))
-            self.save_preset = gui.add_button(
-                "Save preset (.toml)", hint="the maneuver on screen: tetherviz serve --preset FILE.toml"
-            )
-            self.save_preset.on_click(_clicked(lambda client: app.download(client, "toml")))
-            self.save_history = gui.add_button("Save time history (.csv)", hint="every output time, every force")
-            self.save_history.on_click(_clicked(lambda client: app.download(client, "csv")))
-            self.save_scene = gui.add_button(
-                "Save scene (.html)", hint="the scene as one page that plays in any browser, with no Python or network"
-            )
-            self.save_scene.on_click(_clicked(lambda client: app.download(client, "html")))
+    def _add_playback_options(self, app) -> None:
+        gui = self.gui
+        self.speed = gui.add_dropdown(
+            "Speed", SPEEDS, initial_value="20x", hint="playback, simulated seconds per second"
+        )
+        self.speed.on_update(self._user(lambda v: app.set_speed(float(v.rstrip("x")))))
+        self.forces = gui.add_checkbox("Force arrows", True, hint="draw the forces on the two end masses")
+        self.forces.on_update(self._user(app.set_show_forces))
+        self.reset_camera = gui.add_button("Reset camera")
+        self.reset_camera.on_click(self._clicked(lambda client: app.reset_camera(client)))
+
+    def _add_model(self, app) -> None:
+        gui, user = self.gui, self._user
+        self.planet = gui.add_dropdown(
+            "Planet", tuple(bodies()), initial_value=INITIAL_PLANET, hint="the planet whose air brakes the tether"
+        )
+        self.planet.on_update(user(app.change_planet))
+        self.model = gui.add_dropdown(
+            "Model",
+            MODELS,
+            initial_value="rigid",
+            hint="rigid: one straight rod; flexible: hinged rods that can bend; pinned-chain: hinged rods, no spring",
+        )
+        self.model.on_update(user(lambda v: app.change_model(model=v)))
+        self.rods = gui.add_slider("Rods", min=1, max=100, step=1, initial_value=3)
+        self.rods.on_update(user(lambda v: app.change_model(rods=int(v))))
+        self.spring = gui.add_dropdown(
+            "Spring start",
+            SPRING_STARTS,
+            initial_value="unstretched",
+            hint="the spring at the orbiter end: starting unstretched or already stretched by the spin",
+        )
+        self.spring.on_update(user(lambda v: app.change_model(spring=v)))
+
+    def _add_tether_options(self, app) -> None:
+        gui = self.gui
+        self.alpha0 = gui.add_slider(
+            "alpha0 (deg)",
+            min=-180.0,
+            max=180.0,
+            step=0.01,
+            initial_value=0.0,
+            hint="the tether's angle from the local vertical at the start (Trim sets it)",
+        )
+        self.alpha0.on_update(self._user(lambda v: app.change(alpha0_deg=v)))
+        self.area = gui.add_slider(
+            "Probe area (m²)",
+            min=0.0,
+            max=3000.0,
+            step=1.0,
+            initial_value=560.0,
+            hint="the probe's drag area: larger brakes harder",
+        )
+        self.area.on_update(self._user(lambda v: app.change(probe_area_m2=v)))
+        self.diameter = gui.add_number(
+            "Diameter (mm)", 1.52, step=0.001, hint="the tether's thickness; ignored when Auto-size is on"
+        )
+        self.diameter.on_update(self._user(lambda v: app.change(tether_diameter_m=v / 1e3)))
+
+    def _add_switches_and_override(self, app) -> None:
+        gui, user = self.gui, self._user
+        self.auto_size = gui.add_checkbox(
+            "Auto-size", False, hint="make the tether just thick enough to carry its peak tension"
+        )
+        self.auto_size.on_update(user(lambda v: app.change(auto_size=v)))
+        self.damper = gui.add_checkbox(
+            "Damper", True, hint="damping in the orbiter's spring (flexible model), calms oscillations"
+        )
+        self.damper.on_update(user(lambda v: app.change(damper=v)))
+        self.override = gui.add_text("Set field", "", hint="any preset field: KEY=VALUE, e.g. v_inf_m_s=3000")
+        self.apply_override = gui.add_button("Apply")
+        self.apply_override.on_click(self._clicked(lambda client: app.apply_override(self.override.value)))
+
+    def _add_downloads(self, app) -> None:
+        gui, clicked = self.gui, self._clicked
+        self.save = gui.add_button("Save recording (.rrd)", hint="replay offline: rerun FILE.rrd")
+        self.save.on_click(clicked(lambda client: app.download(client, "rrd")))
+        self.save_preset = gui.add_button(
+            "Save preset (.toml)", hint="the maneuver on screen: tetherviz serve --preset FILE.toml"
+        )
+        self.save_preset.on_click(clicked(lambda client: app.download(client, "toml")))
+        self.save_history = gui.add_button("Save time history (.csv)", hint="every output time, every force")
+        self.save_history.on_click(clicked(lambda client: app.download(client, "csv")))
+        self.save_scene = gui.add_button(
+            "Save scene (.html)", hint="the scene as one page that plays in any browser, with no Python or network"
+        )
+        self.save_scene.on_click(clicked(lambda client: app.download(client, "html")))
 
     def sync(self, maneuver, preset_name: str | None = None) -> None:
         """Show `maneuver` in the widgets (callbacks ignore these programmatic updates)."""
