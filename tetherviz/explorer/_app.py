@@ -33,7 +33,7 @@ from ..core.presets import load_preset as read_preset
 from ..core.presets import to_toml
 from ..design import fly, optimize, trim_alpha0, with_model
 from . import DEFAULT_PRESET, RUN_BUDGET_S
-from ._controls import PAUSE_ICON, PLAY_ICON, TEACHING_PAIRS, Controls
+from ._controls import PAUSE_ICON, PLAY_ICON, TEACHING_PAIRS, Controls, in_control_units
 from ._plots import Plots
 from ._pool import Job, RunPool
 from ._readouts import comparison_markdown, readouts_markdown
@@ -64,15 +64,6 @@ WHAT_AM_I_SEEING = """\
 - **Orbit view**: the whole pass; the green line is the path, bright where already flown.
 - The **plots** show the same quantities over time; the grey line marks *now*.
 """
-# Fields that have a control: an error names the control, in its unit, not the preset field in SI.
-CONTROL_UNITS = {
-    "tether_diameter_m": ("Diameter", "mm", 1e3),
-    "tether_length_m": ("Length", "km", 1e-3),
-    "periapsis_radius_m": ("Periapsis radius", "km", 1e-3),
-    "spin_rate_rad_s": ("Spin", "mrad/s", 1e3),
-    "probe_area_m2": ("Probe area", "m²", 1.0),
-    "alpha0_deg": ("alpha0", "deg", 1.0),
-}
 PROJECTOR_CSS = """<style>
 .mantine-Slider-markLabel { font-size: 13px !important; }
 .u-legend, .u-legend * { font-size: 14px !important; }
@@ -435,7 +426,7 @@ class Session:
             try:
                 maneuver = self.maneuver.replace(**fields)
             except ParameterError as exc:
-                self._show_error(_in_control_units(exc, fields))
+                self._show_error(in_control_units(exc, fields))
                 return
             self.maneuver = maneuver
             self._describe()
@@ -658,7 +649,7 @@ class Session:
             self._show_readouts(result)
             self._paint(result.maneuver, history, self._frame_index(), complete=True)
             self.plots.set_history(history, result.summary.breaking_load_N, self._frame_index())
-            self.controls.diameter.value = round(result.maneuver.tether_diameter_m * 1e3, 6)
+            self.controls.show_field(result.maneuver, "tether_diameter_m")
             self._set_status(status, 100.0 if finished else None)
         self._target.flush()  # send now, not at the end of viser's 1/60 s message window
         if finished:
@@ -873,17 +864,3 @@ def _optimise_message(optimum, over_time: bool = False) -> str:
     if optimum.converged:
         return f"Optimise: the lightest tether that captures, {mass} ({tried})"
     return f"Optimise stopped before it converged: the lightest tether found, {mass} ({tried})"
-
-
-def _in_control_units(exc: ParameterError, fields: dict) -> str:
-    """A field's error as its control says it: "Diameter: 0 mm is not allowed (allowed: above 0 mm, up to 100 mm)"."""
-    if exc.field not in CONTROL_UNITS or exc.field not in fields:
-        return str(exc)
-    label, unit, factor = CONTROL_UNITS[exc.field]
-    allowed = re.search(r"range ([\[(])([-\d.e+]+), ([-\d.e+]+)([\])])", str(exc))
-    bounds = ""
-    if allowed:
-        low, high = (float(allowed.group(i)) * factor for i in (2, 3))
-        above = "above" if allowed.group(1) == "(" else "from"
-        bounds = f" (allowed: {above} {low:g} {unit}, up to {high:g} {unit})"
-    return f"{label}: {fields[exc.field] * factor:g} {unit} is not allowed{bounds}"

@@ -11,8 +11,11 @@ from __future__ import annotations
 
 import functools
 import math
+import re
+from dataclasses import dataclass
 
 from ..core.environment import bodies, get_body
+from ..core.errors import ParameterError
 from ..core.params import MODELS
 from ..core.presets import preset_names
 from ._scene import VIEWS
@@ -51,6 +54,134 @@ def periapsis_range_km(planet: str) -> tuple[float, float]:
 
 
 INITIAL_PLANET = "Mars"  # what the panel shows before the first maneuver arrives
+PERIAPSIS_LOW_KM, PERIAPSIS_HIGH_KM = periapsis_range_km(INITIAL_PLANET)  # until a maneuver is shown
+
+
+@dataclass(frozen=True)
+class FieldControl:
+    """A control that edits one preset field, shown in `unit`: `scale` of them to the field's SI unit."""
+
+    field: str
+    name: str  # the handle's attribute on Controls
+    folder: str
+    label: str
+    unit: str
+    scale: float  # a power of ten, so the conversions are exact: 19.3 km is 19300.0 m
+    initial: float
+    step: float
+    hint: str
+    low: float | None = None  # a slider from `low` to `high`; a number input when there is no range
+    high: float | None = None
+
+    @property
+    def title(self) -> str:
+        return f"{self.label} ({self.unit})"
+
+    def shown(self, si_value: float) -> float:
+        """The field's SI value in the control's unit."""
+        return si_value * self.scale if self.scale >= 1 else si_value / round(1 / self.scale)
+
+    def field_value(self, value: float) -> float:
+        """The control's value as the field's SI value."""
+        return value / self.scale if self.scale >= 1 else value * round(1 / self.scale)
+
+    def refusal(self, exc: ParameterError, si_value: float) -> str:
+        """The field's error as the control says it: "Diameter: 0 mm is not allowed (allowed: above 0 mm, up to 100 mm)"."""
+        bounds = re.fullmatch(r"([\[(])([-\d.e+]+), ([-\d.e+]+)([\])])", exc.allowed or "")
+        allowed = ""
+        if bounds:
+            low, high = (self.shown(float(bounds.group(i))) for i in (2, 3))
+            above = "above" if bounds.group(1) == "(" else "from"
+            allowed = f" (allowed: {above} {low:g} {self.unit}, up to {high:g} {self.unit})"
+        return f"{self.label}: {self.shown(si_value):g} {self.unit} is not allowed{allowed}"
+
+
+# The controls that edit preset fields, in the order each folder shows them.
+FIELD_CONTROLS = (
+    FieldControl(
+        field="spin_rate_rad_s",
+        name="spin",
+        folder="Design",
+        label="Spin",
+        unit="mrad/s",
+        scale=1e3,
+        initial=17.4,
+        step=0.01,
+        hint="how fast the tether turns end over end; spin keeps it taut",
+        low=0.0,
+        high=40.0,
+    ),
+    FieldControl(
+        field="periapsis_radius_m",
+        name="periapsis",
+        folder="Design",
+        label="Periapsis radius",
+        unit="km",
+        scale=1e-3,
+        initial=3484.0,
+        step=0.1,
+        hint="closest approach of the centre of mass, as a radius from the planet's centre",
+        low=PERIAPSIS_LOW_KM,
+        high=PERIAPSIS_HIGH_KM,
+    ),
+    FieldControl(
+        field="tether_length_m",
+        name="length",
+        folder="Design",
+        label="Length",
+        unit="km",
+        scale=1e-3,
+        initial=19.0,
+        step=0.1,
+        hint="the tether's length; the probe at its lower end dips deeper into the air",
+        low=1.0,
+        high=100.0,
+    ),
+    FieldControl(
+        field="alpha0_deg",
+        name="alpha0",
+        folder="More design",
+        label="alpha0",
+        unit="deg",
+        scale=1.0,
+        initial=0.0,
+        step=0.01,
+        hint="the tether's angle from the local vertical at the start (Trim sets it)",
+        low=-180.0,
+        high=180.0,
+    ),
+    FieldControl(
+        field="probe_area_m2",
+        name="area",
+        folder="More design",
+        label="Probe area",
+        unit="m²",
+        scale=1.0,
+        initial=560.0,
+        step=1.0,
+        hint="the probe's drag area: larger brakes harder",
+        low=0.0,
+        high=3000.0,
+    ),
+    FieldControl(
+        field="tether_diameter_m",
+        name="diameter",
+        folder="More design",
+        label="Diameter",
+        unit="mm",
+        scale=1e3,
+        initial=1.52,
+        step=0.001,
+        hint="the tether's thickness; ignored when Auto-size is on",
+    ),
+)
+CONTROL_OF_FIELD = {control.field: control for control in FIELD_CONTROLS}
+
+
+def in_control_units(exc: ParameterError, fields: dict) -> str:
+    """An error from a change of `fields`, in the words and unit of the field's control when it has one."""
+    control = CONTROL_OF_FIELD.get(exc.field)
+    return control.refusal(exc, fields[exc.field]) if control and exc.field in fields else str(exc)
 
 
 def user_change(app, callback):
@@ -74,22 +205,25 @@ def clicked(app, callback):
 
 
 class Controls:
+    """The widgets of one tab's panel; a field control's handle is `fields[field]`, also named as the table says."""
+
     def __init__(self, gui, app, replay: bool, opened: str | None = None):
         self.gui = gui
         self._user = functools.partial(user_change, app)
         self._clicked = functools.partial(clicked, app)
+        self.fields = {}
         self._add_playback(app)
         self._add_maneuver(app, replay, opened)
         self._add_view(app)
         with gui.add_folder("Design", visible=not replay):
-            self._add_design(app)
+            self._add_field_controls(app, "Design")
         self._add_actions(app, replay)
         self.advanced = gui.add_folder("Advanced", expand_by_default=False)
         with self.advanced:
             self._add_playback_options(app)
             with gui.add_folder("More design", visible=not replay):
                 self._add_model(app)
-                self._add_tether_options(app)
+                self._add_field_controls(app, "More design")
                 self._add_switches_and_override(app)
             self._add_downloads(app)
 
@@ -143,36 +277,25 @@ class Controls:
             )
             self.exaggeration.on_update(self._user(lambda v: app.set_exaggeration(float(v))))
 
-    def _add_design(self, app) -> None:
-        gui = self.gui
-        self.spin = gui.add_slider(
-            "Spin (mrad/s)",
-            min=0.0,
-            max=40.0,
-            step=0.01,
-            initial_value=17.4,
-            hint="how fast the tether turns end over end; spin keeps it taut",
-        )
-        self.spin.on_update(self._user(lambda v: app.change(spin_rate_rad_s=v / 1e3)))
-        lo, hi = periapsis_range_km(INITIAL_PLANET)
-        self.periapsis = gui.add_slider(
-            "Periapsis radius (km)",
-            min=lo,
-            max=hi,
-            step=0.1,
-            initial_value=3484.0,
-            hint="closest approach of the centre of mass, as a radius from the planet's centre",
-        )
-        self.periapsis.on_update(self._user(lambda v: app.change(periapsis_radius_m=v * 1e3)))
-        self.length = gui.add_slider(
-            "Length (km)",
-            min=1.0,
-            max=100.0,
-            step=0.1,
-            initial_value=19.0,
-            hint="the tether's length; the probe at its lower end dips deeper into the air",
-        )
-        self.length.on_update(self._user(lambda v: app.change(tether_length_m=v * 1e3)))
+    def _add_field_controls(self, app, folder: str) -> None:
+        """The field controls of `folder`, from the table: a slider where the control has a range."""
+        for control in FIELD_CONTROLS:
+            if control.folder != folder:
+                continue
+            if control.low is None:
+                handle = self.gui.add_number(control.title, control.initial, step=control.step, hint=control.hint)
+            else:
+                handle = self.gui.add_slider(
+                    control.title,
+                    min=control.low,
+                    max=control.high,
+                    step=control.step,
+                    initial_value=control.initial,
+                    hint=control.hint,
+                )
+            handle.on_update(self._user(_field_change(app, control)))
+            self.fields[control.field] = handle
+            setattr(self, control.name, handle)
 
     def _add_actions(self, app, replay: bool) -> None:
         gui, clicked = self.gui, self._clicked
@@ -236,31 +359,6 @@ class Controls:
         )
         self.spring.on_update(user(lambda v: app.change_model(spring=v)))
 
-    def _add_tether_options(self, app) -> None:
-        gui = self.gui
-        self.alpha0 = gui.add_slider(
-            "alpha0 (deg)",
-            min=-180.0,
-            max=180.0,
-            step=0.01,
-            initial_value=0.0,
-            hint="the tether's angle from the local vertical at the start (Trim sets it)",
-        )
-        self.alpha0.on_update(self._user(lambda v: app.change(alpha0_deg=v)))
-        self.area = gui.add_slider(
-            "Probe area (m²)",
-            min=0.0,
-            max=3000.0,
-            step=1.0,
-            initial_value=560.0,
-            hint="the probe's drag area: larger brakes harder",
-        )
-        self.area.on_update(self._user(lambda v: app.change(probe_area_m2=v)))
-        self.diameter = gui.add_number(
-            "Diameter (mm)", 1.52, step=0.001, hint="the tether's thickness; ignored when Auto-size is on"
-        )
-        self.diameter.on_update(self._user(lambda v: app.change(tether_diameter_m=v / 1e3)))
-
     def _add_switches_and_override(self, app) -> None:
         gui, user = self.gui, self._user
         self.auto_size = gui.add_checkbox(
@@ -301,16 +399,17 @@ class Controls:
         if maneuver.spring in SPRING_STARTS:
             self.spring.value = maneuver.spring
         self.spring.disabled = maneuver.model != "flexible"
-        self.spin.value = _clamped(self.spin, maneuver.spin_rate_rad_s * 1e3)
-        lo, hi = periapsis_range_km(maneuver.planet)
-        self.periapsis.min, self.periapsis.max = lo, hi
-        self.periapsis.value = _clamped(self.periapsis, maneuver.periapsis_radius_m / 1e3)
-        self.length.value = _clamped(self.length, maneuver.tether_length_m / 1e3)
-        self.alpha0.value = _clamped(self.alpha0, maneuver.alpha0_deg)
-        self.area.value = _clamped(self.area, maneuver.probe_area_m2)
-        self.diameter.value = round(maneuver.tether_diameter_m * 1e3, 6)
+        self.periapsis.min, self.periapsis.max = periapsis_range_km(maneuver.planet)
+        for control in FIELD_CONTROLS:
+            self.show_field(maneuver, control.field)
         self.auto_size.value = maneuver.auto_size
         self.damper.value = maneuver.damper
+
+    def show_field(self, maneuver, field: str) -> None:
+        """Show `maneuver`'s value of `field` in its control, within a slider's range."""
+        control, handle = CONTROL_OF_FIELD[field], self.fields[field]
+        value = control.shown(getattr(maneuver, field))
+        handle.value = round(value, 6) if control.low is None else _clamped(handle, value)
 
     def describe(self, name: str, description: str, modified: bool) -> None:
         """The preset's name and lesson; once the maneuver is edited, marked so (Reset restores it)."""
@@ -323,3 +422,8 @@ class Controls:
 
 def _clamped(slider, value: float) -> float:
     return min(max(value, slider.min), slider.max)
+
+
+def _field_change(app, control: FieldControl):
+    """A control's value turned into the change of its preset field."""
+    return lambda value: app.change(**{control.field: control.field_value(value)})

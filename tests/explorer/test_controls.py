@@ -1,0 +1,25 @@
+"""The table of field controls: the unit a control shows, and a refused value worded in it."""
+
+from tetherviz.core.errors import ParameterError
+from tetherviz.explorer._controls import CONTROL_OF_FIELD, in_control_units
+
+
+def test_a_refused_value_is_worded_from_the_errors_range_not_its_message():
+    exc = ParameterError("tether_length_m", "is too long for this test", allowed="(0, 1e+06]", unit="m")
+    assert in_control_units(exc, {"tether_length_m": 2e6}) == (
+        "Length: 2000 km is not allowed (allowed: above 0 km, up to 1000 km)"
+    )
+
+
+def test_a_field_without_a_control_keeps_the_fields_own_words():
+    exc = ParameterError(
+        "v_inf_m_s", "-1 is outside the allowed range [0, 1e+05] m/s", allowed="[0, 1e+05]", unit="m/s"
+    )
+    assert in_control_units(exc, {"v_inf_m_s": -1}) == str(exc)
+
+
+def test_a_controls_value_is_the_fields_value_exactly():
+    length, diameter = CONTROL_OF_FIELD["tether_length_m"], CONTROL_OF_FIELD["tether_diameter_m"]
+    assert length.field_value(1.4) == 1400.0  # 1.4 / 1e-3 would be 1399.9999999999998
+    assert length.shown(63992.0) == 63.992  # 63992.0 * 1e-3 would be 63.992000000000004
+    assert diameter.field_value(1.52) == 1.52 / 1e3 and diameter.shown(0.00152) == 0.00152 * 1e3
