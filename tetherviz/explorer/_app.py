@@ -28,9 +28,10 @@ import viser
 from ..core.environment import get_body
 from ..core.errors import ParameterError, SimulationBudgetError
 from ..core.maneuver import Budget
-from ..core.params import apply_overrides
+from ..core.params import Maneuver, apply_overrides
 from ..core.presets import load_preset as read_preset
 from ..core.presets import to_toml
+from ..core.result import History, ManeuverResult
 from ..design import fly, optimize, trim_alpha0, with_model
 from . import DEFAULT_PRESET, RUN_BUDGET_S
 from ._controls import PAUSE_ICON, PLAY_ICON, TEACHING_PAIRS, Controls
@@ -84,11 +85,11 @@ PROJECTOR_CSS = """<style>
 class Outcome:
     """What a finished job hands back: the result to show and, for actions, the maneuver to adopt."""
 
-    result: object
-    adopt: object = None
+    result: ManeuverResult
+    adopt: Maneuver | None = None
     message: str = ""
     reused: bool = False  # flown before (by this tab or another) and taken from the explorer's results
-    reference: object = None  # a teaching pair's reference result, pinned with it
+    reference: ManeuverResult | None = None  # a teaching pair's reference result, pinned with it
 
 
 def aim_camera(camera) -> None:
@@ -129,7 +130,7 @@ class Explorer:
         initial.position, initial.look_at, initial.up = CAMERA["position"], CAMERA["look_at"], CAMERA["up"]
         self.pool = RunPool(threads)
         self.studies = StudyService()
-        self._results: dict = {}  # maneuver -> complete result, newest last
+        self._results: dict[Maneuver, ManeuverResult] = {}  # complete results, newest last
         self._results_lock = threading.Lock()
         self._sessions_lock = threading.Lock()
         self.sessions: dict[int, Session] = {}  # by viser client id, in the order the tabs connected
@@ -200,7 +201,7 @@ class Explorer:
             return
         # Scene nodes sent before the page's viewer has mounted are lost (labels first of all): the
         # session is built once the page reports its camera from the mounted viewer (or after a while).
-        asked = []
+        asked: list[bool] = []
 
         def build_once(*_) -> None:  # in the event loop, both ways: no race between the two
             if not asked:
@@ -284,10 +285,10 @@ class Session:
         self.client = client
         self._target = client if client is not None else explorer.server  # groups and flushes the messages
         self.replay = explorer.replayed is not None
-        self.maneuver = None
-        self.preset_maneuver = None  # as loaded: the maneuver is "modified" once it differs
-        self.result = None  # last good, complete result
-        self.history = None  # on screen: the result's, or a partial one while streaming
+        self.maneuver: Maneuver  # set below, by _start_replay or load_preset, before any control can change it
+        self.preset_maneuver: Maneuver | None = None  # as loaded: the maneuver is "modified" once it differs
+        self.result: ManeuverResult | None = None  # last good, complete result
+        self.history: History | None = None  # on screen: the result's, or a partial one while streaming
         self.streaming = False
         # A projector's shared maneuver plays from the start; a student's tab opens paused at closest
         # approach, the big Play one click away (and thirty tabs do not all repaint at once).
@@ -297,9 +298,9 @@ class Session:
         self.time_s = 0.0
         self.run_number = 0
         self.closed = False
-        self.reference = None  # a pinned result, drawn pale and compared
+        self.reference: ManeuverResult | None = None  # a pinned result, drawn pale and compared
         self.pair_reference = False  # the reference came with a teaching pair (and goes with it)
-        self.pair_title = None
+        self.pair_title: str | None = None
         self._pair_text = ""
         self._last_paint = 0.0
         self._last_cursor = 0.0
@@ -719,7 +720,7 @@ class Session:
         if self.client is not None and self.client.client_id not in self.server.get_clients():
             return  # the tab is gone; its session closes when viser says so
         with self._lock:
-            if not self.playing or self.streaming or self.result is None or self.closed:
+            if not self.playing or self.streaming or self.result is None or self.history is None or self.closed:
                 return
             end = float(self.history.time_s[-1])
             self.time_s = self.time_s + dt * self.speed
