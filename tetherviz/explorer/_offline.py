@@ -37,13 +37,16 @@ def scene_html(result: ManeuverResult, view: str = "follow", exaggeration: float
         # the player's clock counts playback seconds: the maneuver's own time is written in the scene
         clock = server.scene.add_label("/clock", "", font_screen_scale=1.4, position=(-TETHER_UNITS, TETHER_UNITS, 0.0))
         frames = np.unique(np.linspace(0, history.frames - 1, min(MAX_FRAMES, history.frames)).round().astype(int))
-        serializer = None
-        for frame in frames:
-            if serializer is not None:
-                serializer.insert_sleep(PLAYBACK_S / len(frames))
-            scene.show(history, int(frame))
+
+        def show(frame: int) -> None:
+            scene.show(history, frame)
             clock.text = f"{result.maneuver.name}\nt = {history.time_s[frame]:.0f} s"
-            serializer = serializer or server.get_scene_serializer()
+
+        show(int(frames[0]))
+        serializer = server.get_scene_serializer()  # the scene as now, then every change after it
+        for frame in frames[1:]:
+            serializer.insert_sleep(PLAYBACK_S / len(frames))
+            show(int(frame))
         serializer.insert_sleep(PLAYBACK_S / len(frames))
         return serializer.as_html()
     finally:

@@ -100,6 +100,7 @@ class RunPool:
                     return
                 lane = self._ready.popleft()
                 job, lane._pending = lane._pending, None
+                assert job is not None  # a lane is ready only while it holds a pending job
                 lane._current = job
             lane._run(job)
             with self._lock:

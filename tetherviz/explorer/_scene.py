@@ -578,7 +578,8 @@ class SceneView:
     def _show_trajectory(self, history, frame: int, view: ViewFrame) -> None:
         points = view.to_scene(history.cm_position_m, Z_TRAJECTORY)
         window = 2.0 * FOLLOW_HALF_WIDTH if self.view == "follow" else None
-        self._set_segments("/trajectory", *trajectory_segments(points, frame, window), **TRAJECTORY_STYLE)
+        segments, colours = trajectory_segments(points, frame, window)
+        self._set_segments("/trajectory", segments, colours, **TRAJECTORY_STYLE)
 
     def _show_tether(self, history, frame: int, view: ViewFrame) -> None:
         factor = self.exaggeration_drawn if self.view == "follow" else 1.0
@@ -652,7 +653,7 @@ class SceneView:
         turn with the drawn tether's ends; a normal force starts at its tension arrow's tip."""
         shown = self.show_forces and self.view == "follow"
         length_m = self._maneuver.tether_length_m
-        tips = {}
+        tips: dict[str, np.ndarray] = {}  # by end: where its tension arrow ends
         for name, (end, force_N) in sorted(end_forces(history, frame).items(), key=lambda item: "normal" in item[0]):
             kind = arrow_kind(name)
             if kind == "drag" and end != "probe":

@@ -29,7 +29,7 @@ MONTE_CARLO_SEED = 1  # one seed: the same maneuver gives the same odds every ti
 class StudyService:
     """The one thread that owns the study engine and runs every panel's studies in turn."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self._lock = threading.Lock()
         self._thread: threading.Thread | None = None  # owns the engine: a Dask client is closed where it opened
         self._requests: queue.Queue = queue.Queue()
@@ -87,7 +87,8 @@ class StudyPanel:
         self._idle = threading.Event()
         self._idle.set()
         self._cancelled = threading.Event()
-        self.result = None  # the last study's CorridorResult or MonteCarloResult (its .table: every case)
+        # the last study's result; its .table holds every case
+        self.result: studies.CorridorResult | studies.MonteCarloResult | None = None
         gui.add_markdown(
             "Many maneuvers around the one on screen. *Corridor*: the band of periapsis radii in which "
             "this tether captures without breaking, going slack or hitting the ground. *Monte Carlo*: "
@@ -152,6 +153,7 @@ class StudyPanel:
                 self.status.content = f"**{kind}**: cancelled"
                 return
             options = {"engine": engine, "progress": self._on_progress, "cancel": self._cancelled.is_set}
+            result: studies.CorridorResult | studies.MonteCarloResult
             if kind == "corridor":
                 result = studies.corridor(maneuver, **options)
             else:
