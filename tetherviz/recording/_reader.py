@@ -29,6 +29,7 @@ from ..core.params import from_dict
 from ..core.result import History, ManeuverResult, Summary
 from . import _schema as schema
 
+T = typing.TypeVar("T")
 SCALARS = "Scalars:scalars"
 TEXT = "TextDocument:text"
 DOCUMENT_TYPES = {  # what the result document holds, beside its format: the reader needs every one
@@ -126,7 +127,7 @@ def _text(batches: list[pa.RecordBatch]) -> str | None:
     return None
 
 
-def _is_a(value, kind: type) -> bool:
+def _is_a(value: object, kind: type[T]) -> typing.TypeGuard[T]:
     """JSON's types: a bool is no number here, and an int is a float."""
     if isinstance(value, bool):
         return kind is bool

@@ -11,6 +11,7 @@ import math
 import os
 import uuid
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 import rerun as rr
@@ -239,7 +240,8 @@ def _log_tether(rec: rr.RecordingStream, time_column: rr.TimeColumn, frame: Loca
     segments = np.stack([joints[:, :-1], joints[:, 1:]], axis=2).reshape(frames * rods, 2, 3)
     tensions, breaking = _rod_tensions(result), result.maneuver.breaking_load_N
     colors = tension_colours(tensions, breaking).reshape(frames * rods, 3)
-    radii = [rr.Radius.ui_points(TETHER_POINTS * w) for w in tension_widths(tensions, breaking).reshape(-1)]
+    # cast: rerun annotates ui_points as returning any ArrayLike; it returns a float32 array
+    radii = cast(np.ndarray, rr.Radius.ui_points(TETHER_POINTS * tension_widths(tensions, breaking).reshape(-1)))
     rec.send_columns(
         schema.TETHER_ENTITY,
         indexes=[time_column],
