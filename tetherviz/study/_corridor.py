@@ -48,7 +48,9 @@ class CorridorResult:
 
     @property
     def width_m(self) -> float:
-        return 0.0 if self.lower_edge_m is None else self.upper_edge_m - self.lower_edge_m
+        if self.lower_edge_m is None or self.upper_edge_m is None:  # no corridor: both edges are None
+            return 0.0
+        return self.upper_edge_m - self.lower_edge_m
 
     def to_dict(self) -> dict:
         return {
@@ -177,7 +179,9 @@ def _search_all(searches, base, engine, progress, cancel) -> StudyTable:
     """Fly the searches' proposals round by round, all searches together; every case flown, as one table
     in order of (design, radius)."""
     inputs = _design_inputs([s.design for s in searches], base)
-    flown, tables, stopped = [], [], ""
+    flown: list[tuple[int, float, dict]] = []  # (search, radius, the case's inputs), in the order flown
+    tables: list[pa.Table] = []
+    stopped = ""
     total = sum(s.estimated_cases() for s in searches)
     started = time.perf_counter()
     while not stopped:

@@ -114,7 +114,7 @@ def fly_case(spec: StudySpec, index: int) -> dict:
     """One row: the case's inputs and results, or its error (a draw that cannot be made has no inputs).
     Never raises for a failed case."""
     started = time.perf_counter()
-    row = {"case": index}
+    row: dict[str, object] = {"case": index}
     try:
         inputs = spec.case_inputs(index)
         row.update(inputs)
