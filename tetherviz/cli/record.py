@@ -15,7 +15,7 @@ from ._common import (
 )
 
 
-def cmd_record(args: argparse.Namespace) -> None:
+def cmd_record(args: argparse.Namespace) -> int:
     from ..recording import check_target, write_recording  # rerun loads on first use
 
     check_target(args.output, force=args.force)  # before the simulation, not after it (main() checks it too)
