@@ -6,6 +6,7 @@ command -v chromium >/dev/null || (apt-get update && apt-get install -y chromium
 pip install -e '.[test]'
 ruff format --check .
 ruff check .
+mypy  # the package's types (settings in pyproject.toml): zero errors
 python -m pytest -m "not browser and not slow and not distributed and not cli" -q  # fast lane: physics and units, under a minute
 # JIT lane: the physics tests on numba's JIT kernels, the path every command takes until its fast start is built
 TETHERVIZ_KERNELS=jit python -m pytest -m "not slow" -q tests/test_dynamics.py tests/test_chain_solver.py tests/test_summary.py \

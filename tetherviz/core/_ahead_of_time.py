@@ -153,7 +153,8 @@ def build() -> Path:
             super().__init__(*args, **kwargs)
             self.release_gil = True
 
-    numba.pycc.compiler.Flags = ReleasingTheGil  # only in this build process
+    # pycc has no option for it: its compiler's Flags class is replaced, in this build process only
+    numba.pycc.compiler.Flags = ReleasingTheGil  # type: ignore[misc]
     target = module_path()
     cache_dir().mkdir(parents=True, exist_ok=True)
     with tempfile.TemporaryDirectory(dir=cache_dir(), prefix=".building-") as scratch:

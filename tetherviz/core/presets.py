@@ -93,11 +93,12 @@ def _parent_path(parent, path: Path) -> Path:
         return resolve_preset_path(parent)
 
 
-def _preset_data(path: Path) -> dict:
+def _preset_data(first: Path) -> dict:
     """The fields of a preset file, those of the presets it `extends` under its own: the chain is read
     to its root (at most MAX_EXTENDS_DEPTH files, none twice), then merged from the root down."""
     chain: list[tuple[Path, dict, str | None]] = []  # (file, its own fields, the parent it names)
     seen: set[Path] = set()
+    path: Path | None = first
     while path is not None:
         if path.resolve() in seen:
             loop = " -> ".join(p.name for p, _, _ in chain)

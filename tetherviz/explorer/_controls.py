@@ -13,6 +13,7 @@ import functools
 import math
 import re
 from dataclasses import dataclass
+from typing import Any
 
 from ..core.environment import bodies, get_body
 from ..core.errors import ParameterError
@@ -211,7 +212,7 @@ class Controls:
         self.gui = gui
         self._user = functools.partial(user_change, app)
         self._clicked = functools.partial(clicked, app)
-        self.fields = {}
+        self.fields: dict[str, Any] = {}  # viser's input handles, by the preset field they edit
         self._add_playback(app)
         self._add_maneuver(app, replay, opened)
         self._add_view(app)
@@ -399,7 +400,8 @@ class Controls:
         if maneuver.spring in SPRING_STARTS:
             self.spring.value = maneuver.spring
         self.spring.disabled = maneuver.model != "flexible"
-        self.periapsis.min, self.periapsis.max = periapsis_range_km(maneuver.planet)
+        periapsis = self.fields["periapsis_radius_m"]
+        periapsis.min, periapsis.max = periapsis_range_km(maneuver.planet)
         for control in FIELD_CONTROLS:
             self.show_field(maneuver, control.field)
         self.auto_size.value = maneuver.auto_size
