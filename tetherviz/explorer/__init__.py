@@ -16,3 +16,7 @@ def __getattr__(name):
 
         return getattr(_app, name)
     raise AttributeError(name)
+
+
+def __dir__() -> list[str]:
+    return sorted({*globals(), *__all__})  # the names loaded on first use too
