@@ -28,12 +28,13 @@ import viser
 from ..core.environment import get_body
 from ..core.errors import ParameterError, SimulationBudgetError
 from ..core.maneuver import Budget
-from ..core.params import apply_overrides
+from ..core.params import Maneuver, apply_overrides
 from ..core.presets import load_preset as read_preset
 from ..core.presets import to_toml
+from ..core.result import History, ManeuverResult
 from ..design import fly, optimize, trim_alpha0, with_model
 from . import DEFAULT_PRESET, RUN_BUDGET_S
-from ._controls import PAUSE_ICON, PLAY_ICON, TEACHING_PAIRS, Controls
+from ._controls import PAUSE_ICON, PLAY_ICON, TEACHING_PAIRS, Controls, in_control_units
 from ._plots import Plots
 from ._pool import Job, RunPool
 from ._readouts import comparison_markdown, readouts_markdown
@@ -64,15 +65,6 @@ WHAT_AM_I_SEEING = """\
 - **Orbit view**: the whole pass; the green line is the path, bright where already flown.
 - The **plots** show the same quantities over time; the grey line marks *now*.
 """
-# Fields that have a control: an error names the control, in its unit, not the preset field in SI.
-CONTROL_UNITS = {
-    "tether_diameter_m": ("Diameter", "mm", 1e3),
-    "tether_length_m": ("Length", "km", 1e-3),
-    "periapsis_radius_m": ("Periapsis radius", "km", 1e-3),
-    "spin_rate_rad_s": ("Spin", "mrad/s", 1e3),
-    "probe_area_m2": ("Probe area", "m²", 1.0),
-    "alpha0_deg": ("alpha0", "deg", 1.0),
-}
 PROJECTOR_CSS = """<style>
 .mantine-Slider-markLabel { font-size: 13px !important; }
 .u-legend, .u-legend * { font-size: 14px !important; }
@@ -84,11 +76,11 @@ PROJECTOR_CSS = """<style>
 class Outcome:
     """What a finished job hands back: the result to show and, for actions, the maneuver to adopt."""
 
-    result: object
-    adopt: object = None
+    result: ManeuverResult
+    adopt: Maneuver | None = None
     message: str = ""
     reused: bool = False  # flown before (by this tab or another) and taken from the explorer's results
-    reference: object = None  # a teaching pair's reference result, pinned with it
+    reference: ManeuverResult | None = None  # a teaching pair's reference result, pinned with it
 
 
 def aim_camera(camera) -> None:
@@ -129,7 +121,7 @@ class Explorer:
         initial.position, initial.look_at, initial.up = CAMERA["position"], CAMERA["look_at"], CAMERA["up"]
         self.pool = RunPool(threads)
         self.studies = StudyService()
-        self._results: dict = {}  # maneuver -> complete result, newest last
+        self._results: dict[Maneuver, ManeuverResult] = {}  # complete results, newest last
         self._results_lock = threading.Lock()
         self._sessions_lock = threading.Lock()
         self.sessions: dict[int, Session] = {}  # by viser client id, in the order the tabs connected
@@ -200,7 +192,7 @@ class Explorer:
             return
         # Scene nodes sent before the page's viewer has mounted are lost (labels first of all): the
         # session is built once the page reports its camera from the mounted viewer (or after a while).
-        asked = []
+        asked: list[bool] = []
 
         def build_once(*_) -> None:  # in the event loop, both ways: no race between the two
             if not asked:
@@ -284,10 +276,10 @@ class Session:
         self.client = client
         self._target = client if client is not None else explorer.server  # groups and flushes the messages
         self.replay = explorer.replayed is not None
-        self.maneuver = None
-        self.preset_maneuver = None  # as loaded: the maneuver is "modified" once it differs
-        self.result = None  # last good, complete result
-        self.history = None  # on screen: the result's, or a partial one while streaming
+        self.maneuver: Maneuver  # set below, by _start_replay or load_preset, before any control can change it
+        self.preset_maneuver: Maneuver | None = None  # as loaded: the maneuver is "modified" once it differs
+        self.result: ManeuverResult | None = None  # last good, complete result
+        self.history: History | None = None  # on screen: the result's, or a partial one while streaming
         self.streaming = False
         # A projector's shared maneuver plays from the start; a student's tab opens paused at closest
         # approach, the big Play one click away (and thirty tabs do not all repaint at once).
@@ -297,9 +289,9 @@ class Session:
         self.time_s = 0.0
         self.run_number = 0
         self.closed = False
-        self.reference = None  # a pinned result, drawn pale and compared
+        self.reference: ManeuverResult | None = None  # a pinned result, drawn pale and compared
         self.pair_reference = False  # the reference came with a teaching pair (and goes with it)
-        self.pair_title = None
+        self.pair_title: str | None = None
         self._pair_text = ""
         self._last_paint = 0.0
         self._last_cursor = 0.0
@@ -435,7 +427,7 @@ class Session:
             try:
                 maneuver = self.maneuver.replace(**fields)
             except ParameterError as exc:
-                self._show_error(_in_control_units(exc, fields))
+                self._show_error(in_control_units(exc, fields))
                 return
             self.maneuver = maneuver
             self._describe()
@@ -658,7 +650,7 @@ class Session:
             self._show_readouts(result)
             self._paint(result.maneuver, history, self._frame_index(), complete=True)
             self.plots.set_history(history, result.summary.breaking_load_N, self._frame_index())
-            self.controls.diameter.value = round(result.maneuver.tether_diameter_m * 1e3, 6)
+            self.controls.show_field(result.maneuver, "tether_diameter_m")
             self._set_status(status, 100.0 if finished else None)
         self._target.flush()  # send now, not at the end of viser's 1/60 s message window
         if finished:
@@ -719,7 +711,7 @@ class Session:
         if self.client is not None and self.client.client_id not in self.server.get_clients():
             return  # the tab is gone; its session closes when viser says so
         with self._lock:
-            if not self.playing or self.streaming or self.result is None or self.closed:
+            if not self.playing or self.streaming or self.result is None or self.history is None or self.closed:
                 return
             end = float(self.history.time_s[-1])
             self.time_s = self.time_s + dt * self.speed
@@ -873,17 +865,3 @@ def _optimise_message(optimum, over_time: bool = False) -> str:
     if optimum.converged:
         return f"Optimise: the lightest tether that captures, {mass} ({tried})"
     return f"Optimise stopped before it converged: the lightest tether found, {mass} ({tried})"
-
-
-def _in_control_units(exc: ParameterError, fields: dict) -> str:
-    """A field's error as its control says it: "Diameter: 0 mm is not allowed (allowed: above 0 mm, up to 100 mm)"."""
-    if exc.field not in CONTROL_UNITS or exc.field not in fields:
-        return str(exc)
-    label, unit, factor = CONTROL_UNITS[exc.field]
-    allowed = re.search(r"range ([\[(])([-\d.e+]+), ([-\d.e+]+)([\])])", str(exc))
-    bounds = ""
-    if allowed:
-        low, high = (float(allowed.group(i)) * factor for i in (2, 3))
-        above = "above" if allowed.group(1) == "(" else "from"
-        bounds = f" (allowed: {above} {low:g} {unit}, up to {high:g} {unit})"
-    return f"{label}: {fields[exc.field] * factor:g} {unit} is not allowed{bounds}"
