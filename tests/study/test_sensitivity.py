@@ -91,3 +91,25 @@ def test_flights_that_fail_leave_their_outputs_without_indices(rigid):
             result.missing[output]
             == f"{errors} flights have no value (cases that failed: see the table's error column)"
         )
+
+
+def test_every_panel_with_indices_names_the_inputs_even_when_the_first_has_none(one_driver, tmp_path, monkeypatch):
+    import dataclasses
+
+    from tetherviz.study import _plots, plot_sensitivity
+
+    first = next(iter(one_driver.indices))
+    without_first = dataclasses.replace(
+        one_driver,
+        indices={k: v for k, v in one_driver.indices.items() if k != first},
+        missing={**one_driver.missing, first: "every flight gives 0: no variance to attribute"},
+    )
+    drawn = []
+    monkeypatch.setattr(_plots, "_save", lambda fig, path: drawn.append(fig) or path)
+    plot_sensitivity(without_first, tmp_path / "s.png")
+    (figure,) = drawn
+    figure.canvas.draw()
+    panels = [ax for ax in figure.axes if ax.axison and ax.get_yticks().size]
+    assert panels
+    for ax in panels:
+        assert [t.get_text() for t in ax.get_yticklabels()] == list(one_driver.inputs)

@@ -348,7 +348,8 @@ def plot_sensitivity(result, path: str | os.PathLike) -> Path:
 
     inputs = list(result.inputs)
     fig = Figure(figsize=(15, 2.5 + 0.55 * len(inputs)), layout="constrained")
-    for ax, output in zip(fig.subplots(1, len(OUTPUTS), sharey=True), OUTPUTS, strict=True):
+    # not sharey: a shared axis labels only the first panel, which has no axes when it has no indices
+    for ax, output in zip(fig.subplots(1, len(OUTPUTS)), OUTPUTS, strict=True):
         _sobol_panel(ax, result, output, inputs)
     share = result.success
     fig.suptitle(
