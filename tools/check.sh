@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
 # Everything CI checks, from a fresh machine: set-up, style, the fast lane, the wheel, the slow lanes.
+# CI has two cores: work that mostly waits (the wheel's downloads, the browser) runs beside work that computes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 command -v chromium >/dev/null || (apt-get update && apt-get install -y chromium)  # Debian's, never a download
@@ -7,15 +8,32 @@ pip install -e '.[test]'
 ruff format --check .
 ruff check .
 mypy  # the package's types (settings in pyproject.toml): zero errors
-python -m pytest -m "not browser and not slow and not distributed and not cli" -q  # fast lane: physics and units, under a minute
+logs=$(mktemp -d)
+
+# The package as a user installs it: a wheel, in a fresh environment outside the checkout.
+wheel_check() {
+    local wheel_dir
+    wheel_dir=$(mktemp -d)
+    pip wheel --no-deps -q -w "$wheel_dir" .
+    python -m venv "$wheel_dir/venv"
+    "$wheel_dir/venv/bin/pip" install -q "$wheel_dir"/tetherviz-*.whl
+    (cd "$wheel_dir" && "$wheel_dir/venv/bin/tetherviz" simulate mars-matched --json > simulate.json)
+    echo "wheel: tetherviz simulate mars-matched --json ran from a fresh environment"
+}
+wheel_check > "$logs/wheel.log" 2>&1 &
+wheel=$!
+
+python -m pytest -m "not browser and not slow and not distributed and not cli" -q  # fast lane: physics and units
 # JIT lane: the physics tests on numba's JIT kernels, the path every command takes until its fast start is built
 TETHERVIZ_KERNELS=jit python -m pytest -m "not slow" -q tests/test_dynamics.py tests/test_chain_solver.py tests/test_summary.py \
     tests/test_ahead_of_time.py::test_the_suite_runs_the_kernels_it_was_asked_for
-# The package as a user installs it: a wheel, in a fresh environment outside the checkout.
-wheel_dir=$(mktemp -d)
-pip wheel --no-deps -q -w "$wheel_dir" .
-python -m venv "$wheel_dir/venv"
-"$wheel_dir/venv/bin/pip" install -q "$wheel_dir"/tetherviz-*.whl
-(cd "$wheel_dir" && "$wheel_dir/venv/bin/tetherviz" simulate mars-matched --json > simulate.json)
-echo "wheel: tetherviz simulate mars-matched --json ran from a fresh environment"
-python -m pytest -m "browser or slow or distributed or cli"  # browser, cluster, command line and long physics checks
+wait "$wheel" || { cat "$logs/wheel.log"; exit 1; }
+cat "$logs/wheel.log"
+
+# The slow lanes, in two processes: the browser tests, and the cluster, command-line and long physics checks.
+python -m pytest -m "browser" -p no:cacheprovider > "$logs/browser.log" 2>&1 &
+browser=$!
+python -m pytest -m "(slow or distributed or cli) and not browser" || status=$?
+wait "$browser" || status=$?
+cat "$logs/browser.log"
+exit "${status:-0}"
