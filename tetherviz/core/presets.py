@@ -47,30 +47,31 @@ def resolve_preset_path(name_or_path: str | os.PathLike) -> Path:
     raise ParameterError("preset", f"no preset file or name {shown(text)}{hint}; available: {', '.join(names)}")
 
 
-def _read_table(path: Path) -> dict:
-    """The table of one preset file: at most MAX_PRESET_BYTES, each refusal one line naming the file."""
+def read_table(path: Path, kind: str = "preset") -> dict:
+    """The table of one TOML file of `kind` (a preset, a lesson): at most MAX_PRESET_BYTES, each refusal one
+    line naming the file."""
     try:
         with path.open("rb") as file:
             raw = file.read(MAX_PRESET_BYTES + 1)
     except OSError as exc:
-        raise ParameterError("preset", f"{path}: cannot be read ({exc.strerror or exc})") from None
+        raise ParameterError(kind, f"{path}: cannot be read ({exc.strerror or exc})") from None
     if len(raw) > MAX_PRESET_BYTES:
-        raise ParameterError("preset", f"{path} is larger than {MAX_PRESET_BYTES:,} bytes, the most a preset may be")
+        raise ParameterError(kind, f"{path} is larger than {MAX_PRESET_BYTES:,} bytes, the most a {kind} may be")
     try:
         return tomllib.loads(raw.decode())
     except tomllib.TOMLDecodeError as exc:
-        raise ParameterError("preset", f"{path} is not valid TOML: {exc}") from None
+        raise ParameterError(kind, f"{path} is not valid TOML: {exc}") from None
     except UnicodeDecodeError:
-        raise ParameterError("preset", f"{path} is not a text file") from None
+        raise ParameterError(kind, f"{path} is not a text file") from None
     except RecursionError:  # arrays or inline tables nested thousands deep
         name, value = _longest_value(raw.decode(), "[{")
         if name is None:
-            raise ParameterError("preset", f"{path}: values nested too deeply") from None
+            raise ParameterError(kind, f"{path}: values nested too deeply") from None
         raise nested_too_deeply(name, value).where(f"in {path}") from None
     except ValueError:  # Python reads at most 4300 digits of a whole number from text
         name, _ = _longest_value(raw.decode(), "+-0123456789")
         if name is None:
-            raise ParameterError("preset", f"{path}: a whole number longer than Python reads") from None
+            raise ParameterError(kind, f"{path}: a whole number longer than Python reads") from None
         raise unreadable_number(name).where(f"in {path}") from None
 
 
@@ -110,7 +111,7 @@ def _preset_data(first: Path) -> dict:
                 f"{MAX_EXTENDS_DEPTH}, the file itself included)",
             )
         seen.add(path.resolve())
-        data = _read_table(path)
+        data = read_table(path)
         parent = data.pop("extends", None)
         chain.append((path, data, parent))
         path = None if parent is None else _parent_path(parent, path)

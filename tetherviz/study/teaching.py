@@ -29,6 +29,21 @@ DESIGN_ROUNDS = 30  # sizing and trim in turns; each round cuts the diameter cha
 DESIGN_TOLERANCE = 1e-6  # relative change of the diameter at which a design is done (sizing's own)
 
 
+# The numbers a claim may be about: every flight's, and a flexible flight's bending (`watch_numbers` gives them).
+WATCHED = (
+    "outcome",
+    "alpha_min_deg",
+    "eccentricity_miss",
+    "peak_tension_over_breaking_load",
+    "lowest_tension_over_peak",
+    "peak_tension_after_closest_approach_s",
+    "lowest_tension_after_closest_approach_s",
+    "largest_end_normal_over_peak",
+    "largest_bending_deg",
+)
+WATCHED_BENDING = ("bending_during_deg", "bending_after_deg", "bending_after_over_during", "bending_during_over_after")
+
+
 def watch_numbers(result: ManeuverResult) -> dict:
     """The numbers the claims are about, from one flight."""
     s, m = result.summary, result.maneuver
