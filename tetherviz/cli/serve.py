@@ -10,7 +10,7 @@ from pathlib import Path
 from ..core import _compiled
 from ..core.errors import ParameterError
 from ..core.presets import load_preset
-from ..explorer import DEFAULT_PRESET, RUN_BUDGET_S
+from ..explorer import DEFAULT_LESSON, DEFAULT_PRESET, RUN_BUDGET_S
 from ._common import CommandError, say
 
 DEFAULT_PORT = 8080
@@ -75,6 +75,15 @@ def check_replay(path: str) -> None:
 def cmd_serve(args) -> None:
     from ..explorer import serve  # viser loads on first use
 
+    lesson = None
+    if args.lesson is not None:
+        if args.replay is not None or args.preset is not None:
+            raise CommandError(
+                "--lesson opens the presets of its steps: give --lesson alone, not with --preset or --replay"
+            )
+        from ..study.lessons import load_lesson
+
+        lesson = load_lesson(args.lesson)  # a bad lesson fails here, as one line naming the step and field
     if args.replay is not None:
         if args.preset is not None:
             raise CommandError("--replay shows the recorded maneuver: give --replay or --preset, not both")
@@ -96,6 +105,7 @@ def cmd_serve(args) -> None:
         replay=args.replay,
         shared=args.shared,
         run_budget_s=args.budget,
+        lesson=lesson,
     )
 
 
@@ -105,6 +115,14 @@ def register(sub) -> None:
     p.add_argument("--host", default="127.0.0.1", help="address to bind (default 127.0.0.1: this machine only)")
     p.add_argument("--port", type=int, help=f"port (default: {DEFAULT_PORT}, or the next free one when it is in use)")
     p.add_argument("--replay", metavar="FILE.rrd", help="replay a recording instead of simulating")
+    p.add_argument(
+        "--lesson",
+        nargs="?",
+        const=DEFAULT_LESSON,
+        metavar="LESSON",
+        help=f"open on the Lesson screen, a guided lesson (a name, default {DEFAULT_LESSON}, or a lesson file "
+        "FILE.toml); the page switches to the Lab and back",
+    )
     p.add_argument(
         "--shared",
         action="store_true",

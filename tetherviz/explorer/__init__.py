@@ -5,9 +5,10 @@ viser is imported on first use, so the rest of the command line stays quick to s
 """
 
 DEFAULT_PRESET = "mars-matched"
+DEFAULT_LESSON = "bending"  # tetherviz/lessons/bending.toml: what `serve --lesson` opens
 RUN_BUDGET_S = 15.0  # wall seconds one simulation may take: no tab holds a core for long
 
-__all__ = ["DEFAULT_PRESET", "RUN_BUDGET_S", "Explorer", "serve"]
+__all__ = ["DEFAULT_LESSON", "DEFAULT_PRESET", "RUN_BUDGET_S", "Explorer", "serve"]
 
 
 def __getattr__(name):

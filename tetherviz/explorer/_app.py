@@ -19,8 +19,10 @@ import re
 import socket
 import threading
 import time
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import viser
@@ -35,12 +37,16 @@ from ..core.result import History, ManeuverResult
 from ..design import fly, optimize, trim_alpha0, with_model
 from . import DEFAULT_PRESET, RUN_BUDGET_S
 from ._controls import PAUSE_ICON, PLAY_ICON, TEACHING_PAIRS, Controls, in_control_units
+from ._lesson import LessonScreen
 from ._plots import Plots
 from ._pool import Job, RunPool
 from ._readouts import comparison_markdown, readouts_markdown
 from ._scene import CAMERA, SceneView, legend_html
 from ._study import StudyPanel, StudyService
-from ._viser_gate import MessageGate
+from ._viser_gate import MessageGate, added_at_top
+
+if TYPE_CHECKING:  # the study layer loads its engines on import: only `serve --lesson` pays for it
+    from ..study.lessons import Lesson
 
 PLAYBACK_HZ = 20.0
 PLAYBACK_PAINTS_PER_S = 200.0  # for all tabs together: thirty tabs playing at once get about 7 frames a second
@@ -106,9 +112,12 @@ class Explorer:
         shared: bool = False,
         run_budget_s: float = RUN_BUDGET_S,
         threads: int | None = None,
+        lesson: Lesson | None = None,
     ):
+        """`lesson`: every tab opens on the Lesson screen of this lesson (and can switch to the Lab)."""
         self.preset = preset
         self.shared = shared
+        self.lesson = lesson
         self.run_budget = Budget(wall_s=run_budget_s)
         self.replayed = None
         if replay is not None:
@@ -187,7 +196,7 @@ class Explorer:
         """In viser's event loop, waiting for nothing: a tab's connect never holds another tab's change."""
         aim_camera(client.camera)
         if self.shared:
-            if client.client_id in self.watchers:
+            if client.client_id in self.watchers and self.lesson is None:  # a lesson's watchers read its steps
                 client.gui.main_panel.minimize()  # this tab only; were it opened again, its changes are undone
             return
         # Scene nodes sent before the page's viewer has mounted are lost (labels first of all): the
@@ -284,7 +293,9 @@ class Session:
         # A projector's shared maneuver plays from the start; a student's tab opens paused at closest
         # approach, the big Play one click away (and thirty tabs do not all repaint at once).
         self.playing = explorer.shared
-        self._open_at_closest_approach = not self.playing
+        self._open_at: Callable[[ManeuverResult], float] | None = None  # the time the next result opens on
+        if not self.playing:
+            self.open_at(lambda result: result.summary.time_of_closest_approach_s)
         self.speed = 20.0
         self.time_s = 0.0
         self.run_number = 0
@@ -308,7 +319,8 @@ class Session:
         self.status = gui.add_markdown("Starting…")
         self.progress = gui.add_progress_bar(0.0, animated=False)
         self.error = gui.add_markdown("", visible=False)
-        self.controls = Controls(gui, self, replay=self.replay, opened=explorer.preset)
+        with added_at_top(gui) as lab:
+            self.controls = Controls(gui, self, replay=self.replay, opened=explorer.preset)
         self._show_playing()
         self.results_panel = gui.add_panel()
         with self.results_panel.add_tab("Results"):
@@ -328,8 +340,11 @@ class Session:
         self.scene = SceneView(scene)
         self.lane = explorer.pool.lane(self._on_done, self._on_error, self._on_cancelled)
 
+        self.lesson = LessonScreen(gui, self, explorer.lesson, lab) if explorer.lesson is not None else None
         if explorer.replayed is not None:
             self._start_replay(*explorer.replayed)
+        elif self.lesson is not None:
+            self.lesson.open_step(0)
         else:
             self.load_preset(explorer.preset)
 
@@ -640,9 +655,8 @@ class Session:
         self.result = result
         self.streaming = False
         history = self.history = result.history
-        if self._open_at_closest_approach:
-            self._open_at_closest_approach = False
-            self.time_s = result.summary.time_of_closest_approach_s
+        if self._open_at is not None:
+            self.time_s, self._open_at = self._open_at(result), None
         self.time_s = min(self.time_s, float(history.time_s[-1]))
         self.controls.time.max = float(np.floor(history.time_s[-1]))
         self.controls.time.value = float(min(np.floor(self.time_s), self.controls.time.max))  # never stale
@@ -651,6 +665,8 @@ class Session:
             self._paint(result.maneuver, history, self._frame_index(), complete=True)
             self.plots.set_history(history, result.summary.breaking_load_N, self._frame_index())
             self.controls.show_field(result.maneuver, "tether_diameter_m")
+            if self.lesson is not None:
+                self.lesson.show_result(result)
             self._set_status(status, 100.0 if finished else None)
         self._target.flush()  # send now, not at the end of viser's 1/60 s message window
         if finished:
@@ -727,6 +743,8 @@ class Session:
             if cursor_due:
                 self._last_cursor = time.perf_counter()
                 self.plots.set_cursor(frame)
+                if self.lesson is not None:
+                    self.lesson.show_time(self.time_s)
 
     def toggle_playing(self) -> None:
         with self._lock:
@@ -736,6 +754,10 @@ class Session:
     def _show_playing(self) -> None:
         self.controls.play.label = "Pause" if self.playing else "Play"
         self.controls.play.icon = PAUSE_ICON if self.playing else PLAY_ICON
+
+    def open_at(self, moment: Callable[[ManeuverResult], float]) -> None:
+        """Open the next result at `moment(result)` (a lesson step's time), not where playback was."""
+        self._open_at = moment
 
     def jump_to_closest_approach(self) -> None:
         with self._lock:

@@ -11,7 +11,9 @@ is sent back to its tab as the control's own, so every refusal looks the same.
 
 from __future__ import annotations
 
+import contextlib
 import math
+from collections.abc import Iterator
 
 from viser import _gui_handles as handles
 from viser import _messages as messages
@@ -96,7 +98,7 @@ def offered(handle, updates: dict) -> bool:
     value = updates["value"]
     if isinstance(handle, handles.GuiButtonHandle):
         return value is True
-    if isinstance(handle, handles.GuiDropdownHandle):
+    if isinstance(handle, (handles.GuiDropdownHandle, handles.GuiButtonGroupHandle)):
         return isinstance(value, str) and value in handle.options
     if isinstance(handle, handles.GuiCheckboxHandle):
         return isinstance(value, bool)
@@ -109,15 +111,34 @@ def offered(handle, updates: dict) -> bool:
 
 
 def _shown(handle) -> bool:
-    """Enabled, visible, and in no hidden folder (a replay hides the design)."""
+    """Enabled, visible, and in no hidden folder, tab group or panel (a replay hides the design; the Lesson screen
+    hides the Lab's)."""
     if handle.disabled or not handle.visible:
         return False
     gui_api, parent = handle._impl.gui_api, handle._impl.parent_container_id
-    while isinstance(container := gui_api._container_handle_from_uuid.get(parent), handles.GuiFolderHandle):
+    while (container := _container(gui_api, parent)) is not None:
         if not container.visible:
             return False
         parent = container._impl.parent_container_id
     return True
+
+
+def _container(gui_api, uuid):
+    """The folder, tab group or panel that container `uuid` is (a tab: the group or panel holding it); None at the top."""
+    container = gui_api._container_handle_from_uuid.get(uuid)
+    if isinstance(container, handles.GuiTabHandle):
+        return container._parent
+    return container if isinstance(container, handles.GuiFolderHandle) else None
+
+
+@contextlib.contextmanager
+def added_at_top(gui) -> Iterator[list]:
+    """The GUI elements placed at the top level of `gui`'s panel inside the block (viser lists them only privately)."""
+    root = gui._container_handle_from_uuid["root"]
+    before = set(root._children)
+    added: list = []
+    yield added
+    added.extend(handle for uuid, handle in root._children.items() if uuid not in before)
 
 
 def websocket_path(server, client_id: int) -> str:

@@ -21,7 +21,6 @@ from .reproduce import peak_tension_after_closest_approach_s
 from .teaching import WATCHED, WATCHED_BENDING, Claim, OutcomeClaim, watch_numbers
 
 LESSON_DIR = Path(__file__).resolve().parent.parent / "lessons"  # package data
-DEFAULT_LESSON = "bending"
 MAX_STEPS = 20  # a lesson is one class period; a longer one is a mistake
 MAX_CHECKS = 10  # claims per step
 MAX_TITLE_CHARS = 120  # a title fits on one line of the Lesson screen
@@ -86,7 +85,7 @@ def resolve_lesson_path(name_or_path: str | os.PathLike) -> Path:
     )
 
 
-def load_lesson(name_or_path: str | os.PathLike = DEFAULT_LESSON) -> Lesson:
+def load_lesson(name_or_path: str | os.PathLike) -> Lesson:
     """A validated lesson; every refusal is one `ParameterError` naming the file, the step and the field."""
     path = resolve_lesson_path(name_or_path)
     data = read_table(path, kind="lesson")
