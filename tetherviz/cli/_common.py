@@ -70,9 +70,12 @@ class CommandInterrupted(KeyboardInterrupt):
 # --- arguments --------------------------------------------------------------------------------------------------
 
 
-def add_maneuver_arguments(parser, check: bool = True) -> None:
-    """PRESET, --model, --rods N, --set KEY=VALUE, --json and --check: the arguments of every command that flies a maneuver."""
-    parser.add_argument("preset", help="preset file or name (`tetherviz presets` lists them)")
+def add_maneuver_arguments(parser, check: bool = True, preset_optional: bool = False) -> None:
+    """PRESET, --model, --rods N, --set KEY=VALUE, --json and --check: the arguments of every command that flies a maneuver
+    (`preset_optional`: the command has another way to name what it flies)."""
+    parser.add_argument(
+        "preset", nargs="?" if preset_optional else None, help="preset file or name (`tetherviz presets` lists them)"
+    )
     add_model_arguments(parser)
     parser.add_argument("--set", action="append", metavar="KEY=VALUE", help="override a preset field (repeatable)")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")

@@ -22,8 +22,8 @@ PLAYBACK_S = 20.0  # a whole flythrough plays in this long
 MAX_FRAMES = 250  # frames drawn into the file: smooth playback, a file of a few MB
 
 
-def scene_html(result: ManeuverResult, view: str = "follow", exaggeration: float = 1.0) -> str:
-    """The maneuver on screen as one HTML document that plays it in any browser."""
+def scene_html(result: ManeuverResult, view: str = "follow", exaggeration: float = 1.0, start_s: float = 0.0) -> str:
+    """The maneuver on screen as one HTML document that plays it in any browser, from `start_s` to the end."""
     history = result.history
     with contextlib.redirect_stdout(io.StringIO()):  # viser prints a banner for a server nobody will visit
         server = viser.ViserServer(host="127.0.0.1", port=_free_port(), verbose=False)
@@ -36,7 +36,9 @@ def scene_html(result: ManeuverResult, view: str = "follow", exaggeration: float
         scene.set_exaggeration(exaggeration)
         # the player's clock counts playback seconds: the maneuver's own time is written in the scene
         clock = server.scene.add_label("/clock", "", font_screen_scale=1.4, position=(-TETHER_UNITS, TETHER_UNITS, 0.0))
-        frames = np.unique(np.linspace(0, history.frames - 1, min(MAX_FRAMES, history.frames)).round().astype(int))
+        first = min(int(np.searchsorted(history.time_s, start_s)), history.frames - 1)
+        shown = history.frames - first
+        frames = np.unique(np.linspace(first, history.frames - 1, min(MAX_FRAMES, shown)).round().astype(int))
 
         def show(frame: int) -> None:
             scene.show(history, frame)

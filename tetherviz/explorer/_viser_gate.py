@@ -18,6 +18,7 @@ from collections.abc import Iterator
 from viser import _gui_handles as handles
 from viser import _messages as messages
 
+EMBEDDED_SCENE = "<script>window.__VISER_EMBED_DATA__="  # how viser's offline page (as_html) is handed its scene
 MAX_TEXT_CHARS = 200  # a "Set field" line is some 30 characters; nothing a person types is longer
 
 
@@ -146,3 +147,11 @@ def websocket_path(server, client_id: int) -> str:
     connection = server._websock_server._live_connections.get(client_id)
     request = getattr(connection, "request", None)
     return (getattr(request, "path", "") or "").partition("?")[0].rstrip("/") or "/"
+
+
+def split_offline_page(page: str) -> tuple[str, str]:
+    """viser's offline scene page (`as_html`) as (its player page, the script that hands the player its scene):
+    one player serves many scenes."""
+    start = page.index(EMBEDDED_SCENE)
+    end = page.index("</script>", start) + len("</script>")
+    return page[:start] + page[end:], page[start:end]
