@@ -115,3 +115,13 @@ def test_serve_stops_at_once_after_its_first_maneuver(shared):
         time.sleep(3.0)  # the first maneuver flown, or flying
         code, err, took = serving.interrupt()
     assert code == 0 and took < STOP_S and "fast start" not in err, err
+
+
+def test_serve_lesson_refuses_a_bad_lesson_in_one_line_before_it_listens(cli, tmp_path):
+    bad = tmp_path / "mine.toml"
+    bad.write_text('title = "Mine"\n[[steps]]\ntitle = "One"\npreset = "mars-matchd"\n')
+    done = cli("serve", "--lesson", bad, "--port", "1", timeout=60)  # port 1: it would fail later, if it got there
+    assert done.returncode == 2 and len(done.stderr.splitlines()) == 1, done.stderr
+    assert "step 1: preset: 'mars-matchd' is not a shipped preset (did you mean 'mars-matched'?)" in done.stderr
+    done = cli("serve", "--lesson", "--preset", "mars-matched", timeout=60)
+    assert done.returncode == 2 and "give --lesson alone" in done.stderr

@@ -10,7 +10,7 @@ from waiting import wait_until
 
 from tetherviz.core.presets import load_preset
 from tetherviz.explorer._lesson import LESSON_SLIDERS, MIN_TEXT_PX, STEPPING
-from tetherviz.explorer._viser_gate import uuid_of
+from tetherviz.explorer._viser_gate import added_at_top, split_offline_page, uuid_of
 from tetherviz.study.lessons import load_lesson
 
 LESSON = load_lesson("bending")
@@ -123,10 +123,23 @@ def test_play_pause_jump_reset_and_the_switch_to_the_lab_and_back(browser, lesso
     page.context.close()
 
 
+def admitted(explorer, handle, value) -> bool:
+    """Whether the gate lets a driving tab's new `value` of `handle` through."""
+    from viser import _messages
+
+    return explorer.gate.admits(-1, _messages.GuiUpdateMessage(uuid_of(handle), {"value": value}))
+
+
 def test_the_lesson_and_the_lab_take_only_the_shown_screens_controls(lesson):
-    """Hidden controls are refused on the wire: the Lab's behind the Lesson, the Lesson's behind the Lab."""
+    """Hidden controls are refused on the wire: the Lab's behind the Lesson (its panel of results and studies
+    too), the Lesson's behind the Lab."""
     session = lesson.session
     open_step(session, 2)
+    study, step = session.study.corridor_button, session.lesson.stepping
+    assert not admitted(lesson, study, True) and admitted(lesson, step, STEPPING[1])
+    session.lesson.show_screen("Lab")
+    assert admitted(lesson, study, True) and not admitted(lesson, step, STEPPING[1])
+    session.lesson.show_screen("Lesson")
     tab = RawTab(lesson.url)
     try:
         time_before, speed = session.controls.time.value, session.speed
@@ -160,3 +173,18 @@ def test_a_watch_tab_follows_the_teachers_steps_and_steps_nothing(lesson):
     finally:
         teacher.close()
         watcher.close()
+
+
+def test_the_viser_internals_the_lesson_relies_on_are_there(lesson):
+    """Fails loudly when a viser upgrade moves what the Lesson screen and its offline page use (pinned: 1.1)."""
+    gui = lesson.server.gui
+    with added_at_top(gui) as added:
+        note = gui.add_markdown("a note")
+        with gui.add_folder("a folder"):
+            gui.add_markdown("inside")
+    assert added[0] is note and len(added) == 2  # the folder, not what is inside it
+    for handle in added:
+        handle.remove()
+    page = lesson.server.get_scene_serializer().as_html()
+    player, scene = split_offline_page(page)
+    assert "__VISER_EMBED_DATA__" not in player and player.replace("</head>", scene + "</head>", 1) == page

@@ -240,9 +240,12 @@ class Explorer:
 
     # Results shared by sessions ------------------------------------------------------
     def _fly_preset_once(self) -> None:
-        """Fly the default preset before any tab asks: the first tab, and the thirtieth, find it done."""
-        with contextlib.suppress(Exception):  # a tab that opens shows the error of its own run
-            self.fly_cached(read_preset(self.preset))
+        """Fly what the tabs open before any tab asks (the default preset, or every step of the lesson): the first
+        tab, and the thirtieth, find it done."""
+        names = dict.fromkeys(step.preset for step in self.lesson.steps) if self.lesson is not None else [self.preset]
+        for name in names:
+            with contextlib.suppress(Exception):  # a tab that opens shows the error of its own run
+                self.fly_cached(read_preset(name))
 
     def known_result(self, maneuver):
         with self._results_lock:
