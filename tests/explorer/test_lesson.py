@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import pytest
 from explorer_page import dismiss_notifications, free_port, wait_for_run
+from raw_tab import CAMERA as CAMERA_REPORT
 from raw_tab import RawTab
 from waiting import wait_until
 
@@ -73,6 +74,9 @@ def test_the_lesson_walks_step_by_step_at_projector_size(browser, lesson, screen
         assert page.get_by_text(f"Opens on the preset {step.preset}").is_visible()
         assert page.evaluate(SMALL_TEXT, MIN_TEXT_PX) == []
         assert visible_sliders(page) == len(LESSON_SLIDERS)
+        assert min(track.bounding_box()["width"] for track in page.locator(".mantine-Slider-track").all()) >= 150
+        dismiss_notifications(page)  # headless Chromium's software-WebGL notice may come late
+        page.mouse.move(640, 700)  # no button's hint over the panel
         page.screenshot(path=str(screenshot_dir / f"lesson-step-{index + 1}.png"))
         page.get_by_role("button", name=STEPPING[1]).click()  # past the last step: stays there
     page.get_by_role("button", name=STEPPING[0]).click()
@@ -185,6 +189,33 @@ def test_the_viser_internals_the_lesson_relies_on_are_there(lesson):
     assert added[0] is note and len(added) == 2  # the folder, not what is inside it
     for handle in added:
         handle.remove()
+    from viser import _gui_handles, _messages
+
+    assert callable(_gui_handles.MainPanelHandle._queue_placement)  # default_width sends a width of None through it
+    assert _messages.GuiSetPanelWidthMessage("viser-control-panel", None, counter=0, run_id="").width is None
     page = lesson.server.get_scene_serializer().as_html()
     player, scene = split_offline_page(page)
     assert "__VISER_EMBED_DATA__" not in player and player.replace("</head>", scene + "</head>", 1) == page
+
+
+def test_each_tab_opens_on_the_lesson_and_every_steps_flight_is_ready():
+    """Per tab (serve --lesson's default): a tab's own session opens step 1 paused at its moment, and the server
+    flew every step before any tab asked, so Next finds its flight done."""
+    from tetherviz.explorer import Explorer
+
+    explorer = Explorer(port=free_port(), lesson=LESSON)
+    tab = None
+    try:
+        assert explorer.wait_until_idle(120)
+        assert all(explorer.known_result(load_preset(step.preset)) is not None for step in LESSON.steps)
+        tab = RawTab(explorer.url)
+        tab.send(CAMERA_REPORT)  # the second camera report: the page's viewer has mounted
+        wait_until(lambda: explorer.sessions, WAIT_S, "no session for the tab")
+        (session,) = explorer.sessions.values()
+        wait_until(lambda: on_step(session, 0), WAIT_S, "the tab did not open step 1")
+        assert not session.playing and session.lesson.screen == "Lesson"
+        assert session.time_s == pytest.approx(LESSON.steps[0].opening_time_s(session.result))
+    finally:
+        if tab is not None:
+            tab.close()
+        explorer.stop()

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..core.result import summary_rows
 from ._controls import CONTROL_OF_FIELD, PAUSE_ICON, PLAY_ICON, RESET_ICON, clicked, periapsis_range_km, user_change
-from ._viser_gate import added_at_top
+from ._viser_gate import added_at_top, default_width
 
 if TYPE_CHECKING:  # the study layer loads its engines on import: only `serve --lesson` pays for it
     from ..study.lessons import Lesson
@@ -24,6 +24,7 @@ STEPPING = ("◀ Back", "Next ▶")
 LESSON_SLIDERS = ("spin_rate_rad_s", "periapsis_radius_m", "tether_length_m")
 SCREEN_SWITCH_ORDER = -1.0  # viser orders by a global counter from 1: the switch comes first, above everything
 READING_WIDTH_PX = 380
+CONTROLS_WIDTH_PX = 420  # the panel of the Lesson's controls: a slider's track stays long enough to drag
 TEXT_PX = 20  # all text on the Lesson screen: nothing is smaller than MIN_TEXT_PX
 HEADING_PX = 26
 MIN_TEXT_PX = 18
@@ -32,7 +33,7 @@ body:has(.tetherviz-lesson) * {{ font-size: {TEXT_PX}px !important; }}
 body:has(.tetherviz-lesson) h3 {{ font-size: {HEADING_PX}px !important; margin: 0.2em 0; }}
 body:has(.tetherviz-lesson) .mantine-Button-root {{ min-height: 44px; }}
 body:has(.tetherviz-lesson) .mantine-Slider-thumb {{ width: 22px; height: 22px; }}
-body:has(.tetherviz-lesson) .mantine-NumberInput-root {{ width: 5em !important; flex-shrink: 0; }}
+body:has(.tetherviz-lesson) .mantine-NumberInput-root {{ width: 4.2em !important; flex-shrink: 0; }}
 body:has(.tetherviz-lesson) .mantine-Slider-markLabel {{ display: none; }}
 </style><span class="tetherviz-lesson"></span>"""  # only while the Lesson is shown: the marker goes with it
 
@@ -42,7 +43,7 @@ class LessonScreen:
 
     def __init__(self, gui, session, lesson: Lesson, lab: list):
         """`lab`: the Lab's top-level controls, hidden while the Lesson is on (with the session's results panel)."""
-        self.session, self.lesson, self.lab = session, lesson, lab
+        self.gui, self.session, self.lesson, self.lab = gui, session, lesson, lab
         self.step = 0
         self.screen = SCREENS[0]
         self._lab_shown = {id(handle): handle.visible for handle in lab}
@@ -150,7 +151,10 @@ class LessonScreen:
             handle.visible = lesson
         self.switch.value = screen
         if lesson:
+            self.gui.main_panel.set_width(CONTROLS_WIDTH_PX)
             self.show_playing()
+        else:
+            default_width(self.gui.main_panel)
 
 
 def outcome_words(result) -> str:

@@ -155,3 +155,9 @@ def split_offline_page(page: str) -> tuple[str, str]:
     start = page.index(EMBEDDED_SCENE)
     end = page.index("</script>", start) + len("</script>")
     return page[:start] + page[end:], page[start:end]
+
+
+def default_width(panel) -> None:
+    """Give a panel (`gui.main_panel`) back the width viser's theme gives it: `set_width` takes no None, its reset
+    sends this."""
+    panel._queue_placement(messages.GuiSetPanelWidthMessage(panel._placement_uuid, None, counter=0, run_id=""))
