@@ -58,6 +58,7 @@ def test_the_lesson_walks_step_by_step_at_projector_size(browser, lesson, screen
     session = lesson.session
     open_step(session, 0)
     context = browser.new_context(viewport=PROJECTOR)
+    context.set_default_timeout(WAIT_S * 1000)  # a click waits for a page busy drawing WebGL in software
     page = context.new_page()
     page.goto(lesson.url)
     wait_for_run(page, session.run_number)
@@ -89,7 +90,9 @@ def test_the_lesson_walks_step_by_step_at_projector_size(browser, lesson, screen
 def test_play_pause_jump_reset_and_the_switch_to_the_lab_and_back(browser, lesson):
     session = lesson.session
     open_step(session, 1)  # opens at the peak tension, after closest approach
-    page = browser.new_context(viewport=PROJECTOR).new_page()
+    context = browser.new_context(viewport=PROJECTOR)
+    context.set_default_timeout(WAIT_S * 1000)  # a click waits for a page busy drawing WebGL in software
+    page = context.new_page()
     page.goto(lesson.url)
     wait_for_run(page, session.run_number)
     dismiss_notifications(page)
@@ -124,7 +127,7 @@ def test_play_pause_jump_reset_and_the_switch_to_the_lab_and_back(browser, lesso
     assert (
         visible_sliders(page) == len(LESSON_SLIDERS) and not page.get_by_text("Preset", exact=True).first.is_visible()
     )
-    page.context.close()
+    context.close()
 
 
 def admitted(explorer, handle, value) -> bool:
