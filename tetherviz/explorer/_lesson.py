@@ -46,6 +46,7 @@ class LessonScreen:
         self.gui, self.session, self.lesson, self.lab = gui, session, lesson, lab
         self.step = 0
         self.screen = SCREENS[0]
+        self._outcome_lines = ""  # the shown result's outcome, above the time
         self._lab_shown = {id(handle): handle.visible for handle in lab}
         self.switch = gui.add_button_group(
             "Screen", SCREENS, order=SCREEN_SWITCH_ORDER, hint="Lesson: a guided lesson; Lab: every control"
@@ -95,7 +96,7 @@ class LessonScreen:
             self.step = index
             step = self.lesson.steps[index]
             self.text.content = step_markdown(self.lesson, index)
-            self.outcome.content = "*Computing…*"
+            self._outcome_lines = self.outcome.content = "*Computing…*  \n"
             if session.playing:
                 self.toggle_playing()
             session.open_at(step.opening_time_s)
@@ -119,11 +120,11 @@ class LessonScreen:
         """A run finished: its outcome in plain words, the sliders on its maneuver."""
         maneuver, summary = result.maneuver, result.summary
         load = summary.max_tension_N / summary.breaking_load_N
-        self.outcome.content = (
+        self._outcome_lines = (
             f"---\n\n**Outcome**: {outcome_words(result)}  \n"
             f"**Largest pull**: {100 * load:.0f} % of what the tether can carry  \n"
-            f"**Time**: {self.session.time_s:.0f} s (closest approach at {summary.time_of_closest_approach_s:.0f} s)"
         )
+        self.show_time(self.session.time_s)
         periapsis = self.sliders["periapsis_radius_m"]
         periapsis.min, periapsis.max = periapsis_range_km(maneuver.planet)
         for field, slider in self.sliders.items():
@@ -131,11 +132,9 @@ class LessonScreen:
             slider.value = float(np.clip(value, slider.min, slider.max))
 
     def show_time(self, time_s: float) -> None:
-        """The time on the outcome's last line, as playback moves it."""
-        head, _, _ = self.outcome.content.rpartition("**Time**: ")
-        if head:
-            closest = self.session.result.summary.time_of_closest_approach_s
-            self.outcome.content = f"{head}**Time**: {time_s:.0f} s (closest approach at {closest:.0f} s)"
+        """The result's outcome and the time on screen, as playback moves it."""
+        closest = self.session.result.summary.time_of_closest_approach_s
+        self.outcome.content = f"{self._outcome_lines}**Time**: {time_s:.0f} s (closest approach at {closest:.0f} s)"
 
     def show_screen(self, screen: str) -> None:
         """Show the Lesson or the Lab: the other's controls are hidden (and so refused by the gate)."""
