@@ -45,6 +45,7 @@ class Body:
     semi_major_axis_m: float  # of its orbit about its primary
     primary_mu_m3_s2: float  # the Sun's, or the planet's a moon orbits
     sidereal_rotation_period_h: float  # negative for a body turning retrograde (Venus, Uranus)
+    sutton_graves_k: float  # kg^0.5/m: the probe's stagnation-point heat rate k sqrt(rho / R_n) v^3, W/m^2
     hohmann_v_inf_m_s: float | None = None
 
     @property
@@ -64,6 +65,9 @@ class Material:
     ultimate_strength_Pa: float
     density_kg_m3: float
     tensile_modulus_Pa: float
+    emissivity: float  # of the tether's surface, total hemispherical
+    specific_heat_J_kg_K: float
+    max_service_temperature_K: float  # above it the tether loses its strength: the outcome "overheat"
 
 
 def _read(name: str) -> dict:
@@ -87,6 +91,7 @@ def bodies() -> dict[str, Body]:
             semi_major_axis_m=row["semi_major_axis_m"],
             primary_mu_m3_s2=rows[row["primary"]]["mu_m3_s2"] if "primary" in row else MU_SUN,
             sidereal_rotation_period_h=row["sidereal_rotation_period_h"],
+            sutton_graves_k=row["sutton_graves_k"],
             hohmann_v_inf_m_s=row.get("hohmann_v_inf_m_s"),
         )
     return out

@@ -21,6 +21,8 @@ MODELS = ("rigid", "flexible", "pinned-chain")
 # How the atmosphere turns: not at all (the paper's), or with the body's sidereal rate the same way as the
 # orbit (prograde) or against it (retrograde); the body's own sense of rotation does not enter the planar model.
 ATMOSPHERE_ROTATIONS = ("none", "prograde", "retrograde")
+# Aerodynamic heating of the probe and the tether (core.heating), computed after the flight: off (the paper's) or on.
+HEATING_MODES = ("off", "on")
 MAX_FRAMES = 200_000  # time-history rows; beyond this a run is a memory hazard, not a maneuver
 TIME_LIMIT_FACTOR = 4.0  # a run stops at this many times the start-to-periapsis time at the latest
 MAX_TEXT_CHARS = 4000  # a name or description longer than this is a mistake (the longest preset's is 700)
@@ -65,6 +67,12 @@ class Maneuver:
     clearance_target_m: float = field(default=12.4e3, metadata=_rng(0, 1e6, unit="m"))
     drag_coefficient: float = field(default=2.0, metadata=_rng(0, 10, unit=""))
     atmosphere_rotation: str = "none"  # one of ATMOSPHERE_ROTATIONS; drag acts on the velocity relative to the wind
+    heating: str = "off"  # one of HEATING_MODES; "on" adds the heat rates, the tether's temperature and "overheat"
+    nose_radius_m: float = field(default=1.0, metadata=_rng(0, 100, lo_open=True, unit="m"))  # the probe's, heating
+    # Fraction of the free-molecular flow's energy the tether keeps (1: all of it, the upper bound)
+    tether_accommodation: float = field(default=1.0, metadata=_rng(0, 1, unit=""))
+    # The tether's temperature at the start, and that of its radiative surroundings (it starts in balance with them)
+    tether_initial_temperature_K: float = field(default=300.0, metadata=_rng(0, 3000, lo_open=True, unit="K"))
     output_step_s: float = field(default=1.0, metadata=_rng(0.01, 100, unit="s"))
     tolerance: float = field(default=1e-8, metadata=_rng(1e-14, 1e-4))
     # What a dispersion study varies; 1 everywhere is the nominal model.
@@ -175,6 +183,8 @@ def field_rows() -> list[dict]:
             allowed = "one of " + ", ".join(SPRING_STATES)
         elif f.name == "atmosphere_rotation":
             allowed = "one of " + ", ".join(ATMOSPHERE_ROTATIONS) + " (co-rotating at the planet's sidereal rate)"
+        elif f.name == "heating":
+            allowed = "one of " + ", ".join(HEATING_MODES) + " (probe and tether heating, the outcome overheat)"
         elif f.name == "periapsis_radius_m":
             unit, allowed = "m", "(planet radius, 20 planet radii]"
         elif f.type in ("bool", bool):
@@ -265,6 +275,9 @@ def validate(m: Maneuver) -> None:
         raise ParameterError(
             "atmosphere_rotation", f"{shown(m.atmosphere_rotation)} is not one of {allowed}", allowed=allowed
         )
+    if m.heating not in HEATING_MODES:
+        allowed = ", ".join(HEATING_MODES)
+        raise ParameterError("heating", f"{shown(m.heating)} is not one of {allowed}", allowed=allowed)
     body = get_body(m.planet)
     if m.v_inf_m_s == 0 and body.hohmann_v_inf_m_s is None:
         raise ParameterError(
