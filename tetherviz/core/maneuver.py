@@ -5,6 +5,7 @@ Designing the maneuver (sizing, trim, auto-size) is the design layer's job (`tet
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import threading
 import time
@@ -16,6 +17,7 @@ import numpy as np
 from . import _layout as layout
 from .dynamics import StepSamples, TetherSystem, build_system, initial_state
 from .errors import ParameterError, SimulationBudgetError, SimulationCancelled, SimulationError
+from .heating import tether_heating
 from .params import TIME_LIMIT_FACTOR, Maneuver
 from .recovery import Recovery
 from .result import History, ManeuverResult
@@ -229,7 +231,10 @@ def simulate(
     watch = _Watchers(on_frames, cancel, on_progress, started + stream_after_s, budget)
     status, samples = _integrate(system, y, frames, tolerance or maneuver.tolerance, watch)
     hist = frames.history()
-    summary, orbit = summarise(system, hist, samples, status, time.perf_counter() - started)
+    heated = tether_heating(system, hist.time_s, hist.states) if maneuver.heating == "on" else None
+    if heated is not None:
+        hist = dataclasses.replace(hist, tether_temperature_K=heated.temperature_K)
+    summary, orbit = summarise(system, hist, samples, status, time.perf_counter() - started, heated)
     extras = {"initial_stretch_m": stretch, "integrator": samples.counters()}
     return ManeuverResult(maneuver=maneuver, history=hist, summary=summary, final_orbit=orbit, extras=extras)
 

@@ -95,6 +95,7 @@ class Recovery:
             deceleration_probe_g=np.hypot(*(force_probe + drag_probe).T) / m.probe_mass_kg / G0,
             spring_stretch_m=states[:, n - 1] if s.spring_free else np.zeros(frames),
             eccentricity=np.hypot(ex, ey),
+            tether_temperature_K=np.empty((frames, 0)),  # computed after the flight, with heating on (core.heating)
         )
         for key, value in columns.items():
             self.columns.setdefault(key, []).append(value)

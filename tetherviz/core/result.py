@@ -10,6 +10,7 @@ import csv
 import importlib
 import io
 import json
+import math
 from dataclasses import asdict, dataclass, field
 from decimal import Decimal
 
@@ -21,7 +22,8 @@ from .kepler import OrbitElements
 from .params import Maneuver
 
 # Outcomes, in their order of precedence (a run that hits the surface is an impact, whatever else).
-OUTCOMES = ("surface impact", "break", "compression", "captured", "escape")
+# "overheat" (the tether above its material's service temperature) arises only with heating on.
+OUTCOMES = ("surface impact", "break", "overheat", "compression", "captured", "escape")
 BREAK_TOLERANCE = 1e-3  # F_max may exceed sigma_u A by this fraction: a tether sized to its load is intact
 # T_min may fall below zero by this fraction of sigma_u A: a design trimmed to the edge (T_min = 0) is taut
 COMPRESSION_TOLERANCE = 1e-4
@@ -38,7 +40,7 @@ def apoapsis_within(apoapsis_radius_m: float | None, apoapsis_limit_m: float) ->
 
 
 def is_success(outcome: str, apoapsis_within_limit: bool | None) -> bool:
-    """Success, the one definition: captured intact (no break, compression or impact) into an orbit the
+    """Success, the one definition: captured intact (no break, overheat, compression or impact) into an orbit the
     planet holds (apoapsis within the limit, by default the sphere of influence)."""
     return outcome == "captured" and bool(apoapsis_within_limit)
 
@@ -77,6 +79,8 @@ class History:
     deceleration_probe_g: np.ndarray
     spring_stretch_m: np.ndarray
     eccentricity: np.ndarray  # osculating eccentricity of the centre of mass
+    # (frames, points) at the heat balance's points (core.heating.point_arclength_m); (frames, 0) with heating off
+    tether_temperature_K: np.ndarray
 
     @property
     def frames(self) -> int:
@@ -90,7 +94,13 @@ class History:
         """Every per-frame quantity as named 1-D columns (for plots and CSV)."""
         out = {}
         for name, value in vars(self).items():
-            if name in ("states", "station_arclength_m", "joint_positions_m", "tension_profile_N"):
+            if name in (
+                "states",
+                "station_arclength_m",
+                "joint_positions_m",
+                "tension_profile_N",
+                "tether_temperature_K",
+            ):
                 continue
             if value.ndim == 1:
                 out[name] = value
@@ -99,7 +109,19 @@ class History:
                     out[f"{name}_{i + 1}"] = value[:, i]
             else:  # planar vectors
                 out[f"{name}_x"], out[f"{name}_y"] = value[:, 0], value[:, 1]
+        rods = self.rod_temperature_K
+        for i in range(rods.shape[1]):
+            out[f"rod_temperature_K_{i + 1}"] = rods[:, i]
         return out
+
+    @property
+    def rod_temperature_K(self) -> np.ndarray:
+        """(frames, rods) the hottest point of every rod; (frames, 0) with heating off."""
+        temperature = self.tether_temperature_K
+        rods = self.rod_angles_deg.shape[1]
+        if temperature.shape[1] == 0:
+            return temperature
+        return temperature.reshape(len(temperature), rods, -1).max(axis=2)
 
 
 @dataclass
@@ -145,6 +167,18 @@ class Summary:
     spring_time_constant_s: float = float("nan")  # sqrt(m_red / K_s), 0 when locked; nan in older recordings
     apoapsis_limit_m: float = float("nan")  # the largest apoapsis of a success; nan in older recordings
     apoapsis_within_limit: bool | None = None  # None in older recordings: their success is unknown
+    # Heating (core.heating), nan with heating off and in older recordings
+    peak_probe_heat_rate_W_m2: float = float("nan")  # Sutton-Graves, at the stagnation point
+    probe_heat_load_J_m2: float = float("nan")
+    peak_tether_temperature_K: float = float("nan")
+    peak_tether_temperature_at_m: float = float("nan")  # along the tether from the probe
+    peak_tether_temperature_time_s: float = float("nan")
+    tether_service_temperature_K: float = float("nan")  # the material's maximum service temperature
+
+    @property
+    def heated(self) -> bool:
+        """Whether the flight was flown with heating on."""
+        return not math.isnan(self.peak_tether_temperature_K)
 
     @property
     def success(self) -> bool:
@@ -156,6 +190,16 @@ class Summary:
 
     def as_dict(self) -> dict:
         return asdict(self)
+
+
+HEATING_FIELDS = (  # the Summary's fields that only a flight with heating on fills
+    "peak_probe_heat_rate_W_m2",
+    "probe_heat_load_J_m2",
+    "peak_tether_temperature_K",
+    "peak_tether_temperature_at_m",
+    "peak_tether_temperature_time_s",
+    "tether_service_temperature_K",
+)
 
 
 # Views of a result that front ends provide, as "module:function". The package facade fills this in,
@@ -232,12 +276,13 @@ WHAT_TO_CHANGE = {
     "break": "make the tether thicker (size it to its peak tension)",
     "compression": "trim alpha0 (or spin faster, which also moves e_f)",
     "surface impact": "raise the periapsis",
+    "overheat": "raise the periapsis or choose a material with a higher service temperature",
 }
 
 
 def _what_to_change(summary: Summary) -> str:
     hints = [WHAT_TO_CHANGE[summary.outcome]] if summary.outcome in WHAT_TO_CHANGE else []
-    if summary.outcome in ("break", "compression") and not summary.captured:
+    if summary.outcome in ("break", "overheat", "compression") and not summary.captured:
         hints.append(WHAT_TO_CHANGE["escape"])
     return f"; to fix: {' and '.join(hints)}" if hints else ""
 
@@ -272,6 +317,7 @@ def summary_rows(result: ManeuverResult) -> list[tuple[str, str]]:
         "captured": "captured: the planet's gravity keeps it in orbit (e_f < 1)",
         "escape": "escape: not captured, it flies away from the planet (e_f >= 1)",
         "break": "break: the tension goes above the breaking load, so this tether would fail",
+        "overheat": "overheat: the tether gets hotter than its material can stand, so it would fail",
         "compression": "compression: the tether is pushed, not pulled, so it would go slack",
         "surface impact": "surface impact: part of the tether reached the ground",
     }
@@ -300,7 +346,28 @@ def summary_rows(result: ManeuverResult) -> list[tuple[str, str]]:
             f"{s.tether_mass_kg:.1f} kg   vs propellant {s.propellant_mass_kg:.0f} kg "
             f"(dV {s.delta_v_m_s / 1e3:.3f} km/s)",
         ),
+        *_heating_rows(s, m),
         ("simulated", f"{s.duration_s:.1f} s in {s.frames} frames, computed in {1e3 * s.compute_time_s:.0f} ms"),
+    ]
+
+
+def _heating_rows(s: Summary, m: Maneuver) -> list[tuple[str, str]]:
+    """The heating's rows, with heating on: the probe's heat rate and load, the tether's hottest point."""
+    if not s.heated:
+        return []
+    hot = "   above its service limit: the tether would fail" if s.outcome == "overheat" else ""
+    return [
+        (
+            "probe heating",
+            f"peak {s.peak_probe_heat_rate_W_m2 / 1e4:.3g} W/cm^2, heat load {s.probe_heat_load_J_m2 / 1e4:.3g} J/cm^2 "
+            f"(nose radius {m.nose_radius_m:g} m)",
+        ),
+        (
+            "tether temperature",
+            f"peak {s.peak_tether_temperature_K:.0f} K at {_km(s.peak_tether_temperature_at_m)} from the probe, "
+            f"t = {s.peak_tether_temperature_time_s:.1f} s   vs {m.material} service limit "
+            f"{s.tether_service_temperature_K:.0f} K{hot}",
+        ),
     ]
 
 
@@ -326,6 +393,12 @@ def summary_notes(result: ManeuverResult) -> list[str]:
         notes.append(
             f"F_max is {100 * load:.1f} % of the breaking load: at this load the tether would fail. The flight "
             f"is still shown to the end; {rounded}sizing the tether (Auto-size) gives the diameter that carries it"
+        )
+    if s.heated:
+        notes.append(
+            f"heating: the tether's is free-molecular with accommodation {m.tether_accommodation:g}, an upper bound "
+            "(the flow near the probe's depth is transitional, which heats less); the probe's is Sutton-Graves "
+            "convective heating at its stagnation point only; neither acts on the motion"
         )
     if not m.body.atmosphere.calibrated:
         notes.append(f"the {m.planet} atmosphere is an illustrative exponential fit, not calibrated")

@@ -9,6 +9,7 @@ import numpy as np
 from . import _layout as layout
 from .dynamics import StepSamples, TetherSystem
 from .environment import G0
+from .heating import TetherHeating, heat_load_J_m2, probe_heat_rates_from_samples
 from .kepler import OrbitElements, orbit_elements
 from .params import Maneuver, wrap_deg
 from .result import BREAK_TOLERANCE, History, Summary, apoapsis_within, in_compression
@@ -108,12 +109,14 @@ def _min_tension(t: np.ndarray, samples: StepSamples, settled: np.ndarray) -> fl
     return t_min
 
 
-def _outcome(status: int, captured: bool, f_max: float, t_min: float, breaking_load_N: float) -> str:
+def _outcome(status: int, captured: bool, f_max: float, t_min: float, breaking_load_N: float, overheated: bool) -> str:
     """One of OUTCOMES, the first that applies in their order of precedence."""
     if status == layout.IMPACT:
         return "surface impact"
     if f_max > breaking_load_N * (1.0 + BREAK_TOLERANCE):
         return "break"
+    if overheated:
+        return "overheat"
     if in_compression(t_min, breaking_load_N):
         return "compression"
     return "captured" if captured else "escape"
@@ -135,10 +138,32 @@ def _largest(samples: StepSamples, column: int, where: np.ndarray) -> float:
     return float(np.abs(samples.column(column)[where]).max())
 
 
+def _heating_fields(system: TetherSystem, samples: StepSamples, tether: TetherHeating | None) -> dict:
+    """The Summary's heating fields (their defaults, nan, when the flight was not heated): the probe's
+    peak heat rate and heat load from the integrator's samples, the tether's peak from its heat balance."""
+    if tether is None:
+        return {}
+    t, rates = probe_heat_rates_from_samples(system, samples)
+    return {
+        "peak_probe_heat_rate_W_m2": _peak(t, rates, int(np.argmax(rates)))[1],
+        "probe_heat_load_J_m2": heat_load_J_m2(t, rates),
+        "peak_tether_temperature_K": tether.peak_K,
+        "peak_tether_temperature_at_m": tether.peak_at_m,
+        "peak_tether_temperature_time_s": tether.peak_time_s,
+        "tether_service_temperature_K": system.maneuver.material_data.max_service_temperature_K,
+    }
+
+
 def summarise(
-    system: TetherSystem, hist: History, samples: StepSamples, status: int, compute_time: float
+    system: TetherSystem,
+    hist: History,
+    samples: StepSamples,
+    status: int,
+    compute_time: float,
+    tether_heating: TetherHeating | None = None,
 ) -> tuple[Summary, OrbitElements]:
-    """The summary of a flown maneuver; `status` says how the run ended (exit, impact, time limit, overstretch).
+    """The summary of a flown maneuver; `status` says how the run ended (exit, impact, time limit, overstretch);
+    `tether_heating` is the tether's heat balance of a flight with heating on.
 
     Peaks and the closest approach are read from the integrator's samples (a fixed grid, a sixtieth
     of the pass time scale apart, read from its dense output), so they do not depend on the output
@@ -158,8 +183,10 @@ def summarise(
     delta_v, prop = propellant_comparison(m)
     captured = status != layout.IMPACT and orbit.eccentricity < 1.0
     breaking = m.breaking_load_N
+    heating = _heating_fields(system, samples, tether_heating)
+    overheated = bool(heating) and heating["peak_tether_temperature_K"] > heating["tether_service_temperature_K"]
     summary = Summary(
-        outcome=_outcome(status, captured, f_max, t_min, breaking),
+        outcome=_outcome(status, captured, f_max, t_min, breaking, overheated),
         captured=captured,
         e_final=orbit.eccentricity,
         apoapsis_radius_m=orbit.apoapsis_radius_m,
@@ -198,5 +225,6 @@ def summarise(
         message=_message(status, t, hist),
         apoapsis_limit_m=m.effective_apoapsis_limit_m,
         apoapsis_within_limit=captured and apoapsis_within(orbit.apoapsis_radius_m, m.effective_apoapsis_limit_m),
+        **heating,
     )
     return summary, orbit
