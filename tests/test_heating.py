@@ -156,7 +156,7 @@ def test_heating_does_not_move_the_tether(published):
         for name, value in cold_numbers.items():
             if name not in heating_fields:
                 assert hot_numbers[name] == value, name
-        assert all(math.isnan(cold_numbers[name]) for name in HEATING_FIELDS)
+        assert all(cold_numbers[name] is None for name in HEATING_FIELDS)
 
 
 def test_heating_off_gives_the_numbers_of_before(published):

@@ -10,7 +10,6 @@ import csv
 import importlib
 import io
 import json
-import math
 from dataclasses import asdict, dataclass, field
 from decimal import Decimal
 
@@ -167,18 +166,18 @@ class Summary:
     spring_time_constant_s: float = float("nan")  # sqrt(m_red / K_s), 0 when locked; nan in older recordings
     apoapsis_limit_m: float = float("nan")  # the largest apoapsis of a success; nan in older recordings
     apoapsis_within_limit: bool | None = None  # None in older recordings: their success is unknown
-    # Heating (core.heating), nan with heating off and in older recordings
-    peak_probe_heat_rate_W_m2: float = float("nan")  # Sutton-Graves, at the stagnation point
-    probe_heat_load_J_m2: float = float("nan")
-    peak_tether_temperature_K: float = float("nan")
-    peak_tether_temperature_at_m: float = float("nan")  # along the tether from the probe
-    peak_tether_temperature_time_s: float = float("nan")
-    tether_service_temperature_K: float = float("nan")  # the material's maximum service temperature
+    # Heating (core.heating): None with heating off and in older recordings
+    peak_probe_heat_rate_W_m2: float | None = None  # Sutton-Graves, at the stagnation point
+    probe_heat_load_J_m2: float | None = None
+    peak_tether_temperature_K: float | None = None
+    peak_tether_temperature_at_m: float | None = None  # along the tether from the probe
+    peak_tether_temperature_time_s: float | None = None
+    tether_service_temperature_K: float | None = None  # the material's maximum service temperature
 
     @property
     def heated(self) -> bool:
         """Whether the flight was flown with heating on."""
-        return not math.isnan(self.peak_tether_temperature_K)
+        return self.peak_tether_temperature_K is not None
 
     @property
     def success(self) -> bool:
@@ -353,18 +352,18 @@ def summary_rows(result: ManeuverResult) -> list[tuple[str, str]]:
 
 def _heating_rows(s: Summary, m: Maneuver) -> list[tuple[str, str]]:
     """The heating's rows, with heating on: the probe's heat rate and load, the tether's hottest point."""
-    if not s.heated:
+    rate, load, where = s.peak_probe_heat_rate_W_m2, s.probe_heat_load_J_m2, s.peak_tether_temperature_at_m
+    if rate is None or load is None or where is None:
         return []
     hot = "   above its service limit: the tether would fail" if s.outcome == "overheat" else ""
     return [
         (
             "probe heating",
-            f"peak {s.peak_probe_heat_rate_W_m2 / 1e4:.3g} W/cm^2, heat load {s.probe_heat_load_J_m2 / 1e4:.3g} J/cm^2 "
-            f"(nose radius {m.nose_radius_m:g} m)",
+            f"peak {rate / 1e4:.3g} W/cm^2, heat load {load / 1e4:.3g} J/cm^2 (nose radius {m.nose_radius_m:g} m)",
         ),
         (
             "tether temperature",
-            f"peak {s.peak_tether_temperature_K:.0f} K at {_km(s.peak_tether_temperature_at_m)} from the probe, "
+            f"peak {s.peak_tether_temperature_K:.0f} K at {_km(where)} from the probe, "
             f"t = {s.peak_tether_temperature_time_s:.1f} s   vs {m.material} service limit "
             f"{s.tether_service_temperature_K:.0f} K{hot}",
         ),
