@@ -66,6 +66,17 @@ TENSION_MEANING = (
     "thick white above it; dashed grey in compression"
 )
 
+# Tether temperature colour map (with heating on): the fraction of the way from the start temperature to the
+# material's service limit -> colour, inferno (perceptually uniform) from its 20 % point; white above the limit.
+TEMPERATURE_STOPS = np.array([0.0, 0.2, 0.4, 0.6, 0.8, 1.0])
+TEMPERATURE_COLOURS = np.array(
+    [[66, 10, 104], [120, 28, 109], [177, 50, 90], [225, 86, 49], [249, 142, 9], [252, 255, 164]], float
+)
+TEMPERATURE_MEANING = (
+    "dark purple at the start temperature through red and orange to pale yellow at the material's service "
+    "limit; white above it"
+)
+
 # Atmosphere shells r_ref + k H: the density falls by e from one to the next.
 TOP_SHELL = 12  # up to r_ref + 12 H, where the density is 6e-6 of the reference
 MAX_SHELLS = 24
@@ -95,6 +106,14 @@ def tension_widths(tension_N: np.ndarray, breaking_load_N: float) -> np.ndarray:
     """Line width of each stretch relative to the tether's: overload and compression are told by width too."""
     frac = np.asarray(tension_N, float) / breaking_load_N
     return np.where(frac > 1.0, OVERLOAD_WIDTH, np.where(frac < 0.0, COMPRESSION_WIDTH, 1.0))
+
+
+def temperature_colours(temperature_K: np.ndarray, start_K: float, limit_K: float) -> np.ndarray:
+    """RGB (uint8) for each temperature, by the map of TEMPERATURE_MEANING."""
+    frac = (np.asarray(temperature_K, float) - start_K) / max(limit_K - start_K, 1e-9)
+    rgb = np.stack([np.interp(frac, TEMPERATURE_STOPS, TEMPERATURE_COLOURS[:, c]) for c in range(3)], axis=-1)
+    rgb[frac > 1.0] = OVERLOAD_COLOUR
+    return rgb.astype(np.uint8)
 
 
 def series_colours(count: int) -> list[tuple[int, int, int]]:
@@ -251,6 +270,13 @@ PLOTS = (
         "Density at the probe (kg/m^3)",
         1.0,
         (Series("probe", "probe", "density_at_probe_kg_m3", PROBE_COLOUR),),
+    ),
+    PlotGroup(  # no lines with heating off
+        "temperature",
+        "Temperature",
+        "Tether temperature, hottest point of each rod (K)",
+        1.0,
+        (Series("rods", "rod", "rod_temperature_K", None),),
     ),
 )
 

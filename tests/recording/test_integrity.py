@@ -207,3 +207,28 @@ def test_the_explorer_refuses_a_damaged_replay_before_it_serves(rigid_result, tm
     with pytest.raises(RecordingError) as caught:
         Explorer(replay=path, port=0)
     assert_one_line(caught, f"recording {path} is damaged: its data does not match its checksum")
+
+
+def test_a_heated_flight_round_trips_with_its_temperatures(tmp_path):
+    result = simulate(load_preset("mars-matched").replace(heating="on", rods=2, spring="unstretched"))
+    back = load_recording(write_recording(result, tmp_path / "heated.rrd"))
+    assert back.summary.heated and back.history.tether_temperature_K.shape[1] == 2 * result.summary.quadrature_points
+    assert_same_result(back, result)
+
+
+def test_a_recording_from_before_heating_still_loads(rigid_result, tmp_path, monkeypatch):
+    """Written before the heating's Summary fields and temperature column existed: its checksum covers neither."""
+    from tetherviz.core.result import HEATING_FIELDS
+
+    def before_heating(document):
+        for name in HEATING_FIELDS:
+            del document["summary"][name]
+        del document["history_shapes"]["tether_temperature_K"]
+        history = {k: v for k, v in vars(rigid_result.history).items() if k != "tether_temperature_K"}
+        record = {key: document[key] for key in _schema.RECORD_KEYS}
+        document[_schema.CHECKSUM_KEY] = _schema.data_checksum(record, history)
+
+    path = recording_with(rigid_result, tmp_path / "before-heating.rrd", monkeypatch, before_heating, sign=False)
+    back = load_recording(path)
+    assert_same_result(back, rigid_result)
+    assert not back.summary.heated and back.history.tether_temperature_K.shape == (rigid_result.history.frames, 0)

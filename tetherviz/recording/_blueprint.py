@@ -70,6 +70,7 @@ def build_blueprint(result: ManeuverResult) -> rrb.Blueprint:
                 rrb.TextDocumentView(name="Maneuver", origin=schema.OVERVIEW_ENTITY),
                 plot("Altitude (m)", "altitude", result),
                 plot("Density at the probe (kg/m³)", "density", result),
+                *([plot("Tether temperature (K)", "temperature", result)] if result.summary.heated else []),
             ),
             column_shares=[5, 5, 3],
         ),

@@ -15,7 +15,7 @@ import time
 import typing
 import warnings
 from collections import defaultdict
-from dataclasses import fields
+from dataclasses import MISSING, fields
 from pathlib import Path
 
 import numpy as np
@@ -193,6 +193,8 @@ def _history(path: Path, document: dict, chunks: dict[str, list[pa.RecordBatch]]
     version = document["format_version"]
     history = {}
     for name in schema.PER_FRAME_FIELDS:
+        if name in schema.LATER_FIELDS and name not in document["history_shapes"]:
+            continue  # written before the column existed: `with_later_fields` gives it none
         batches = chunks.get(schema.history_entity(name, version), [])
         history[name] = _column(path, batches, name, _shape(path, document, name))
     for name in schema.STATIC_FIELDS:
@@ -204,6 +206,12 @@ def _history(path: Path, document: dict, chunks: dict[str, list[pa.RecordBatch]]
     if len(frames) != 1:
         raise _damaged(path, f"its history columns disagree on the number of frames ({sorted(frames)})")
     return history
+
+
+def with_later_fields(history: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The columns newer than a recording, empty ((frames, 0)), beside those it holds."""
+    frames = len(history["time_s"])
+    return {name: np.empty((frames, 0)) for name in schema.LATER_FIELDS} | history
 
 
 def _check_data(path: Path, document: dict, history: dict[str, np.ndarray]) -> None:
@@ -219,12 +227,14 @@ def _check_data(path: Path, document: dict, history: dict[str, np.ndarray]) -> N
 
 
 def _dataclass(path: Path, cls: type, values: dict, what: str):
-    """`cls(**values)`, when the values are exactly its fields, each of its type (None where the type allows)."""
+    """`cls(**values)`, when the values are its fields (those with a default may be missing: an older
+    recording's), each of its type (None where the type allows)."""
     hints = typing.get_type_hints(cls)
     names = [f.name for f in fields(cls)]
-    if sorted(values) != sorted(names):
+    required = {f.name for f in fields(cls) if f.default is MISSING and f.default_factory is MISSING}
+    if not required <= set(values) <= set(names):
         raise _damaged(path, f"its {what} does not have the fields of this version's ({', '.join(names)})")
-    for name in names:
+    for name in values:
         kinds = typing.get_args(hints[name]) or (hints[name],)
         if not any(_is_a(values[name], kind) for kind in kinds):
             expected = " or ".join(kind.__name__ for kind in kinds)
@@ -249,7 +259,7 @@ def load_recording(path: str | os.PathLike) -> ManeuverResult:
         raise schema.RecordingError(f"{path}: the recorded parameters are not valid here: {exc}") from None
     return ManeuverResult(
         maneuver=maneuver,
-        history=History(**history),
+        history=History(**with_later_fields(history)),
         summary=_dataclass(path, Summary, document["summary"], "summary"),
         final_orbit=_dataclass(path, OrbitElements, document["final_orbit"], "final orbit"),
         software_version=document["software_version"],

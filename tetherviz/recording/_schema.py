@@ -59,6 +59,11 @@ UNWRAPPED_FIELDS = frozenset(series.field for group in PLOTS for series in group
 STATIC_FIELDS = ("station_arclength_m",)  # not per frame: kept in the result document
 HISTORY_FIELDS = tuple(f.name for f in fields(History))
 PER_FRAME_FIELDS = tuple(name for name in HISTORY_FIELDS if name not in STATIC_FIELDS)
+# Per-frame columns newer than the format: a recording written before them lacks them (nothing was computed)
+# and loads with none, (frames, 0); its checksum covers what it holds.
+LATER_FIELDS = ("tether_temperature_K",)
+# Plotted series that are not History columns but derived from them (the hottest point of each rod)
+DERIVED_FIELDS = frozenset(series.field for group in PLOTS for series in group.series) - set(HISTORY_FIELDS)
 
 
 class RecordingError(TetherVizError):
@@ -90,6 +95,8 @@ def data_checksum(record: Mapping, history: Mapping[str, np.ndarray]) -> str:
     (float64, with its shape). The writer computes it from the result, the reader from what it read back."""
     digest = hashlib.sha256(json.dumps(record, sort_keys=True, default=json_default).encode())
     for name in HISTORY_FIELDS:
+        if name in LATER_FIELDS and name not in history:
+            continue  # a recording older than the column
         column = np.ascontiguousarray(history[name], dtype=np.float64)
         digest.update(f"{name}{column.shape}".encode())
         digest.update(column.tobytes())

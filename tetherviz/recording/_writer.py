@@ -334,11 +334,12 @@ def _log_history(rec: rr.RecordingStream, time_column: rr.TimeColumn, result: Ma
         _send_scalars(rec, time_column, schema.history_entity(name), getattr(result.history, name))
 
 
-def _log_unwrapped_angles(rec: rr.RecordingStream, time_column: rr.TimeColumn, result: ManeuverResult) -> None:
-    """The angles as the plots show them: unwrapped in time, without jumps of 360 deg at +-180."""
+def _log_plotted_views(rec: rr.RecordingStream, time_column: rr.TimeColumn, result: ManeuverResult) -> None:
+    """The series the plots show other than as stored: the angles unwrapped in time, without jumps of 360 deg
+    at +-180, and those derived from the history (the hottest point of each rod)."""
     for group in PLOTS:
         for series in group.series:
-            if series.field in schema.UNWRAPPED_FIELDS:
+            if series.field in schema.UNWRAPPED_FIELDS | schema.DERIVED_FIELDS:
                 values = plotted_values(result.history, group, series)
                 _send_scalars(rec, time_column, schema.PLOTTED_FIELDS[series.field], values)
 
@@ -361,7 +362,7 @@ def _log_maneuver(rec: rr.RecordingStream, result: ManeuverResult) -> None:
     _log_end_masses(rec, time_column, frame, result)
     _log_force_arrows(rec, time_column, frame, result)
     _log_history(rec, time_column, result)
-    _log_unwrapped_angles(rec, time_column, result)
+    _log_plotted_views(rec, time_column, result)
 
 
 def recording_bytes(result: ManeuverResult) -> bytes:
