@@ -21,7 +21,7 @@ from ..core.errors import ParameterError, TetherVizError
 from ..core.files import atomic_write, check_target
 from ..core.params import MODELS, Maneuver, apply_overrides, with_model, with_rods
 from ..core.presets import load_preset
-from ..core.result import BREAK_TOLERANCE, describe_model, format_summary
+from ..core.result import BREAK_TOLERANCE, HEATING_FIELDS, describe_model, format_summary
 from ..design import fly
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_NOT_CAPTURED, EXIT_NOT_FINISHED, EXIT_INTERRUPTED = 0, 2, 3, 4, 130
@@ -286,7 +286,7 @@ def maneuver_from_args(args) -> Maneuver:
 
 def summary_dict(result) -> dict:
     data = result.summary.as_dict()
-    out = {k: data[k] for k in JSON_KEYS}
+    out = {k: data[k] for k in (*JSON_KEYS, *HEATING_FIELDS)}  # the heating's null with heating off
     out["breaks"] = breaks(result.summary)
     out["name"] = result.maneuver.name
     out["tolerance"] = result.maneuver.tolerance

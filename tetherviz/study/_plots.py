@@ -22,11 +22,20 @@ OUTCOME_COLORS = {
     "captured": hex_colour(OKABE_ITO["bluish green"]),
     "escape": hex_colour(OKABE_ITO["blue"]),
     "break": hex_colour(BREAKING_LOAD_COLOUR),
+    "overheat": hex_colour(OKABE_ITO["yellow"]),
     "surface impact": hex_colour(OKABE_ITO["reddish purple"]),
     "compression": hex_colour(OKABE_ITO["orange"]),
     ERROR: hex_colour(OKABE_ITO["black"]),
 }
-OUTCOME_MARKERS = {"captured": "o", "escape": "^", "break": "X", "surface impact": "v", "compression": "s", ERROR: "P"}
+OUTCOME_MARKERS = {
+    "captured": "o",
+    "escape": "^",
+    "break": "X",
+    "overheat": "*",
+    "surface impact": "v",
+    "compression": "s",
+    ERROR: "P",
+}
 DPI = 110
 LABELLED_CELLS = 144  # a sweep map this small gets its values written in the cells
 

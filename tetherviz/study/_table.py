@@ -26,6 +26,8 @@ ENGINE_LOST = "engine lost"  # how `stopped` starts when the cluster failed (not
 # The errors of rows an older tetherviz wrote for the chunks of a lost cluster: not outcomes, dropped when read.
 ENGINE_ERROR_PREFIXES = ("FutureCancelledError:", "CancelledError:", "CommClosedError:")
 STUDY_OUTCOMES = (*OUTCOMES, ERROR)
+# Output columns newer than the first study files: a file without them reads with them null (nothing was computed)
+LATER_COLUMNS = ("peak_tether_temperature_K", "peak_probe_heat_rate_W_m2")
 MEASURED_COLUMNS = ("compute_time_s",)  # measurements of this machine, not results: left out of equality
 OUTPUT_COLUMNS = (
     ("outcome", pa.string()),
@@ -41,6 +43,8 @@ OUTPUT_COLUMNS = (
     ("alpha_min_deg", pa.float64()),
     ("min_probe_altitude_m", pa.float64()),
     ("peak_dynamic_pressure_Pa", pa.float64()),
+    ("peak_tether_temperature_K", pa.float64()),  # null with heating off
+    ("peak_probe_heat_rate_W_m2", pa.float64()),  # null with heating off
     ("tether_mass_kg", pa.float64()),
     ("diameter_m", pa.float64()),  # as flown: sized when the study sizes
     ("flown_alpha0_deg", pa.float64()),  # as flown: trimmed when the study trims
@@ -74,6 +78,8 @@ def result_columns(result) -> dict:
         "alpha_min_deg": float(s.alpha_min_deg),
         "min_probe_altitude_m": float(s.min_probe_altitude_m),
         "peak_dynamic_pressure_Pa": float(s.peak_dynamic_pressure_Pa),
+        "peak_tether_temperature_K": s.peak_tether_temperature_K,
+        "peak_probe_heat_rate_W_m2": s.peak_probe_heat_rate_W_m2,
         "tether_mass_kg": float(s.tether_mass_kg),
         "diameter_m": float(s.diameter_m),
         "flown_alpha0_deg": float(result.maneuver.alpha0_deg),
@@ -189,6 +195,16 @@ def _with_success(table: pa.Table, spec: StudySpec) -> pa.Table:
     return table.add_column(table.column_names.index("captured") + 1, "success", pa.array(success, pa.bool_()))
 
 
+def _with_later_columns(table: pa.Table, spec: StudySpec) -> pa.Table:
+    """A table written before the LATER_COLUMNS, with them, null: those flights were not heated."""
+    expected = schema_for(spec)
+    for name in LATER_COLUMNS:
+        if name not in table.column_names and name in expected.names:
+            field = expected.field(name)
+            table = table.add_column(expected.get_field_index(name), field, pa.nulls(table.num_rows, field.type))
+    return table
+
+
 def _is_engine_error(error: str | None) -> bool:
     return error is not None and error.startswith(ENGINE_ERROR_PREFIXES)
 
@@ -213,6 +229,7 @@ def _read_parts(path: str | os.PathLike) -> tuple[pa.Table, StudySpec, dict[str,
     table = table.replace_schema_metadata(None)
     if "success" not in table.column_names:
         table = _with_success(table, spec)
+    table = _with_later_columns(table, spec)
     if not table.schema.equals(schema_for(spec)):
         raise StudyFileError(f"{path}: its columns are not those of the study its metadata describes")
     return table, spec, meta
