@@ -195,6 +195,7 @@ class _Problem:
         self.scale_height = base.atmosphere.scale_height_m
         self.clearance_scale = max(base.clearance_target_m, 1e3)
         self.tension_scale = 1.0  # set from the first start's F_max: T_min constraints of order 1
+        self.heated = base.heating == "on"  # then the tether's peak temperature is constrained too
         self.simulations = 0
         self.simulate_s = 0.0
 
@@ -230,21 +231,27 @@ class _Problem:
         """rho l pi d^2 / 4, without a flight."""
         return self.base.tether_mass_kg * point[2] * math.exp(2.0 * point[3])
 
+    @property
+    def constraint_count(self) -> int:
+        return 5 if self.heated else 4
+
     def outputs(self, result: ManeuverResult) -> np.ndarray:
         """(e_f - e_t, then the constraints, each >= 0 when met): strength against the peak before
-        and after closest approach, clearance, T_min."""
+        and after closest approach, clearance, T_min, and with heating on the service temperature
+        against the tether's peak."""
         s = result.summary
         before, after = peak_tensions(result)
         load = s.breaking_load_N
-        return np.array(
-            [
-                s.e_final - self.base.target_eccentricity,
-                math.log(load / max(before, 1e-9)),
-                math.log(load / max(after, 1e-9)),
-                (s.clearance_m - self.base.clearance_target_m) / self.clearance_scale,
-                s.min_tension_N / self.tension_scale,
-            ]
-        )
+        outputs = [
+            s.e_final - self.base.target_eccentricity,
+            math.log(load / max(before, 1e-9)),
+            math.log(load / max(after, 1e-9)),
+            (s.clearance_m - self.base.clearance_target_m) / self.clearance_scale,
+            s.min_tension_N / self.tension_scale,
+        ]
+        if self.heated and s.peak_tether_temperature_K is not None and s.tether_service_temperature_K is not None:
+            outputs.append(math.log(s.tether_service_temperature_K / s.peak_tether_temperature_K))
+        return np.array(outputs)
 
     def trim(self, point: tuple, warm: Evaluation) -> Evaluation:
         """alpha0 with e_f = e_t at `point`: Newton's method from the warm point's branch, secant-updated."""
@@ -460,18 +467,20 @@ class _Branch:
 
     def constraints(self, x) -> np.ndarray:
         ev = self.evaluate(x)
-        return self.problem.outputs(ev.flight)[1:] if ev.ok else np.full(4, FAILED_CONSTRAINT)
+        return (
+            self.problem.outputs(ev.flight)[1:] if ev.ok else np.full(self.problem.constraint_count, FAILED_CONSTRAINT)
+        )
 
     def constraint_jacobian(self, x) -> np.ndarray:
         ev = self.evaluate(x)
         key = self.key(x)
         if key not in self.jacobians:
             if not ev.ok:  # SLSQP seldom asks here; the last gradients known are the best guess
-                return next(reversed(self.jacobians.values()), np.zeros((4, 4)))
+                return next(reversed(self.jacobians.values()), np.zeros((self.problem.constraint_count, 4)))
             try:
                 self.jacobians[key] = self.problem.gradients(ev)
             except (ParameterError, SimulationError):  # a difference step left the allowed range or failed
-                return next(reversed(self.jacobians.values()), np.zeros((4, 4)))
+                return next(reversed(self.jacobians.values()), np.zeros((self.problem.constraint_count, 4)))
         return self.jacobians[key]
 
     def best(self) -> Evaluation | None:
@@ -845,6 +854,7 @@ def _violation_score(ev: Evaluation) -> float:
         v["clearance_m"] / max(ev.trimmed_maneuver.clearance_target_m, 1.0)
         + v["compression_N"] / max(ev.flight.summary.max_tension_N, 1.0)
         + (1.0 if v["impact"] else 0.0)
+        + v["overheat_K"] / max(ev.flight.summary.tether_service_temperature_K or 1.0, 1.0)
     )
 
 
@@ -857,4 +867,6 @@ def _why_infeasible(ev: Evaluation) -> str:
         reasons.append(f"tether in compression (T_min = {-v['compression_N']:.1f} N)")
     if v["impact"]:
         reasons.append("surface impact")
+    if v["overheat_K"] > 0:
+        reasons.append(f"tether {v['overheat_K']:.0f} K above its service temperature")
     return ", ".join(reasons) or "constraints not met"
