@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _layout as layout
+from .dynamics import build_system
 
 STEFAN_BOLTZMANN = 5.670374419e-8  # W/(m^2 K^4), CODATA 2018 (exact in the SI)
 # Longest substep of the heat balance (s): the same for every design, so that the peak temperature is a
@@ -67,6 +68,12 @@ def point_arclength_m(system) -> np.ndarray:
     """Where along the tether (from the probe, m) every point of the heat balance lies."""
     rod = system.par[layout.L_ROD]
     return ((np.arange(system.n_rods)[:, None] + system.nodes[None, :]) * rod).ravel()
+
+
+def temperature_arclength_m(maneuver, temperature_K: np.ndarray) -> np.ndarray:
+    """`point_arclength_m` of a flown maneuver's temperature columns (History.tether_temperature_K)."""
+    points = temperature_K.shape[1] // maneuver.rods
+    return point_arclength_m(build_system(maneuver, quadrature_points=points))
 
 
 def absorbed_per_length_W_m(system, states: np.ndarray) -> np.ndarray:

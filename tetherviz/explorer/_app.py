@@ -674,6 +674,7 @@ class Session:
             self.scene.exaggeration_drawn,
             self.scene.view,
             reference_name=self.reference.maneuver.name if self.reference is not None else None,
+            temperature_range_K=self.scene.temperature_range_K,
         )
         if legend != self.legend.content:
             self.legend.content = legend
@@ -759,6 +760,12 @@ class Session:
     def set_exaggeration(self, factor: float) -> None:
         with self._lock:
             self.scene.set_exaggeration(factor)
+            self._repaint()
+
+    def set_colouring(self, colour_by: str) -> None:
+        """Colour the tether by "tension" or by "temperature" (the latter where it was flown with heating on)."""
+        with self._lock:
+            self.scene.colour_by = colour_by
             self._repaint()
 
     def set_show_forces(self, show: bool) -> None:

@@ -175,8 +175,20 @@ FIELD_CONTROLS = (
         step=0.001,
         hint="the tether's thickness; ignored when Auto-size is on",
     ),
+    FieldControl(
+        field="nose_radius_m",
+        name="nose_radius",
+        folder="More design",
+        label="Nose radius",
+        unit="m",
+        scale=1.0,
+        initial=1.0,
+        step=0.1,
+        hint="the probe's nose radius, for its heat rate (with Heating on): a blunter nose heats less",
+    ),
 )
 CONTROL_OF_FIELD = {control.field: control for control in FIELD_CONTROLS}
+TETHER_COLOURINGS = ("tension", "temperature")
 
 
 def in_control_units(exc: ParameterError, fields: dict) -> str:
@@ -277,6 +289,13 @@ class Controls:
                 hint="draw the tether's bend magnified sideways (1: true to scale); capped so it never folds",
             )
             self.exaggeration.on_update(self._user(lambda v: app.set_exaggeration(float(v))))
+            self.colouring = gui.add_dropdown(
+                "Tether colour",
+                TETHER_COLOURINGS,
+                initial_value="tension",
+                hint="tension, or temperature (with Heating on, in More design)",
+            )
+            self.colouring.on_update(self._user(app.set_colouring))
 
     def _add_field_controls(self, app, folder: str) -> None:
         """The field controls of `folder`, from the table: a slider where the control has a range."""
@@ -370,6 +389,10 @@ class Controls:
             "Damper", True, hint="damping in the orbiter's spring (flexible model), calms oscillations"
         )
         self.damper.on_update(user(lambda v: app.change(damper=v)))
+        self.heating = gui.add_checkbox(
+            "Heating", False, hint="heat the probe and tether by the air (an upper bound): peak temperatures, overheat"
+        )
+        self.heating.on_update(user(lambda v: app.change(heating="on" if v else "off")))
         self.override = gui.add_text("Set field", "", hint="any preset field: KEY=VALUE, e.g. v_inf_m_s=3000")
         self.apply_override = gui.add_button("Apply")
         self.apply_override.on_click(self._clicked(lambda client: app.apply_override(self.override.value)))
@@ -406,6 +429,7 @@ class Controls:
             self.show_field(maneuver, control.field)
         self.auto_size.value = maneuver.auto_size
         self.damper.value = maneuver.damper
+        self.heating.value = maneuver.heating == "on"
 
     def show_field(self, maneuver, field: str) -> None:
         """Show `maneuver`'s value of `field` in its control, within a slider's range."""

@@ -26,7 +26,8 @@ REFERENCE_LABEL = "reference: "  # a pinned maneuver's series: pale, and thinner
 CURSOR = {"label": "now", "stroke": "#d0d0d0", "width": 1.5, "scale": "cursor", "points": {"show": False}}
 CURSOR_RANGE = [0.0, 1.0]  # the cursor's own scale, fixed: it spans the plot's height
 CURSOR_BASELINE = -1.0  # below CURSOR_RANGE, so uPlot's clip to the plot area hides it
-EXPLORER_GROUPS = ("tension", "normal", "angles", "altitude")  # of display.PLOTS; hinges are left to recordings
+# of display.PLOTS; hinges are left to recordings; the temperature has lines only with heating on
+EXPLORER_GROUPS = ("tension", "normal", "angles", "altitude", "temperature")
 AXIS_FONT = "15px sans-serif"  # readable on a projector
 AXES = (
     {"font": AXIS_FONT, "stroke": "#c8c8c8", "size": 40},
@@ -80,8 +81,10 @@ def plot_definitions(history, breaking_load_N: float, colour=hex_colour):
             values = plotted_values(history, group, s)
             if s.colour is not None:
                 series.append((s.label, colour(s.colour), values, [4, 4] if s.field == "altitude_cm_m" else None))
-            elif s.field == "rod_angles_deg":  # a spread of at most MAX_ROD_SERIES rods
+            elif s.field in ("rod_angles_deg", "rod_temperature_K"):  # a spread of at most MAX_ROD_SERIES rods
                 rods = values.shape[1]
+                if rods == 0:
+                    continue  # no temperatures: heating off
                 shown = np.unique(np.linspace(0, rods - 1, min(rods, MAX_ROD_SERIES)).round().astype(int))
                 colours = series_colours(len(shown))
                 series += [
@@ -97,7 +100,8 @@ def plot_definitions(history, breaking_load_N: float, colour=hex_colour):
                     [6, 4],
                 )
             )
-        definitions.append((group.tab, group.title, series))
+        if series:
+            definitions.append((group.tab, group.title, series))
     return definitions
 
 

@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..core.heating import temperature_arclength_m
 from ..display import (
     ARROW_COLOURS,
     ARROW_SCALE_GROUP,
@@ -31,6 +32,8 @@ from ..display import (
     OVERLOAD_WIDTH,
     PLANET_COLOUR,
     PROBE_COLOUR,
+    TEMPERATURE_COLOURS,
+    TEMPERATURE_STOPS,
     TENSION_COLOURS,
     TENSION_STOPS,
     TRAJECTORY_AHEAD,
@@ -44,6 +47,7 @@ from ..display import (
     newtons_per_tether_length,
     pale,
     shell_colour,
+    temperature_colours,
     tension_colours,
 )
 
@@ -98,8 +102,10 @@ def legend_html(
     exaggeration_drawn: float,
     view: str,
     reference_name: str | None = None,
+    temperature_range_K: tuple[float, float] | None = None,
 ) -> str:
-    """The key to the scene: tension colours, arrows and their one scale, end masses, guides."""
+    """The key to the scene: tension colours (or, given the start and service temperatures, temperature
+    colours), arrows and their one scale, end masses, guides."""
     stops = ", ".join(
         f"rgb({r:.0f},{g:.0f},{b:.0f}) {100 * f:.0f}%"
         for f, (r, g, b) in zip(TENSION_STOPS, TENSION_COLOURS, strict=False)
@@ -140,14 +146,17 @@ def legend_html(
         )
     else:
         arrows = "Orbit view: the whole flythrough; the tether is far too small to see, its place is marked."
-    return (
-        "<div style='font-size:15px;line-height:1.6'>"
+    tension_key = (
         "<b>Tether colour = tension</b>, as a fraction of the breaking load"
         f"<div style='height:14px;border-radius:3px;background:linear-gradient(to right, {stops})'></div>"
         "<div style='display:flex;justify-content:space-between'>"
         f"<span>0</span><span>{breaking_load_N / 2e3:.2f} kN</span><span>{breaking_load_N / 1e3:.2f} kN (breaks)</span>"
         "</div>"
-        f"{swatch(OVERLOAD_COLOUR, 'thick')}thick white: above the breaking load"
+    )
+    return (
+        "<div style='font-size:15px;line-height:1.6'>"
+        + (tension_key if temperature_range_K is None else temperature_key_html(*temperature_range_K))
+        + f"{swatch(OVERLOAD_COLOUR, 'thick')}thick white: above the breaking load"
         f"{swatch(COMPRESSION_COLOUR, 'dashed')}dashed grey: compression<br>"
         f"<span style='color:{_css(ORBITER_COLOUR)}'>&#9679;</span> orbiter "
         f"<span style='color:{_css(PROBE_COLOUR)}'>&#9679;</span> probe; "
@@ -159,6 +168,20 @@ def legend_html(
             else ""
         )
         + f"{arrows}</div>"
+    )
+
+
+def temperature_key_html(start_K: float, limit_K: float) -> str:
+    """The temperature colour map's key, from the start temperature to the material's service limit."""
+    stops = ", ".join(
+        f"rgb({r:.0f},{g:.0f},{b:.0f}) {100 * f:.0f}%"
+        for f, (r, g, b) in zip(TEMPERATURE_STOPS, TEMPERATURE_COLOURS, strict=True)
+    )
+    return (
+        "<b>Tether colour = temperature</b> (white: above the service limit)"
+        f"<div style='height:14px;border-radius:3px;background:linear-gradient(to right, {stops})'></div>"
+        "<div style='display:flex;justify-content:space-between'>"
+        f"<span>{start_K:.0f} K</span><span>{limit_K:.0f} K (service limit)</span></div>"
     )
 
 
@@ -402,6 +425,8 @@ class SceneView:
         self.view = "follow"
         self.exaggeration = 1.0
         self.show_forces = True
+        self.colour_by = "tension"  # or "temperature", where the maneuver was flown with heating on
+        self._temperature_arclength_m = None  # where the temperatures are known, with heating on
         self._backdrop_key = None
         self._labels = []
         self._arrow_m_per_N = {"tension and drag": 0.0, "normal": 0.0}
@@ -466,6 +491,10 @@ class SceneView:
         self._arrow_m_per_N = arrow_scales_m_per_N(maneuver.breaking_load_N, maneuver.tether_length_m)
         self._bending_cap = bending_cap(history)
         self.set_exaggeration(self.exaggeration)
+        heated = history.tether_temperature_K.shape[1] > 0
+        self._temperature_arclength_m = (
+            temperature_arclength_m(maneuver, history.tether_temperature_K) if heated else None
+        )
         if not provisional:  # the whole flythrough is known: frame it
             self._orbit_frame = None
 
@@ -581,9 +610,29 @@ class SceneView:
         segments, colours = trajectory_segments(points, frame, window)
         self._set_segments("/trajectory", segments, colours, **TRAJECTORY_STYLE)
 
+    @property
+    def temperature_range_K(self) -> tuple[float, float] | None:
+        """(start, service limit) when the tether is coloured by temperature, else None."""
+        if self.colour_by != "temperature" or self._temperature_arclength_m is None:
+            return None
+        m = self._maneuver
+        return m.tether_initial_temperature_K, m.material_data.max_service_temperature_K
+
+    def _segment_temperature_colours(
+        self, history, frame: int, segments: int, temperature_range_K: tuple[float, float]
+    ) -> np.ndarray:
+        """The colour of each drawn segment (probe -> orbiter) by the temperature there, interpolated between points."""
+        s = np.linspace(0.0, self._maneuver.tether_length_m, segments)
+        temperature = np.interp(s, self._temperature_arclength_m, history.tether_temperature_K[frame])
+        midpoints = np.append(0.5 * (temperature[1:] + temperature[:-1]), temperature[-1])
+        return temperature_colours(midpoints, *temperature_range_K)
+
     def _show_tether(self, history, frame: int, view: ViewFrame) -> None:
         factor = self.exaggeration_drawn if self.view == "follow" else 1.0
         line, segment_tension, colours = tether_line(history, frame, view, factor, Z_TETHER, self._breaking_load_N)
+        temperature_range_K = self.temperature_range_K
+        if temperature_range_K is not None:
+            colours = self._segment_temperature_colours(history, frame, len(segment_tension), temperature_range_K)
         segments = polyline_segments(line)
         joints = history.joint_positions_m[frame]
         compressed = np.flatnonzero(segment_tension < 0)
