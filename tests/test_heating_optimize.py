@@ -33,3 +33,17 @@ def test_the_heated_optimum_keeps_the_tether_at_its_service_limit(published):
     assert best.converged and s.outcome == "captured"
     assert s.peak_tether_temperature_K == pytest.approx(673.0, abs=0.5)
     assert best.maneuver.tether_mass_kg > optimize(published["mars-matched"]).maneuver.tether_mass_kg
+
+
+def test_trim_with_every_root_overheated_keeps_the_unheated_choice(published):
+    """Heating on, no root of the published Mars design is acceptable (the inclined one overheats at 745 K, the
+    other is in compression): trim still picks the lightest root acceptable but for its temperature, the one
+    it picks with heating off, and says why."""
+    from tetherviz.design import trim_alpha0
+
+    mars = published["mars-matched"]
+    cold, hot = trim_alpha0(mars), trim_alpha0(mars.replace(heating="on"))
+    assert not any(r.acceptable for r in hot.roots)
+    assert hot.result.summary.peak_tether_temperature_K > 673.0
+    assert hot.maneuver.alpha0_deg == cold.maneuver.alpha0_deg
+    assert hot.rule == "no acceptable root: the one acceptable but for its temperature with the smallest F_max"

@@ -31,15 +31,15 @@ def shortfalls(result: ManeuverResult) -> dict:
     }
 
 
-def acceptable(result: ManeuverResult, trimmed: bool = False) -> bool:
-    """Captured, no surface impact, no compression, no overheat, clearance met (within the slack); with
-    `trimmed`, also e_f at the target."""
+def acceptable(result: ManeuverResult, trimmed: bool = False, thermal: bool = True) -> bool:
+    """Captured, no surface impact, no compression, no overheat (unless not `thermal`), clearance met (within
+    the slack); with `trimmed`, also e_f at the target."""
     short = shortfalls(result)
     return (
         result.summary.e_final < 1.0
         and not short["impact"]
         and not result.summary.compressed
-        and short["overheat_K"] == 0.0
+        and (not thermal or short["overheat_K"] == 0.0)
         and short["clearance_m"] <= CLEARANCE_SLACK_M
         and (not trimmed or short["e_miss"] <= ECCENTRICITY_TOLERANCE)
     )

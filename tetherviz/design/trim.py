@@ -7,8 +7,9 @@ every sign change with Brent's method and returns all roots with their maneuvers
 Which root is chosen:
 1. when `alpha_min_deg` is requested, the root whose alpha at closest approach is nearest;
 2. otherwise the *acceptable* root (`acceptance.acceptable`: captured, no compression, no
-   impact, clearance met) with the smallest F_max, i.e. the lightest tether; if none is acceptable, the
-   root with the largest minimum tension.
+   impact, no overheat, clearance met) with the smallest F_max, i.e. the lightest tether; else (heating
+   on) the root acceptable but for its temperature with the smallest F_max; if none is either, the root
+   with the largest minimum tension.
 """
 
 from __future__ import annotations
@@ -37,6 +38,10 @@ class TrimRoot:
     @property
     def acceptable(self) -> bool:
         return acceptable(self.result)
+
+    @property
+    def acceptable_but_for_its_temperature(self) -> bool:
+        return acceptable(self.result, thermal=False)
 
 
 @dataclass
@@ -157,5 +162,9 @@ def _choose(roots: list[TrimRoot], alpha_min_deg: float | None) -> tuple[TrimRoo
     if acceptable:
         chosen = min(acceptable, key=lambda r: r.result.summary.max_tension_N)
         return chosen, "acceptable root (no compression, clearance met) with the smallest F_max"
+    hot = [r for r in roots if r.acceptable_but_for_its_temperature]
+    if hot:
+        chosen = min(hot, key=lambda r: r.result.summary.max_tension_N)
+        return chosen, "no acceptable root: the one acceptable but for its temperature with the smallest F_max"
     chosen = max(roots, key=lambda r: r.result.summary.min_tension_N)
     return chosen, "no acceptable root: the one with the largest minimum tension"
