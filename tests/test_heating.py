@@ -189,3 +189,22 @@ def test_a_tether_above_its_service_limit_overheats(mars):
     assert cool.outcome == "captured" and "tether temperature" not in format_summary(
         simulate(mars.replace(heating="off"))
     )
+
+
+@pytest.mark.parametrize(
+    "change, line",
+    [
+        ({"output_step_s": 10.0}, "output_step_s: 10 s is too coarse with heating on"),
+        ({"tether_diameter_m": 1e-300}, "tether_diameter_m: 1e-300 m is thinner than any fibre"),
+        ({"heating": "warm"}, "heating: 'warm' is not one of off, on"),
+    ],
+)
+def test_what_heating_cannot_work_with_is_one_line(mars, change, line):
+    """The heat balance runs over the output frames (at 4 s within 0.05 %, at 100 s the peak is missed by 40 %)."""
+    from tetherviz.core.errors import ParameterError
+
+    with pytest.raises(ParameterError) as caught:
+        mars.replace(**change)
+    assert str(caught.value).startswith(line) and "\n" not in str(caught.value)
+    if "heating" not in change:
+        mars.replace(heating="off", **change)  # only with heating on

@@ -78,6 +78,11 @@ def temperature_arclength_m(maneuver, temperature_K: np.ndarray) -> np.ndarray:
 
 def absorbed_per_length_W_m(system, states: np.ndarray) -> np.ndarray:
     """alpha 1/2 rho |u|^2 |u_n| d at every point (frames, points): the free-molecular heating per unit length."""
+    return absorbed_per_diameter_W_m2(system, states) * system.maneuver.tether_diameter_m
+
+
+def absorbed_per_diameter_W_m2(system, states: np.ndarray) -> np.ndarray:
+    """alpha 1/2 rho |u|^2 |u_n| at every point (frames, points): the heating per unit length and diameter."""
     m, par = system.maneuver, system.par
     n, rods, rod = system.n_dof, system.n_rods, par[layout.L_ROD]
     angle, rate = states[:, 2 : 2 + rods], states[:, n + 2 : n + 2 + rods]
@@ -95,18 +100,20 @@ def absorbed_per_length_W_m(system, states: np.ndarray) -> np.ndarray:
     radius = np.hypot(position[..., 0], position[..., 1])
     density = par[layout.RHO_REF] * np.exp(-(radius - par[layout.R_REF]) / par[layout.SCALE_HEIGHT])
     normal_wind = np.abs(np.sum(wind * normal[:, :, None], axis=-1))
-    absorbed = m.tether_accommodation * 0.5 * density * np.sum(wind**2, axis=-1) * normal_wind * m.tether_diameter_m
+    absorbed = m.tether_accommodation * 0.5 * density * np.sum(wind**2, axis=-1) * normal_wind
     return absorbed.reshape(len(states), -1)
 
 
-def heat_capacity_per_length_J_m_K(maneuver) -> float:
-    return maneuver.material_data.density_kg_m3 * maneuver.tether_area_m2 * maneuver.material_data.specific_heat_J_kg_K
+def heating_per_flux(maneuver) -> float:
+    """d / (rho_t c pi d^2 / 4) = 4 / (pi rho_t c d): the rate of temperature (K/s) per W/m^2 absorbed per unit
+    diameter (written with d cancelled, so that a thin tether's heat capacity does not underflow)."""
+    material = maneuver.material_data
+    return 4.0 / (math.pi * material.density_kg_m3 * material.specific_heat_J_kg_K * maneuver.tether_diameter_m)
 
 
 def cooling_per_length(maneuver) -> float:
     """eps sigma pi d / (rho_t c pi d^2 / 4): the radiative loss per unit length per K^4, as a rate of temperature."""
-    emitted = maneuver.material_data.emissivity * STEFAN_BOLTZMANN * math.pi * maneuver.tether_diameter_m
-    return emitted / heat_capacity_per_length_J_m_K(maneuver)
+    return math.pi * maneuver.material_data.emissivity * STEFAN_BOLTZMANN * heating_per_flux(maneuver)
 
 
 def radiative_time_constant_s(maneuver, temperature_K: float) -> float:
@@ -119,7 +126,7 @@ def tether_heating(system, times: np.ndarray, states: np.ndarray, step_s: float 
     from ._heat_balance import integrate_balance  # numba loads with the first heated flight, not with the CLI
 
     m = system.maneuver
-    heating = absorbed_per_length_W_m(system, states) / heat_capacity_per_length_J_m_K(m)
+    heating = absorbed_per_diameter_W_m2(system, states) * heating_per_flux(m)
     temperature = np.empty_like(heating)
     peak, point, when = integrate_balance(
         np.ascontiguousarray(times, dtype=float),

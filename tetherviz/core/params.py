@@ -23,6 +23,10 @@ MODELS = ("rigid", "flexible", "pinned-chain")
 ATMOSPHERE_ROTATIONS = ("none", "prograde", "retrograde")
 # Aerodynamic heating of the probe and the tether (core.heating), computed after the flight: off (the paper's) or on.
 HEATING_MODES = ("off", "on")
+# With heating on: the heat balance runs over the output frames, which resolve the pass to 0.05 % at 4 s
+# (tests/test_heating.py); and a tether thinner than the finest fibres has no heat capacity worth the name.
+HEATED_MAX_OUTPUT_STEP_S = 5.0
+HEATED_MIN_DIAMETER_M = 1e-6
 MAX_FRAMES = 200_000  # time-history rows; beyond this a run is a memory hazard, not a maneuver
 TIME_LIMIT_FACTOR = 4.0  # a run stops at this many times the start-to-periapsis time at the latest
 MAX_TEXT_CHARS = 4000  # a name or description longer than this is a mistake (the longest preset's is 700)
@@ -184,7 +188,11 @@ def field_rows() -> list[dict]:
         elif f.name == "atmosphere_rotation":
             allowed = "one of " + ", ".join(ATMOSPHERE_ROTATIONS) + " (co-rotating at the planet's sidereal rate)"
         elif f.name == "heating":
-            allowed = "one of " + ", ".join(HEATING_MODES) + " (probe and tether heating, the outcome overheat)"
+            allowed = (
+                "one of "
+                + ", ".join(HEATING_MODES)
+                + f" (probe and tether heating, the outcome overheat; on needs output_step_s <= {HEATED_MAX_OUTPUT_STEP_S:g} s)"
+            )
         elif f.name == "periapsis_radius_m":
             unit, allowed = "m", "(planet radius, 20 planet radii]"
         elif f.type in ("bool", bool):
@@ -278,6 +286,8 @@ def validate(m: Maneuver) -> None:
     if m.heating not in HEATING_MODES:
         allowed = ", ".join(HEATING_MODES)
         raise ParameterError("heating", f"{shown(m.heating)} is not one of {allowed}", allowed=allowed)
+    if m.heating == "on":
+        _check_heated(m)
     body = get_body(m.planet)
     if m.v_inf_m_s == 0 and body.hohmann_v_inf_m_s is None:
         raise ParameterError(
@@ -297,6 +307,26 @@ def validate(m: Maneuver) -> None:
             f"{shown(m.periapsis_radius_m)} m is outside the allowed range ({lo:.0f}, {hi:.0f}] m "
             f"(above the surface of {body.name}, radius {lo / 1e3:.1f} km)",
             allowed=f"({lo:.0f}, {hi:.0f}]",
+            unit="m",
+        )
+
+
+def _check_heated(m: Maneuver) -> None:
+    """What heating on asks of the other fields: frames fine enough for the heat balance, a tether with mass."""
+    if m.output_step_s > HEATED_MAX_OUTPUT_STEP_S:
+        raise ParameterError(
+            "output_step_s",
+            f"{m.output_step_s:g} s is too coarse with heating on (the tether's heat balance runs over the output "
+            f"frames); allowed: (0.01, {HEATED_MAX_OUTPUT_STEP_S:g}] s",
+            allowed=f"(0.01, {HEATED_MAX_OUTPUT_STEP_S:g}]",
+            unit="s",
+        )
+    if m.tether_diameter_m < HEATED_MIN_DIAMETER_M:
+        raise ParameterError(
+            "tether_diameter_m",
+            f"{m.tether_diameter_m:g} m is thinner than any fibre, too thin for the heat balance with heating on; "
+            f"allowed: [{HEATED_MIN_DIAMETER_M:g}, 0.1] m",
+            allowed=f"[{HEATED_MIN_DIAMETER_M:g}, 0.1]",
             unit="m",
         )
 
