@@ -231,10 +231,10 @@ def simulate(
     watch = _Watchers(on_frames, cancel, on_progress, started + stream_after_s, budget)
     status, samples = _integrate(system, y, frames, tolerance or maneuver.tolerance, watch)
     hist = frames.history()
-    heated = tether_heating(system, hist.time_s, hist.states) if maneuver.heating == "on" else None
-    if heated is not None:
-        hist = dataclasses.replace(hist, tether_temperature_K=heated.temperature_K)
-    summary, orbit = summarise(system, hist, samples, status, time.perf_counter() - started, heated)
+    tether = tether_heating(system, hist.time_s, hist.states) if maneuver.heating == "on" else None
+    if tether is not None:  # the heat does not act on the motion: its balance runs over the flight's frames
+        hist = dataclasses.replace(hist, tether_temperature_K=tether.temperature_K)
+    summary, orbit = summarise(system, hist, samples, status, time.perf_counter() - started, tether)
     extras = {"initial_stretch_m": stretch, "integrator": samples.counters()}
     return ManeuverResult(maneuver=maneuver, history=hist, summary=summary, final_orbit=orbit, extras=extras)
 

@@ -353,9 +353,10 @@ def summary_rows(result: ManeuverResult) -> list[tuple[str, str]]:
 def _heating_rows(s: Summary, m: Maneuver) -> list[tuple[str, str]]:
     """The heating's rows, with heating on: the probe's heat rate and load, the tether's hottest point."""
     rate, load, where = s.peak_probe_heat_rate_W_m2, s.probe_heat_load_J_m2, s.peak_tether_temperature_at_m
-    if rate is None or load is None or where is None:
+    peak, limit = s.peak_tether_temperature_K, s.tether_service_temperature_K
+    if rate is None or load is None or where is None or peak is None or limit is None:
         return []
-    hot = "   above its service limit: the tether would fail" if s.outcome == "overheat" else ""
+    hot = "   above its service limit: the tether would fail" if peak > limit else ""
     return [
         (
             "probe heating",
@@ -363,9 +364,8 @@ def _heating_rows(s: Summary, m: Maneuver) -> list[tuple[str, str]]:
         ),
         (
             "tether temperature",
-            f"peak {s.peak_tether_temperature_K:.0f} K at {_km(where)} from the probe, "
-            f"t = {s.peak_tether_temperature_time_s:.1f} s   vs {m.material} service limit "
-            f"{s.tether_service_temperature_K:.0f} K{hot}",
+            f"peak {peak:.0f} K at {_km(where)} from the probe, "
+            f"t = {s.peak_tether_temperature_time_s:.1f} s   vs {m.material} service limit {limit:.0f} K{hot}",
         ),
     ]
 

@@ -139,7 +139,7 @@ def _largest(samples: StepSamples, column: int, where: np.ndarray) -> float:
 
 
 def _heating_fields(system: TetherSystem, samples: StepSamples, tether: TetherHeating | None) -> dict:
-    """The Summary's heating fields (their defaults, nan, when the flight was not heated): the probe's
+    """The Summary's heating fields (none given, their defaults None, when the flight was not heated): the probe's
     peak heat rate and heat load from the integrator's samples, the tether's peak from its heat balance."""
     if tether is None:
         return {}
