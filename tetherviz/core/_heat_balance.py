@@ -7,7 +7,7 @@ import math
 
 from numba import njit
 
-NEWTON_ITERATIONS = 60  # far more than the monotone Newton iteration below ever takes
+NEWTON_ITERATIONS = 60  # far more than the Newton iteration below ever takes (a few, from the old temperature)
 NEWTON_RTOL = 1e-14
 
 
@@ -16,22 +16,22 @@ def implicit_euler_step(temperature, heating, cooling, ambient_K, step):
     """T_new from T + step * (heating - cooling (T^4 - ambient^4)), implicit in the radiation.
 
     g(T) = T + step cooling T^4 - rhs is increasing and convex, and its root lies between the old
-    temperature and the equilibrium one: Newton's method from the larger of the two falls onto it
-    from above, so the step never overshoots the equilibrium, however long it is (the answer is kept
-    between the two, so that rounding cannot either: with no heating at the ambient it stays there).
+    temperature and the equilibrium one, so the step never overshoots the equilibrium, however long
+    it is. Newton's method from the old temperature, every iterate kept between the two (so that
+    rounding cannot overshoot either: with no heating at the ambient it stays there exactly).
     """
-    ambient4 = ambient_K**4
-    equilibrium = (heating / cooling + ambient4) ** 0.25 if heating > 0.0 else ambient_K
+    ambient4 = ambient_K * ambient_K * ambient_K * ambient_K
+    equilibrium = math.sqrt(math.sqrt(heating / cooling + ambient4)) if heating > 0.0 else ambient_K
+    low, high = min(temperature, equilibrium), max(temperature, equilibrium)
     rhs = temperature + step * (heating + cooling * ambient4)
-    low, t = min(temperature, equilibrium), max(temperature, equilibrium)
-    high = t
+    t = temperature
     for _ in range(NEWTON_ITERATIONS):
-        g = t + step * cooling * t**4 - rhs
-        change = g / (1.0 + 4.0 * step * cooling * t**3)
-        t -= change
-        if change <= NEWTON_RTOL * t:
+        cube = t * t * t
+        change = (t + step * cooling * cube * t - rhs) / (1.0 + 4.0 * step * cooling * cube)
+        t = min(max(t - change, low), high)
+        if abs(change) <= NEWTON_RTOL * t:
             break
-    return min(max(t, low), high)
+    return t
 
 
 @njit(cache=True, nogil=True)
