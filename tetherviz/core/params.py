@@ -21,6 +21,12 @@ MODELS = ("rigid", "flexible", "pinned-chain")
 # How the atmosphere turns: not at all (the paper's), or with the body's sidereal rate the same way as the
 # orbit (prograde) or against it (retrograde); the body's own sense of rotation does not enter the planar model.
 ATMOSPHERE_ROTATIONS = ("none", "prograde", "retrograde")
+# Aerodynamic heating of the probe and the tether (core.heating), computed after the flight: off (the paper's) or on.
+HEATING_MODES = ("off", "on")
+# With heating on: the heat balance runs over the output frames, which resolve the pass to 0.05 % at 4 s
+# (tests/test_heating.py); and a tether thinner than the finest fibres has no heat capacity worth the name.
+HEATED_MAX_OUTPUT_STEP_S = 5.0
+HEATED_MIN_DIAMETER_M = 1e-6
 MAX_FRAMES = 200_000  # time-history rows; beyond this a run is a memory hazard, not a maneuver
 TIME_LIMIT_FACTOR = 4.0  # a run stops at this many times the start-to-periapsis time at the latest
 MAX_TEXT_CHARS = 4000  # a name or description longer than this is a mistake (the longest preset's is 700)
@@ -65,6 +71,12 @@ class Maneuver:
     clearance_target_m: float = field(default=12.4e3, metadata=_rng(0, 1e6, unit="m"))
     drag_coefficient: float = field(default=2.0, metadata=_rng(0, 10, unit=""))
     atmosphere_rotation: str = "none"  # one of ATMOSPHERE_ROTATIONS; drag acts on the velocity relative to the wind
+    heating: str = "off"  # one of HEATING_MODES; "on" adds the heat rates, the tether's temperature and "overheat"
+    nose_radius_m: float = field(default=1.0, metadata=_rng(0, 100, lo_open=True, unit="m"))  # the probe's, heating
+    # Fraction of the free-molecular flow's energy the tether keeps (1: all of it, the upper bound)
+    tether_accommodation: float = field(default=1.0, metadata=_rng(0, 1, unit=""))
+    # The tether's temperature at the start, and that of its radiative surroundings (it starts in balance with them)
+    tether_initial_temperature_K: float = field(default=300.0, metadata=_rng(0, 3000, lo_open=True, unit="K"))
     output_step_s: float = field(default=1.0, metadata=_rng(0.01, 100, unit="s"))
     tolerance: float = field(default=1e-8, metadata=_rng(1e-14, 1e-4))
     # What a dispersion study varies; 1 everywhere is the nominal model.
@@ -175,6 +187,12 @@ def field_rows() -> list[dict]:
             allowed = "one of " + ", ".join(SPRING_STATES)
         elif f.name == "atmosphere_rotation":
             allowed = "one of " + ", ".join(ATMOSPHERE_ROTATIONS) + " (co-rotating at the planet's sidereal rate)"
+        elif f.name == "heating":
+            allowed = (
+                "one of "
+                + ", ".join(HEATING_MODES)
+                + f" (probe and tether heating, the outcome overheat; on needs output_step_s <= {HEATED_MAX_OUTPUT_STEP_S:g} s)"
+            )
         elif f.name == "periapsis_radius_m":
             unit, allowed = "m", "(planet radius, 20 planet radii]"
         elif f.type in ("bool", bool):
@@ -265,6 +283,11 @@ def validate(m: Maneuver) -> None:
         raise ParameterError(
             "atmosphere_rotation", f"{shown(m.atmosphere_rotation)} is not one of {allowed}", allowed=allowed
         )
+    if m.heating not in HEATING_MODES:
+        allowed = ", ".join(HEATING_MODES)
+        raise ParameterError("heating", f"{shown(m.heating)} is not one of {allowed}", allowed=allowed)
+    if m.heating == "on":
+        _check_heated(m)
     body = get_body(m.planet)
     if m.v_inf_m_s == 0 and body.hohmann_v_inf_m_s is None:
         raise ParameterError(
@@ -284,6 +307,26 @@ def validate(m: Maneuver) -> None:
             f"{shown(m.periapsis_radius_m)} m is outside the allowed range ({lo:.0f}, {hi:.0f}] m "
             f"(above the surface of {body.name}, radius {lo / 1e3:.1f} km)",
             allowed=f"({lo:.0f}, {hi:.0f}]",
+            unit="m",
+        )
+
+
+def _check_heated(m: Maneuver) -> None:
+    """What heating on asks of the other fields: frames fine enough for the heat balance, a tether with mass."""
+    if m.output_step_s > HEATED_MAX_OUTPUT_STEP_S:
+        raise ParameterError(
+            "output_step_s",
+            f"{m.output_step_s:g} s is too coarse with heating on (the tether's heat balance runs over the output "
+            f"frames); allowed: (0.01, {HEATED_MAX_OUTPUT_STEP_S:g}] s",
+            allowed=f"(0.01, {HEATED_MAX_OUTPUT_STEP_S:g}]",
+            unit="s",
+        )
+    if m.tether_diameter_m < HEATED_MIN_DIAMETER_M:
+        raise ParameterError(
+            "tether_diameter_m",
+            f"{m.tether_diameter_m:g} m is thinner than any fibre, too thin for the heat balance with heating on; "
+            f"allowed: [{HEATED_MIN_DIAMETER_M:g}, 0.1] m",
+            allowed=f"[{HEATED_MIN_DIAMETER_M:g}, 0.1]",
             unit="m",
         )
 
