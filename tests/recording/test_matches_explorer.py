@@ -58,8 +58,8 @@ def test_end_masses_and_their_plot_lines_have_one_colour_each(shown, entities):
     recorded = {
         end: _rgb(static(entities[f"/world/tether_frame/{end}"], "Points3D:colors")[0]) for end in ("orbiter", "probe")
     }
-    in_scene = {"orbiter": shown.scene._orbiter.color, "probe": shown.scene._probe.color}
-    assert recorded == {end: _rgb(c) for end, c in in_scene.items()}
+    probe, orbiter = (_as_sent(c) for c in np.asarray(shown.scene._nodes["/masses"].colors)[:, 0])
+    assert recorded == {"orbiter": _rgb(orbiter), "probe": _rgb(probe)}
     definitions = plot_definitions(shown.result.history, shown.result.summary.breaking_load_N)
     plots = {tab: series for tab, _, series in definitions}
     for end in ("orbiter", "probe"):

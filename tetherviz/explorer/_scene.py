@@ -61,6 +61,7 @@ TOP_SHELL = 12  # shells drawn up to r_ref + 12 H, where the density is 6e-6 of 
 LABEL_X = -6.5  # scene x of the shells' altitude labels: the left edge of the scene, clear of the tether
 MAX_DEPARTURE = 0.25  # of the tether length: the largest drawn bend, so that no exaggeration folds the tether
 MASS_RADIUS = {"follow": 0.25, "orbit": 0.05}  # end masses, scene units: in the orbit view below the atmosphere band
+MASS_STUB = 1e-3  # scene units: an end mass is a segment this long, drawn as wide as the ball (round caps: a disc)
 DASH_GAP_COLOUR = BACKGROUND_COLOUR  # every other stretch in compression, for dashes
 VERTICAL_HALF_LENGTH = 7.0  # scene units of the dashed local vertical either side of the CM
 ALPHA_ARC_RADIUS = 2.0
@@ -69,8 +70,8 @@ ARROW_HEAD = 0.35  # scene units, at most a third of the arrow
 SCALE_BAR_KM = (0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0)  # the longest that fits in a third of the tether is drawn
 SCALE_BAR_AT = (2.0, -9.0)  # scene units: below the tether, right of the vertical, clear of the shell labels
 
-# z layers keep coplanar things apart (no z-fighting): planet < shells < trajectory < tether < arrows
-Z_PLANET, Z_SHELL, Z_TRAJECTORY, Z_TETHER, Z_ARROW = -0.06, -0.04, -0.02, 0.0, 0.03
+# z layers keep coplanar things apart (no z-fighting): planet < shells < trajectory < tether < masses < arrows
+Z_PLANET, Z_SHELL, Z_TRAJECTORY, Z_TETHER, Z_MASS, Z_ARROW = -0.06, -0.04, -0.02, 0.0, 0.01, 0.03
 
 SHELL_STYLE = {"thickness": 1.5, "thickness_units": "screen"}
 TRAJECTORY_STYLE = {"thickness": 2.0, "thickness_units": "screen"}
@@ -413,9 +414,7 @@ class SceneView:
         self._backdrop = scene.add_frame("/backdrop", show_axes=False)
         self._planet = None
         self._nodes = {}
-        self._mass_view = None
-        self._orbiter = self._probe = None
-        self._add_masses()
+        self._styles: dict[str, dict] = {}  # by node name: the style it was made with
         self._alpha_label = scene.add_label("/guides/alpha", "", font_screen_scale=1.1, anchor="bottom-left")
         self._scale_label = scene.add_label("/guides/scale_label", "", font_screen_scale=1.1, anchor="bottom-left")
         self._surface_label = scene.add_label("/guides/surface", "", font_screen_scale=1.1, anchor="top-center")
@@ -424,37 +423,33 @@ class SceneView:
         )
         self.reference = None  # (maneuver, history) of a pinned maneuver, drawn pale at the same time
         self._reference_cap = math.inf  # `bending_cap` of the reference's history: it is drawn within its own
-        self._reference_masses = None
 
     def set_exaggeration(self, factor: float) -> None:
         self.exaggeration = factor
         self.exaggeration_drawn = min(factor, self._bending_cap)
 
-    def _add_masses(self) -> None:
-        """The end masses, sized for the view (re-created only when the view changes)."""
-        if self._mass_view == self.view:
-            return
-        for node in (self._orbiter, self._probe):
-            if node is not None:
-                node.remove()
-        radius = MASS_RADIUS[self.view]
-        self._orbiter = self._scene.add_icosphere("/orbiter", radius=radius, color=ORBITER_COLOUR, subdivisions=3)
-        self._probe = self._scene.add_icosphere("/probe", radius=radius, color=PROBE_COLOUR, subdivisions=3)
-        self._mass_view = self.view
-
     def _set_segments(self, name: str, points: np.ndarray, colours: np.ndarray, **style) -> None:
-        """Update a line-segments node in place; re-create it when the number of segments
-        changes, so that points and colours never disagree in length."""
+        """Update a line-segments node in place; re-create it when the number of segments or its
+        style changes, so that points and colours never disagree in length."""
         points = np.asarray(points, np.float32)
         colours = vertex_colours(colours)
         node = self._nodes.get(name)
-        if node is not None and node.points.shape == points.shape:
+        if node is not None and node.points.shape == points.shape and self._styles[name] == style:
             node.points = points
             node.colors = colours
             return
         if node is not None:
             node.remove()
         self._nodes[name] = self._scene.add_line_segments(name, points, colours, **style)
+        self._styles[name] = style
+
+    def _set_masses(self, name: str, centres: np.ndarray, colours, radius: float) -> None:
+        """End masses as discs in a line-segments node: updated by the same mechanism, in the same
+        browser frame, as the tether whose ends they sit on (a node's pose lands a frame earlier)."""
+        centres = np.asarray(centres, float) + [0.0, 0.0, Z_MASS]
+        segments = np.stack([centres, centres + [MASS_STUB, 0.0, 0.0]], axis=1)
+        colours = np.repeat(np.asarray(colours, np.uint8)[:, None, :], 2, axis=1)
+        self._set_segments(name, segments, colours, thickness=2.0 * radius, thickness_units="world")
 
     # Per maneuver ------------------------------------------------------------------
     def set_result(self, maneuver, history, provisional: bool = False) -> None:
@@ -500,38 +495,31 @@ class SceneView:
                 cast_shadow=False,
             )
             self._set_segments("/backdrop/atmosphere", backdrop.shell_segments, backdrop.shell_colours, **SHELL_STYLE)
-            for label in self._labels:
+            for label, _ in self._labels:
                 label.remove()
+            # Not under the sliding /backdrop: the browser places a label by its parent's pose as of the
+            # last frame drawn, so each is a child of the fixed root, moved to its absolute place.
             self._labels = (
                 []
                 if self.view != "follow"
                 else [  # orbit view: shells too close to label
-                    self._scene.add_label(
-                        f"/backdrop/labels/{i}",
-                        text,
-                        position=tuple(float(c) for c in pos),
-                        font_screen_scale=1.2,
-                        anchor="bottom-left",
-                    )
+                    (self._scene.add_label(f"/air_labels/{i}", text, font_screen_scale=1.2, anchor="bottom-left"), pos)
                     for i, (text, pos) in enumerate(backdrop.labels)
                 ]
             )
-        self._backdrop.position = (0.0, (body.radius_m - origin_radius) * frame.scale, 0.0)
+        slide = np.array([0.0, (body.radius_m - origin_radius) * frame.scale, 0.0])
+        self._backdrop.position = tuple(slide)
+        for label, pos in self._labels:
+            label.position = tuple(float(c) for c in pos + slide)
 
     def set_reference(self, maneuver=None, history=None) -> None:
         """Pin a maneuver to draw pale beside the one on screen (None: no reference)."""
         self.reference = None if maneuver is None else (maneuver, history)
         self._reference_cap = math.inf if self.reference is None else bending_cap(history)
         if self.reference is None:
-            if "/reference/tether" in self._nodes:
-                self._nodes.pop("/reference/tether").remove()
-            self._remove_reference_masses()
-
-    def _remove_reference_masses(self) -> None:
-        if self._reference_masses is not None:
-            for node in self._reference_masses[1]:
-                node.remove()
-            self._reference_masses = None
+            for name in ("/reference/tether", "/reference/masses"):
+                if name in self._nodes:
+                    self._nodes.pop(name).remove()
 
     # Per frame ---------------------------------------------------------------------
     def show(self, history, frame: int) -> None:
@@ -539,7 +527,6 @@ class SceneView:
             return
         frame = int(np.clip(frame, 0, history.frames - 1))
         view = self._frame_for(history, frame)
-        self._add_masses()
         self._update_backdrop(view)
         self._show_trajectory(history, frame, view)
         self._show_tether(history, frame, view)
@@ -559,21 +546,9 @@ class SceneView:
         self._set_segments(
             "/reference/tether", polyline_segments(line), np.repeat(colours[:, None, :], 2, axis=1), **REFERENCE_STYLE
         )
-        if self._reference_masses is not None and self._reference_masses[0] != self.view:
-            self._remove_reference_masses()
-        if self._reference_masses is None:
-            radius = 0.6 * MASS_RADIUS[self.view]
-            self._reference_masses = (
-                self.view,
-                [
-                    self._scene.add_icosphere(
-                        f"/reference/{name}", radius=radius, color=tuple(int(c) for c in pale(rgb)), subdivisions=2
-                    )
-                    for name, rgb in (("probe", PROBE_COLOUR), ("orbiter", ORBITER_COLOUR))
-                ],
-            )
-        for node, at in zip(self._reference_masses[1], (line[0], line[-1]), strict=True):
-            node.position = tuple(float(c) for c in at)
+        self._set_masses(
+            "/reference/masses", line[[0, -1]], pale([PROBE_COLOUR, ORBITER_COLOUR]), 0.6 * MASS_RADIUS[self.view]
+        )
 
     def _show_trajectory(self, history, frame: int, view: ViewFrame) -> None:
         points = view.to_scene(history.cm_position_m, Z_TRAJECTORY)
@@ -597,8 +572,7 @@ class SceneView:
         )
         self._nodes["/tether_overload"].visible = bool(overloaded.any())
         probe_scene, orbiter_scene = line[0], line[-1]
-        self._probe.position = tuple(float(c) for c in probe_scene)
-        self._orbiter.position = tuple(float(c) for c in orbiter_scene)
+        self._set_masses("/masses", line[[0, -1]], [PROBE_COLOUR, ORBITER_COLOUR], MASS_RADIUS[self.view])
         self._show_guides(history, frame, line)
         drawn_turn = {
             "probe": direction_angle(line[1] - line[0]) - direction_angle(view.vectors_to_scene(joints[1] - joints[0])),
