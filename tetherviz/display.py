@@ -35,8 +35,10 @@ JOINT_COLOUR = (230, 230, 230)  # hinges between rods
 SPRING_COLOUR = (200, 200, 200)  # the attachment spring at the orbiter
 CHORD_COLOUR = (255, 255, 255)
 BREAKING_LOAD_COLOUR = OKABE_ITO["vermillion"]  # always drawn dashed
-LOCAL_VERTICAL_COLOUR = (160, 160, 160)
-ARROW_COLOURS = {"tension": (240, 240, 240), "normal": OKABE_ITO["bluish green"], "drag": OKABE_ITO["reddish purple"]}
+LOCAL_VERTICAL_COLOUR = (96, 96, 96)  # darker than compression's grey and any pale reference: a guide, not a tether
+# Force arrows: apart from each other also under deuteranopia (light pink, violet, red), none white (overload)
+# nor grey (compression, guides); every arrow is drawn on a dark band, so it reads over any line.
+ARROW_COLOURS = {"tension": (255, 140, 220), "normal": (160, 90, 255), "drag": (220, 40, 40)}
 ARROW_MEANING = {
     "tension": "tension: the tether pulling on the end mass",
     "normal": "normal: the sideways push of the tether on the end mass",

@@ -6,7 +6,19 @@ import numpy as np
 import pytest
 
 from tetherviz import get_body, load_preset, simulate
-from tetherviz.display import COMPRESSION_COLOUR, ORBITER_COLOUR, OVERLOAD_COLOUR, PROBE_COLOUR, tension_widths
+from tetherviz.display import (
+    ARROW_COLOURS,
+    BACKGROUND_COLOUR,
+    COMPRESSION_COLOUR,
+    LOCAL_VERTICAL_COLOUR,
+    ORBITER_COLOUR,
+    OVERLOAD_COLOUR,
+    PROBE_COLOUR,
+    TOP_SHELL,
+    pale,
+    shell_colour,
+    tension_widths,
+)
 from tetherviz.explorer._scene import (
     ARC_MAX_SAMPLES,
     ORBIT_UNITS,
@@ -114,6 +126,47 @@ def _deuteranopia(rgb) -> np.ndarray:
     )
     out = np.clip(matrix @ linear, 0, 1)
     return 255 * np.where(out <= 0.0031308, 12.92 * out, 1.055 * out ** (1 / 2.4) - 0.055)
+
+
+def _lab(rgb) -> np.ndarray:
+    """CIELAB (D65) of an sRGB colour (0-255)."""
+    c = np.asarray(rgb, float) / 255.0
+    linear = np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+    xyz = np.array([[0.4124, 0.3576, 0.1805], [0.2126, 0.7152, 0.0722], [0.0193, 0.1192, 0.9505]]) @ linear
+    xyz = xyz / [0.95047, 1.0, 1.08883]
+    f = np.where(xyz > 216 / 24389, np.cbrt(xyz), (24389 / 27 * xyz + 16) / 116)
+    return np.array([116 * f[1] - 16, 500 * (f[0] - f[1]), 200 * (f[1] - f[2])])
+
+
+def _apart(a, b) -> float:
+    """Colour difference (CIE76 Delta E) of two colours, the smaller of normal vision and deuteranopia."""
+    return min(float(np.linalg.norm(_lab(v(a)) - _lab(v(b)))) for v in (np.asarray, _deuteranopia))
+
+
+MARKS_APART = 40.0  # Delta E between two kinds of arrow: told apart at a glance
+NOT_ALIKE = 20.0  # Delta E between an arrow and any other mark it is drawn beside
+
+
+def test_force_arrows_are_apart_from_each_other_and_from_the_tethers_marks():
+    """Tension, normal and drag arrows differ from each other also under deuteranopia, none looks like
+    the overload (white), compression or guide (grey) marks, an end mass or an air line, and each
+    shows on the dark scene."""
+    arrows = list(ARROW_COLOURS.values())
+    for i, a in enumerate(arrows):
+        for b in arrows[i + 1 :]:
+            assert _apart(a, b) > MARKS_APART, (a, b)
+    others = [OVERLOAD_COLOUR, COMPRESSION_COLOUR, LOCAL_VERTICAL_COLOUR, ORBITER_COLOUR, PROBE_COLOUR]
+    others += [shell_colour(k) for k in range(-8, TOP_SHELL + 1)]
+    for arrow in arrows:
+        assert min(_apart(arrow, other) for other in others) > NOT_ALIKE, arrow
+        assert _apart(arrow, BACKGROUND_COLOUR) > MARKS_APART, arrow
+
+
+def test_a_pale_reference_is_apart_from_the_local_vertical():
+    """The pinned reference (pale tension colours) does not vanish on the dashed local vertical."""
+    reference = pale(tension_colours(np.linspace(-0.5, 1.5, 41), 1.0))
+    assert min(_apart(c, LOCAL_VERTICAL_COLOUR) for c in reference) > NOT_ALIKE
+    assert _apart(COMPRESSION_COLOUR, LOCAL_VERTICAL_COLOUR) >= NOT_ALIKE
 
 
 def test_the_tension_map_reads_without_colour_vision():

@@ -1,10 +1,13 @@
-"""Every playback frame reaches the browser whole: in one of viser's message windows."""
+"""What the scene sends: every playback frame whole, in one of viser's message windows; arrows over lines."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 from viser.infra._async_message_buffer import AsyncMessageBuffer
+
+from tetherviz.display import BACKGROUND_COLOUR
+from tetherviz.explorer._scene import vertex_colours
 
 
 @pytest.mark.parametrize("preset", ["mars-matched", "compare: rigid vs flexible"])
@@ -24,3 +27,40 @@ def test_a_playback_frame_fits_in_one_message_window(fresh, monkeypatch, preset)
         fresh.seek(float(time_s))
         counts.append(len(pushed))
     assert 0 < max(counts) < AsyncMessageBuffer.max_window_size, counts
+
+
+def _z(node) -> float:
+    return float(np.asarray(node.points)[..., 2].max())
+
+
+def test_every_arrow_is_drawn_above_every_line_on_a_dark_band(fresh):
+    """An arrow reads over the tether in any colour (thick white when overloaded) and over an air line:
+    it lies above them all, on a band of the background's colour a little wider than itself."""
+    fresh.load_preset("compare: rigid vs flexible")  # overloaded, with a reference
+    assert fresh.wait_until_idle(60)
+    fresh.seek(fresh.result.summary.time_of_closest_approach_s)
+    nodes = fresh.scene._nodes
+    arrows = [
+        name for name in nodes if name.startswith("/forces/") and name != "/forces/casing" and nodes[name].visible
+    ]
+    assert len(arrows) == 5
+    casing = nodes["/forces/casing"]
+    assert casing.visible and casing.thickness > max(nodes[name].thickness for name in arrows)
+    assert {tuple(c) for c in np.asarray(casing.colors).reshape(-1, 3)} == {tuple(vertex_colours(BACKGROUND_COLOUR))}
+    banded = {tuple(p) for p in np.round(np.asarray(casing.points)[..., :2], 4).reshape(-1, 2)}
+    lines = [name for name in nodes if name.split("/")[1] not in ("forces", "guides", "masses")]  # masses: on top
+    assert {"/tether", "/tether_overload", "/reference/tether", "/backdrop/atmosphere"} <= set(lines)
+    for name in arrows:
+        points = np.asarray(nodes[name].points)
+        assert {tuple(p) for p in np.round(points[..., :2], 4).reshape(-1, 2)} <= banded, name
+        assert points[..., 2].min() > _z(casing) > max(_z(nodes[line]) for line in lines), name
+
+
+def test_the_reference_is_drawn_over_the_tether(fresh):
+    """Where the pinned reference and the tether coincide (rigid vs flexible), the reference's thin line
+    is on top, not hidden under the thicker tether."""
+    fresh.load_preset("compare: rigid vs flexible")
+    assert fresh.wait_until_idle(60)
+    nodes = fresh.scene._nodes
+    assert _z(nodes["/reference/tether"]) > _z(nodes["/tether_overload"]) >= _z(nodes["/tether"])
+    assert nodes["/reference/tether"].thickness < nodes["/tether"].thickness

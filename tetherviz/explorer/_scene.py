@@ -70,15 +70,19 @@ ARROW_HEAD = 0.35  # scene units, at most a third of the arrow
 SCALE_BAR_KM = (0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0)  # the longest that fits in a third of the tether is drawn
 SCALE_BAR_AT = (2.0, -9.0)  # scene units: below the tether, right of the vertical, clear of the shell labels
 
-# z layers keep coplanar things apart (no z-fighting): planet < shells < trajectory < tether < masses < arrows
-Z_PLANET, Z_SHELL, Z_TRAJECTORY, Z_TETHER, Z_MASS, Z_ARROW = -0.06, -0.04, -0.02, 0.0, 0.01, 0.03
+# z layers keep coplanar things apart (no z-fighting): planet < shells < trajectory < tether < reference
+# tether < its masses < arrows' casings < arrows < end masses (the arrows start from under their ball)
+Z_PLANET, Z_SHELL, Z_TRAJECTORY, Z_TETHER = -0.06, -0.04, -0.02, 0.0
+Z_REFERENCE, Z_REFERENCE_MASS, Z_CASING, Z_ARROW, Z_MASS = 0.015, 0.02, 0.025, 0.03, 0.035
 
 SHELL_STYLE = {"thickness": 1.5, "thickness_units": "screen"}
 TRAJECTORY_STYLE = {"thickness": 2.0, "thickness_units": "screen"}
 TETHER_STYLE = {"thickness": 5.0, "thickness_units": "screen"}
-REFERENCE_STYLE = {"thickness": 2.5, "thickness_units": "screen"}  # half the tether's: a ghost beside it
+REFERENCE_STYLE = {"thickness": 2.5, "thickness_units": "screen"}  # half the tether's, drawn over it: a ghost
 OVERLOAD_STYLE = {"thickness": 5.0 * OVERLOAD_WIDTH, "thickness_units": "screen"}
 ARROW_STYLE = {"thickness": 3.0, "thickness_units": "screen"}  # flat lines: drawn in exactly the legend's colour
+CASING_STYLE = {"thickness": 7.0, "thickness_units": "screen"}  # a dark band 2 px wide either side of an arrow
+CASING_CAPACITY = 15  # segments: three arrows' at each end mass, drag's at the probe (3 strokes each)
 GUIDE_STYLE = {"thickness": 1.5, "thickness_units": "screen"}
 
 
@@ -443,10 +447,11 @@ class SceneView:
         self._nodes[name] = self._scene.add_line_segments(name, points, colours, **style)
         self._styles[name] = style
 
-    def _set_masses(self, name: str, centres: np.ndarray, colours, radius: float) -> None:
+    def _set_masses(self, name: str, centres: np.ndarray, colours, radius: float, z: float) -> None:
         """End masses as discs in a line-segments node: updated by the same mechanism, in the same
         browser frame, as the tether whose ends they sit on (a node's pose lands a frame earlier)."""
-        centres = np.asarray(centres, float) + [0.0, 0.0, Z_MASS]
+        centres = np.asarray(centres, float)
+        centres[:, 2] = z
         segments = np.stack([centres, centres + [MASS_STUB, 0.0, 0.0]], axis=1)
         colours = np.repeat(np.asarray(colours, np.uint8)[:, None, :], 2, axis=1)
         self._set_segments(name, segments, colours, thickness=2.0 * radius, thickness_units="world")
@@ -541,13 +546,17 @@ class SceneView:
         if self.view == "follow":
             view = ViewFrame.local_vertical(history.cm_position_m[frame], view.scale)
         factor = min(self.exaggeration, self._reference_cap) if self.view == "follow" else 1.0
-        line, _, colours = tether_line(history, frame, view, factor, Z_TETHER - 0.01, maneuver.breaking_load_N)
+        line, _, colours = tether_line(history, frame, view, factor, Z_REFERENCE, maneuver.breaking_load_N)
         colours = pale(colours)
         self._set_segments(
             "/reference/tether", polyline_segments(line), np.repeat(colours[:, None, :], 2, axis=1), **REFERENCE_STYLE
         )
         self._set_masses(
-            "/reference/masses", line[[0, -1]], pale([PROBE_COLOUR, ORBITER_COLOUR]), 0.6 * MASS_RADIUS[self.view]
+            "/reference/masses",
+            line[[0, -1]],
+            pale([PROBE_COLOUR, ORBITER_COLOUR]),
+            0.6 * MASS_RADIUS[self.view],
+            Z_REFERENCE_MASS,
         )
 
     def _show_trajectory(self, history, frame: int, view: ViewFrame) -> None:
@@ -572,7 +581,7 @@ class SceneView:
         )
         self._nodes["/tether_overload"].visible = bool(overloaded.any())
         probe_scene, orbiter_scene = line[0], line[-1]
-        self._set_masses("/masses", line[[0, -1]], [PROBE_COLOUR, ORBITER_COLOUR], MASS_RADIUS[self.view])
+        self._set_masses("/masses", line[[0, -1]], [PROBE_COLOUR, ORBITER_COLOUR], MASS_RADIUS[self.view], Z_MASS)
         self._show_guides(history, frame, line)
         drawn_turn = {
             "probe": direction_angle(line[1] - line[0]) - direction_angle(view.vectors_to_scene(joints[1] - joints[0])),
@@ -628,6 +637,7 @@ class SceneView:
         shown = self.show_forces and self.view == "follow"
         length_m = self._maneuver.tether_length_m
         tips: dict[str, np.ndarray] = {}  # by end: where its tension arrow ends
+        casings: list[np.ndarray] = []
         for name, (end, force_N) in sorted(end_forces(history, frame).items(), key=lambda item: "normal" in item[0]):
             kind = arrow_kind(name)
             if kind == "drag" and end != "probe":
@@ -643,6 +653,18 @@ class SceneView:
             path = f"/forces/{name}"
             if visible:  # viser skips assignments that change nothing
                 segments = arrow_segments(start, vec, Z_ARROW)
+                casings.append(segments - [0.0, 0.0, Z_ARROW - Z_CASING])
                 self._set_segments(path, segments, np.full(segments.shape, ARROW_COLOURS[kind]), **ARROW_STYLE)
             if path in self._nodes:
                 self._nodes[path].visible = visible
+        self._show_casings(casings)
+
+    def _show_casings(self, casings: list[np.ndarray]) -> None:
+        """A dark band under every arrow, so that it reads over any line (an air line, the tether in
+        any colour): one node, always CASING_CAPACITY segments (padding repeats one)."""
+        if casings:
+            segments = np.concatenate(casings)
+            segments = segments[np.minimum(np.arange(CASING_CAPACITY), len(segments) - 1)]
+            self._set_segments("/forces/casing", segments, np.full(segments.shape, BACKGROUND_COLOUR), **CASING_STYLE)
+        if "/forces/casing" in self._nodes:
+            self._nodes["/forces/casing"].visible = bool(casings)
