@@ -64,3 +64,27 @@ def test_the_reference_is_drawn_over_the_tether(fresh):
     nodes = fresh.scene._nodes
     assert _z(nodes["/reference/tether"]) > _z(nodes["/tether_overload"]) >= _z(nodes["/tether"])
     assert nodes["/reference/tether"].thickness < nodes["/tether"].thickness
+
+
+def _drawn_length(session) -> float:
+    """Scene units from the probe's ball to the orbiter's (the rigid tether as drawn)."""
+    probe, orbiter = np.asarray(session.scene._nodes["/masses"].points)[:, 0, :2]
+    return float(np.hypot(*(orbiter - probe)))
+
+
+def test_a_longer_tether_is_drawn_longer(fresh):
+    """Length changes within KEPT_SCALE_RANGE keep the follow view's scale: the tether grows on screen and
+    the scale bar stays; far beyond it, the view is scaled for the new length."""
+    from tetherviz.explorer._scene import TETHER_UNITS
+
+    length_m = fresh.maneuver.tether_length_m
+    before, bar = _drawn_length(fresh), fresh.scene._scale_label.text
+    assert before == pytest.approx(TETHER_UNITS, rel=1e-3)
+    for factor in (1.25, 0.8):
+        fresh.change(tether_length_m=factor * length_m)
+        assert fresh.wait_until_idle(60)
+        assert _drawn_length(fresh) == pytest.approx(factor * before, rel=1e-3)
+        assert fresh.scene._scale_label.text == bar
+    fresh.change(tether_length_m=3.0 * length_m)
+    assert fresh.wait_until_idle(60)
+    assert _drawn_length(fresh) == pytest.approx(TETHER_UNITS, rel=1e-3)

@@ -48,7 +48,10 @@ from ..display import (
 )
 
 VIEWS = ("follow", "orbit")
-TETHER_UNITS = 10.0  # the tether's length in scene units in the follow view
+TETHER_UNITS = 10.0  # the tether's length in scene units in the follow view, when it is first drawn
+# A changed length keeps the follow view's scale while the tether stays within these many TETHER_UNITS
+# (so a student sees it grow or shrink); beyond, the view is scaled for the new length.
+KEPT_SCALE_RANGE = (0.6, 1.4)
 CAMERA = {"position": (0.0, 0.0, 1.6 * TETHER_UNITS), "look_at": (0.0, 0.0, 0.0), "up": (0.0, 1.0, 0.0)}  # top-down
 ORBIT_UNITS = 6.0  # the flythrough's half-extent in scene units in the orbit view: inside the gap between the panels
 FOLLOW_HALF_WIDTH = 40.0  # how far, in scene units, the limb and shells are drawn either side
@@ -411,6 +414,7 @@ class SceneView:
         self._labels = []
         self._arrow_m_per_N = {"tension and drag": 0.0, "normal": 0.0}
         self._orbit_frame = None
+        self._follow_length_m = 0.0  # the length the follow view is scaled for: drawn TETHER_UNITS long
         self.exaggeration_drawn = 1.0  # the factor the tether is drawn with: `exaggeration`, capped by geometry
         self._bending_cap = math.inf
         scene.set_up_direction("+y")
@@ -462,6 +466,9 @@ class SceneView:
         maneuver alone; a `provisional` history (the part of a run streamed in so far) keeps the
         orbit view's framing of the last complete one."""
         self._maneuver = maneuver
+        drawn = self._follow_length_m and maneuver.tether_length_m / self._follow_length_m
+        if not drawn or not KEPT_SCALE_RANGE[0] <= drawn <= KEPT_SCALE_RANGE[1]:
+            self._follow_length_m = maneuver.tether_length_m
         self._breaking_load_N = maneuver.breaking_load_N
         self._arrow_m_per_N = arrow_scales_m_per_N(maneuver.breaking_load_N, maneuver.tether_length_m)
         self._bending_cap = bending_cap(history)
@@ -472,7 +479,7 @@ class SceneView:
     def _frame_for(self, history, frame: int) -> ViewFrame:
         length_m = self._maneuver.tether_length_m
         if self.view == "follow":
-            return ViewFrame.local_vertical(history.cm_position_m[frame], TETHER_UNITS / length_m)
+            return ViewFrame.local_vertical(history.cm_position_m[frame], TETHER_UNITS / self._follow_length_m)
         if self._orbit_frame is None or len(history.cm_position_m) <= 1:  # fixed for the whole maneuver
             self._orbit_frame = orbit_frame(history.cm_position_m, length_m)
         return self._orbit_frame
@@ -602,7 +609,7 @@ class SceneView:
         angle = math.atan2(float(upper[0]), float(upper[1]))  # from the vertical, toward the flight direction
         phi = np.linspace(0.0, angle, ALPHA_ARC_SEGMENTS + 1)
         arc = np.stack([ALPHA_ARC_RADIUS * np.sin(phi), ALPHA_ARC_RADIUS * np.cos(phi), np.full_like(phi, Z_ARROW)], 1)
-        length_km = self._maneuver.tether_length_m / 1e3
+        length_km = self._follow_length_m / 1e3  # of a tether drawn TETHER_UNITS long
         bar_km = max([km for km in SCALE_BAR_KM if km <= length_km / 3] or [SCALE_BAR_KM[0]])
         bar_units = bar_km / length_km * TETHER_UNITS
         x0, y0 = SCALE_BAR_AT
