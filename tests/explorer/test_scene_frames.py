@@ -88,3 +88,32 @@ def test_a_longer_tether_is_drawn_longer(fresh):
     fresh.change(tether_length_m=3.0 * length_m)
     assert fresh.wait_until_idle(60)
     assert _drawn_length(fresh) == pytest.approx(TETHER_UNITS, rel=1e-3)
+
+
+def test_the_first_screens_labels_are_one_size_and_few_glyphs(monkeypatch):
+    """A software-rendered page rasterizes a few glyphs per drawn frame, once per label size: the first
+    screen's labels (air lines, angle, scale, ground) use one size and few distinct characters."""
+    import viser
+    from explorer_page import free_port
+
+    from tetherviz import load_preset
+    from tetherviz.design import fly
+    from tetherviz.explorer._scene import SceneView
+
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    try:
+        labels = []
+        add_label = type(server.scene).add_label
+        monkeypatch.setattr(
+            type(server.scene),
+            "add_label",
+            lambda scene, *a, **k: labels.append(add_label(scene, *a, **k)) or labels[-1],
+        )
+        result = fly(load_preset("mars-matched"))
+        view = SceneView(server.scene)
+        view.set_result(result.maneuver, result.history)
+        view.show(result.history, int(np.argmin(result.history.altitude_cm_m)))
+    finally:
+        server.stop()
+    assert len(labels) > 5 and len({label.font_screen_scale for label in labels}) == 1
+    assert len(set("".join(label.text for label in labels))) <= 36

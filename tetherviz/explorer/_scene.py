@@ -61,6 +61,10 @@ ARC_MAX_SAMPLES = 181  # a whole circle in 2-degree chords (orbit view: sagitta 
 TRAJECTORY_CAPACITY = 256  # segments of the drawn trajectory, always: a re-created node costs the browser a frame
 MAX_SHELLS = 24
 TOP_SHELL = 12  # shells drawn up to r_ref + 12 H, where the density is 6e-6 of the reference
+# One size for every label: the browser rasterizes each glyph once per size, a few per drawn frame,
+# so on a slow (software-rendered) page every extra size or glyph delays the first labels.
+LABEL_SCALE = 1.2
+TETHER_MARKER = "◀ tether (too small to see here)"
 LABEL_X = -6.5  # scene x of the shells' altitude labels: the left edge of the scene, clear of the tether
 MAX_DEPARTURE = 0.25  # of the tether length: the largest drawn bend, so that no exaggeration folds the tether
 MASS_RADIUS = {"follow": 0.25, "orbit": 0.05}  # end masses, scene units: in the orbit view below the atmosphere band
@@ -423,12 +427,12 @@ class SceneView:
         self._planet = None
         self._nodes = {}
         self._styles: dict[str, dict] = {}  # by node name: the style it was made with
-        self._alpha_label = scene.add_label("/guides/alpha", "", font_screen_scale=1.1, anchor="bottom-left")
-        self._scale_label = scene.add_label("/guides/scale_label", "", font_screen_scale=1.1, anchor="bottom-left")
-        self._surface_label = scene.add_label("/guides/surface", "", font_screen_scale=1.1, anchor="top-center")
-        self._tether_marker = scene.add_label(
-            "/guides/tether_here", "◀ tether (too small to see here)", font_screen_scale=1.1, anchor="center-left"
+        self._alpha_label = scene.add_label("/guides/alpha", "", font_screen_scale=LABEL_SCALE, anchor="bottom-left")
+        self._scale_label = scene.add_label(
+            "/guides/scale_label", "", font_screen_scale=LABEL_SCALE, anchor="bottom-left"
         )
+        self._surface_label = scene.add_label("/guides/surface", "", font_screen_scale=LABEL_SCALE, anchor="top-center")
+        self._tether_marker = None  # the orbit view's, made when first shown: its glyphs cost the first screen time
         self.reference = None  # (maneuver, history) of a pinned maneuver, drawn pale at the same time
         self._reference_cap = math.inf  # `bending_cap` of the reference's history: it is drawn within its own
 
@@ -515,7 +519,12 @@ class SceneView:
                 []
                 if self.view != "follow"
                 else [  # orbit view: shells too close to label
-                    (self._scene.add_label(f"/air_labels/{i}", text, font_screen_scale=1.2, anchor="bottom-left"), pos)
+                    (
+                        self._scene.add_label(
+                            f"/air_labels/{i}", text, font_screen_scale=LABEL_SCALE, anchor="bottom-left"
+                        ),
+                        pos,
+                    )
                     for i, (text, pos) in enumerate(backdrop.labels)
                 ]
             )
@@ -633,7 +642,12 @@ class SceneView:
             self._alpha_label.text = f"α = {abs(float(history.tether_angle_deg[frame])):.0f}°"
             middle = arc[len(arc) // 2]
             self._alpha_label.position = (float(middle[0]) * 1.15, float(middle[1]) * 1.15, Z_ARROW)
-        self._tether_marker.visible = not follow
+        if not follow and self._tether_marker is None:
+            self._tether_marker = self._scene.add_label(
+                "/guides/tether_here", TETHER_MARKER, font_screen_scale=LABEL_SCALE, anchor="center-left"
+            )
+        if self._tether_marker is not None:
+            self._tether_marker.visible = not follow
         if not follow:
             centre = 0.5 * (line[0] + line[-1])
             self._tether_marker.position = (float(centre[0]) + 0.15, float(centre[1]), Z_ARROW)

@@ -1,0 +1,121 @@
+"""A fresh page's first screen: opening the explorer -> a complete maneuver -> its labels drawn.
+
+    python benchmarks/first_screen.py [--trials 5] [--preset mars-matched]
+
+The explorer runs in its own process (as `tetherviz serve`, one session per tab) and has flown its
+preset before the first page opens, as a server already running has. Each trial opens a new page
+in headless Debian Chromium and records, from the start of loading:
+
+- connected: the page's websocket reached the server (the page's script is loaded and running);
+- sent: the server sent the tab its complete maneuver;
+- complete: the page shows "Run N: complete";
+- labels: the scene's canvas shows the air lines' and guides' labels (at least MIN_LABELS of them,
+  found as label boxes in the canvas's pixels, polled every POLL_MS).
+
+All in software WebGL (swiftshader) on the machine that also runs the server: on a loaded machine
+the browser columns measure mostly the machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import statistics
+import sys
+import time
+
+from _explorer_process import CHROMIUM_ARGS, ExplorerProcess, chromium
+from playwright.sync_api import sync_playwright
+
+MIN_LABELS = 3
+POLL_MS = 100
+TIMEOUT_S = 60.0
+VIEWPORT = {"width": 1280, "height": 720}
+
+
+def prepare() -> dict:
+    """The explorer's process, before the explorer is made: timestamps of each tab's connect and result."""
+    from tetherviz.explorer import _app
+
+    marks: dict[str, list[float]] = {"connected": [], "sent": []}
+    connect, show = _app.Explorer._connect, _app.Session._show_result
+
+    async def timed_connect(self, client):
+        marks["connected"].append(time.time())
+        await connect(self, client)
+
+    def timed_show(self, *args, **kwargs):
+        show(self, *args, **kwargs)
+        marks["sent"].append(time.time())
+
+    _app.Explorer._connect, _app.Session._show_result = timed_connect, timed_show
+    return {"marks": marks}
+
+
+def answer(app, state: dict, command: str, *args):
+    """The latest tab's connect and first result times (wall clock, seconds)."""
+    marks = state["marks"]
+    return {key: values[-1] if values else float("nan") for key, values in marks.items()}
+
+
+def label_count(page) -> int:
+    """Label boxes (light grey, text high) in the scene's canvas: the largest canvas on the page."""
+    import numpy as np
+    from PIL import Image
+    from scipy import ndimage
+
+    boxes = [box for box in (c.bounding_box() for c in page.locator("canvas").all()) if box and box["width"] > 0]
+    if not boxes:
+        return 0
+    clip = max(boxes, key=lambda box: box["width"] * box["height"])  # a clip: the canvas need not hold still
+    pixels = np.asarray(Image.open(io.BytesIO(page.screenshot(clip=clip, timeout=1e3 * TIMEOUT_S))).convert("RGB")).astype(int)
+    grey = (pixels.min(axis=2) > 190) & (np.ptp(pixels, axis=2) < 25)
+    return sum(1 for rows, _ in ndimage.find_objects(ndimage.label(grey)[0]) if 10 <= rows.stop - rows.start <= 24)
+
+
+def trial(browser, server: ExplorerProcess) -> dict[str, float]:
+    context = browser.new_context(viewport=VIEWPORT)
+    page = context.new_page()
+    start = time.time()
+    page.goto(server.url)
+    page.wait_for_selector("text=/Run \\d+: complete/", timeout=1e3 * TIMEOUT_S)
+    complete = time.time()
+    while label_count(page) < MIN_LABELS and time.time() - start < TIMEOUT_S:
+        page.wait_for_timeout(POLL_MS)
+    labels = time.time()
+    server_marks = server.ask("marks")
+    context.close()
+    return {
+        "connected": server_marks["connected"] - start,
+        "sent": server_marks["sent"] - start,
+        "complete": complete - start,
+        "labels": labels - start,
+    }
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--trials", type=int, default=5)
+    parser.add_argument("--preset", default="mars-matched")
+    args = parser.parse_args(argv)
+    executable = chromium()
+    server = ExplorerProcess(answer, prepare, preset=args.preset)
+    rows = []
+    try:
+        with sync_playwright() as p:
+            browser = p.chromium.launch(executable_path=executable, headless=True, args=CHROMIUM_ARGS)
+            for i in range(args.trials):
+                rows.append(trial(browser, server))
+                print(f"  trial {i + 1}: " + ", ".join(f"{k} {v:.1f} s" for k, v in rows[-1].items()), file=sys.stderr)
+            browser.close()
+    finally:
+        server.stop()
+    print("| seconds from opening the page | median | max |\n|---|---|---|")
+    for key in rows[0]:
+        values = [row[key] for row in rows]
+        print(f"| {key} | {statistics.median(values):.1f} | {max(values):.1f} |")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
