@@ -68,7 +68,9 @@ def label_count(page) -> int:
     if not boxes:
         return 0
     clip = max(boxes, key=lambda box: box["width"] * box["height"])  # a clip: the canvas need not hold still
-    pixels = np.asarray(Image.open(io.BytesIO(page.screenshot(clip=clip, timeout=1e3 * TIMEOUT_S))).convert("RGB")).astype(int)
+    pixels = np.asarray(
+        Image.open(io.BytesIO(page.screenshot(clip=clip, timeout=1e3 * TIMEOUT_S))).convert("RGB")
+    ).astype(int)
     grey = (pixels.min(axis=2) > 190) & (np.ptp(pixels, axis=2) < 25)
     return sum(1 for rows, _ in ndimage.find_objects(ndimage.label(grey)[0]) if 10 <= rows.stop - rows.start <= 24)
 
