@@ -52,7 +52,10 @@ from ..display import (
 )
 
 VIEWS = ("follow", "orbit")
-TETHER_UNITS = 10.0  # the tether's length in scene units in the follow view
+TETHER_UNITS = 10.0  # the tether's length in scene units in the follow view, when it is first drawn
+# A changed length keeps the follow view's scale while the tether stays within these many TETHER_UNITS
+# (so a student sees it grow or shrink); beyond, the view is scaled for the new length.
+KEPT_SCALE_RANGE = (0.6, 1.4)
 CAMERA = {"position": (0.0, 0.0, 1.6 * TETHER_UNITS), "look_at": (0.0, 0.0, 0.0), "up": (0.0, 1.0, 0.0)}  # top-down
 ORBIT_UNITS = 6.0  # the flythrough's half-extent in scene units in the orbit view: inside the gap between the panels
 FOLLOW_HALF_WIDTH = 40.0  # how far, in scene units, the limb and shells are drawn either side
@@ -62,9 +65,14 @@ ARC_MAX_SAMPLES = 181  # a whole circle in 2-degree chords (orbit view: sagitta 
 TRAJECTORY_CAPACITY = 256  # segments of the drawn trajectory, always: a re-created node costs the browser a frame
 MAX_SHELLS = 24
 TOP_SHELL = 12  # shells drawn up to r_ref + 12 H, where the density is 6e-6 of the reference
+# One size for every label: the browser rasterizes each glyph once per size, a few per drawn frame,
+# so on a slow (software-rendered) page every extra size or glyph delays the first labels.
+LABEL_SCALE = 1.2
+TETHER_MARKER = "◀ tether (too small to see here)"
 LABEL_X = -6.5  # scene x of the shells' altitude labels: the left edge of the scene, clear of the tether
 MAX_DEPARTURE = 0.25  # of the tether length: the largest drawn bend, so that no exaggeration folds the tether
 MASS_RADIUS = {"follow": 0.25, "orbit": 0.05}  # end masses, scene units: in the orbit view below the atmosphere band
+MASS_STUB = 1e-3  # scene units: an end mass is a segment this long, drawn as wide as the ball (round caps: a disc)
 DASH_GAP_COLOUR = BACKGROUND_COLOUR  # every other stretch in compression, for dashes
 VERTICAL_HALF_LENGTH = 7.0  # scene units of the dashed local vertical either side of the CM
 ALPHA_ARC_RADIUS = 2.0
@@ -73,15 +81,19 @@ ARROW_HEAD = 0.35  # scene units, at most a third of the arrow
 SCALE_BAR_KM = (0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0)  # the longest that fits in a third of the tether is drawn
 SCALE_BAR_AT = (2.0, -9.0)  # scene units: below the tether, right of the vertical, clear of the shell labels
 
-# z layers keep coplanar things apart (no z-fighting): planet < shells < trajectory < tether < arrows
-Z_PLANET, Z_SHELL, Z_TRAJECTORY, Z_TETHER, Z_ARROW = -0.06, -0.04, -0.02, 0.0, 0.03
+# z layers keep coplanar things apart (no z-fighting): planet < shells < trajectory < tether < reference
+# tether < its masses < arrows' casings < arrows < end masses (the arrows start from under their ball)
+Z_PLANET, Z_SHELL, Z_TRAJECTORY, Z_TETHER = -0.06, -0.04, -0.02, 0.0
+Z_REFERENCE, Z_REFERENCE_MASS, Z_CASING, Z_ARROW, Z_MASS = 0.015, 0.02, 0.025, 0.03, 0.035
 
 SHELL_STYLE = {"thickness": 1.5, "thickness_units": "screen"}
 TRAJECTORY_STYLE = {"thickness": 2.0, "thickness_units": "screen"}
 TETHER_STYLE = {"thickness": 5.0, "thickness_units": "screen"}
-REFERENCE_STYLE = {"thickness": 2.5, "thickness_units": "screen"}  # half the tether's: a ghost beside it
+REFERENCE_STYLE = {"thickness": 2.5, "thickness_units": "screen"}  # half the tether's, drawn over it: a ghost
 OVERLOAD_STYLE = {"thickness": 5.0 * OVERLOAD_WIDTH, "thickness_units": "screen"}
 ARROW_STYLE = {"thickness": 3.0, "thickness_units": "screen"}  # flat lines: drawn in exactly the legend's colour
+CASING_STYLE = {"thickness": 7.0, "thickness_units": "screen"}  # a dark band 2 px wide either side of an arrow
+CASING_CAPACITY = 15  # segments: three arrows' at each end mass, drag's at the probe (3 strokes each)
 GUIDE_STYLE = {"thickness": 1.5, "thickness_units": "screen"}
 
 
@@ -431,6 +443,7 @@ class SceneView:
         self._labels = []
         self._arrow_m_per_N = {"tension and drag": 0.0, "normal": 0.0}
         self._orbit_frame = None
+        self._follow_length_m = 0.0  # the length the follow view is scaled for: drawn TETHER_UNITS long
         self.exaggeration_drawn = 1.0  # the factor the tether is drawn with: `exaggeration`, capped by geometry
         self._bending_cap = math.inf
         scene.set_up_direction("+y")
@@ -438,48 +451,43 @@ class SceneView:
         self._backdrop = scene.add_frame("/backdrop", show_axes=False)
         self._planet = None
         self._nodes = {}
-        self._mass_view = None
-        self._orbiter = self._probe = None
-        self._add_masses()
-        self._alpha_label = scene.add_label("/guides/alpha", "", font_screen_scale=1.1, anchor="bottom-left")
-        self._scale_label = scene.add_label("/guides/scale_label", "", font_screen_scale=1.1, anchor="bottom-left")
-        self._surface_label = scene.add_label("/guides/surface", "", font_screen_scale=1.1, anchor="top-center")
-        self._tether_marker = scene.add_label(
-            "/guides/tether_here", "◀ tether (too small to see here)", font_screen_scale=1.1, anchor="center-left"
+        self._styles: dict[str, dict] = {}  # by node name: the style it was made with
+        self._alpha_label = scene.add_label("/guides/alpha", "", font_screen_scale=LABEL_SCALE, anchor="bottom-left")
+        self._scale_label = scene.add_label(
+            "/guides/scale_label", "", font_screen_scale=LABEL_SCALE, anchor="bottom-left"
         )
+        self._surface_label = scene.add_label("/guides/surface", "", font_screen_scale=LABEL_SCALE, anchor="top-center")
+        self._tether_marker = None  # the orbit view's, made when first shown: its glyphs cost the first screen time
         self.reference = None  # (maneuver, history) of a pinned maneuver, drawn pale at the same time
         self._reference_cap = math.inf  # `bending_cap` of the reference's history: it is drawn within its own
-        self._reference_masses = None
 
     def set_exaggeration(self, factor: float) -> None:
         self.exaggeration = factor
         self.exaggeration_drawn = min(factor, self._bending_cap)
 
-    def _add_masses(self) -> None:
-        """The end masses, sized for the view (re-created only when the view changes)."""
-        if self._mass_view == self.view:
-            return
-        for node in (self._orbiter, self._probe):
-            if node is not None:
-                node.remove()
-        radius = MASS_RADIUS[self.view]
-        self._orbiter = self._scene.add_icosphere("/orbiter", radius=radius, color=ORBITER_COLOUR, subdivisions=3)
-        self._probe = self._scene.add_icosphere("/probe", radius=radius, color=PROBE_COLOUR, subdivisions=3)
-        self._mass_view = self.view
-
     def _set_segments(self, name: str, points: np.ndarray, colours: np.ndarray, **style) -> None:
-        """Update a line-segments node in place; re-create it when the number of segments
-        changes, so that points and colours never disagree in length."""
+        """Update a line-segments node in place; re-create it when the number of segments or its
+        style changes, so that points and colours never disagree in length."""
         points = np.asarray(points, np.float32)
         colours = vertex_colours(colours)
         node = self._nodes.get(name)
-        if node is not None and node.points.shape == points.shape:
+        if node is not None and node.points.shape == points.shape and self._styles[name] == style:
             node.points = points
             node.colors = colours
             return
         if node is not None:
             node.remove()
         self._nodes[name] = self._scene.add_line_segments(name, points, colours, **style)
+        self._styles[name] = style
+
+    def _set_masses(self, name: str, centres: np.ndarray, colours, radius: float, z: float) -> None:
+        """End masses as discs in a line-segments node: updated by the same mechanism, in the same
+        browser frame, as the tether whose ends they sit on (a node's pose lands a frame earlier)."""
+        centres = np.asarray(centres, float)
+        centres[:, 2] = z
+        segments = np.stack([centres, centres + [MASS_STUB, 0.0, 0.0]], axis=1)
+        colours = np.repeat(np.asarray(colours, np.uint8)[:, None, :], 2, axis=1)
+        self._set_segments(name, segments, colours, thickness=2.0 * radius, thickness_units="world")
 
     # Per maneuver ------------------------------------------------------------------
     def set_result(self, maneuver, history, provisional: bool = False) -> None:
@@ -487,6 +495,9 @@ class SceneView:
         maneuver alone; a `provisional` history (the part of a run streamed in so far) keeps the
         orbit view's framing of the last complete one."""
         self._maneuver = maneuver
+        drawn = self._follow_length_m and maneuver.tether_length_m / self._follow_length_m
+        if not drawn or not KEPT_SCALE_RANGE[0] <= drawn <= KEPT_SCALE_RANGE[1]:
+            self._follow_length_m = maneuver.tether_length_m
         self._breaking_load_N = maneuver.breaking_load_N
         self._arrow_m_per_N = arrow_scales_m_per_N(maneuver.breaking_load_N, maneuver.tether_length_m)
         self._bending_cap = bending_cap(history)
@@ -501,7 +512,7 @@ class SceneView:
     def _frame_for(self, history, frame: int) -> ViewFrame:
         length_m = self._maneuver.tether_length_m
         if self.view == "follow":
-            return ViewFrame.local_vertical(history.cm_position_m[frame], TETHER_UNITS / length_m)
+            return ViewFrame.local_vertical(history.cm_position_m[frame], TETHER_UNITS / self._follow_length_m)
         if self._orbit_frame is None or len(history.cm_position_m) <= 1:  # fixed for the whole maneuver
             self._orbit_frame = orbit_frame(history.cm_position_m, length_m)
         return self._orbit_frame
@@ -529,38 +540,36 @@ class SceneView:
                 cast_shadow=False,
             )
             self._set_segments("/backdrop/atmosphere", backdrop.shell_segments, backdrop.shell_colours, **SHELL_STYLE)
-            for label in self._labels:
+            for label, _ in self._labels:
                 label.remove()
+            # Not under the sliding /backdrop: the browser places a label by its parent's pose as of the
+            # last frame drawn, so each is a child of the fixed root, moved to its absolute place.
             self._labels = (
                 []
                 if self.view != "follow"
                 else [  # orbit view: shells too close to label
-                    self._scene.add_label(
-                        f"/backdrop/labels/{i}",
-                        text,
-                        position=tuple(float(c) for c in pos),
-                        font_screen_scale=1.2,
-                        anchor="bottom-left",
+                    (
+                        self._scene.add_label(
+                            f"/air_labels/{i}", text, font_screen_scale=LABEL_SCALE, anchor="bottom-left"
+                        ),
+                        pos,
                     )
                     for i, (text, pos) in enumerate(backdrop.labels)
                 ]
             )
-        self._backdrop.position = (0.0, (body.radius_m - origin_radius) * frame.scale, 0.0)
+        slide = np.array([0.0, (body.radius_m - origin_radius) * frame.scale, 0.0])
+        self._backdrop.position = tuple(slide)
+        for label, pos in self._labels:
+            label.position = tuple(float(c) for c in pos + slide)
 
     def set_reference(self, maneuver=None, history=None) -> None:
         """Pin a maneuver to draw pale beside the one on screen (None: no reference)."""
         self.reference = None if maneuver is None else (maneuver, history)
         self._reference_cap = math.inf if self.reference is None else bending_cap(history)
         if self.reference is None:
-            if "/reference/tether" in self._nodes:
-                self._nodes.pop("/reference/tether").remove()
-            self._remove_reference_masses()
-
-    def _remove_reference_masses(self) -> None:
-        if self._reference_masses is not None:
-            for node in self._reference_masses[1]:
-                node.remove()
-            self._reference_masses = None
+            for name in ("/reference/tether", "/reference/masses"):
+                if name in self._nodes:
+                    self._nodes.pop(name).remove()
 
     # Per frame ---------------------------------------------------------------------
     def show(self, history, frame: int) -> None:
@@ -568,7 +577,6 @@ class SceneView:
             return
         frame = int(np.clip(frame, 0, history.frames - 1))
         view = self._frame_for(history, frame)
-        self._add_masses()
         self._update_backdrop(view)
         self._show_trajectory(history, frame, view)
         self._show_tether(history, frame, view)
@@ -583,26 +591,18 @@ class SceneView:
         if self.view == "follow":
             view = ViewFrame.local_vertical(history.cm_position_m[frame], view.scale)
         factor = min(self.exaggeration, self._reference_cap) if self.view == "follow" else 1.0
-        line, _, colours = tether_line(history, frame, view, factor, Z_TETHER - 0.01, maneuver.breaking_load_N)
+        line, _, colours = tether_line(history, frame, view, factor, Z_REFERENCE, maneuver.breaking_load_N)
         colours = pale(colours)
         self._set_segments(
             "/reference/tether", polyline_segments(line), np.repeat(colours[:, None, :], 2, axis=1), **REFERENCE_STYLE
         )
-        if self._reference_masses is not None and self._reference_masses[0] != self.view:
-            self._remove_reference_masses()
-        if self._reference_masses is None:
-            radius = 0.6 * MASS_RADIUS[self.view]
-            self._reference_masses = (
-                self.view,
-                [
-                    self._scene.add_icosphere(
-                        f"/reference/{name}", radius=radius, color=tuple(int(c) for c in pale(rgb)), subdivisions=2
-                    )
-                    for name, rgb in (("probe", PROBE_COLOUR), ("orbiter", ORBITER_COLOUR))
-                ],
-            )
-        for node, at in zip(self._reference_masses[1], (line[0], line[-1]), strict=True):
-            node.position = tuple(float(c) for c in at)
+        self._set_masses(
+            "/reference/masses",
+            line[[0, -1]],
+            pale([PROBE_COLOUR, ORBITER_COLOUR]),
+            0.6 * MASS_RADIUS[self.view],
+            Z_REFERENCE_MASS,
+        )
 
     def _show_trajectory(self, history, frame: int, view: ViewFrame) -> None:
         points = view.to_scene(history.cm_position_m, Z_TRAJECTORY)
@@ -646,8 +646,7 @@ class SceneView:
         )
         self._nodes["/tether_overload"].visible = bool(overloaded.any())
         probe_scene, orbiter_scene = line[0], line[-1]
-        self._probe.position = tuple(float(c) for c in probe_scene)
-        self._orbiter.position = tuple(float(c) for c in orbiter_scene)
+        self._set_masses("/masses", line[[0, -1]], [PROBE_COLOUR, ORBITER_COLOUR], MASS_RADIUS[self.view], Z_MASS)
         self._show_guides(history, frame, line)
         drawn_turn = {
             "probe": direction_angle(line[1] - line[0]) - direction_angle(view.vectors_to_scene(joints[1] - joints[0])),
@@ -668,7 +667,7 @@ class SceneView:
         angle = math.atan2(float(upper[0]), float(upper[1]))  # from the vertical, toward the flight direction
         phi = np.linspace(0.0, angle, ALPHA_ARC_SEGMENTS + 1)
         arc = np.stack([ALPHA_ARC_RADIUS * np.sin(phi), ALPHA_ARC_RADIUS * np.cos(phi), np.full_like(phi, Z_ARROW)], 1)
-        length_km = self._maneuver.tether_length_m / 1e3
+        length_km = self._follow_length_m / 1e3  # of a tether drawn TETHER_UNITS long
         bar_km = max([km for km in SCALE_BAR_KM if km <= length_km / 3] or [SCALE_BAR_KM[0]])
         bar_units = bar_km / length_km * TETHER_UNITS
         x0, y0 = SCALE_BAR_AT
@@ -692,7 +691,12 @@ class SceneView:
             self._alpha_label.text = f"α = {abs(float(history.tether_angle_deg[frame])):.0f}°"
             middle = arc[len(arc) // 2]
             self._alpha_label.position = (float(middle[0]) * 1.15, float(middle[1]) * 1.15, Z_ARROW)
-        self._tether_marker.visible = not follow
+        if not follow and self._tether_marker is None:
+            self._tether_marker = self._scene.add_label(
+                "/guides/tether_here", TETHER_MARKER, font_screen_scale=LABEL_SCALE, anchor="center-left"
+            )
+        if self._tether_marker is not None:
+            self._tether_marker.visible = not follow
         if not follow:
             centre = 0.5 * (line[0] + line[-1])
             self._tether_marker.position = (float(centre[0]) + 0.15, float(centre[1]), Z_ARROW)
@@ -703,6 +707,7 @@ class SceneView:
         shown = self.show_forces and self.view == "follow"
         length_m = self._maneuver.tether_length_m
         tips: dict[str, np.ndarray] = {}  # by end: where its tension arrow ends
+        casings: list[np.ndarray] = []
         for name, (end, force_N) in sorted(end_forces(history, frame).items(), key=lambda item: "normal" in item[0]):
             kind = arrow_kind(name)
             if kind == "drag" and end != "probe":
@@ -718,6 +723,18 @@ class SceneView:
             path = f"/forces/{name}"
             if visible:  # viser skips assignments that change nothing
                 segments = arrow_segments(start, vec, Z_ARROW)
+                casings.append(segments - [0.0, 0.0, Z_ARROW - Z_CASING])
                 self._set_segments(path, segments, np.full(segments.shape, ARROW_COLOURS[kind]), **ARROW_STYLE)
             if path in self._nodes:
                 self._nodes[path].visible = visible
+        self._show_casings(casings)
+
+    def _show_casings(self, casings: list[np.ndarray]) -> None:
+        """A dark band under every arrow, so that it reads over any line (an air line, the tether in
+        any colour): one node, always CASING_CAPACITY segments (padding repeats one)."""
+        if casings:
+            segments = np.concatenate(casings)
+            segments = segments[np.minimum(np.arange(CASING_CAPACITY), len(segments) - 1)]
+            self._set_segments("/forces/casing", segments, np.full(segments.shape, BACKGROUND_COLOUR), **CASING_STYLE)
+        if "/forces/casing" in self._nodes:
+            self._nodes["/forces/casing"].visible = bool(casings)

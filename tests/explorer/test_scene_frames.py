@@ -1,0 +1,119 @@
+"""What the scene sends: every playback frame whole, in one of viser's message windows; arrows over lines."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from viser.infra._async_message_buffer import AsyncMessageBuffer
+
+from tetherviz.display import BACKGROUND_COLOUR
+from tetherviz.explorer._scene import vertex_colours
+
+
+@pytest.mark.parametrize("preset", ["mars-matched", "compare: rigid vs flexible"])
+def test_a_playback_frame_fits_in_one_message_window(fresh, monkeypatch, preset):
+    """viser sends at most `max_window_size` messages at a time: a frame of more is split, and the
+    browser may draw its first part (the balls moved, the tether not yet) as a frame of its own."""
+    fresh.load_preset(preset)
+    assert fresh.wait_until_idle(60)
+    pushed = []
+    push = AsyncMessageBuffer.push
+    monkeypatch.setattr(
+        AsyncMessageBuffer, "push", lambda buffer, message: (pushed.append(message), push(buffer, message))
+    )
+    counts = []
+    for time_s in np.linspace(0.0, float(fresh.history.time_s[-1]), 40):
+        pushed.clear()
+        fresh.seek(float(time_s))
+        counts.append(len(pushed))
+    assert 0 < max(counts) < AsyncMessageBuffer.max_window_size, counts
+
+
+def _z(node) -> float:
+    return float(np.asarray(node.points)[..., 2].max())
+
+
+def test_every_arrow_is_drawn_above_every_line_on_a_dark_band(fresh):
+    """An arrow reads over the tether in any colour (thick white when overloaded) and over an air line:
+    it lies above them all, on a band of the background's colour a little wider than itself."""
+    fresh.load_preset("compare: rigid vs flexible")  # overloaded, with a reference
+    assert fresh.wait_until_idle(60)
+    fresh.seek(fresh.result.summary.time_of_closest_approach_s)
+    nodes = fresh.scene._nodes
+    arrows = [
+        name for name in nodes if name.startswith("/forces/") and name != "/forces/casing" and nodes[name].visible
+    ]
+    assert len(arrows) == 5
+    casing = nodes["/forces/casing"]
+    assert casing.visible and casing.thickness > max(nodes[name].thickness for name in arrows)
+    assert {tuple(c) for c in np.asarray(casing.colors).reshape(-1, 3)} == {tuple(vertex_colours(BACKGROUND_COLOUR))}
+    banded = {tuple(p) for p in np.round(np.asarray(casing.points)[..., :2], 4).reshape(-1, 2)}
+    lines = [name for name in nodes if name.split("/")[1] not in ("forces", "guides", "masses")]  # masses: on top
+    assert {"/tether", "/tether_overload", "/reference/tether", "/backdrop/atmosphere"} <= set(lines)
+    for name in arrows:
+        points = np.asarray(nodes[name].points)
+        assert {tuple(p) for p in np.round(points[..., :2], 4).reshape(-1, 2)} <= banded, name
+        assert points[..., 2].min() > _z(casing) > max(_z(nodes[line]) for line in lines), name
+
+
+def test_the_reference_is_drawn_over_the_tether(fresh):
+    """Where the pinned reference and the tether coincide (rigid vs flexible), the reference's thin line
+    is on top, not hidden under the thicker tether."""
+    fresh.load_preset("compare: rigid vs flexible")
+    assert fresh.wait_until_idle(60)
+    nodes = fresh.scene._nodes
+    assert _z(nodes["/reference/tether"]) > _z(nodes["/tether_overload"]) >= _z(nodes["/tether"])
+    assert nodes["/reference/tether"].thickness < nodes["/tether"].thickness
+
+
+def _drawn_length(session) -> float:
+    """Scene units from the probe's ball to the orbiter's (the rigid tether as drawn)."""
+    probe, orbiter = np.asarray(session.scene._nodes["/masses"].points)[:, 0, :2]
+    return float(np.hypot(*(orbiter - probe)))
+
+
+def test_a_longer_tether_is_drawn_longer(fresh):
+    """Length changes within KEPT_SCALE_RANGE keep the follow view's scale: the tether grows on screen and
+    the scale bar stays; far beyond it, the view is scaled for the new length."""
+    from tetherviz.explorer._scene import TETHER_UNITS
+
+    length_m = fresh.maneuver.tether_length_m
+    before, bar = _drawn_length(fresh), fresh.scene._scale_label.text
+    assert before == pytest.approx(TETHER_UNITS, rel=1e-3)
+    for factor in (1.25, 0.8):
+        fresh.change(tether_length_m=factor * length_m)
+        assert fresh.wait_until_idle(60)
+        assert _drawn_length(fresh) == pytest.approx(factor * before, rel=1e-3)
+        assert fresh.scene._scale_label.text == bar
+    fresh.change(tether_length_m=3.0 * length_m)
+    assert fresh.wait_until_idle(60)
+    assert _drawn_length(fresh) == pytest.approx(TETHER_UNITS, rel=1e-3)
+
+
+def test_the_first_screens_labels_are_one_size_and_few_glyphs(monkeypatch):
+    """A software-rendered page rasterizes a few glyphs per drawn frame, once per label size: the first
+    screen's labels (air lines, angle, scale, ground) use one size and few distinct characters."""
+    import viser
+    from explorer_page import free_port
+
+    from tetherviz import load_preset
+    from tetherviz.design import fly
+    from tetherviz.explorer._scene import SceneView
+
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    try:
+        labels = []
+        add_label = type(server.scene).add_label
+        monkeypatch.setattr(
+            type(server.scene),
+            "add_label",
+            lambda scene, *a, **k: labels.append(add_label(scene, *a, **k)) or labels[-1],
+        )
+        result = fly(load_preset("mars-matched"))
+        view = SceneView(server.scene)
+        view.set_result(result.maneuver, result.history)
+        view.show(result.history, int(np.argmin(result.history.altitude_cm_m)))
+    finally:
+        server.stop()
+    assert len(labels) > 5 and len({label.font_screen_scale for label in labels}) == 1
+    assert len(set("".join(label.text for label in labels))) <= 36
