@@ -3,7 +3,8 @@
 A study is a base maneuver and a description of what varies (`StudySpec`); `run_study` flies its
 cases (serially, on an embedded LocalCluster, or on a cluster given by its scheduler address) and
 returns a `StudyTable` with one row per case. `corridor` and `monte_carlo` answer the two
-questions every aerocapture design is judged by; `sensitivity` says which dispersed input drives failure.
+questions every aerocapture design is judged by; `sensitivity` says which dispersed input drives failure;
+`robust` finds the lightest design that succeeds with an asked probability.
 """
 
 from __future__ import annotations
@@ -24,6 +25,20 @@ if TYPE_CHECKING:
         plot_sensitivity,
         plot_sweep,
     )
+    from ._robust import (
+        DEFAULT_MAX_CANDIDATES,
+        ILLUSTRATIVE,
+        RobustProgress,
+        RobustResult,
+        check_fraction,
+        check_request,
+        default_cases,
+        minimum_cases,
+        plot_robust_curve,
+        robust,
+        robust_curve,
+        write_curve,
+    )
     from ._sensitivity import OUTPUT_LABELS, SensitivityResult, SobolIndices, check_samples, sensitivity
     from ._spec import DEFAULT_DISPERSIONS, Axis, Dispersion, StudySpec, load_dispersions, parse_axis
     from ._table import STUDY_OUTCOMES, StudyFileError, StudyTable, read_study
@@ -42,6 +57,13 @@ __all__ = [
     "OUTCOME_COLORS",
     "OUTPUT_LABELS",
     "OutcomeShare",
+    "ILLUSTRATIVE",
+    "DEFAULT_MAX_CANDIDATES",
+    "check_fraction",
+    "check_request",
+    "default_cases",
+    "RobustProgress",
+    "RobustResult",
     "STUDY_OUTCOMES",
     "SensitivityResult",
     "SobolIndices",
@@ -55,6 +77,7 @@ __all__ = [
     "corridor_sweep",
     "design_map",
     "load_dispersions",
+    "minimum_cases",
     "monte_carlo",
     "open_engine",
     "parse_axis",
@@ -62,12 +85,16 @@ __all__ = [
     "plot_corridor_sweep",
     "plot_design_map",
     "plot_monte_carlo",
+    "plot_robust_curve",
     "plot_sensitivity",
     "plot_sweep",
     "read_study",
+    "robust",
+    "robust_curve",
     "run_study",
     "sensitivity",
     "wilson_interval",
+    "write_curve",
 ]
 
 # matplotlib and dask take a second to import: load each part on first use, not with every command
@@ -85,6 +112,13 @@ _LAZY = {
     "OUTCOME_COLORS": "_plots",
     "OUTPUT_LABELS": "_sensitivity",
     "OutcomeShare": "_montecarlo",
+    "ILLUSTRATIVE": "_robust",
+    "DEFAULT_MAX_CANDIDATES": "_robust",
+    "check_fraction": "_robust",
+    "check_request": "_robust",
+    "default_cases": "_robust",
+    "RobustProgress": "_robust",
+    "RobustResult": "_robust",
     "STUDY_OUTCOMES": "_table",
     "SensitivityResult": "_sensitivity",
     "SobolIndices": "_sensitivity",
@@ -98,6 +132,7 @@ _LAZY = {
     "corridor_sweep": "_corridor",
     "design_map": "_design_map",
     "load_dispersions": "_spec",
+    "minimum_cases": "_robust",
     "monte_carlo": "_montecarlo",
     "open_engine": "_engine",
     "parse_axis": "_spec",
@@ -105,12 +140,16 @@ _LAZY = {
     "plot_corridor_sweep": "_plots",
     "plot_design_map": "_design_map",
     "plot_monte_carlo": "_plots",
+    "plot_robust_curve": "_robust",
     "plot_sensitivity": "_plots",
     "plot_sweep": "_plots",
     "read_study": "_table",
+    "robust": "_robust",
+    "robust_curve": "_robust",
     "run_study": "_engine",
     "sensitivity": "_sensitivity",
     "wilson_interval": "_montecarlo",
+    "write_curve": "_robust",
 }
 
 
