@@ -12,8 +12,9 @@ import pyarrow.parquet as pq
 import pytest
 
 from tetherviz.cli import main
+from tetherviz.core.params import wrap_deg
 from tetherviz.core.presets import load_preset
-from tetherviz.study import minimum_cases, monte_carlo, robust
+from tetherviz.study import StudySpec, load_dispersions, minimum_cases, monte_carlo, robust
 from tetherviz.study._robust import lower_bound, needed_diameters
 
 QUICK = ["--set", "output_step_s=10", "--workers", "0"]
@@ -148,3 +149,13 @@ def test_ctrl_c_writes_the_best_design_so_far_marked_partial(cli_command, tmp_pa
     design = load_preset(target)
     assert "PARTIAL" in design.name and "not final" in design.description
     assert "best so far" in stdout or "closest" in stdout
+
+
+def test_a_dispersed_alpha0_near_180_wraps_instead_of_failing(rigid):
+    # robust designs are often trimmed near +-180 deg: a draw across it is the same angle, not an error row
+    near = rigid.replace(alpha0_deg=179.9)
+    spec = StudySpec.random(near, load_dispersions(), 200, seed=0)
+    drawn = np.array([spec.case_inputs(i)["alpha0_deg"] for i in range(200)])
+    assert (drawn < 0).any() and ((drawn > -180) & (drawn <= 180)).all()
+    offsets = wrap_deg(drawn - 179.9)  # the draws' own spread (0.5 deg), across the wrap
+    assert np.abs(offsets).max() < 3.0 and 0.3 < offsets.std() < 0.7

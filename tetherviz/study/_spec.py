@@ -20,7 +20,7 @@ from statistics import NormalDist
 import numpy as np
 
 from ..core.errors import ParameterError
-from ..core.params import FIELDS, Maneuver, from_dict
+from ..core.params import FIELDS, Maneuver, from_dict, wrap_deg
 from ..core.presets import PRESET_DIR, to_toml
 
 DISTRIBUTIONS = ("normal", "uniform", "lognormal")
@@ -123,11 +123,18 @@ class Dispersion:
         """The value at `unit`: z ~ N(0, 1) for normal and lognormal, u ~ U(-1, 1) for uniform."""
         if self.distribution == "lognormal":
             return float(base_value * math.exp(self.width * unit))
-        return float(base_value * (1.0 + self.width * unit) if self.relative else base_value + self.width * unit)
+        value = float(base_value * (1.0 + self.width * unit) if self.relative else base_value + self.width * unit)
+        return wrap_deg(value) if _is_angle(self.field) else value  # 180.3 deg is -179.7 deg, not a bad draw
 
     def to_dict(self) -> dict:
         width_key = next(k for k, rel in _WIDTH_KEYS[self.distribution].items() if rel == self.relative)
         return {"field": self.field, "distribution": self.distribution, width_key: self.width}
+
+
+def _is_angle(name: str) -> bool:
+    """A field that is an angle in (-180, 180] deg (alpha0), whose draws wrap around."""
+    meta = FIELDS[name].metadata
+    return bool(meta) and meta["unit"] == "deg" and meta["lo"] == -180 and meta["hi"] == 180
 
 
 def parse_dispersion(name: str, entry) -> Dispersion:
