@@ -20,7 +20,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from statistics import NormalDist
 
@@ -29,7 +29,7 @@ import numpy as np
 from ..core.environment import G0
 from ..core.errors import ParameterError
 from ..core.params import Maneuver
-from ..core.result import BREAK_TOLERANCE
+from ..core.result import BREAK_TOLERANCE, in_compression
 from ..core.summary import ISP_S, propellant_comparison
 from ..design import TrimError, trim_alpha0
 from ._engine import CASE_ERRORS, StudyProgress, open_engine
@@ -47,7 +47,8 @@ RELATIVE_STEP = 0.1
 STEP_HALVINGS = 3  # the search ends when every step has been halved this often
 DIAMETER_RTOL = 0.01  # a flown diameter within this of the next proposed one has converged
 MAX_DIAMETER_ROUNDS = 5
-SECANT_REACH = 0.2
+SECANT_REACH = 0.2  # a secant step moves the diameter by at most this fraction
+MAX_DIAMETER_M = 0.1  # the largest diameter a maneuver allows
 # After capture the periapsis (in the atmosphere) is raised at apoapsis by the tether length and this many scale
 # heights, where the density is e^-7 (a thousandth) of that at the capture periapsis.
 RAISE_SCALE_HEIGHTS = 7.0
@@ -314,7 +315,7 @@ class _Search:
         note = "" if math.isfinite(next_diameter) else (
             f"only {flown.possible} of {flown.cases} cases can succeed at any diameter; {k} are needed"
         )  # fmt: skip
-        return _replace(flown, lower_bound=bound, needed_diameter_m=next_diameter, meets=meets, note=note)
+        return replace(flown, lower_bound=bound, needed_diameter_m=next_diameter, meets=meets, note=note)
 
 
 def trimmed_design(design: Maneuver) -> Maneuver:
@@ -327,17 +328,9 @@ def trimmed_design(design: Maneuver) -> Maneuver:
     return min(roots, key=lambda r: r.result.summary.max_tension_N).result.maneuver
 
 
-def _replace(candidate: Candidate, **changes) -> Candidate:
-    from dataclasses import replace
-
-    return replace(candidate, **changes)
-
-
 def needed_diameters(table: StudyTable, diameter: float) -> np.ndarray:
     """Per case, the diameter at which it would hold (F_max taken as independent of the diameter), or inf for a
     case no diameter saves: an error, an impact, an escape, an apoapsis beyond the limit, or compression."""
-    from ..core.result import in_compression
-
     outcome = table.column("outcome")
     apoapsis = table.column("apoapsis_radius_m")
     limit = table.spec.base.effective_apoapsis_limit_m
@@ -352,9 +345,6 @@ def needed_diameters(table: StudyTable, diameter: float) -> np.ndarray:
     )
     with np.errstate(invalid="ignore"):
         return np.where(saved, diameter * np.sqrt(np.maximum(ratio, 0.0) / (1.0 + BREAK_TOLERANCE)), math.inf)
-
-
-MAX_DIAMETER_M = 0.1  # the largest diameter a maneuver allows
 
 
 def _lightest(search: _Search, geometry: tuple, diameter: float, probability: float, confidence: float, incumbent):

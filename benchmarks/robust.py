@@ -1,0 +1,94 @@
+"""Speed of the robust design: a rigid `tetherviz robust --probability 0.99` of one published case end to end,
+its confirming 10,000-case Monte Carlo on a seed the search never saw, and 1 against 2 workers.
+
+    python benchmarks/robust.py [--preset mars-matched] [--cases 1000] [--confirm 10000] [--repeats 3]
+                                [--max-candidates 40] [--output-step 10]
+
+- the search, end to end as the command runs it (embedded cluster of 2 workers, start-up included), once:
+  target 10 minutes on 2 cores; its design, mass, flights and seconds per flight;
+- the confirming Monte Carlo of the design (2 workers, seed + 1), end to end; its lower Wilson bound;
+- one candidate's Monte Carlo of `--cases` cases on 1 and on 2 workers (cluster start-up not counted), medians of
+  `--repeats` runs after a warm-up: 2 workers should be at least 90 % as fast as twice 1 worker.
+Flights use 10 s output steps by default (the summary, peaks and final orbit, does not depend on them; see
+tests/test_summary.py); the confirming Monte Carlo flies the same preset. The machine may be shared: the ratios
+hold better than the seconds.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+
+from tetherviz import load_preset
+from tetherviz.study import StudySpec, load_dispersions, monte_carlo, open_engine, robust, run_study
+
+
+def one_vs_two_workers(design, cases: int, repeats: int) -> dict[int, float]:
+    """Cases per second of one candidate's Monte Carlo on 1 and 2 workers: medians after a warm-up run."""
+    spec = StudySpec.random(design, load_dispersions(), cases, seed=0)
+    rates = {}
+    for workers in (1, 2):
+        with open_engine(workers=workers) as engine:
+            run_study(spec, engine=engine)
+            seconds = []
+            for _ in range(repeats):
+                started = time.perf_counter()
+                run_study(spec, engine=engine)
+                seconds.append(time.perf_counter() - started)
+        rates[workers] = cases / statistics.median(seconds)
+    return rates
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--preset", default="mars-matched")
+    parser.add_argument("--probability", type=float, default=0.99)
+    parser.add_argument("--cases", type=int, default=1000, help="common cases of the search")
+    parser.add_argument("--confirm", type=int, default=10_000, help="cases of the confirming Monte Carlo")
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--max-candidates", type=int, default=40)
+    parser.add_argument("--output-step", type=float, default=10.0, help="s; the summary does not depend on it")
+    args = parser.parse_args()
+    base = load_preset(args.preset).replace(output_step_s=args.output_step)
+
+    def progress(p) -> None:
+        if p.study is None:
+            print(f"  candidate {p.candidates}, {p.flights} flights, best {p.best_mass_kg}, {p.elapsed_s:.0f} s",
+                  file=sys.stderr, flush=True)  # fmt: skip
+
+    started = time.perf_counter()
+    result = robust(base, args.probability, cases=args.cases, seed=args.seed, workers=2,
+                    max_candidates=args.max_candidates, progress=progress)  # fmt: skip
+    search_s = time.perf_counter() - started
+    b, m = result.best, result.maneuver
+    print(f"robust {args.preset} p {args.probability} ({args.cases} cases, seed {args.seed}, 2 workers)")
+    print(f"  search end to end   {search_s:.0f} s ({search_s / 60:.1f} min; target 10 min), {result.message}")
+    print(
+        f"  candidates, flights {len(result.candidates)}, {result.flights:,} ({search_s / result.flights * 1e3:.1f} ms a flight, all in)"
+    )
+    print(f"  design              {b.tether_mass_kg:.1f} kg, d {b.diameter_m * 1e3:.4f} mm, l {m.tether_length_m:.0f} m, "
+          f"spin {m.spin_rate_rad_s:.5f}, R_p {m.periapsis_radius_m / 1e3:.3f} km, e_t {m.target_eccentricity:.4f}, "
+          f"bound {b.lower_bound:.4f} ({b.successes}/{b.cases})")  # fmt: skip
+    print(
+        f"  propellant          {result.propellant[1]:.0f} kg (capture into e_t), raise burn {result.raise_burn[1]:.1f} m/s"
+    )
+
+    started = time.perf_counter()
+    confirm = monte_carlo(m, args.confirm, args.seed + 1, workers=2)
+    confirm_s = time.perf_counter() - started
+    s = confirm.success
+    print(f"  confirming MC       {args.confirm:,} cases seed {args.seed + 1}: {confirm_s:.1f} s end to end; success "
+          f"{s.count} ({s.p:.4f}), 95 % Wilson [{s.ci95[0]:.4f}, {s.ci95[1]:.4f}]")  # fmt: skip
+
+    rates = one_vs_two_workers(m, args.cases, args.repeats)
+    print(f"  1 worker            {rates[1]:.0f} cases/s (median of {args.repeats})")
+    print(
+        f"  2 workers           {rates[2]:.0f} cases/s: {rates[2] / (2 * rates[1]):.0%} of twice 1 worker (target 90 %)"
+    )
+
+
+if __name__ == "__main__":
+    main()
