@@ -22,6 +22,7 @@ import sys
 import time
 
 from tetherviz import load_preset
+from tetherviz.core.params import apply_overrides
 from tetherviz.study import StudySpec, load_dispersions, monte_carlo, open_engine, robust, run_study
 
 
@@ -51,8 +52,9 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--max-candidates", type=int, default=40)
     parser.add_argument("--output-step", type=float, default=10.0, help="s; the summary does not depend on it")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="start elsewhere")
     args = parser.parse_args()
-    base = load_preset(args.preset).replace(output_step_s=args.output_step)
+    base = apply_overrides(load_preset(args.preset).replace(output_step_s=args.output_step), args.set)
 
     def progress(p) -> None:
         if p.study is None:

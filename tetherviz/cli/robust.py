@@ -211,7 +211,11 @@ def _curve_lines(results: list) -> list[str]:
     for r in results:
         b = r.best
         if b is None or not b.meets:
-            lines.append(f"  {r.probability:>8g}   no design reaches the bound: {b.note if b else r.message}")
+            closest = f"closest {b.successes} of {b.cases}, bound {b.lower_bound:.4f}" if b else r.message
+            note = f"; {b.note}" if b is not None and b.note else ""
+            lines.append(
+                f"  {r.probability:>8g}   no design reaches the bound in {len(r.candidates)} flights ({closest}{note})"
+            )
             continue
         length, spin, periapsis, eccentricity = b.geometry
         lines.append(
