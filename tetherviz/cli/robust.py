@@ -149,8 +149,9 @@ def _write(args, curves: dict, last) -> None:
 
 
 def _kept(args, last) -> str:
+    curve = [f"the curve so far to {path}" for path in (args.curve, args.plot) if path]
     if not args.output:
-        return "nothing written (no -o)"
+        return ", ".join(curve) + " written" if curve else "nothing written (no -o)"
     if last.maneuver is None:
         return "no design flown yet; nothing written"
     return f"the best design so far written to {args.output}, marked PARTIAL"

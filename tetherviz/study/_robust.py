@@ -689,6 +689,8 @@ def plot_robust_curve(curves: dict[str, list[RobustResult]], path) -> Path:
     ax = fig.add_subplot()
     for (label, results), marker in zip(curves.items(), "os^D", strict=False):
         found = [(r, r.best) for r in results if r.found and r.best is not None]
+        if not found:  # a model with no design at any probability has no line to draw
+            continue
         nines = [-math.log10(1.0 - r.probability) for r, _ in found]
         masses = [best.tether_mass_kg for _, best in found]
         line = ax.plot(nines, masses, marker=marker, label=f"tether, {label}")[0]
