@@ -1,5 +1,5 @@
 """Robust minimum-mass design: the lightest tether whose success probability, as the lower Wilson bound at a
-stated confidence, is at least the asked one under dispersions (SPEC 4.5).
+stated confidence, is at least the asked one under dispersions.
 
 - Common random numbers: every candidate flies the same dispersed cases. Case i draws its standard normals and
   uniforms from SeedSequence(seed, spawn_key=(i,)) in a fixed order and applies them around the candidate's own
