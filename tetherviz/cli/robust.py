@@ -175,7 +175,8 @@ def _text(curves: dict, args) -> list[str]:
 def _design_lines(r, args) -> list[str]:
     start = r.start
     lines = [
-        f"  search        {r.message}; {len(r.candidates)} candidates, {r.flights:,} flights in {r.elapsed_s:.0f} s",
+        f"  search        {r.message}; {len(r.candidates)} Monte Carlo studies, {r.flights:,} flights in "
+        f"{r.elapsed_s:.0f} s",
         f"  started at    l {start['tether_length_m'] / 1e3:.3f} km, spin {start['spin_rate_rad_s']:.4e} rad/s, "
         f"R_p {start['periapsis_radius_m'] / 1e3:,.3f} km, e_t {start['target_eccentricity']:.4f}, "
         f"d {start['diameter_m'] * 1e3:.3f} mm",
