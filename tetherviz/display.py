@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .core.params import wrap_deg
+
 # Colours (RGB, 0-255); each means one thing wherever it appears. End masses, arrows, plot series and
 # study outcomes come from the Okabe-Ito palette, which stays distinguishable under every common
 # colour-vision deficiency.
@@ -35,6 +37,9 @@ JOINT_COLOUR = (230, 230, 230)  # hinges between rods
 SPRING_COLOUR = (200, 200, 200)  # the attachment spring at the orbiter
 CHORD_COLOUR = (255, 255, 255)
 BREAKING_LOAD_COLOUR = OKABE_ITO["vermillion"]  # always drawn dashed
+# The breaking load in the dark plots: dashed white, lighter than every series, so that under every common
+# colour-vision deficiency it stays apart from the probe's orange (vermillion does not, under deuteranopia).
+BREAKING_LOAD_LINE_COLOUR = (255, 255, 255)
 LOCAL_VERTICAL_COLOUR = (160, 160, 160)
 ARROW_COLOURS = {"tension": (240, 240, 240), "normal": OKABE_ITO["bluish green"], "drag": OKABE_ITO["reddish purple"]}
 ARROW_MEANING = {
@@ -189,7 +194,7 @@ class Series:
     label: str
     field: str  # a History attribute
     colour: tuple[int, int, int] | None  # None: one colour per column (rods, hinges) from series_colours
-    angle: bool = False  # degrees, plotted unwrapped: no jumps of 360 where an angle passes +-180
+    angle: bool = False  # degrees, shown as every alpha is (`shown_angle_deg`)
 
 
 @dataclass(frozen=True)
@@ -256,14 +261,22 @@ PLOTS = (
 
 
 def plotted_values(history, group: PlotGroup, series: Series) -> np.ndarray:
-    """The values of one series as plotted, in the group's unit (angles unwrapped in time, the whole
-    turns chosen so that at closest approach they read within +-180 deg, as the readouts do)."""
+    """The values of one series as plotted, in the group's unit (angles as every alpha is shown)."""
     values = np.asarray(getattr(history, series.field), float)
-    if series.angle and len(values):
-        values = np.rad2deg(np.unwrap(np.deg2rad(values), axis=0))
-        at_closest_approach = np.ravel(values[int(np.argmin(history.altitude_cm_m))])[0]
-        values = values - 360.0 * np.round(at_closest_approach / 360.0)  # one shift for all rods: kept together
-    return values * group.unit_scale
+    return (shown_angle_deg(values) if series.angle else values) * group.unit_scale
+
+
+# The one convention of every angle alpha on screen (scene, plots, controls, readouts, recordings).
+ALPHA_CONVENTION = (
+    "α (alpha) is the tether's angle from the local vertical (straight up, away from the planet), "
+    "from −180° to 180°: positive when the tether leans forward, toward the direction of flight "
+    "(the probe trailing), negative when it leans back"
+)
+
+
+def shown_angle_deg(angle_deg):
+    """An angle as it is shown: in degrees within (-180, 180], signed as ALPHA_CONVENTION says (the core's alpha)."""
+    return wrap_deg(angle_deg)
 
 
 # A pinned reference maneuver is drawn in its own colours made pale (mixed toward white) and thin:

@@ -119,13 +119,13 @@ def test_time_series_equal_the_result(entities, flexible_result, entity, field):
 @pytest.mark.parametrize(
     "entity, field", [("/plots/angles/rods", "rod_angles_deg"), ("/plots/angles/tether", "tether_angle_deg")]
 )
-def test_angles_are_plotted_unwrapped_as_in_the_explorer(entities, flexible_result, entity, field):
-    """This maneuver turns the tether past -180 deg: plotted, the angle runs on instead of jumping by 360."""
+def test_angles_are_plotted_in_the_explorers_convention(entities, flexible_result, entity, field):
+    """This maneuver turns the tether past -180 deg: plotted, the angle stays within (-180, 180] as everywhere."""
     history = flexible_result.history
     assert np.max(np.abs(np.diff(getattr(history, field), axis=0))) > 180.0  # the raw angle does wrap
     _, values = temporal(entities[entity], "Scalars:scalars")
     plotted = np.array(values)
-    assert np.max(np.abs(np.diff(plotted, axis=0))) < 90.0
+    assert np.all((plotted > -180.0 - 1e-3) & (plotted <= 180.0 + 1e-3))
     group = next(g for g in display.PLOTS if g.key == "angles")
     series = next(s for s in group.series if s.field == field)
     expected = display.plotted_values(history, group, series).reshape(history.frames, -1)

@@ -11,7 +11,8 @@ import math
 import numpy as np
 
 from ..display import (
-    BREAKING_LOAD_COLOUR,
+    ALPHA_CONVENTION,
+    BREAKING_LOAD_LINE_COLOUR,
     PLOTS,
     hex_colour,
     pale,
@@ -28,28 +29,48 @@ CURSOR_RANGE = [0.0, 1.0]  # the cursor's own scale, fixed: it spans the plot's 
 CURSOR_BASELINE = -1.0  # below CURSOR_RANGE, so uPlot's clip to the plot area hides it
 EXPLORER_GROUPS = ("tension", "normal", "angles", "altitude")  # of display.PLOTS; hinges are left to recordings
 AXIS_FONT = "15px sans-serif"  # readable on a projector
+TIME_LABEL = "time since the start (s)"
 AXES = (
-    {"font": AXIS_FONT, "stroke": "#c8c8c8", "size": 40},
+    {"font": AXIS_FONT, "stroke": "#c8c8c8", "size": 36, "label": TIME_LABEL, "labelFont": AXIS_FONT, "labelSize": 22},
     {"font": AXIS_FONT, "stroke": "#c8c8c8", "size": 56},
 )
+# Angles are shown within -180..180 deg, so a turning tether jumps from one edge to the other: drawn as
+# dots, which break there, rather than as a line, which would cross the whole chart at every jump.
+DOTTED_TABS = frozenset(group.tab for group in PLOTS if any(series.angle for series in group.series))
+DOT_SIZE = 3.5
+LINE_WIDTH, REFERENCE_WIDTH = 2.0, 1.25
+UNDERLAY_WIDTH = 5.0  # the orbiter's curve, drawn first: a wide band the probe's thin line, on top, does not hide
 
 
 TICKS = 5  # about this many y intervals per chart
+MOST_TICKS = 7  # a finer step may give up to this many, when it ends the axis closer to the data
 TICK_STEPS = (1.0, 2.0, 2.5, 5.0, 10.0)  # times a power of ten
 TOP_HEADROOM = 0.35  # of a tick step above the top tick: viser gives charts no top padding, which cut its label in half
 
 
 def y_axis(low: float, high: float) -> tuple[list[float], float]:
-    """A chart's y range and its one tick step: about TICKS steps of 1, 2, 2.5 or 5 x 10^k, ticks at
-    multiples of the step, the range from the tick below `low` to TOP_HEADROOM above the tick over `high`.
-    Both are sent to uPlot (a range and a single increment), so the ticks are known here, not guessed."""
+    """A chart's y range and its one tick step of 1, 2, 2.5 or 5 x 10^k: of the steps giving TICKS to
+    MOST_TICKS intervals, the one whose ticks end closest above the data, ticks at multiples of the step,
+    the range from the tick below `low` to TOP_HEADROOM above the tick over `high`. Both are sent to
+    uPlot (a range and a single increment), so the ticks are known here, not guessed."""
     if not (math.isfinite(low) and math.isfinite(high)):
         low, high = 0.0, 1.0
     span = high - low if high > low else max(abs(high), 1.0)
     power = 10.0 ** math.floor(math.log10(span / TICKS))
-    step = next(m * power for m in TICK_STEPS if m * power >= span / TICKS * (1 - 1e-9))
-    bottom = math.floor(low / step + 1e-9) * step
-    top = max(math.ceil(high / step - 1e-9) * step, bottom + step)
+    coarsest = next(m * power for m in TICK_STEPS if m * power >= span / TICKS * (1 - 1e-9))
+
+    def ends(step: float) -> tuple[float, float]:
+        bottom = math.floor(low / step + 1e-9) * step
+        return bottom, max(math.ceil(high / step - 1e-9) * step, bottom + step)
+
+    def intervals(step: float) -> float:
+        bottom, top = ends(step)
+        return (top - bottom) / step
+
+    steps = [m * power for m in TICK_STEPS if m * power <= coarsest * (1 + 1e-9)]
+    steps = [step for step in steps if intervals(step) <= MOST_TICKS + 1e-9] or [coarsest]
+    step = min(reversed(steps), key=lambda step: step * (intervals(step) + TOP_HEADROOM))  # the shortest axis
+    bottom, top = ends(step)
     return [bottom, top + TOP_HEADROOM * step], step
 
 
@@ -61,8 +82,19 @@ def _axes(step: float) -> tuple[dict, dict]:
     return AXES[0], {**AXES[1], "incrs": [step]}  # one increment: uPlot puts the ticks where y_axis says
 
 
-def _series(label, colour, dash=None):
-    entry = {"label": label, "stroke": colour, "width": 1.25 if label.startswith(REFERENCE_LABEL) else 2}
+def _series(label, colour, dash=None, dotted=False):
+    """uPlot's series: the orbiter's wide under the probe's, a reference's thin, angles dotted."""
+    width = (
+        REFERENCE_WIDTH if label.startswith(REFERENCE_LABEL) else UNDERLAY_WIDTH if label == "orbiter" else LINE_WIDTH
+    )
+    if dotted:
+        return {
+            "label": label,
+            "stroke": colour,
+            "width": 0,
+            "points": {"show": True, "size": DOT_SIZE, "fill": colour},
+        }
+    entry = {"label": label, "stroke": colour, "width": width}
     if dash:
         entry["dash"] = dash
     return entry
@@ -92,7 +124,7 @@ def plot_definitions(history, breaking_load_N: float, colour=hex_colour):
             series.append(
                 (
                     "breaking load",
-                    colour(BREAKING_LOAD_COLOUR),
+                    colour(BREAKING_LOAD_LINE_COLOUR),
                     np.full(history.frames, breaking_load_N * group.unit_scale),
                     [6, 4],
                 )
@@ -134,11 +166,11 @@ def with_reference(definitions, time_s: np.ndarray, reference) -> list:
 
 
 def tension_range_kN(history, breaking_load_N: float) -> list[float]:
-    """The tension chart's y range: 0 to 1.5 breaking loads (or the peak), so that presets with one
-    tether (the teaching pairs) read on one scale; below 0 only when the tether is in compression."""
+    """The tension chart's data range: from 0 to the peak tension or the breaking load, whichever is
+    higher (the line the tension must stay under is always in view); below 0 only in compression."""
     ends = np.concatenate([history.tension_at_orbiter_N, history.tension_at_probe_N])
-    peak = max(1.5 * breaking_load_N, 1.05 * float(np.max(ends, initial=0.0)))
-    low = min(0.0, 1.05 * float(np.min(ends, initial=0.0)))
+    peak = max(breaking_load_N, float(np.max(ends, initial=0.0)))
+    low = min(0.0, float(np.min(ends, initial=0.0)))
     return [low / 1e3, peak / 1e3]
 
 
@@ -167,6 +199,7 @@ class Plots:
         gui.add_markdown("**Time plots** (grey vertical line: now)")
         self._tab_group = gui.add_tab_group()
         self._tabs = {}
+        self._conventions = {}  # by tab: the text that says how its angles are counted
         self._handles = []
         self._signature = None
         self._history = None
@@ -236,10 +269,15 @@ class Plots:
         ):
             if tab not in self._tabs:
                 self._tabs[tab] = self._tab_group.add_tab(tab)
+            dotted = tab in DOTTED_TABS
             config = (
-                [{"label": "t (s)"}] + [_series(label, colour, dash) for label, colour, _, dash in series] + [CURSOR]
+                [{"label": "t (s)"}]
+                + [_series(label, colour, dash, dotted) for label, colour, _, dash in series]
+                + [CURSOR]
             )
             with self._tabs[tab]:
+                if dotted and tab not in self._conventions:  # said once, where the angles are read
+                    self._conventions[tab] = self._gui.add_markdown(f"*{ALPHA_CONVENTION}.*")
                 self._handles.append(
                     self._gui.add_uplot(
                         data=with_cursor(self._time(), columns, 0),

@@ -207,9 +207,12 @@ def _log_series_styles(rec: rr.RecordingStream, result: ManeuverResult) -> None:
                 names, colors = [f"{series.label} {i}" for i in range(1, columns + 1)], series_colours(columns)
             else:
                 names, colors = [series.label], [series.colour]
-            rec.log(
-                schema.PLOTTED_FIELDS[series.field], rr.SeriesLines(names=names, colors=colors, widths=1.5), static=True
+            style = (  # angles, shown within -180..180 deg, jump edge to edge: dots break there, a line would not
+                rr.SeriesPoints(names=names, colors=colors, marker_sizes=1.5)
+                if series.angle
+                else rr.SeriesLines(names=names, colors=colors, widths=1.5)
             )
+            rec.log(schema.PLOTTED_FIELDS[series.field], style, static=True)
 
 
 # Time-varying scene ----------------------------------------------------------------------------
@@ -334,8 +337,8 @@ def _log_history(rec: rr.RecordingStream, time_column: rr.TimeColumn, result: Ma
         _send_scalars(rec, time_column, schema.history_entity(name), getattr(result.history, name))
 
 
-def _log_unwrapped_angles(rec: rr.RecordingStream, time_column: rr.TimeColumn, result: ManeuverResult) -> None:
-    """The angles as the plots show them: unwrapped in time, without jumps of 360 deg at +-180."""
+def _log_shown_angles(rec: rr.RecordingStream, time_column: rr.TimeColumn, result: ManeuverResult) -> None:
+    """The angles as the plots show them (`display.shown_angle_deg`), the explorer's convention."""
     for group in PLOTS:
         for series in group.series:
             if series.field in schema.UNWRAPPED_FIELDS:
@@ -361,7 +364,7 @@ def _log_maneuver(rec: rr.RecordingStream, result: ManeuverResult) -> None:
     _log_end_masses(rec, time_column, frame, result)
     _log_force_arrows(rec, time_column, frame, result)
     _log_history(rec, time_column, result)
-    _log_unwrapped_angles(rec, time_column, result)
+    _log_shown_angles(rec, time_column, result)
 
 
 def recording_bytes(result: ManeuverResult) -> bytes:
