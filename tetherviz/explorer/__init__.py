@@ -4,7 +4,7 @@ The explorer only reads `ManeuverResult`s; it never computes physics of its own.
 viser is imported on first use, so the rest of the command line stays quick to start.
 """
 
-DEFAULT_PRESET = "mars-matched"
+DEFAULT_PRESET = "mars-unmatched"  # a published optimum that captures: the first screen shows success
 RUN_BUDGET_S = 15.0  # wall seconds one simulation may take: no tab holds a core for long
 
 __all__ = ["DEFAULT_PRESET", "RUN_BUDGET_S", "Explorer", "serve"]

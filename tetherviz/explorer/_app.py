@@ -37,7 +37,7 @@ from . import DEFAULT_PRESET, RUN_BUDGET_S
 from ._controls import PAUSE_ICON, PLAY_ICON, TEACHING_PAIRS, Controls, in_control_units
 from ._plots import Plots
 from ._pool import Job, RunPool
-from ._readouts import comparison_markdown, readouts_markdown
+from ._readouts import comparison_markdown, glossary_markdown, readouts_markdown
 from ._scene import CAMERA, SceneView, legend_html
 from ._study import StudyPanel, StudyService
 from ._viser_gate import MessageGate
@@ -57,11 +57,12 @@ WILDCARD_HOSTS = ("0.0.0.0", "", "::")  # bound to every interface
 # from Mars: the Hohmann transfer's arrival excess speed at Earth.
 APPROACH_SPEED_M_S = {"Earth": 2_945.0}
 WHAT_AM_I_SEEING = """\
-- **The tether** joins the **orbiter** (blue ball, above) to the **probe** (orange ball, below),
-  spinning as it dips through the top of the planet's air. Its **colour** is its tension.
+- **The tether** joins the **orbiter** (blue ball) to the **probe** (orange ball), the one that dips
+  deepest into the planet's air at closest approach, spinning as the pair passes. Its **colour** is its
+  tension (the key above).
 - **Follow view**: you ride with the tether; straight up (dashed line) points away from the planet.
   The blue lines are the air: each one higher is e = 2.7 times thinner.
-- **Arrows** are forces on the two ends, all drawn to one scale (see the key below).
+- **Arrows** are forces on the two ends, all drawn to one scale (see the key above).
 - **Orbit view**: the whole pass; the green line is the path, bright where already flown.
 - The **plots** show the same quantities over time; the grey line marks *now*.
 """
@@ -316,6 +317,8 @@ class Session:
             self.legend = gui.add_html("")
             with gui.add_folder("What am I seeing?", expand_by_default=False):  # one click away, plots stay in view
                 gui.add_markdown(WHAT_AM_I_SEEING)
+            with gui.add_folder("What the words mean", expand_by_default=False):
+                gui.add_markdown(glossary_markdown())
             self.plots = Plots(gui)
         self.study = None
         if not self.replay:

@@ -1,8 +1,77 @@
-"""The readouts panel: the summary of the maneuver on screen, as Markdown, in the words of the CLI."""
+"""The readouts panel: the summary of the maneuver on screen, as Markdown, in the words of the CLI,
+led by one plain sentence of what happened, with the words it uses explained (`GLOSSARY`)."""
 
 from __future__ import annotations
 
+import html
+
 from ..core.result import model_label, summary_notes, summary_rows
+
+# The words of the readouts, the compare table and the outcome, each in plain words: shown in the
+# "What the words mean" folder and as the hover text of the readouts' labels.
+GLOSSARY = {
+    "e_f": "the final eccentricity, the shape of the orbit after the pass: below 1 the planet holds the pair "
+    "in an ellipse (captured), 1 or more and it flies away; the design aims for the target e_t",
+    "F_max": "the hardest pull (tension) in the tether during the pass; it must stay under the breaking load, "
+    "the pull at which the tether snaps",
+    "T_min": "the weakest pull in the tether during the pass; below zero the tether is pushed, not pulled",
+    "compression": "a tether can only pull, like a rope; where the numbers say it is pushed (negative tension) "
+    "a real tether would go slack and tangle: compression in a tether is a failure",
+    "clearance": "how far the orbiter is above the probe when the probe is deepest in the air; "
+    "the design keeps at least the target, so the orbiter stays out of the air",
+    "alpha_min": "α at closest approach: how far the tether leans from straight up when the probe is deepest in the air",
+    "alpha0": "α at the start of the flythrough; Trim finds the alpha0 that ends in the target orbit",
+    "breaking load": "the pull at which the tether snaps: its strength times its cross-section",
+    "normal force": "the sideways push of the tether on an end mass, across the tether",
+}
+TERM_OF_LABEL = {
+    "final e_f": "e_f",
+    "F_max": "F_max",
+    "T_min": "T_min",
+    "clearance": "clearance",
+    "alpha_min": "alpha_min",
+}
+
+
+def glossary_markdown() -> str:
+    """Every word of GLOSSARY, one line each."""
+    return "\n".join(f"- **{term}**: {meaning}." for term, meaning in GLOSSARY.items())
+
+
+def _explained(label: str) -> str:
+    """A readouts label with its plain meaning as hover text, when it has one."""
+    term = TERM_OF_LABEL.get(label)
+    if term is None:
+        return label
+    return f'<span title="{html.escape(GLOSSARY[term])}" style="text-decoration: underline dotted">{label}</span>'
+
+
+def ground_hit_by(history) -> str:
+    """Which end reached the ground at the end of a surface impact: "orbiter", "probe" or "both ends"."""
+    orbiter, probe = float(history.altitude_orbiter_m[-1]), float(history.altitude_probe_m[-1])
+    if orbiter <= 0.0 and probe <= 0.0:
+        return "both ends"
+    return "orbiter" if orbiter < probe else "probe"
+
+
+def outcome_sentence(result) -> str:
+    """What happened, in one plain sentence a class can read: why a design fails, up front."""
+    s, m = result.summary, result.maneuver
+    load = 100.0 * s.max_tension_N / s.breaking_load_N
+    planet = m.body.name
+    sentences = {
+        "captured": f"**Captured**: the air slowed the pair enough for {planet}'s gravity to hold it in orbit, "
+        f"and the tether never pulled harder than {load:.0f} % of what it can carry.",
+        "break": f"**Breaks**: at its hardest pull the tether carries {load:.1f} % of its breaking load, "
+        "so a real tether this thin would snap (a thicker one would hold).",
+        "compression": "**Goes slack**: for a moment the tether is pushed instead of pulled, "
+        "so a real tether would go limp and tangle.",
+        "escape": f"**Escapes**: the air did not slow the pair enough, so it flies on past {planet} "
+        "instead of staying in orbit.",
+        "surface impact": f"**Hits the ground**: the {ground_hit_by(result.history)} reached {planet}'s surface, "
+        "so the flight ended there.",
+    }
+    return sentences.get(s.outcome, f"**{s.outcome}**")
 
 
 def _escape(text: str) -> str:
@@ -10,13 +79,15 @@ def _escape(text: str) -> str:
 
 
 def readouts_markdown(result) -> str:
-    """`summary_rows` (the CLI's and the recording's wording): the outcome first, then a table, then the notes."""
+    """The outcome in one plain sentence, then `summary_rows` (the CLI's and the recording's wording) as a
+    table, then the notes, each its own line."""
     m = result.maneuver
     (_, outcome), *rows = summary_rows(result)
-    lines = [f"**Outcome**: {outcome} (model: {model_label(result.summary)})", "", "| | |", "|---|---|"]
-    lines += [f"| {label} | {_escape(value)} |" for label, value in rows]
+    lines = [outcome_sentence(result), "", f"Outcome: {outcome} (model: {model_label(result.summary)})", ""]
+    lines += ["| | |", "|---|---|"]
+    lines += [f"| {_explained(label)} | {_escape(value)} |" for label, value in rows]
     lines.append(f"| diameter | {m.tether_diameter_m * 1e3:.4f} mm |")
-    lines += ["", *[f"_Note: {note}._" for note in summary_notes(result)]]
+    lines += ["", *[f"- _Note: {note}._" for note in summary_notes(result)]]
     return "\n".join(lines)
 
 
@@ -34,6 +105,13 @@ COMPARED = (
 )
 
 
+def difference_text(difference: float, decimals: int) -> str:
+    """A signed difference as written: "+0.120", "-3.0", and "0" when it rounds to nothing (never "-0.000")."""
+    if round(difference, decimals) == 0.0:
+        return "0"
+    return f"{difference:+.{decimals}f}"
+
+
 def comparison_markdown(result, reference) -> str:
     """The maneuver on screen against the pinned reference: both values and the difference."""
     now, ref = result.summary, reference.summary
@@ -46,5 +124,8 @@ def comparison_markdown(result, reference) -> str:
     ]
     for label, field, unit, scale, decimals in COMPARED:
         a, b = getattr(now, field) * scale, getattr(ref, field) * scale
-        lines.append(f"| {label} | {a:.{decimals}f} {unit} | {b:.{decimals}f} {unit} | {a - b:+.{decimals}f} {unit} |")
+        lines.append(
+            f"| {_explained(label)} | {a:.{decimals}f} {unit} | {b:.{decimals}f} {unit} | "
+            f"{difference_text(a - b, decimals)} {unit} |"
+        )
     return "\n".join(lines)
