@@ -120,3 +120,27 @@ def test_a_stopped_study_says_what_stopped_it():
     lost = "engine lost: scheduler connection lost after 2 of 3 cases"
     text = outcome_markdown("monte carlo", StudyTable(whole.table.slice(0, 2), spec, complete=False, stopped=lost))
     assert text == f"**monte carlo** stopped ({lost}): the 2 maneuvers finished so far" and "cancelled" not in text
+
+
+@distributed
+def test_study_figures_read_at_panel_size_and_go_stale_with_the_design(app):
+    from matplotlib.text import Text
+
+    from tetherviz.explorer._study import PANEL_DPI, panel_figure
+
+    app.load_preset("mars-unmatched")
+    assert app.wait_until_idle(60)
+    app.study.start("monte carlo")
+    assert app.study.wait(600)
+    result = app.study.result
+    height, width, _ = app.study.figure.image.shape
+    assert width <= 460 and app.study.figure.visible  # shown unscaled in the 460 px panel (it was 1210 px wide)
+    figure = panel_figure("monte carlo", result)
+    sizes = [t.get_fontsize() * PANEL_DPI / 72 for t in figure.findobj(Text) if t.get_text() and t.get_visible()]
+    assert min(sizes) >= 15.0  # px; the command line's figure shrunk to the panel had 5 px text
+    if result.outcomes["captured"].p < 0.5:
+        assert app.study.summary.content.startswith("**On a knife edge**: only ")
+    app.change(spin_rate_rad_s=app.maneuver.spin_rate_rad_s * 1.01)  # the design on screen changes
+    assert not app.study.figure.visible
+    assert "The last study was of an earlier design" in app.study.summary.content
+    assert app.wait_until_idle(60)

@@ -4,8 +4,9 @@ A study flies hundreds of maneuvers, so studies run on one thread of the explore
 the study engine (an embedded Dask LocalCluster, started on the first study and closed by the
 same thread when the explorer stops), beside the sessions' own runs: a slider moved meanwhile
 still re-simulates at once. Every tab's studies share that engine, one study at a time, first
-asked first run. Its pictures are the command line's figures (`tetherviz.study` plots), shown
-as images.
+asked first run. Its pictures are drawn for the panel (`panel_figure`: one chart, text as large
+as the panel's), in the study figures' outcome colours; once the design on screen changes, the
+last study is marked as of an earlier design and its picture is taken down.
 """
 
 from __future__ import annotations
@@ -24,6 +25,11 @@ from ._controls import clicked
 
 MONTE_CARLO_CASES = 500
 MONTE_CARLO_SEED = 1  # one seed: the same maneuver gives the same odds every time it is asked
+LOW_CAPTURE_ODDS = 0.5  # below this share of dispersed flights captured, a design is said to sit on a knife edge
+PANEL_FIGURE_INCHES = (4.3, 3.1)  # at PANEL_DPI: the results panel's width, so the figure is shown unscaled
+PANEL_DPI = 100
+PANEL_FONT_PT = 11.5  # 16 px at PANEL_DPI, as the panel's text
+PANEL_STYLE = {"face": "#242424", "ink": "#e6e6e6", "grid": "#4a4a4a"}  # the dark panel's colours
 
 
 class StudyService:
@@ -89,6 +95,8 @@ class StudyPanel:
         self._cancelled = threading.Event()
         # the last study's result; its .table holds every case
         self.result: studies.CorridorResult | studies.MonteCarloResult | None = None
+        self._studied = None  # the design the last study was asked for (the design on screen then)
+        self._asked = None  # and the one a running study was asked for
         gui.add_markdown(
             "Many maneuvers around the one on screen. *Corridor*: the band of periapsis radii in which "
             "this tether captures without breaking, going slack or hitting the ground. *Monte Carlo*: "
@@ -127,7 +135,8 @@ class StudyPanel:
             self._cancelled.clear()
             self._set_busy(True)
             self.progress.value = 0.0
-            ahead = self._service.submit(self, kind, self._app.maneuver)
+            self._asked = self._app.maneuver
+            ahead = self._service.submit(self, kind, self._asked)
             if ahead:
                 self.status.content = f"**{kind}**: waiting for {ahead} other {'study' if ahead == 1 else 'studies'}…"
             elif not self._service.engine_live:
@@ -184,14 +193,25 @@ class StudyPanel:
     # Showing ---------------------------------------------------------------------------
     def _show(self, kind: str, result) -> None:
         self.result = result
+        self._studied = self._asked
         self.status.content = outcome_markdown(kind, result.table)
         self.summary.content = corridor_markdown(result) if kind == "corridor" else monte_carlo_markdown(result)
-        self.figure.image = _figure_pixels(
-            studies.plot_corridor if kind == "corridor" else studies.plot_monte_carlo, result
-        )
+        self.figure.image = _figure_pixels(panel_figure(kind, result))
         self.figure.visible = True
         self.progress.value = 100.0
         self.save.disabled = False
+        self.design_changed(self._app.maneuver)  # changed while the study ran
+
+    def design_changed(self, maneuver) -> None:
+        """The design on screen is now `maneuver`: a study of another is marked as such and its picture taken down."""
+        if self.result is None or self._studied is None or maneuver == self._studied:
+            return
+        if self.figure.visible:
+            self.figure.visible = False
+            self.summary.content = (
+                f"*The last study was of an earlier design ({self._studied.name} as it was then), "
+                "not the one on screen: run it again for this one.*\n\n" + self.summary.content
+            )
 
     def download(self, client) -> None:
         if self.result is None or client is None:
@@ -239,14 +259,82 @@ def monte_carlo_markdown(result) -> str:
                 f"| {name} | {100 * share.p:.1f} % ({share.count}) | "
                 f"{100 * share.ci95[0]:.1f} – {100 * share.ci95[1]:.1f} % |"
             )
+    captured = result.outcomes["captured"].p
+    if captured < LOW_CAPTURE_ODDS:
+        lines[:0] = [
+            f"**On a knife edge**: only {100 * captured:.1f} % of these flights capture, so small errors in the air, "
+            "the arrival or the aim make this design fail; it needs a margin (a thicker tether, a wider corridor).",
+            "",
+        ]
     return "\n".join(lines)
 
 
-def _figure_pixels(plot, result) -> np.ndarray:
-    """The command line's figure of a result, as RGB pixels for the GUI."""
+def panel_figure(kind: str, result):
+    """The study as one chart made for the panel: the corridor's outcomes over the periapsis radius
+    about the corridor, or the share of each outcome; text at PANEL_FONT_PT, on the panel's colours."""
+    from matplotlib import rc_context
+    from matplotlib.figure import Figure
+
+    colours = {"font.size": PANEL_FONT_PT, "text.color": PANEL_STYLE["ink"], "axes.labelcolor": PANEL_STYLE["ink"]}
+    colours |= {
+        "xtick.color": PANEL_STYLE["ink"],
+        "ytick.color": PANEL_STYLE["ink"],
+        "axes.edgecolor": PANEL_STYLE["grid"],
+    }
+    with rc_context(colours):
+        figure = Figure(figsize=PANEL_FIGURE_INCHES, dpi=PANEL_DPI, layout="constrained", facecolor=PANEL_STYLE["face"])
+        ax = figure.subplots()
+        ax.set_facecolor(PANEL_STYLE["face"])
+        (_corridor_chart if kind == "corridor" else _odds_chart)(ax, result)
+    return figure
+
+
+def _corridor_chart(ax, result) -> None:
+    """Each flown radius coloured by its outcome, about the corridor; the periapsis on screen dashed."""
+    radius = result.table.column("periapsis_radius_m") / 1e3
+    outcomes = result.table.column("outcome")
+    here = result.maneuver.periapsis_radius_m / 1e3
+    if result.lower_edge_m is not None:
+        ax.axvspan(
+            result.lower_edge_m / 1e3, result.upper_edge_m / 1e3, color=studies.OUTCOME_COLORS["captured"], alpha=0.35
+        )
+        middle, half = (result.lower_edge_m + result.upper_edge_m) / 2e3, max(1.5 * result.width_m / 1e3, 2.0)
+        half = max(half, 1.2 * abs(here - middle))
+        ax.set_xlim(middle - half, middle + half)
+    for outcome in studies.STUDY_OUTCOMES:
+        chosen = outcomes == outcome
+        if chosen.any():
+            ax.plot(radius[chosen], np.zeros(chosen.sum()), "o", color=studies.OUTCOME_COLORS[outcome], label=outcome)
+    ax.axvline(here, color=PANEL_STYLE["ink"], ls="--", lw=1.2, label="on screen")
+    ax.set_yticks([])
+    ax.set_xlabel("periapsis radius (km)")
+    ax.ticklabel_format(axis="x", useOffset=False, style="plain")
+    ax.locator_params(axis="x", nbins=4)
+    ax.legend(loc="upper center", ncols=2, frameon=False, bbox_to_anchor=(0.5, 1.0))
+    ax.set_ylim(-0.5, 1.6)
+
+
+def _odds_chart(ax, result) -> None:
+    """The share of each outcome seen, with its 95 % interval."""
+    names = [name for name, share in result.outcomes.items() if share.count]
+    shares = np.array([100 * result.outcomes[name].p for name in names])
+    low = shares - np.array([100 * result.outcomes[name].ci95[0] for name in names])
+    high = np.array([100 * result.outcomes[name].ci95[1] for name in names]) - shares
+    ax.barh(
+        names, shares, xerr=[low, high], color=[studies.OUTCOME_COLORS[n] for n in names], ecolor=PANEL_STYLE["ink"]
+    )
+    for i, share in enumerate(shares):
+        ax.text(min(share + high[i] + 2, 75), i, f"{share:.1f} %", va="center")
+    ax.set_xlim(0, 100)
+    ax.set_xlabel(f"share of the {result.cases} flights (%)")
+    ax.invert_yaxis()
+
+
+def _figure_pixels(figure) -> np.ndarray:
+    """A figure as RGB pixels for the GUI, at its own size."""
     from PIL import Image
 
-    with tempfile.TemporaryDirectory() as folder:
-        path = plot(result, Path(folder) / "study.png")
-        with Image.open(io.BytesIO(path.read_bytes())) as image:
-            return np.asarray(image.convert("RGB"))
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="png", dpi=PANEL_DPI, facecolor=figure.get_facecolor())
+    with Image.open(buffer) as image:
+        return np.asarray(image.convert("RGB"))
