@@ -23,3 +23,25 @@ def test_a_controls_value_is_the_fields_value_exactly():
     assert length.field_value(1.4) == 1400.0  # 1.4 / 1e-3 would be 1399.9999999999998
     assert length.shown(63992.0) == 63.992  # 63992.0 * 1e-3 would be 63.992000000000004
     assert diameter.field_value(1.52) == 1.52 / 1e3 and diameter.shown(0.00152) == 0.00152 * 1e3
+
+
+def test_a_preset_opens_with_the_bending_its_description_asks_for_and_no_other():
+    from tetherviz.core.presets import load_preset
+    from tetherviz.explorer._controls import asked_bending
+
+    assert asked_bending(load_preset("teach-matched-vs-unmatched-unmatched").description) == 30.0
+    assert asked_bending(load_preset("teach-jupiter-bending").description) == 10.0
+    assert asked_bending(load_preset("mars-unmatched").description) == 1.0  # nothing carried over from the last
+
+
+def test_every_offered_description_leaves_the_sliders_in_view():
+    from tetherviz.core.presets import load_preset
+    from tetherviz.explorer._controls import DESCRIPTION_SHOWN_CHARS, TEACHING_PAIRS, lead_sentences, offered_presets
+
+    for name in offered_presets():
+        parts = TEACHING_PAIRS.get(name, (name,))
+        shown = [lead_sentences(load_preset(part).description, DESCRIPTION_SHOWN_CHARS // len(parts)) for part in parts]
+        longest_first_sentence = max(len(s.split(". ")[0]) for s in shown)
+        assert sum(map(len, shown)) <= DESCRIPTION_SHOWN_CHARS + 2 * longest_first_sentence, name
+    long = "One. " * 100
+    assert lead_sentences(long, 20).endswith(" …") and len(lead_sentences(long, 20)) <= 22

@@ -34,13 +34,22 @@ from ..core.presets import to_toml
 from ..core.result import History, ManeuverResult
 from ..design import fly, optimize, trim_alpha0, with_model
 from . import DEFAULT_PRESET, RUN_BUDGET_S
-from ._controls import PAUSE_ICON, PLAY_ICON, TEACHING_PAIRS, Controls, in_control_units
+from ._controls import (
+    DESCRIPTION_SHOWN_CHARS,
+    PAUSE_ICON,
+    PLAY_ICON,
+    TEACHING_PAIRS,
+    Controls,
+    asked_bending,
+    in_control_units,
+    lead_sentences,
+)
 from ._plots import Plots
 from ._pool import Job, RunPool
 from ._readouts import comparison_markdown, glossary_markdown, readouts_markdown
 from ._scene import CAMERA, SceneView, legend_html
 from ._study import StudyPanel, StudyService
-from ._viser_gate import MessageGate
+from ._viser_gate import MessageGate, button_hints_html
 
 PLAYBACK_HZ = 20.0
 PLAYBACK_PAINTS_PER_S = 200.0  # for all tabs together: thirty tabs playing at once get about 7 frames a second
@@ -67,8 +76,12 @@ WHAT_AM_I_SEEING = """\
 - The **plots** show the same quantities over time; the grey line marks *now*.
 """
 PROJECTOR_CSS = """<style>
-.mantine-Slider-markLabel { font-size: 13px !important; }
-.u-legend, .u-legend * { font-size: 14px !important; }
+.mantine-Text-root, .mantine-List-item, .mantine-Table-td, .mantine-Table-th, .mantine-Input-input,
+.mantine-Select-option, .mantine-Button-label, .mantine-Tabs-tab, .mantine-InputWrapper-label,
+.mantine-Checkbox-label, .mantine-Progress-label, .mantine-Paper-root, td, th, div[style*="font-size: 0.85em"] {
+  font-size: 16px !important; }
+.mantine-Slider-markLabel { font-size: 15px !important; }
+.u-legend, .u-legend * { font-size: 15px !important; }
 .u-title { font-size: 16px !important; }
 </style>"""  # viser's sizes are made for a laptop screen; these read on a projector
 
@@ -293,7 +306,7 @@ class Session:
         self.reference: ManeuverResult | None = None  # a pinned result, drawn pale and compared
         self.pair_reference = False  # the reference came with a teaching pair (and goes with it)
         self.pair_title: str | None = None
-        self._pair_text = ""
+        self._pair_text = self._pair_lead = ""
         self._last_paint = 0.0
         self._last_cursor = 0.0
         self._idle = threading.Event()
@@ -326,6 +339,7 @@ class Session:
                 self.study = StudyPanel(gui, self, explorer.studies)
         self.results_panel.dock_right()
         self.results_panel.set_width(460)
+        gui.add_html(button_hints_html(gui))  # once every button is built
 
         gui.main_panel.dock_left()
         self.scene = SceneView(scene)
@@ -387,22 +401,28 @@ class Session:
             self.maneuver = self.preset_maneuver = maneuver
             self.controls.sync(maneuver, preset_name=name)
             self._describe(reference)
+            self.controls.exaggeration.value = f"{asked_bending(maneuver.description):g}"  # none carried over
+            self.scene.set_exaggeration(asked_bending(maneuver.description))
             self.time_s = 0.0
             self._simulate(reference)
 
     def _describe(self, reference_maneuver=None) -> None:
         """The preset's text, marked "modified" once the maneuver on screen is not the preset."""
+        if self.study is not None:  # a study of another design is marked so
+            self.study.design_changed(self.maneuver)
         preset = self.preset_maneuver or self.maneuver
-        modified = self.maneuver != preset
+        where = {"modified": self.maneuver != preset, "made_for": preset.planet, "flown_at": self.maneuver.planet}
         if self.pair_title is None:
-            self.controls.describe(preset.name, preset.description, modified=modified)
+            self.controls.describe(preset.name, preset.description, **where)
             return
         if reference_maneuver is not None:
-            self._pair_text = (
-                f"In colour, **{preset.name}**: {preset.description}  \n"
-                f"Pale (the reference), **{reference_maneuver.name}**: {reference_maneuver.description}"
+            halves = (("In colour", preset), ("Pale (the reference)", reference_maneuver))
+            self._pair_text = "  \n".join(f"{how}, **{m.name}**: {m.description}" for how, m in halves)
+            self._pair_lead = "  \n".join(
+                f"{how}, **{m.name}**: {lead_sentences(m.description, DESCRIPTION_SHOWN_CHARS // 2)}"
+                for how, m in halves
             )
-        self.controls.describe(self.pair_title, self._pair_text, modified=modified)
+        self.controls.describe(self.pair_title, self._pair_text, lead=self._pair_lead, **where)
 
     # Comparing -----------------------------------------------------------------------
     def pin_reference(self) -> None:
@@ -671,10 +691,11 @@ class Session:
         breaking = maneuver.breaking_load_N
         self.history = history
         self.scene.set_result(maneuver, history, provisional=not complete)
+        bends = maneuver.rods > 1  # a one-rod tether is straight, whatever the factor asked
         legend = legend_html(
             breaking,
-            self.scene.exaggeration,
-            self.scene.exaggeration_drawn,
+            self.scene.exaggeration if bends else 1.0,
+            self.scene.exaggeration_drawn if bends else 1.0,
             self.scene.view,
             reference_name=self.reference.maneuver.name if self.reference is not None else None,
         )

@@ -24,6 +24,8 @@ from ._scene import VIEWS
 SPEEDS = ("1x", "5x", "10x", "20x", "50x", "100x")
 EXAGGERATIONS = ("1", "3", "10", "30", "100")
 SPRING_STARTS = ("unstretched", "prestretched")
+BENDING_LABEL = "Bending x"  # a preset's description asks for a factor by this name: "Set 'Bending x' to 10"
+DESCRIPTION_SHOWN_CHARS = 200  # about four lines of the panel: the rest is one click away, the sliders stay in view
 PAUSE_ICON, PLAY_ICON, RESET_ICON = "player-pause", "player-play", "refresh"
 
 
@@ -218,12 +220,13 @@ class Controls:
         self._add_view(app)
         with gui.add_folder("Design", visible=not replay):
             self._add_field_controls(app, "Design")
+            self._add_model(app)  # one folder deep, below the sliders a lesson moves
         self._add_actions(app, replay)
         self.advanced = gui.add_folder("Advanced", expand_by_default=False)
         with self.advanced:
             self._add_playback_options(app)
             with gui.add_folder("More design", visible=not replay):
-                self._add_model(app)
+                self._add_spring(app)
                 self._add_field_controls(app, "More design")
                 self._add_switches_and_override(app)
             self._add_downloads(app)
@@ -254,6 +257,9 @@ class Controls:
             )
             self.preset.on_update(self._user(app.load_preset))
             self.description = gui.add_markdown("")
+            self.whole_description_folder = gui.add_folder("The whole description", expand_by_default=False)
+            with self.whole_description_folder:
+                self.whole_description = gui.add_markdown("")
             self.reset = gui.add_button(
                 "Reset", color="gray", hint="load the preset again, as published", icon=RESET_ICON
             )
@@ -271,7 +277,7 @@ class Controls:
             )
             self.view.on_update(self._user(app.set_view))
             self.exaggeration = gui.add_dropdown(
-                "Bending x",
+                BENDING_LABEL,
                 EXAGGERATIONS,
                 initial_value="1",
                 hint="draw the tether's bend magnified sideways (1: true to scale); capped so it never folds",
@@ -350,15 +356,19 @@ class Controls:
             hint="rigid: one straight rod; flexible: hinged rods that can bend; pinned-chain: hinged rods, no spring",
         )
         self.model.on_update(user(lambda v: app.change_model(model=v)))
-        self.rods = gui.add_slider("Rods", min=1, max=100, step=1, initial_value=3)
+        self.rods = gui.add_slider(
+            "Rods", min=1, max=100, step=1, initial_value=3, hint="how many hinged rods the tether is made of"
+        )
         self.rods.on_update(user(lambda v: app.change_model(rods=int(v))))
-        self.spring = gui.add_dropdown(
+
+    def _add_spring(self, app) -> None:
+        self.spring = self.gui.add_dropdown(
             "Spring start",
             SPRING_STARTS,
             initial_value="unstretched",
             hint="the spring at the orbiter end: starting unstretched or already stretched by the spin",
         )
-        self.spring.on_update(user(lambda v: app.change_model(spring=v)))
+        self.spring.on_update(self._user(lambda v: app.change_model(spring=v)))
 
     def _add_switches_and_override(self, app) -> None:
         gui, user = self.gui, self._user
@@ -396,10 +406,11 @@ class Controls:
         self.planet.value = maneuver.body.name
         self.model.value = maneuver.model
         self.rods.value = maneuver.rods if maneuver.model != "rigid" else max(self.rods.value, 1)
-        self.rods.disabled = maneuver.model == "rigid"
+        self.rods.visible = maneuver.model != "rigid"  # one rod: nothing to count
         if maneuver.spring in SPRING_STARTS:
             self.spring.value = maneuver.spring
         self.spring.disabled = maneuver.model != "flexible"
+        self.exaggeration.disabled = maneuver.rods == 1  # one straight rod: nothing to magnify
         periapsis = self.fields["periapsis_radius_m"]
         periapsis.min, periapsis.max = periapsis_range_km(maneuver.planet)
         for control in FIELD_CONTROLS:
@@ -413,13 +424,44 @@ class Controls:
         value = control.shown(getattr(maneuver, field))
         handle.value = round(value, 6) if control.low is None else _clamped(handle, value)
 
-    def describe(self, name: str, description: str, modified: bool) -> None:
-        """The preset's name and lesson; once the maneuver is edited, marked so (Reset restores it)."""
-        marker = "  \n*Modified: the text above describes the preset, not what is on screen; Reset restores it.*"
-        self.description.content = f"**{name}**: {description}" + (marker if modified else "")
+    def describe(
+        self, name: str, description: str, modified: bool, made_for: str, flown_at: str, lead: str | None = None
+    ) -> None:
+        """The preset's name, the planet it was made for and the `lead` of its lesson (by default its first
+        sentences; the whole of it one click away); once edited, marked so; at another planet, said plainly."""
+        lead = lead_sentences(description, DESCRIPTION_SHOWN_CHARS) if lead is None else lead
+        if flown_at != made_for:
+            text = (
+                f"**{name}** was made for {made_for}; it is now flown at **{flown_at}**, so its description "
+                f"(about {made_for}) does not apply. Reset goes back to {made_for}."
+            )
+        else:
+            marker = "  \n*Modified: the text above describes the preset, not what is on screen; Reset restores it.*"
+            text = f"**{name}** (made for {made_for}): {lead}" + (marker if modified else "")
+        self.description.content = text
+        self.whole_description.content = description
+        self.whole_description_folder.visible = lead != description
 
     def set_busy(self, busy: bool) -> None:
         self.cancel.disabled = not busy
+
+
+def lead_sentences(text: str, limit: int) -> str:
+    """The sentences `text` starts with, as many as fit in `limit` characters (at least the first), with "…"
+    when some are left out."""
+    sentences = re.split(r"(?<=[.!?])\s+", text.strip())
+    lead = sentences[0]
+    for sentence in sentences[1:]:
+        if len(lead) + 1 + len(sentence) > limit:
+            return lead + " …"
+        lead += " " + sentence
+    return lead
+
+
+def asked_bending(description: str) -> float:
+    """The bending factor a preset's description asks for ("Set 'Bending x' to 30"), else true to scale."""
+    asked = re.search(rf"Set '{re.escape(BENDING_LABEL)}' to (\d+)", description)
+    return float(asked.group(1)) if asked and asked.group(1) in EXAGGERATIONS else 1.0
 
 
 def _clamped(slider, value: float) -> float:

@@ -125,3 +125,29 @@ def websocket_path(server, client_id: int) -> str:
     connection = server._websock_server._live_connections.get(client_id)
     request = getattr(connection, "request", None)
     return (getattr(request, "path", "") or "").partition("?")[0].rstrip("/") or "/"
+
+
+HINT_CSS = (
+    "position:absolute;left:12px;right:12px;top:calc(100% - 0.3em);z-index:1000;pointer-events:none;"
+    "background:#2c2e33;color:#f1f3f5;border:1px solid #5c5f66;border-radius:4px;padding:6px 9px;"
+    "font-size:15px;line-height:1.35;white-space:normal;opacity:0;animation:tetherviz-hint 0s 0.4s forwards"
+)
+
+
+def button_hints_html(gui) -> str:
+    """A stylesheet that shows each button's hint below it on hover: viser 1.1 takes a button's `hint` but
+    its client draws no tooltip for buttons (only for inputs). Keyed by the id its client gives a button's
+    element, the control's uuid."""
+    rules = ["@keyframes tetherviz-hint { to { opacity: 1; } }"]
+    for handle in list(gui._gui_input_handle_from_uuid.values()):
+        if isinstance(handle, handles.GuiButtonHandle) and handle.hint:
+            box = f'div:has(> button[id="{uuid_of(handle)}"])'
+            rules.append(f"{box} {{ position: relative; }}")
+            rules.append(f"{box}:hover::after {{ content: {_css_string(handle.hint)}; {HINT_CSS}; }}")
+    return "<style>\n" + "\n".join(rules) + "\n</style>"
+
+
+def _css_string(text: str) -> str:
+    """`text` as a quoted CSS string (nothing in it can end the string or the stylesheet)."""
+    escaped = "".join(ch if ch.isalnum() or ch in " .,:;()'-–=+%" else f"\\{ord(ch):x} " for ch in text)
+    return f'"{escaped}"'
