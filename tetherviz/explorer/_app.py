@@ -411,9 +411,9 @@ class Session:
         if self.study is not None:  # a study of another design is marked so
             self.study.design_changed(self.maneuver)
         preset = self.preset_maneuver or self.maneuver
-        where = {"modified": self.maneuver != preset, "made_for": preset.planet, "flown_at": self.maneuver.planet}
+        modified, made_for, flown_at = self.maneuver != preset, preset.planet, self.maneuver.planet
         if self.pair_title is None:
-            self.controls.describe(preset.name, preset.description, **where)
+            self.controls.describe(preset.name, preset.description, modified, made_for, flown_at)
             return
         if reference_maneuver is not None:
             halves = (("In colour", preset), ("Pale (the reference)", reference_maneuver))
@@ -422,7 +422,7 @@ class Session:
                 f"{how}, **{m.name}**: {lead_sentences(m.description, DESCRIPTION_SHOWN_CHARS // 2)}"
                 for how, m in halves
             )
-        self.controls.describe(self.pair_title, self._pair_text, lead=self._pair_lead, **where)
+        self.controls.describe(self.pair_title, self._pair_text, modified, made_for, flown_at, lead=self._pair_lead)
 
     # Comparing -----------------------------------------------------------------------
     def pin_reference(self) -> None:

@@ -275,7 +275,11 @@ def panel_figure(kind: str, result):
     from matplotlib import rc_context
     from matplotlib.figure import Figure
 
-    colours = {"font.size": PANEL_FONT_PT, "text.color": PANEL_STYLE["ink"], "axes.labelcolor": PANEL_STYLE["ink"]}
+    colours: dict = {
+        "font.size": PANEL_FONT_PT,
+        "text.color": PANEL_STYLE["ink"],
+        "axes.labelcolor": PANEL_STYLE["ink"],
+    }
     colours |= {
         "xtick.color": PANEL_STYLE["ink"],
         "ytick.color": PANEL_STYLE["ink"],
