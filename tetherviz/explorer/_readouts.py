@@ -43,7 +43,7 @@ def _explained(label: str) -> str:
     term = TERM_OF_LABEL.get(label)
     if term is None:
         return label
-    return f'<span title="{html.escape(GLOSSARY[term])}" style="text-decoration: underline dotted">{label}</span>'
+    return f'<span title="{html.escape(GLOSSARY[term])}" style="border-bottom: 1px dotted">{label}</span>'
 
 
 def ground_hit_by(history) -> str:
