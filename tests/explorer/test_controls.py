@@ -36,12 +36,19 @@ def test_a_preset_opens_with_the_bending_its_description_asks_for_and_no_other()
 
 def test_every_offered_description_leaves_the_sliders_in_view():
     from tetherviz.core.presets import load_preset
-    from tetherviz.explorer._controls import DESCRIPTION_SHOWN_CHARS, TEACHING_PAIRS, lead_sentences, offered_presets
+    from tetherviz.explorer._controls import (
+        DESCRIPTION_SHOWN_CHARS,
+        TEACHING_PAIRS,
+        lead_sentences,
+        offered_presets,
+        what_to_watch,
+    )
 
     for name in offered_presets():
         parts = TEACHING_PAIRS.get(name, (name,))
-        shown = [lead_sentences(load_preset(part).description, DESCRIPTION_SHOWN_CHARS // len(parts)) for part in parts]
+        shown = [what_to_watch(load_preset(part).description, DESCRIPTION_SHOWN_CHARS // len(parts)) for part in parts]
         longest_first_sentence = max(len(s.split(". ")[0]) for s in shown)
         assert sum(map(len, shown)) <= DESCRIPTION_SHOWN_CHARS + 2 * longest_first_sentence, name
+        assert all(s.startswith("Watch:") for s in shown) or not name.startswith(("teach", "compare"))  # first
     long = "One. " * 100
     assert lead_sentences(long, 20).endswith(" …") and len(lead_sentences(long, 20)) <= 22

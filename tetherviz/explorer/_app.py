@@ -42,7 +42,7 @@ from ._controls import (
     Controls,
     asked_bending,
     in_control_units,
-    lead_sentences,
+    what_to_watch,
 )
 from ._plots import Plots
 from ._pool import Job, RunPool
@@ -419,7 +419,7 @@ class Session:
             halves = (("In colour", preset), ("Pale (the reference)", reference_maneuver))
             self._pair_text = "  \n".join(f"{how}, **{m.name}**: {m.description}" for how, m in halves)
             self._pair_lead = "  \n".join(
-                f"{how}, **{m.name}**: {lead_sentences(m.description, DESCRIPTION_SHOWN_CHARS // 2)}"
+                f"{how}, **{m.name}**: {what_to_watch(m.description, DESCRIPTION_SHOWN_CHARS // 2)}"
                 for how, m in halves
             )
         self.controls.describe(self.pair_title, self._pair_text, modified, made_for, flown_at, lead=self._pair_lead)

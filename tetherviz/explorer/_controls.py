@@ -25,6 +25,7 @@ SPEEDS = ("1x", "5x", "10x", "20x", "50x", "100x")
 EXAGGERATIONS = ("1", "3", "10", "30", "100")
 SPRING_STARTS = ("unstretched", "prestretched")
 BENDING_LABEL = "Bending x"  # a preset's description asks for a factor by this name: "Set 'Bending x' to 10"
+WATCH = "Watch:"  # where a teaching preset's description says what to watch
 DESCRIPTION_SHOWN_CHARS = 200  # about four lines of the panel: the rest is one click away, the sliders stay in view
 PAUSE_ICON, PLAY_ICON, RESET_ICON = "player-pause", "player-play", "refresh"
 
@@ -427,9 +428,9 @@ class Controls:
     def describe(
         self, name: str, description: str, modified: bool, made_for: str, flown_at: str, lead: str | None = None
     ) -> None:
-        """The preset's name, the planet it was made for and the `lead` of its lesson (by default its first
-        sentences; the whole of it one click away); once edited, marked so; at another planet, said plainly."""
-        lead = lead_sentences(description, DESCRIPTION_SHOWN_CHARS) if lead is None else lead
+        """The preset's name, the planet it was made for and the `lead` of its lesson (by default what to
+        watch; the whole of it one click away); once edited, marked so; at another planet, said plainly."""
+        lead = what_to_watch(description, DESCRIPTION_SHOWN_CHARS) if lead is None else lead
         if flown_at != made_for:
             text = (
                 f"**{name}** was made for {made_for}; it is now flown at **{flown_at}**, so its description "
@@ -456,6 +457,13 @@ def lead_sentences(text: str, limit: int) -> str:
             return lead + " …"
         lead += " " + sentence
     return lead
+
+
+def what_to_watch(description: str, limit: int) -> str:
+    """The part of a description a class needs first: from its "Watch:" on when it has one (the teaching
+    presets), else its start; as many sentences as fit in `limit` characters."""
+    start = description.find(WATCH)
+    return lead_sentences(description[start:] if start >= 0 else description, limit)
 
 
 def asked_bending(description: str) -> float:
