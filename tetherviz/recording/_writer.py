@@ -207,12 +207,9 @@ def _log_series_styles(rec: rr.RecordingStream, result: ManeuverResult) -> None:
                 names, colors = [f"{series.label} {i}" for i in range(1, columns + 1)], series_colours(columns)
             else:
                 names, colors = [series.label], [series.colour]
-            style = (  # angles, shown within -180..180 deg, jump edge to edge: dots break there, a line would not
-                rr.SeriesPoints(names=names, colors=colors, marker_sizes=1.5)
-                if series.angle
-                else rr.SeriesLines(names=names, colors=colors, widths=1.5)
+            rec.log(
+                schema.PLOTTED_FIELDS[series.field], rr.SeriesLines(names=names, colors=colors, widths=1.5), static=True
             )
-            rec.log(schema.PLOTTED_FIELDS[series.field], style, static=True)
 
 
 # Time-varying scene ----------------------------------------------------------------------------
