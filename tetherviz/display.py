@@ -268,9 +268,8 @@ def plotted_values(history, group: PlotGroup, series: Series) -> np.ndarray:
 
 # The one convention of every angle alpha on screen (scene, plots, controls, readouts, recordings).
 ALPHA_CONVENTION = (
-    "α (alpha) is the tether's angle from the local vertical (straight up, away from the planet), "
-    "from −180° to 180°: positive when the tether leans forward, toward the direction of flight "
-    "(the probe trailing), negative when it leans back"
+    "α: the tether's angle from the local vertical (up), from −180° to 180°, "
+    "positive leaning toward the direction of flight"
 )
 
 

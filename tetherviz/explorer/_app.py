@@ -419,7 +419,7 @@ class Session:
             halves = (("In colour", preset), ("Pale (the reference)", reference_maneuver))
             self._pair_text = "  \n".join(f"{how}, **{m.name}**: {m.description}" for how, m in halves)
             self._pair_lead = "  \n".join(
-                f"{how}, **{m.name}**: {what_to_watch(m.description, DESCRIPTION_SHOWN_CHARS // 2)}"
+                f"{how}, **{m.name}** ({m.planet}): {what_to_watch(m.description, DESCRIPTION_SHOWN_CHARS // 2)}"
                 for how, m in halves
             )
         self.controls.describe(self.pair_title, self._pair_text, modified, made_for, flown_at, lead=self._pair_lead)

@@ -218,10 +218,10 @@ class Controls:
         self.fields: dict[str, Any] = {}  # viser's input handles, by the preset field they edit
         self._add_playback(app)
         self._add_maneuver(app, replay, opened)
-        self._add_view(app)
         with gui.add_folder("Design", visible=not replay):
             self._add_field_controls(app, "Design")
             self._add_model(app)  # one folder deep, below the sliders a lesson moves
+        self._add_view(app)  # below the design: the sliders stay in view under a long description
         self._add_actions(app, replay)
         self.advanced = gui.add_folder("Advanced", expand_by_default=False)
         with self.advanced:
@@ -430,7 +430,7 @@ class Controls:
     ) -> None:
         """The preset's name, the planet it was made for and the `lead` of its lesson (by default what to
         watch; the whole of it one click away); once edited, marked so; at another planet, said plainly."""
-        lead = what_to_watch(description, DESCRIPTION_SHOWN_CHARS) if lead is None else lead
+        shown = what_to_watch(description, DESCRIPTION_SHOWN_CHARS) if lead is None else lead
         if flown_at != made_for:
             text = (
                 f"**{name}** was made for {made_for}; it is now flown at **{flown_at}**, so its description "
@@ -438,10 +438,11 @@ class Controls:
             )
         else:
             marker = "  \n*Modified: the text above describes the preset, not what is on screen; Reset restores it.*"
-            text = f"**{name}** (made for {made_for}): {lead}" + (marker if modified else "")
+            planet = f" (made for {made_for})" if lead is None else ""  # a pair's halves name their own
+            text = f"**{name}**{planet}: {shown}" + (marker if modified else "")
         self.description.content = text
         self.whole_description.content = description
-        self.whole_description_folder.visible = lead != description
+        self.whole_description_folder.visible = shown != description
 
     def set_busy(self, busy: bool) -> None:
         self.cancel.disabled = not busy
