@@ -27,6 +27,8 @@ def test_the_explorer_opens_on_a_maneuver_that_captures():
     result = simulate(load_preset(DEFAULT_PRESET))
     assert result.summary.outcome == "captured"
     assert readouts_markdown(result).startswith("**Captured**: ")
+    if not result.summary.apoapsis_within_limit:  # the e_f row says "not a success": the sentence says why
+        assert "beyond Mars's sphere of influence" in outcome_sentence(result)
 
 
 def test_a_design_that_breaks_says_why_in_one_plain_sentence_first(published_break):

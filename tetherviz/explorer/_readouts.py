@@ -71,7 +71,13 @@ def outcome_sentence(result) -> str:
         "surface impact": f"**Hits the ground**: the {ground_hit_by(result.history)} reached {planet}'s surface, "
         "so the flight ended there.",
     }
-    return sentences.get(s.outcome, f"**{s.outcome}**")
+    sentence = sentences.get(s.outcome, f"**{s.outcome}**")
+    if s.outcome == "captured" and s.apoapsis_within_limit is False:  # said, so the e_f row's "not a success" is clear
+        sentence += (
+            f" Its orbit is so long, though, that its far end lies beyond {planet}'s sphere of influence, "
+            "where the Sun's pull takes over: not yet a success."
+        )
+    return sentence
 
 
 def _escape(text: str) -> str:
