@@ -66,4 +66,6 @@ def test_bending_follows_the_preset_and_a_one_rod_tether_is_drawn_true_to_scale(
         assert app.wait_until_idle(60)
         app.set_exaggeration(10.0)  # asked on a rigid tether (the control itself is disabled there)
         assert app.controls.exaggeration.disabled
-        assert "Bending drawn true to scale." in app.legend.content and "Bending drawn &times;" not in app.legend.content
+        assert (
+            "Bending drawn true to scale." in app.legend.content and "Bending drawn &times;" not in app.legend.content
+        )
