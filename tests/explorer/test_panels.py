@@ -34,11 +34,14 @@ def test_a_buttons_hint_appears_when_the_pointer_rests_on_it(fresh, page):
     open_explorer(page, fresh)
     button = page.get_by_role("button", name="Trim alpha0")
     button.hover()
-    page.wait_for_timeout(800)  # the hint fades in after 0.4 s, as viser's tooltips do
-    shown = button.evaluate(
-        "b => { const s = getComputedStyle(b.parentElement, '::after'); return [s.content, s.opacity]; }"
+    hint = "b => getComputedStyle(b, '::after')"
+    button.evaluate(  # the hint fades in after 0.4 s, as viser's tooltips do: wait for the browser to show it
+        f"b => new Promise(done => {{ const shown = () => ({hint})(b).opacity === '1' ? done() : "
+        "requestAnimationFrame(shown); shown(); })"
     )
-    assert "find the starting angle alpha0 that ends in the target orbit" in shown[0] and float(shown[1]) == 1.0
+    assert "find the starting angle alpha0 that ends in the target orbit" in button.evaluate(
+        f"b => ({hint})(b).content"
+    )
 
 
 def test_planet_and_model_are_one_folder_deep_and_a_planet_change_says_so(fresh, page):

@@ -128,7 +128,7 @@ def websocket_path(server, client_id: int) -> str:
 
 
 HINT_CSS = (
-    "position:absolute;left:12px;right:12px;top:calc(100% - 0.3em);z-index:1000;pointer-events:none;"
+    "position:absolute;left:0;right:0;top:calc(100% + 2px);z-index:1000;pointer-events:none;text-align:left;"
     "background:#2c2e33;color:#f1f3f5;border:1px solid #5c5f66;border-radius:4px;padding:6px 9px;"
     "font-size:15px;line-height:1.35;white-space:normal;opacity:0;animation:tetherviz-hint 0s 0.4s forwards"
 )
@@ -141,9 +141,9 @@ def button_hints_html(gui) -> str:
     rules = ["@keyframes tetherviz-hint { to { opacity: 1; } }"]
     for handle in list(gui._gui_input_handle_from_uuid.values()):
         if isinstance(handle, handles.GuiButtonHandle) and handle.hint:
-            box = f'div:has(> button[id="{uuid_of(handle)}"])'
-            rules.append(f"{box} {{ position: relative; }}")
-            rules.append(f"{box}:hover::after {{ content: {_css_string(handle.hint)}; {HINT_CSS}; }}")
+            button = f'button[id="{uuid_of(handle)}"]'  # already relative; visible, so the hint shows below it
+            rules.append(f"{button} {{ overflow: visible !important; }}")
+            rules.append(f"{button}:hover::after {{ content: {_css_string(handle.hint)}; {HINT_CSS}; }}")
     return "<style>\n" + "\n".join(rules) + "\n</style>"
 
 
