@@ -36,14 +36,23 @@ from ..core.presets import to_toml
 from ..core.result import History, ManeuverResult
 from ..design import fly, optimize, trim_alpha0, with_model
 from . import DEFAULT_PRESET, RUN_BUDGET_S
-from ._controls import PAUSE_ICON, PLAY_ICON, TEACHING_PAIRS, Controls, in_control_units
+from ._controls import (
+    DESCRIPTION_SHOWN_CHARS,
+    PAUSE_ICON,
+    PLAY_ICON,
+    TEACHING_PAIRS,
+    Controls,
+    asked_bending,
+    in_control_units,
+    what_to_watch,
+)
 from ._lesson import LessonScreen
 from ._plots import Plots
 from ._pool import Job, RunPool
-from ._readouts import comparison_markdown, readouts_markdown
+from ._readouts import comparison_markdown, glossary_markdown, readouts_markdown
 from ._scene import CAMERA, SceneView, legend_html
 from ._study import StudyPanel, StudyService
-from ._viser_gate import MessageGate, added_at_top
+from ._viser_gate import MessageGate, added_at_top, button_hints_html
 
 if TYPE_CHECKING:  # the study layer loads its engines on import: only `serve --lesson` pays for it
     from ..study.lessons import Lesson
@@ -63,17 +72,22 @@ WILDCARD_HOSTS = ("0.0.0.0", "", "::")  # bound to every interface
 # from Mars: the Hohmann transfer's arrival excess speed at Earth.
 APPROACH_SPEED_M_S = {"Earth": 2_945.0}
 WHAT_AM_I_SEEING = """\
-- **The tether** joins the **orbiter** (blue ball, above) to the **probe** (orange ball, below),
-  spinning as it dips through the top of the planet's air. Its **colour** is its tension.
+- **The tether** joins the **orbiter** (blue ball) to the **probe** (orange ball), the one that dips
+  deepest into the planet's air at closest approach, spinning as the pair passes. Its **colour** is its
+  tension (the key above).
 - **Follow view**: you ride with the tether; straight up (dashed line) points away from the planet.
   The blue lines are the air: each one higher is e = 2.7 times thinner.
-- **Arrows** are forces on the two ends, all drawn to one scale (see the key below).
+- **Arrows** are forces on the two ends, all drawn to one scale (see the key above).
 - **Orbit view**: the whole pass; the green line is the path, bright where already flown.
 - The **plots** show the same quantities over time; the grey line marks *now*.
 """
 PROJECTOR_CSS = """<style>
-.mantine-Slider-markLabel { font-size: 13px !important; }
-.u-legend, .u-legend * { font-size: 14px !important; }
+.mantine-Text-root, .mantine-List-item, .mantine-Table-td, .mantine-Table-th, .mantine-Input-input,
+.mantine-Select-option, .mantine-Button-label, .mantine-Tabs-tab, .mantine-InputWrapper-label,
+.mantine-Checkbox-label, .mantine-Progress-label, .mantine-Paper-root, td, th, div[style*="font-size: 0.85em"] {
+  font-size: 16px !important; }
+.mantine-Slider-markLabel { font-size: 15px !important; }
+.u-legend, .u-legend * { font-size: 15px !important; }
 .u-title { font-size: 16px !important; }
 </style>"""  # viser's sizes are made for a laptop screen; these read on a projector
 
@@ -306,7 +320,7 @@ class Session:
         self.reference: ManeuverResult | None = None  # a pinned result, drawn pale and compared
         self.pair_reference = False  # the reference came with a teaching pair (and goes with it)
         self.pair_title: str | None = None
-        self._pair_text = ""
+        self._pair_text = self._pair_lead = ""
         self._last_paint = 0.0
         self._last_cursor = 0.0
         self._idle = threading.Event()
@@ -331,6 +345,8 @@ class Session:
             self.legend = gui.add_html("")
             with gui.add_folder("What am I seeing?", expand_by_default=False):  # one click away, plots stay in view
                 gui.add_markdown(WHAT_AM_I_SEEING)
+            with gui.add_folder("What the words mean", expand_by_default=False):
+                gui.add_markdown(glossary_markdown())
             self.plots = Plots(gui)
         self.study = None
         if not self.replay:
@@ -338,6 +354,7 @@ class Session:
                 self.study = StudyPanel(gui, self, explorer.studies)
         self.results_panel.dock_right()
         self.results_panel.set_width(460)
+        gui.add_html(button_hints_html(gui))  # once every button is built
 
         gui.main_panel.dock_left()
         self.scene = SceneView(scene)
@@ -402,22 +419,28 @@ class Session:
             self.maneuver = self.preset_maneuver = maneuver
             self.controls.sync(maneuver, preset_name=name)
             self._describe(reference)
+            self.controls.exaggeration.value = f"{asked_bending(maneuver.description):g}"  # none carried over
+            self.scene.set_exaggeration(asked_bending(maneuver.description))
             self.time_s = 0.0
             self._simulate(reference)
 
     def _describe(self, reference_maneuver=None) -> None:
         """The preset's text, marked "modified" once the maneuver on screen is not the preset."""
+        if self.study is not None:  # a study of another design is marked so
+            self.study.design_changed(self.maneuver)
         preset = self.preset_maneuver or self.maneuver
-        modified = self.maneuver != preset
+        modified, made_for, flown_at = self.maneuver != preset, preset.planet, self.maneuver.planet
         if self.pair_title is None:
-            self.controls.describe(preset.name, preset.description, modified=modified)
+            self.controls.describe(preset.name, preset.description, modified, made_for, flown_at)
             return
         if reference_maneuver is not None:
-            self._pair_text = (
-                f"In colour, **{preset.name}**: {preset.description}  \n"
-                f"Pale (the reference), **{reference_maneuver.name}**: {reference_maneuver.description}"
+            halves = (("In colour", preset), ("Pale (the reference)", reference_maneuver))
+            self._pair_text = "  \n".join(f"{how}, **{m.name}**: {m.description}" for how, m in halves)
+            self._pair_lead = "  \n".join(
+                f"{how}, **{m.name}** ({m.planet}): {what_to_watch(m.description, DESCRIPTION_SHOWN_CHARS // 2)}"
+                for how, m in halves
             )
-        self.controls.describe(self.pair_title, self._pair_text, modified=modified)
+        self.controls.describe(self.pair_title, self._pair_text, modified, made_for, flown_at, lead=self._pair_lead)
 
     # Comparing -----------------------------------------------------------------------
     def pin_reference(self) -> None:
@@ -687,10 +710,11 @@ class Session:
         breaking = maneuver.breaking_load_N
         self.history = history
         self.scene.set_result(maneuver, history, provisional=not complete)
+        bends = maneuver.rods > 1  # a one-rod tether is straight, whatever the factor asked
         legend = legend_html(
             breaking,
-            self.scene.exaggeration,
-            self.scene.exaggeration_drawn,
+            self.scene.exaggeration if bends else 1.0,
+            self.scene.exaggeration_drawn if bends else 1.0,
             self.scene.view,
             reference_name=self.reference.maneuver.name if self.reference is not None else None,
             temperature_range_K=self.scene.temperature_range_K,

@@ -161,3 +161,29 @@ def default_width(panel) -> None:
     """Give a panel (`gui.main_panel`) back the width viser's theme gives it: `set_width` takes no None, its reset
     sends this."""
     panel._queue_placement(messages.GuiSetPanelWidthMessage(panel._placement_uuid, None, counter=0, run_id=""))
+
+
+HINT_CSS = (
+    "position:absolute;left:0;right:0;top:calc(100% + 2px);z-index:1000;pointer-events:none;text-align:left;"
+    "background:#2c2e33;color:#f1f3f5;border:1px solid #5c5f66;border-radius:4px;padding:6px 9px;"
+    "font-size:15px;line-height:1.35;white-space:normal;opacity:0;animation:tetherviz-hint 0s 0.4s forwards"
+)
+
+
+def button_hints_html(gui) -> str:
+    """A stylesheet that shows each button's hint below it on hover: viser 1.1 takes a button's `hint` but
+    its client draws no tooltip for buttons (only for inputs). Keyed by the id its client gives a button's
+    element, the control's uuid."""
+    rules = ["@keyframes tetherviz-hint { to { opacity: 1; } }"]
+    for handle in list(gui._gui_input_handle_from_uuid.values()):
+        if isinstance(handle, handles.GuiButtonHandle) and handle.hint:
+            button = f'button[id="{uuid_of(handle)}"]'  # already relative; visible, so the hint shows below it
+            rules.append(f"{button} {{ overflow: visible !important; }}")
+            rules.append(f"{button}:hover::after {{ content: {_css_string(handle.hint)}; {HINT_CSS}; }}")
+    return "<style>\n" + "\n".join(rules) + "\n</style>"
+
+
+def _css_string(text: str) -> str:
+    """`text` as a quoted CSS string (nothing in it can end the string or the stylesheet)."""
+    escaped = "".join(ch if ch.isalnum() or ch in " .,:;()'-–=+%" else f"\\{ord(ch):x} " for ch in text)
+    return f'"{escaped}"'

@@ -335,8 +335,8 @@ def _log_history(rec: rr.RecordingStream, time_column: rr.TimeColumn, result: Ma
 
 
 def _log_plotted_views(rec: rr.RecordingStream, time_column: rr.TimeColumn, result: ManeuverResult) -> None:
-    """The series the plots show other than as stored: the angles unwrapped in time, without jumps of 360 deg
-    at +-180, and those derived from the history (the hottest point of each rod)."""
+    """The series the plots show other than as stored: the angles in the explorer's convention
+    (`display.shown_angle_deg`), and those derived from the history (the hottest point of each rod)."""
     for group in PLOTS:
         for series in group.series:
             if series.field in schema.UNWRAPPED_FIELDS | schema.DERIVED_FIELDS:
