@@ -117,3 +117,13 @@ def test_the_first_screens_labels_are_one_size_and_few_glyphs(monkeypatch):
         server.stop()
     assert len(labels) > 5 and len({label.font_screen_scale for label in labels}) == 1
     assert len(set("".join(label.text for label in labels))) <= 36
+
+
+def test_the_scenes_alpha_reads_as_the_alpha0_box_and_the_plots_do(fresh):
+    """One convention: at t = 0 of the inclined tether, the scene's α is the alpha0 box's, sign and all."""
+    fresh.load_preset("teach-inclined-vs-dumbbell-mars")
+    assert fresh.wait_until_idle(60)
+    fresh.seek(0.0)
+    alpha0 = fresh.maneuver.alpha0_deg
+    assert alpha0 < 0  # the case the issue saw: -73.76 in the box, "74" in the scene
+    assert fresh.scene._alpha_label.text == f"α = {alpha0:.0f}°"

@@ -47,6 +47,7 @@ from ..display import (
     newtons_per_tether_length,
     pale,
     shell_colour,
+    shown_angle_deg,
     temperature_colours,
     tension_colours,
 )
@@ -688,7 +689,7 @@ class SceneView:
                 f"▼ the ground: {history.altitude_cm_m[frame] / 1e3:,.0f} km below the tether's centre"
             )
             self._surface_label.position = (0.0, -VERTICAL_HALF_LENGTH - 0.3, Z_ARROW)
-            self._alpha_label.text = f"α = {abs(float(history.tether_angle_deg[frame])):.0f}°"
+            self._alpha_label.text = f"α = {float(shown_angle_deg(history.tether_angle_deg[frame])):.0f}°"
             middle = arc[len(arc) // 2]
             self._alpha_label.position = (float(middle[0]) * 1.15, float(middle[1]) * 1.15, Z_ARROW)
         if not follow and self._tether_marker is None:
