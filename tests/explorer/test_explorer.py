@@ -17,6 +17,7 @@ from explorer_page import (
     settle,
     wait_for_run,
 )
+from waiting import wait_until
 
 from tetherviz.explorer._plots import AXIS_FONT
 
@@ -64,11 +65,17 @@ def test_every_charts_top_tick_label_is_drawn_whole(fresh, page, preset):
     assert fresh.wait_until_idle(60)
     wait_for_run(page, fresh.run_number)
     half_label_px = int(AXIS_FONT.split("px")[0]) / 2  # a label is centred on its tick
-    seen = {}
-    for tab in PLOT_TABS:
+    seen: dict = {}
+
+    def charts_drawn(count: int):
+        """Whether `count` charts have been drawn so far, reading those on screen now."""
+        return lambda: seen.update(dict(page.evaluate(TOP_TICK_JS))) or len(seen) >= count
+
+    for count, tab in enumerate(PLOT_TABS, start=1):  # a tab draws its chart once shown: wait, however slow
         page.get_by_role("tab", name=tab, exact=True).click()
-        page.wait_for_timeout(600)
-        seen.update(dict(page.evaluate(TOP_TICK_JS)))
+        wait_until(
+            charts_drawn(count), 20, f"the {tab} tab drew no chart", pause=lambda s: page.wait_for_timeout(s * 1000)
+        )
     assert set(seen) == set(fresh.plots.y_ranges()), seen
     for title, (offset, top) in seen.items():
         assert offset >= half_label_px, (title, offset)
