@@ -14,6 +14,14 @@ N_STAGES = 12
 N_STAGES_EXTENDED = 16
 INTERPOLATOR_POWER = 7
 
+# The step-size controller (scipy's `rk.py`): the next step is this one times SAFETY * norm**ERROR_EXPONENT,
+# kept within [MIN_FACTOR, MAX_FACTOR]; the exponent is -1 / (the error estimate's order 7, plus 1).
+SAFETY = 0.9
+MIN_FACTOR = 0.2
+MAX_FACTOR = 5.0
+ERROR_EXPONENT = -1.0 / 8.0
+SMALLEST_NORM = 1e-10  # an accepted step's norm below this grows the step as this would (no division by zero)
+
 A = np.zeros((N_STAGES_EXTENDED, N_STAGES_EXTENDED))
 A[1, 0] = 5.26001519587677318785587544488e-2
 

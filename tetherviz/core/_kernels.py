@@ -84,6 +84,8 @@ _A, _E3, _E5, _D = _dop853.A, _dop853.E3, _dop853.E5, _dop853.D  # C-contiguous 
 N_STAGES = _dop853.N_STAGES  # k[0] = f(y), k[1..11] the stages, k[12] = f(y_new)
 N_STAGES_EXTENDED = _dop853.N_STAGES_EXTENDED  # k[13..15]: the dense output's extra stages
 INTERPOLATOR_POWER = _dop853.INTERPOLATOR_POWER
+SAFETY, MIN_FACTOR, MAX_FACTOR = _dop853.SAFETY, _dop853.MIN_FACTOR, _dop853.MAX_FACTOR  # the step controller
+ERROR_EXPONENT, SMALLEST_NORM = _dop853.ERROR_EXPONENT, _dop853.SMALLEST_NORM
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
@@ -544,7 +546,7 @@ def integrate(
             return PAUSED, t, h, i_out, i_sample
         if norm > 1.0:
             stats[STAT_REJECTED] += 1
-            h = h_try * max(0.2, 0.9 * norm**-0.125)
+            h = h_try * max(MIN_FACTOR, SAFETY * norm**ERROR_EXPONENT)
             if h < 1e-9:
                 return STEP_FAILURE, t, h, i_out, i_sample
             continue
@@ -603,7 +605,7 @@ def integrate(
         k[0, :] = k[N_STAGES]
         r0 = r1
         t = t_new
-        h_next = h_try * min(5.0, max(0.2, 0.9 * max(norm, 1e-10) ** -0.125))
+        h_next = h_try * min(MAX_FACTOR, max(MIN_FACTOR, SAFETY * max(norm, SMALLEST_NORM) ** ERROR_EXPONENT))
         h = max(h_next, h) if landing else h_next
         if impact:
             if i_out == 0 or out_times[i_out - 1] < t:
