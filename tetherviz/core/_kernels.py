@@ -94,15 +94,20 @@ def airspeed(x, y, vx, vy, rate):
     return vx + rate * y, vy - rate * x
 
 
+@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
+def density(r, par):
+    """The atmosphere's density at radius r: exponential in the height above the reference radius."""
+    return par[RHO_REF] * math.exp(-(r - par[R_REF]) / par[SCALE_HEIGHT])
+
+
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
 def point_load(x, y, vx, vy, mass, drag_factor, par):
     """Gravity plus drag on a point (or, per unit length, on a rod element)."""
     r2 = x * x + y * y
     r = math.sqrt(r2)
     g = -par[MU] * mass / (r2 * r)
-    rho = par[RHO_REF] * math.exp(-(r - par[R_REF]) / par[SCALE_HEIGHT])
     ux, uy = airspeed(x, y, vx, vy, par[ATMOSPHERE_RATE])
-    d = -drag_factor * rho * math.sqrt(ux * ux + uy * uy)
+    d = -drag_factor * density(r, par) * math.sqrt(ux * ux + uy * uy)
     return g * x + d * ux, g * y + d * uy
 
 
@@ -182,7 +187,7 @@ def rod_loads(
             vy = bvy + sig * thd * c
             r2 = px * px + py * py
             r = math.sqrt(r2)
-            if k == 0 or not short:
+            if k == 0 or not short:  # `density`, with 1 / H taken once for every node
                 rho = rho_ref * math.exp(-(r - r_ref) * inv_h)
                 r_first = r
                 rho_first = rho
@@ -665,9 +670,8 @@ def fill_sample(t, y, par, n_rods, spring_free, frame, row):
     r_probe = math.hypot(y[0], y[1])
     ox, oy = ends[END_ORBITER_POSITION]
     r_orbiter = math.hypot(ox, oy)
-    rho = par[RHO_REF] * math.exp(-(r_probe - par[R_REF]) / par[SCALE_HEIGHT])
     ux, uy = airspeed(y[0], y[1], y[n], y[n + 1], par[ATMOSPHERE_RATE])
-    row[SAMPLE_DYNAMIC_PRESSURE_AT_PROBE] = 0.5 * rho * (ux**2 + uy**2)
+    row[SAMPLE_DYNAMIC_PRESSURE_AT_PROBE] = 0.5 * density(r_probe, par) * (ux**2 + uy**2)
     row[SAMPLE_ALTITUDE_PROBE] = r_probe - par[R_PLANET]
     row[SAMPLE_CLEARANCE] = r_orbiter - r_probe
     cx, cy = ends[END_CM_POSITION]
@@ -771,11 +775,7 @@ def internal_forces(
     ends[END_FORCE_ON_PROBE, 0] = nx
     ends[END_FORCE_ON_PROBE, 1] = ny
     bx, by, bvx, bvy = y[0], y[1], y[n], y[n + 1]
-    air_x, air_y = airspeed(bx, by, bvx, bvy, par[ATMOSPHERE_RATE])
-    speed = math.hypot(air_x, air_y)
-    rho = par[RHO_REF] * math.exp(-(math.hypot(bx, by) - par[R_REF]) / par[SCALE_HEIGHT])
-    ends[END_DRAG_ON_PROBE, 0] = -par[DRAG_PROBE] * rho * speed * air_x
-    ends[END_DRAG_ON_PROBE, 1] = -par[DRAG_PROBE] * rho * speed * air_y
+    end_drag(bx, by, bvx, bvy, par[DRAG_PROBE], par, ends, END_DRAG_ON_PROBE)
     ends[END_PROBE_VELOCITY, 0] = bvx
     ends[END_PROBE_VELOCITY, 1] = bvy
     joints[0, 0] = bx
@@ -858,14 +858,20 @@ def internal_forces(
     ends[END_ORBITER_VELOCITY, 1] = ovy
     ends[END_FORCE_ON_ORBITER, 0] = par[M_ORBITER] * aox - ol[0]
     ends[END_FORCE_ON_ORBITER, 1] = par[M_ORBITER] * aoy - ol[1]
-    air_x, air_y = airspeed(ox, oy, ovx, ovy, par[ATMOSPHERE_RATE])
-    speed = math.hypot(air_x, air_y)
-    rho = par[RHO_REF] * math.exp(-(math.hypot(ox, oy) - par[R_REF]) / par[SCALE_HEIGHT])
-    ends[END_DRAG_ON_ORBITER, 0] = -par[DRAG_ORBITER] * rho * speed * air_x
-    ends[END_DRAG_ON_ORBITER, 1] = -par[DRAG_ORBITER] * rho * speed * air_y
+    end_drag(ox, oy, ovx, ovy, par[DRAG_ORBITER], par, ends, END_DRAG_ON_ORBITER)
     ends[END_CM_POSITION, 0], ends[END_CM_POSITION, 1], ends[END_CM_VELOCITY, 0], ends[END_CM_VELOCITY, 1] = (
         centre_of_mass(y, par, N, spring_free, cos_t, sin_t)
     )
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
+def end_drag(x, y, vx, vy, drag_factor, par, ends, row):
+    """The drag on an end mass at (x, y) moving at (vx, vy) (on its velocity through the air), into ends[row]."""
+    air_x, air_y = airspeed(x, y, vx, vy, par[ATMOSPHERE_RATE])
+    speed = math.hypot(air_x, air_y)
+    rho = density(math.hypot(x, y), par)
+    ends[row, 0] = -drag_factor * rho * speed * air_x
+    ends[row, 1] = -drag_factor * rho * speed * air_y
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
