@@ -94,20 +94,18 @@ def timed_runs(run, repeats: int, patches):
 
 
 @njit
-def _repeat_rhs(times, y, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, dydt):
+def _repeat_rhs(times, y, chain, rhs, dydt):
     for _ in range(times):
-        _kernels.derivative(y, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, dydt)
+        _kernels.derivative(y, chain, rhs, dydt)
 
 
 def rhs_seconds(m) -> float:
     """Wall time of one right-hand side at the start state (best of a few compiled loops)."""
     system = build_system(m)
     y = initial_state(system)
-    n, rods = system.n_dof, system.n_rods
-    scratch = (np.empty((n, n)), np.empty((rods, 2)), np.empty((rods, 2)), np.empty(2), np.empty(2), np.empty(2 * n))
-    args = (y, system.par, rods, system.spring_free, system.nodes, system.weights, *scratch)
+    args = (y, system.chain, _kernels.rhs_scratch(system.n_rods), np.empty(len(y)))
     _repeat_rhs(1, *args)
-    times = max(1, 200_000 // rods)
+    times = max(1, 200_000 // system.n_rods)
     best = math.inf
     for _ in range(5):
         started = time.perf_counter()
@@ -121,17 +119,16 @@ def fastest_mode(m) -> float:
     Jacobian (central differences), rad/s. With many rods it is an undamped bending mode."""
     system = build_system(m)
     y = initial_state(system)
-    n, rods = system.n_dof, system.n_rods
-    scratch = (np.empty(4 * rods), np.empty((rods, 2)), np.empty((rods, 2)), np.empty(2), np.empty(2))
+    chain, rhs = system.chain, _kernels.rhs_scratch(system.n_rods)
 
     def f(state):
         out = np.empty(len(state))
-        _kernels.derivative(state, system.par, rods, system.spring_free, system.nodes, system.weights, *scratch, out)
+        _kernels.derivative(state, chain, rhs, out)
         return out
 
-    jacobian = np.empty((2 * n, 2 * n))
-    for j in range(2 * n):
-        step = np.zeros(2 * n)
+    jacobian = np.empty((len(y), len(y)))
+    for j in range(len(y)):
+        step = np.zeros(len(y))
         step[j] = 1e-7 * max(abs(y[j]), 1.0)
         jacobian[:, j] = (f(y + step) - f(y - step)) / (2 * step[j])
     return float(np.abs(np.linalg.eigvals(jacobian)).max())

@@ -15,9 +15,7 @@ def external_loads(system, y):
     n_rods = system.n_rods
     force, moment = np.empty((n_rods, 2)), np.empty((n_rods, 2))
     orbiter_load, probe_load = np.empty(2), np.empty(2)
-    core.rod_loads(
-        y, system.par, n_rods, system.spring_free, system.nodes, system.weights, force, moment, orbiter_load, probe_load
-    )
+    core.rod_loads(y, system.chain, force, moment, orbiter_load, probe_load)
     return force, moment, orbiter_load, probe_load
 
 
@@ -65,23 +63,8 @@ def dense_accelerations(system, y):
 
 
 def kernel_accelerations(system, y):
-    n = system.n_dof
-    qdd = np.full(n, np.nan)  # the kernel overwrites q'' whatever it held
-    force, moment = np.empty((system.n_rods, 2)), np.empty((system.n_rods, 2))
-    core.accelerations(
-        y,
-        system.par,
-        system.n_rods,
-        system.spring_free,
-        system.nodes,
-        system.weights,
-        np.empty((n, n)),
-        qdd,
-        force,
-        moment,
-        np.empty(2),
-        np.empty(2),
-    )
+    qdd = np.full(system.n_dof, np.nan)  # the kernel overwrites q'' whatever it held
+    core.accelerations(y, system.chain, core.rhs_scratch(system.n_rods), qdd)
     return qdd
 
 

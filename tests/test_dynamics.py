@@ -69,7 +69,7 @@ def test_near_point_mass_follows_kepler_hyperbola(mars):
 def _drag_on_rod(system, state):
     force = np.empty((1, 2))
     moment = np.empty((1, 2))
-    core.rod_loads(state, system.par, 1, 0, system.nodes, system.weights, force, moment, np.empty(2), np.empty(2))
+    core.rod_loads(state, system.chain._replace(n_rods=1, spring_free=0), force, moment, np.empty(2), np.empty(2))
     return force[0]
 
 

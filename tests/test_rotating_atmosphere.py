@@ -85,7 +85,7 @@ def test_drag_at_one_instant_is_along_the_relative_wind(jupiter, rotation):
     assert recovered == pytest.approx(expected, rel=1e-12)
 
     force, moment, orbiter_load, probe_load = np.empty((1, 2)), np.empty((1, 2)), np.empty(2), np.empty(2)
-    core.rod_loads(state, par, 1, 0, system.nodes, system.weights, force, moment, orbiter_load, probe_load)
+    core.rod_loads(state, system.chain._replace(n_rods=1, spring_free=0), force, moment, orbiter_load, probe_load)
     gravity = -par[core.MU] * jupiter.probe_mass_kg * position / math.hypot(*position) ** 3
     assert probe_load == pytest.approx(gravity + expected, rel=1e-12)
 
@@ -112,7 +112,7 @@ def test_a_tether_turning_with_the_atmosphere_feels_no_drag(jupiter):
     loads = []
     for s in (system, still):
         force, moment, orbiter_load, probe_load = np.empty((1, 2)), np.empty((1, 2)), np.empty(2), np.empty(2)
-        core.rod_loads(state, s.par, 1, 0, s.nodes, s.weights, force, moment, orbiter_load, probe_load)
+        core.rod_loads(state, s.chain._replace(n_rods=1, spring_free=0), force, moment, orbiter_load, probe_load)
         loads.append(np.concatenate([force[0], moment[0], orbiter_load, probe_load]))
     assert loads[0] == pytest.approx(loads[1], rel=1e-12)
 

@@ -38,13 +38,11 @@ def test_dense_output_between_steps_matches_a_tight_integration():
     y0 = initial_state(system)
     h = 20.0
     n = len(y0)
-    k, ytmp, ynew = np.empty((kernels.N_STAGES_EXTENDED, n)), np.empty(n), np.empty(n)
-    coefficients = np.empty((kernels.INTERPOLATOR_POWER, n))
-    scratch = (np.empty((system.n_dof, system.n_dof)), np.empty((1, 2)), np.empty((1, 2)), np.empty(2), np.empty(2))
-    args = (system.par, system.n_rods, system.spring_free, system.nodes, system.weights, *scratch)
-    kernels.derivative(y0, *args, k[0])
-    kernels._dop853_step(y0, h, k, ytmp, *args, ynew)
-    kernels.prepare_dense_output(y0, h, k, ynew, ytmp, *args, coefficients)
+    chain, rhs, step = system.chain, kernels.rhs_scratch(system.n_rods), kernels.step_scratch(n)
+    k, _, ynew, coefficients = step
+    kernels.derivative(y0, chain, rhs, k[0])
+    kernels.dop853_step(y0, h, chain, rhs, step)
+    kernels.prepare_dense_output(y0, h, chain, rhs, step)
     dense = np.empty(n)
     kernels.dense_output(y0, coefficients, 1.0, dense)
     np.testing.assert_allclose(dense, ynew, rtol=1e-12, atol=1e-9)

@@ -27,7 +27,7 @@ import tempfile
 from pathlib import Path
 
 MODULE_NAME = "_tetherviz_kernels"
-SOURCES = ("_kernels.py", "_layout.py", "_dop853.py")  # what the compiled code is made from
+SOURCES = ("_kernels.py", "_layout.py", "_dop853.py", "_bundles.py")  # what the compiled code is made from
 FAILED_MARKER = "failed.txt"  # a build that failed for a key says why here and is not retried
 CACHE_DIR_VARIABLE = "TETHERVIZ_CACHE_DIR"
 # Builds kept in the cache, newest first: two installs (or checkouts) sharing it must not evict each other
@@ -125,17 +125,23 @@ def _export_trampoline(dispatcher):
 
 
 def _signatures():
+    """The exported entry points' types, the argument bundles of `_bundles` typed once each."""
     from numba import types
+
+    from . import _bundles
 
     real, integer = types.float64, types.int64
     vector, matrix, stack = types.float64[::1], types.float64[:, ::1], types.float64[:, :, ::1]
+    chain = types.NamedTuple((vector, integer, integer, vector, vector), _bundles.Chain)
+    profile = types.NamedTuple((vector, vector, integer), _bundles.Profile)
+    frames = types.NamedTuple((stack, stack, matrix, stack, matrix), _bundles.Frames)
+    control = types.NamedTuple((real, vector, real, real, integer), _bundles.Control)
+    outputs = types.NamedTuple((vector, matrix), _bundles.Outputs)
+    samples = types.NamedTuple((matrix, real, types.int64[::1]), _bundles.Samples)
     integrate = types.Tuple((integer, real, real, integer, integer))(
-        real, vector, real, real, vector, matrix, integer, vector, integer, integer, vector, vector, real,
-        vector, real, real, integer, vector, vector, integer, matrix, integer, real, types.int64[::1],
-    )  # fmt: skip
-    recover_frames = types.none(
-        matrix, vector, integer, integer, vector, vector, vector, vector, integer, stack, stack, matrix, stack, matrix
+        real, vector, real, real, chain, profile, control, outputs, integer, samples, integer
     )
+    recover_frames = types.none(matrix, chain, profile, frames)
     return {"integrate": integrate, "recover_frames": recover_frames}
 
 

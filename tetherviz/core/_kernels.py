@@ -144,11 +144,17 @@ def along_spring(y, n, bx, by, bvx, bvy, c, s, thd):
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def rod_loads(
-    y, par, n_rods, spring_free, nodes, weights, force, moment, orbiter_load, probe_load, cos_t=None, sin_t=None
-):
+def rhs_scratch(n_rods):
+    """Scratch of a right-hand side: (work, force, moment, orbiter load, probe load). After one, `work`
+    holds every rod's cos and sin (then the chain solver's gains), the others its external loads."""
+    return np.empty(4 * n_rods), np.empty((n_rods, 2)), np.empty((n_rods, 2)), np.empty(2), np.empty(2)
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
+def rod_loads(y, chain, force, moment, orbiter_load, probe_load, cos_t=None, sin_t=None):
     """Total external force on every rod and its first moment about the rod's probe end,
     and the external loads on both end masses; every rod's cos and sin into cos_t, sin_t if given."""
+    par, n_rods, spring_free, nodes, weights = chain
     n = n_dof(n_rods, spring_free)
     L = par[L_ROD]
     lam = par[LINEAR_DENSITY]
@@ -215,17 +221,18 @@ def rod_loads(
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def accelerations(y, par, n_rods, spring_free, nodes, weights, work, qdd, force, moment, orbiter_load, probe_load):
+def accelerations(y, chain, rhs, qdd):
     """Generalised accelerations q'' (written over `qdd`) at state y; also leaves the external loads.
 
     Solves M q'' = Q - h in O(N) by the articulated-body recursion. A sweep from the orbiter to
     the probe reduces everything beyond a joint to the force it exerts there, H = z - K a (K the
     2x2 articulated inertia, z the bias force, a the joint's acceleration); the probe's 2x2
     equation gives its acceleration, and a sweep back out every rod's angular acceleration.
-    `work` is scratch of at least 4 * n_rods floats (any C-contiguous shape).
+    `rhs` is its scratch (`rhs_scratch`); its `work` may be any C-contiguous shape of at least 4 * n_rods floats.
     """
-    n = n_dof(n_rods, spring_free)
-    N = n_rods
+    par, N, spring_free, _, _ = chain
+    work, force, moment, orbiter_load, probe_load = rhs
+    n = n_dof(N, spring_free)
     L = par[L_ROD]
     mr = par[M_ROD]
     mo = par[M_ORBITER]
@@ -234,7 +241,7 @@ def accelerations(y, par, n_rods, spring_free, nodes, weights, work, qdd, force,
     sin_t = scratch[N : 2 * N]
     gain_x = scratch[2 * N : 3 * N]  # d(theta_i'') / d(acceleration of the probe end of rod i)
     gain_y = scratch[3 * N : 4 * N]
-    rod_loads(y, par, N, spring_free, nodes, weights, force, moment, orbiter_load, probe_load, cos_t, sin_t)
+    rod_loads(y, chain, force, moment, orbiter_load, probe_load, cos_t, sin_t)
     rod_first_moment = 0.5 * mr * L
     rod_end_inertia = mr * L * L / 3.0
 
@@ -316,16 +323,18 @@ def accelerations(y, par, n_rods, spring_free, nodes, weights, work, qdd, force,
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def derivative(y, par, n_rods, spring_free, nodes, weights, work, force, moment, orbiter_load, probe_load, dydt):
-    n = n_dof(n_rods, spring_free)
+def derivative(y, chain, rhs, dydt):
+    """The right-hand side y' = (q', q'') into dydt (`rhs` its scratch, see `rhs_scratch`)."""
+    n = n_dof(chain.n_rods, chain.spring_free)
     for i in range(n):
         dydt[i] = y[n + i]
-    accelerations(y, par, n_rods, spring_free, nodes, weights, work, dydt[n:], force, moment, orbiter_load, probe_load)
+    accelerations(y, chain, rhs, dydt[n:])
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def centre_of_mass(y, par, n_rods, spring_free, cos_t, sin_t):
+def centre_of_mass(y, chain, cos_t, sin_t):
     """Centre-of-mass position and velocity of the whole system (every rod's cos and sin in cos_t, sin_t)."""
+    par, n_rods, spring_free, _, _ = chain
     n = n_dof(n_rods, spring_free)
     L = par[L_ROD]
     mr = par[M_ROD]
@@ -357,9 +366,10 @@ def centre_of_mass(y, par, n_rods, spring_free, cos_t, sin_t):
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def lowest_radius(y, par, n_rods, spring_free, cos_t, sin_t):
+def lowest_radius(y, chain, cos_t, sin_t):
     """Smallest distance from the planet centre of the probe, every joint and the orbiter (every
     rod's cos and sin in cos_t, sin_t)."""
+    par, n_rods, spring_free, _, _ = chain
     n = n_dof(n_rods, spring_free)
     L = par[L_ROD]
     bx, by = y[0], y[1]
@@ -378,6 +388,14 @@ def lowest_radius(y, par, n_rods, spring_free, cos_t, sin_t):
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
+def step_scratch(m):
+    """Scratch of a DOP853 step of m state components: (k, ytmp, ynew, coefficients): the stages
+    (k[0] = f(y), k[1..11], k[12] = f(ynew), k[13..15] the dense output's), a stage's state, the new
+    state and the dense output's INTERPOLATOR_POWER coefficient rows."""
+    return np.empty((N_STAGES_EXTENDED, m)), np.empty(m), np.empty(m), np.empty((INTERPOLATOR_POWER, m))
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
 def _combine(y, h, k, row, out):
     """out = y + h sum_j _A[row, j] k[j] over the rows of k before `row` (those an explicit stage uses)."""
     out[:] = y
@@ -389,25 +407,26 @@ def _combine(y, h, k, row, out):
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def _dop853_step(y, h, k, ytmp, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, ynew):
-    """One DOP853 step from y (k[0] holds f(y)): fills k[1..11], ynew and k[12] = f(ynew). The
-    last right-hand side is the one at ynew: `work` (rod cos, sin), force, moment, ol, pl are its."""
+def dop853_step(y, h, chain, rhs, step):
+    """One DOP853 step from y (k[0] holds f(y)): fills k[1..11], ynew and k[12] = f(ynew). The last
+    right-hand side is the one at ynew: `rhs` holds its rod directions and loads."""
+    k, ytmp, ynew, _ = step
     for stage in range(1, N_STAGES):
         _combine(y, h, k, stage, ytmp)
-        derivative(ytmp, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, k[stage])
+        derivative(ytmp, chain, rhs, k[stage])
     _combine(y, h, k, N_STAGES, ynew)
-    derivative(ynew, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, k[N_STAGES])
+    derivative(ynew, chain, rhs, k[N_STAGES])
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def _error_norm(y, ynew, h, k, tol, scale):
+def error_norm(y, ynew, h, k, control):
     """DOP853's error measure of the step (its 5th-order estimate, damped by the 3rd-order one where
     that is the larger), each component relative to tol * max(|y|, |ynew|, scale); accept if <= 1."""
     m = y.shape[0]
     e5 = 0.0
     e3 = 0.0
     for i in range(m):
-        sc = tol * max(abs(y[i]), abs(ynew[i]), scale[i])
+        sc = control.tolerance * max(abs(y[i]), abs(ynew[i]), control.scale[i])
         a5 = 0.0
         a3 = 0.0
         for j in range(N_STAGES + 1):
@@ -421,15 +440,14 @@ def _error_norm(y, ynew, h, k, tol, scale):
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def prepare_dense_output(
-    y, h, k, ynew, ytmp, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, coefficients
-):
+def prepare_dense_output(y, h, chain, rhs, step):
     """DOP853's 7th-order dense output of the step from y to ynew (k[0..12] its stages): three more
     right-hand sides into k[13..15], then the INTERPOLATOR_POWER rows of `coefficients`."""
+    k, ytmp, ynew, coefficients = step
     m = y.shape[0]
     for stage in range(N_STAGES + 1, N_STAGES_EXTENDED):
         _combine(y, h, k, stage, ytmp)
-        derivative(ytmp, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, k[stage])
+        derivative(ytmp, chain, rhs, k[stage])
     for i in range(m):
         delta = ynew[i] - y[i]
         coefficients[0, i] = delta
@@ -456,98 +474,59 @@ def dense_output(y, coefficients, theta, out):
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def integrate(
-    t,
-    y,
-    h,
-    t_stop,
-    out_times,
-    out_states,
-    n_out_done,
-    par,
-    n_rods,
-    spring_free,
-    nodes,
-    weights,
-    tol,
-    scale,
-    exit_radius,
-    t_min_exit,
-    max_steps,
-    sub_nodes,
-    sub_weights,
-    subdivisions,
-    samples,
-    n_samples_done,
-    sample_spacing,
-    stats,
-):
+def integrate(t, y, h, t_stop, chain, profile, control, outputs, n_out_done, samples, n_samples_done):
     """Adaptive DOP853 from (t, y) until t reaches t_stop, the states at the output times read from
     every step's dense output (the steps follow the accuracy demand alone, not the output grid;
     only the last output time is landed on exactly).
 
-    The state is sampled into `samples` (columns SAMPLE_*) from the dense output every
-    `sample_spacing` seconds after the first sample (the start state, taken when `n_samples_done`
-    is 0), whatever the steps, and at the exit or impact state that ends the run. Stops early when the centre of mass climbs back
-    through `exit_radius` (located to 1e-6 s and stored as the last output), on surface impact, on
-    step-size collapse, after `max_steps` steps (PAUSED), or when `samples` has less than
+    The state is sampled into `samples` every `samples.spacing` seconds after the first sample (the
+    start state, taken when `n_samples_done` is 0), whatever the steps, and at the exit or impact
+    state that ends the run. Stops early when the centre of mass climbs back through
+    `control.exit_radius` (located to 1e-6 s and stored as the last output), on surface impact, on
+    step-size collapse, after `control.max_steps` steps (PAUSED), or when `samples` has less than
     MAX_SAMPLES_PER_STEP rows free. Returns (status, t, h, outputs written, samples written);
-    y is updated in place and `stats` (STAT_*) counts steps and right-hand sides.
+    y is updated in place and `samples.stats` (STAT_*) counts steps and right-hand sides.
     """
-    m = y.shape[0]
-    n = n_dof(n_rods, spring_free)
-    work = np.empty(4 * n_rods)
-    force = np.empty((n_rods, 2))
-    moment = np.empty((n_rods, 2))
-    ol = np.empty(2)
-    pl = np.empty(2)
-    k = np.empty((N_STAGES_EXTENDED, m))
-    coefficients = np.empty((INTERPOLATOR_POWER, m))
-    ytmp = np.empty(m)
-    ynew = np.empty(m)
-    ysave = np.empty(m)
-    # scratch of the per-step recovery: joints, ends, tension profile, hinge forces, q''
-    frame = (
-        np.empty((n_rods + 1, 2)),
-        np.empty((N_ENDS, 2)),
-        np.empty(n_rods * subdivisions + 1),
-        np.empty((max(n_rods - 1, 0), 2)),
-        np.empty(n),
-    )
+    par, n_rods, spring_free, _, _ = chain
+    out_times, out_states = outputs
+    stats = samples.stats
+    sample_spacing = samples.spacing
+    rhs = rhs_scratch(n_rods)
+    step = step_scratch(y.shape[0])
+    k, ytmp, ynew, coefficients = step
+    sampling = (chain, profile, frame_scratch(chain, profile))
     i_sample = n_samples_done
-    capacity = samples.shape[0]
-    profile = (sub_nodes, sub_weights, subdivisions)
-    sampling = (par, n_rods, spring_free, nodes, weights, profile, frame)
+    capacity = samples.rows.shape[0]
     if i_sample == 0:
-        sample_state(t, y, *sampling, samples[0])
+        sample_state(t, y, sampling, samples.rows[0])
         i_sample = 1
     # the samples lie on a grid of times `sample_spacing` apart from the first: the same for any
     # step sequence, so peaks read from them are smooth functions of the maneuver
-    next_sample = samples[i_sample - 1, SAMPLE_TIME] + sample_spacing
-    derivative(y, par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl, k[0])
+    next_sample = samples.rows[i_sample - 1, SAMPLE_TIME] + sample_spacing
+    derivative(y, chain, rhs, k[0])
     stats[STAT_RHS] += 1
     # after a right-hand side, `work` holds every rod's cos and sin at its state
-    cos_t = work[0:n_rods]
-    sin_t = work[n_rods : 2 * n_rods]
-    x0, y0, _, _ = centre_of_mass(y, par, n_rods, spring_free, cos_t, sin_t)
+    cos_t = rhs[0][0:n_rods]
+    sin_t = rhs[0][n_rods : 2 * n_rods]
+    x0, y0, _, _ = centre_of_mass(y, chain, cos_t, sin_t)
     r0 = math.hypot(x0, y0)
     n_out = out_times.shape[0]
     i_out = n_out_done
     t_end = out_times[n_out - 1]
     steps = 0
-    scratch = (par, n_rods, spring_free, nodes, weights, work, force, moment, ol, pl)
+    exit_radius = control.exit_radius
     while i_out < n_out and t < t_stop and capacity - i_sample >= MAX_SAMPLES_PER_STEP:
         h_try = min(h, t_end - t, (MAX_SAMPLES_PER_STEP - 1) * sample_spacing)
         landing = h_try >= t_end - t - 1e-12 * max(1.0, abs(t))
         if landing:
             h_try = t_end - t
-        _dop853_step(y, h_try, k, ytmp, *scratch, ynew)
+        dop853_step(y, h_try, chain, rhs, step)
         stats[STAT_RHS] += N_STAGES
-        norm = _error_norm(y, ynew, h_try, k, tol, scale)
+        norm = error_norm(y, ynew, h_try, k, control)
         if math.isnan(norm):
             return STEP_FAILURE, t, h, i_out, i_sample
         steps += 1
-        if steps > max_steps:
+        if steps > control.max_steps:
             return PAUSED, t, h, i_out, i_sample
         if norm > 1.0:
             stats[STAT_REJECTED] += 1
@@ -557,19 +536,18 @@ def integrate(
             continue
         stats[STAT_ACCEPTED] += 1
         # the step's last right-hand side was at ynew: its rod directions, loads and q'' are at hand
-        x1, y1, vx1, vy1 = centre_of_mass(ynew, par, n_rods, spring_free, cos_t, sin_t)
+        x1, y1, vx1, vy1 = centre_of_mass(ynew, chain, cos_t, sin_t)
         r1 = math.hypot(x1, y1)
-        if t + h_try > t_min_exit and r1 >= exit_radius and r0 < exit_radius and x1 * vx1 + y1 * vy1 > 0:
+        if t + h_try > control.exit_after and r1 >= exit_radius and r0 < exit_radius and x1 * vx1 + y1 * vy1 > 0:
             # Locate the exit by secant iteration on the step size (Illinois variant).
-            ysave[:] = y
             ha, ga = 0.0, r0 - exit_radius
             hb, gb = h_try, r1 - exit_radius
             hs = h_try
             for _ in range(60):
                 hs = hb - gb * (hb - ha) / (gb - ga)
-                _dop853_step(ysave, hs, k, ytmp, *scratch, ynew)
+                dop853_step(y, hs, chain, rhs, step)
                 stats[STAT_RHS] += N_STAGES
-                xs, ys, _, _ = centre_of_mass(ynew, par, n_rods, spring_free, cos_t, sin_t)
+                xs, ys, _, _ = centre_of_mass(ynew, chain, cos_t, sin_t)
                 gs = math.hypot(xs, ys) - exit_radius
                 if abs(gs) < 1e-6:
                     break
@@ -580,32 +558,32 @@ def integrate(
                 hb, gb = hs, gs
             # the samples and outputs before the exit from the dense output of the step that reaches it
             if next_sample < t + hs or (i_out < n_out and out_times[i_out] < t + hs):
-                prepare_dense_output(ysave, hs, k, ynew, ytmp, *scratch, coefficients)
+                prepare_dense_output(y, hs, chain, rhs, step)
                 stats[STAT_RHS] += N_STAGES_EXTENDED - N_STAGES - 1
-                i_out = dense_outputs(t, ysave, hs, coefficients, ynew, out_times, out_states, i_out, False)
+                i_out = dense_outputs(t, y, hs, coefficients, ynew, outputs, i_out, False)
                 while next_sample < t + hs:
-                    dense_output(ysave, coefficients, (next_sample - t) / hs, ytmp)
-                    sample_state(next_sample, ytmp, *sampling, samples[i_sample])
+                    dense_output(y, coefficients, (next_sample - t) / hs, ytmp)
+                    sample_state(next_sample, ytmp, sampling, samples.rows[i_sample])
                     i_sample += 1
                     next_sample += sample_spacing
             y[:] = ynew
             t += hs
             out_times[i_out] = t
             out_states[i_out, :] = y
-            sample_state(t, y, *sampling, samples[i_sample])
+            sample_state(t, y, sampling, samples.rows[i_sample])
             return EXITED, t, h, i_out + 1, i_sample + 1
-        impact = lowest_radius(ynew, par, n_rods, spring_free, cos_t, sin_t) <= par[R_PLANET]
+        impact = lowest_radius(ynew, chain, cos_t, sin_t) <= par[R_PLANET]
         t_new = t_end if landing else t + h_try
         eps = 1e-12 * max(1.0, abs(t_new))
         if next_sample <= t_new + eps or (i_out < n_out and out_times[i_out] < t_new - eps):
-            prepare_dense_output(y, h_try, k, ynew, ytmp, *scratch, coefficients)
+            prepare_dense_output(y, h_try, chain, rhs, step)
             stats[STAT_RHS] += N_STAGES_EXTENDED - N_STAGES - 1
             while next_sample <= t_new + eps:
                 dense_output(y, coefficients, min((next_sample - t) / h_try, 1.0), ytmp)
-                sample_state(next_sample, ytmp, *sampling, samples[i_sample])
+                sample_state(next_sample, ytmp, sampling, samples.rows[i_sample])
                 i_sample += 1
                 next_sample += sample_spacing
-        i_out = dense_outputs(t, y, h_try, coefficients, ynew, out_times, out_states, i_out, True)
+        i_out = dense_outputs(t, y, h_try, coefficients, ynew, outputs, i_out, True)
         y[:] = ynew
         k[0, :] = k[N_STAGES]
         r0 = r1
@@ -617,18 +595,19 @@ def integrate(
                 out_times[i_out] = t
                 out_states[i_out, :] = y
                 i_out += 1
-            if samples[i_sample - 1, SAMPLE_TIME] < t:
-                sample_state(t, y, *sampling, samples[i_sample])
+            if samples.rows[i_sample - 1, SAMPLE_TIME] < t:
+                sample_state(t, y, sampling, samples.rows[i_sample])
                 i_sample += 1
             return IMPACT, t, h, i_out, i_sample
     return RUNNING, t, h, i_out, i_sample
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def dense_outputs(t, y, h, coefficients, y_end, out_times, out_states, i_out, include_end):
+def dense_outputs(t, y, h, coefficients, y_end, outputs, i_out, include_end):
     """Store the states at the output times from i_out on that fall in the step of size h from
     (t, y) with dense output `coefficients` and end state y_end: up to and including t + h if
     `include_end`, else only those before it. Returns the next output index."""
+    out_times, out_states = outputs
     n_out = out_times.shape[0]
     t_new = t + h
     eps = 1e-12 * max(1.0, abs(t_new))
@@ -645,16 +624,31 @@ def dense_outputs(t, y, h, coefficients, y_end, out_times, out_states, i_out, in
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def sample_state(t, y, par, n_rods, spring_free, nodes, weights, profile, frame, row):
-    """Fill one row of SAMPLE_* columns at state y (the forces by `recover_frame`)."""
-    sub_nodes, sub_weights, subdivisions = profile
-    recover_frame(y, par, n_rods, spring_free, nodes, weights, sub_nodes, sub_weights, subdivisions, *frame)
-    fill_sample(t, y, par, n_rods, spring_free, frame, row)
+def frame_scratch(chain, profile):
+    """One frame of what `recover_frame` fills: (joints, ends, tension profile, hinge forces, q'')."""
+    n_rods = chain.n_rods
+    return (
+        np.empty((n_rods + 1, 2)),
+        np.empty((N_ENDS, 2)),
+        np.empty(n_rods * profile.subdivisions + 1),
+        np.empty((max(n_rods - 1, 0), 2)),
+        np.empty(n_dof(n_rods, chain.spring_free)),
+    )
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def fill_sample(t, y, par, n_rods, spring_free, frame, row):
+def sample_state(t, y, sampling, row):
+    """Fill one row of SAMPLE_* columns at state y (the forces by `recover_frame`); `sampling` is
+    (chain, profile, a frame of scratch from `frame_scratch`)."""
+    chain, profile, frame = sampling
+    recover_frame(y, chain, profile, frame)
+    fill_sample(t, y, chain, frame, row)
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
+def fill_sample(t, y, chain, frame, row):
     """One row of SAMPLE_* columns from a recovered frame at state y."""
+    par, n_rods, spring_free, _, _ = chain
     n = n_dof(n_rods, spring_free)
     ends = frame[1]
     profile = frame[2]
@@ -689,82 +683,33 @@ def fill_sample(t, y, par, n_rods, spring_free, frame, row):
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def recover_frame(
-    y,
-    par,
-    n_rods,
-    spring_free,
-    nodes,
-    weights,
-    sub_nodes,
-    sub_weights,
-    subdivisions,
-    joints,
-    ends,
-    tension_profile,
-    hinge_force,
-    qdd_out,
-):
-    """Kinematics and internal forces at one instant.
+def recover_frame(y, chain, profile, frame):
+    """Kinematics and internal forces at one instant, into `frame`: (joints, ends, tension_profile,
+    hinge_force, q''), the arrays of `_bundles.Frames` for one frame.
 
     Fills joints (N+1, 2) [probe end of rod 1 .. orbiter end of rod N], ends (N_ENDS, 2) (rows
     named END_*: end-mass kinematics, the tether's force on each end mass, drag, centre of mass),
     the tension along the tether at N*subdivisions+1 stations, the internal force vector at every
     hinge (N-1, 2), and q''.
     """
-    work = np.empty(4 * n_rods)
-    force = np.empty((n_rods, 2))
-    moment = np.empty((n_rods, 2))
-    ol = np.empty(2)
-    pl = np.empty(2)
-    accelerations(y, par, n_rods, spring_free, nodes, weights, work, qdd_out, force, moment, ol, pl)
-    internal_forces(
-        y,
-        par,
-        n_rods,
-        spring_free,
-        sub_nodes,
-        sub_weights,
-        subdivisions,
-        qdd_out,
-        force,
-        ol,
-        pl,
-        work[0:n_rods],
-        work[n_rods : 2 * n_rods],
-        joints,
-        ends,
-        tension_profile,
-        hinge_force,
-    )
+    rhs = rhs_scratch(chain.n_rods)
+    accelerations(y, chain, rhs, frame[4])
+    internal_forces(y, chain, profile, rhs, frame)
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def internal_forces(
-    y,
-    par,
-    n_rods,
-    spring_free,
-    sub_nodes,
-    sub_weights,
-    subdivisions,
-    qdd_out,
-    force,
-    ol,
-    pl,
-    cos_t,
-    sin_t,
-    joints,
-    ends,
-    tension_profile,
-    hinge_force,
-):
-    """`recover_frame` once the right-hand side at y is known: q'', the external force on every
-    rod (`force`, from the equations' own quadrature), on the end masses (ol, pl), and every rod's
-    cos and sin. Every piece of a rod but its last is integrated by the sub-rule; the last takes
-    the rest of the rod's load, so the hinge and end forces balance the equations of motion."""
-    n = n_dof(n_rods, spring_free)
-    N = n_rods
+def internal_forces(y, chain, profile, rhs, frame):
+    """`recover_frame` once the right-hand side at y is known (`rhs`: every rod's cos and sin, the
+    external force on every rod from the equations' own quadrature, the loads on the end masses;
+    frame[4]: q''). Every piece of a rod but its last is integrated by the profile's rule; the last
+    takes the rest of the rod's load, so the hinge and end forces balance the equations of motion."""
+    par, N, spring_free, _, _ = chain
+    sub_nodes, sub_weights, subdivisions = profile
+    work, force, _, ol, pl = rhs
+    joints, ends, tension_profile, hinge_force, qdd_out = frame
+    cos_t = work[0:N]
+    sin_t = work[N : 2 * N]
+    n = n_dof(N, spring_free)
     L = par[L_ROD]
     lam = par[LINEAR_DENSITY]
 
@@ -860,7 +805,7 @@ def internal_forces(
     ends[END_FORCE_ON_ORBITER, 1] = par[M_ORBITER] * aoy - ol[1]
     end_drag(ox, oy, ovx, ovy, par[DRAG_ORBITER], par, ends, END_DRAG_ON_ORBITER)
     ends[END_CM_POSITION, 0], ends[END_CM_POSITION, 1], ends[END_CM_VELOCITY, 0], ends[END_CM_VELOCITY, 1] = (
-        centre_of_mass(y, par, N, spring_free, cos_t, sin_t)
+        centre_of_mass(y, chain, cos_t, sin_t)
     )
 
 
@@ -875,37 +820,8 @@ def end_drag(x, y, vx, vy, drag_factor, par, ends, row):
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def recover_frames(
-    states,
-    par,
-    n_rods,
-    spring_free,
-    nodes,
-    weights,
-    sub_nodes,
-    sub_weights,
-    subdivisions,
-    joints,
-    ends,
-    tension_profile,
-    hinge_force,
-    qdd,
-):
-    """`recover_frame` for every row of `states`."""
+def recover_frames(states, chain, profile, frames):
+    """`recover_frame` for every row of `states`, into the rows of `frames` (`_bundles.Frames`)."""
+    joints, ends, tension_profile, hinge_force, qdd = frames
     for f in range(states.shape[0]):
-        recover_frame(
-            states[f],
-            par,
-            n_rods,
-            spring_free,
-            nodes,
-            weights,
-            sub_nodes,
-            sub_weights,
-            subdivisions,
-            joints[f],
-            ends[f],
-            tension_profile[f],
-            hinge_force[f],
-            qdd[f],
-        )
+        recover_frame(states[f], chain, profile, (joints[f], ends[f], tension_profile[f], hinge_force[f], qdd[f]))

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _compiled
+from . import _bundles, _compiled
 from . import _layout as layout
 from .kepler import hyperbola_state
 from .params import Maneuver
@@ -120,6 +120,11 @@ class TetherSystem:
         return m.orbiter_mass_kg + m.probe_mass_kg + m.tether_mass_kg
 
     @property
+    def chain(self) -> _bundles.Chain:
+        """What the kernels' right-hand side reads of this system."""
+        return _bundles.Chain(self.par, self.n_rods, self.spring_free, self.nodes, self.weights)
+
+    @property
     def profile_subdivisions(self) -> int:
         """Pieces of every rod at whose ends the tension profile is evaluated."""
         return max(1, math.ceil(PROFILE_STATIONS / self.n_rods))
@@ -188,7 +193,11 @@ class TetherSystem:
         climbs back through `exit_radius_m` after `exit_after_s`, or at surface impact.
         Returns (status, t, next step size, outputs done).
         """
-        sub_nodes, sub_weights = PROFILE_RULE
+        chain, profile = self.chain, _bundles.Profile(*PROFILE_RULE, self.profile_subdivisions)
+        control = _bundles.Control(
+            float(tolerance), self.state_scale(), float(exit_radius_m), float(exit_after_s), max_steps
+        )
+        outputs = _bundles.Outputs(out_times, out_states)
         while True:
             samples.make_room()
             status, t, h, done, samples.count = _compiled.kernels().integrate(
@@ -196,57 +205,32 @@ class TetherSystem:
                 y,
                 h,
                 t_stop,
-                out_times,
-                out_states,
+                chain,
+                profile,
+                control,
+                outputs,
                 done,
-                self.par,
-                self.n_rods,
-                self.spring_free,
-                self.nodes,
-                self.weights,
-                tolerance,
-                self.state_scale(),
-                exit_radius_m,
-                exit_after_s,
-                max_steps,
-                sub_nodes,
-                sub_weights,
-                self.profile_subdivisions,
-                samples.rows,
+                _bundles.Samples(samples.rows, self.sample_spacing_s, samples.stats),
                 samples.count,
-                self.sample_spacing_s,
-                samples.stats,
             )
             if status != layout.RUNNING or samples.has_room:
                 return status, t, h, done
 
     def recover(self, states: np.ndarray, subdivisions: int, sub_nodes: np.ndarray, sub_weights: np.ndarray) -> dict:
-        """Kinematics and internal forces for every row of `states` (see `_kernels.recover_frame`)."""
+        """Kinematics and internal forces for every row of `states` (see `_kernels.recover_frame`), the
+        tension profile at `subdivisions` pieces of every rod by the rule (sub_nodes, sub_weights):
+        the arrays of `_bundles.Frames` by name."""
         frames = len(states)
-        out = {
-            "joints": np.empty((frames, self.n_rods + 1, 2)),
-            "ends": np.empty((frames, layout.N_ENDS, 2)),
-            "tension_profile": np.empty((frames, self.n_rods * subdivisions + 1)),
-            "hinge_force": np.empty((frames, self.n_rods - 1, 2)),
-            "accelerations": np.empty((frames, self.n_dof)),
-        }
-        _compiled.kernels().recover_frames(
-            np.ascontiguousarray(states),
-            self.par,
-            self.n_rods,
-            self.spring_free,
-            self.nodes,
-            self.weights,
-            sub_nodes,
-            sub_weights,
-            subdivisions,
-            out["joints"],
-            out["ends"],
-            out["tension_profile"],
-            out["hinge_force"],
-            out["accelerations"],
+        out = _bundles.Frames(
+            joints=np.empty((frames, self.n_rods + 1, 2)),
+            ends=np.empty((frames, layout.N_ENDS, 2)),
+            tension_profile=np.empty((frames, self.n_rods * subdivisions + 1)),
+            hinge_force=np.empty((frames, self.n_rods - 1, 2)),
+            accelerations=np.empty((frames, self.n_dof)),
         )
-        return out
+        profile = _bundles.Profile(sub_nodes, sub_weights, subdivisions)
+        _compiled.kernels().recover_frames(np.ascontiguousarray(states), self.chain, profile, out)
+        return out._asdict()
 
     def lengthened(self, extra_m: float) -> TetherSystem:
         """The same system with every rod lengthened so the tether is `extra_m` longer, spring
