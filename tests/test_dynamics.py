@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from tetherviz import simulate
+from tetherviz.core import _bundles
 from tetherviz.core import _kernels as core
 from tetherviz.core.dynamics import build_system, initial_state
 from tetherviz.core.kepler import hyperbola_state
@@ -171,3 +172,19 @@ def test_convergence_in_the_number_of_rods(mars):
     assert abs(f[12] - f[6]) < abs(f[6] - f[3])
     assert abs(e[12] - e[6]) < abs(e[6] - e[3])
     assert abs(f[12] - f[6]) < 1e-3 * f[12]
+
+
+def test_a_step_attempt_says_whether_it_is_accepted_and_what_step_to_try_next(mars):
+    """The integrator's step attempt (scipy's `rk_step`): accepted or not, its error norm, the next step
+    within [MIN_FACTOR, MAX_FACTOR] of this one."""
+    system = build_system(mars)
+    y = initial_state(system)
+    chain, rhs, step = system.chain, core.rhs_scratch(system.n_rods), core.step_scratch(len(y))
+    core.derivative(y, chain, rhs, step[0][0])
+    control = _bundles.Control(1e-8, system.state_scale(), math.inf, math.inf, 10)
+    accepted, norm, h_next = core.attempt_step(y, 1.0, chain, rhs, control, step)
+    assert accepted and norm < 1e-6 and h_next == core.MAX_FACTOR * 1.0  # far inside the tolerance: grows at most 5x
+    for h in (100.0, 1000.0):  # too long: shortened, by at most MIN_FACTOR
+        accepted, norm, h_next = core.attempt_step(y, h, chain, rhs, control, step)
+        assert not accepted and norm > 1.0
+        assert core.MIN_FACTOR * h <= h_next < core.SAFETY * h

@@ -86,6 +86,7 @@ N_STAGES_EXTENDED = _dop853.N_STAGES_EXTENDED  # k[13..15]: the dense output's e
 INTERPOLATOR_POWER = _dop853.INTERPOLATOR_POWER
 SAFETY, MIN_FACTOR, MAX_FACTOR = _dop853.SAFETY, _dop853.MIN_FACTOR, _dop853.MAX_FACTOR  # the step controller
 ERROR_EXPONENT, SMALLEST_NORM = _dop853.ERROR_EXPONENT, _dop853.SMALLEST_NORM
+SMALLEST_STEP = 1e-9  # s: a step rejected below this is a failure (the state has blown up)
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
@@ -440,6 +441,16 @@ def error_norm(y, ynew, h, k, control):
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
+def attempt_step(y, h, chain, rhs, control, step):
+    """Try a step of size h from y (k[0] holds f(y)), as scipy's `rk_step`: (accepted, its error norm,
+    the step to try next, from the controller's factor). The new state is left in the step's ynew."""
+    dop853_step(y, h, chain, rhs, step)
+    norm = error_norm(y, step[2], h, step[0], control)
+    factor = min(MAX_FACTOR, max(MIN_FACTOR, SAFETY * max(norm, SMALLEST_NORM) ** ERROR_EXPONENT))
+    return norm <= 1.0, norm, h * factor
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
 def prepare_dense_output(y, h, chain, rhs, step):
     """DOP853's 7th-order dense output of the step from y to ynew (k[0..12] its stages): three more
     right-hand sides into k[13..15], then the INTERPOLATOR_POWER rows of `coefficients`."""
@@ -520,18 +531,17 @@ def integrate(t, y, h, t_stop, chain, profile, control, outputs, n_out_done, sam
         landing = h_try >= t_end - t - 1e-12 * max(1.0, abs(t))
         if landing:
             h_try = t_end - t
-        dop853_step(y, h_try, chain, rhs, step)
+        accepted, norm, h_next = attempt_step(y, h_try, chain, rhs, control, step)
         stats[STAT_RHS] += N_STAGES
-        norm = error_norm(y, ynew, h_try, k, control)
         if math.isnan(norm):
             return STEP_FAILURE, t, h, i_out, i_sample
         steps += 1
         if steps > control.max_steps:
             return PAUSED, t, h, i_out, i_sample
-        if norm > 1.0:
+        if not accepted:
             stats[STAT_REJECTED] += 1
-            h = h_try * max(MIN_FACTOR, SAFETY * norm**ERROR_EXPONENT)
-            if h < 1e-9:
+            h = h_next
+            if h < SMALLEST_STEP:
                 return STEP_FAILURE, t, h, i_out, i_sample
             continue
         stats[STAT_ACCEPTED] += 1
@@ -588,7 +598,6 @@ def integrate(t, y, h, t_stop, chain, profile, control, outputs, n_out_done, sam
         k[0, :] = k[N_STAGES]
         r0 = r1
         t = t_new
-        h_next = h_try * min(MAX_FACTOR, max(MIN_FACTOR, SAFETY * max(norm, SMALLEST_NORM) ** ERROR_EXPONENT))
         h = max(h_next, h) if landing else h_next
         if impact:
             if i_out == 0 or out_times[i_out - 1] < t:
