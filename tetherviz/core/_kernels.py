@@ -87,6 +87,9 @@ INTERPOLATOR_POWER = _dop853.INTERPOLATOR_POWER
 SAFETY, MIN_FACTOR, MAX_FACTOR = _dop853.SAFETY, _dop853.MIN_FACTOR, _dop853.MAX_FACTOR  # the step controller
 ERROR_EXPONENT, SMALLEST_NORM = _dop853.ERROR_EXPONENT, _dop853.SMALLEST_NORM
 SMALLEST_STEP = 1e-9  # s: a step rejected below this is a failure (the state has blown up)
+EXIT_RADIUS_TOLERANCE = 1e-6  # m: how close to the exit radius the exit is located
+EXIT_ITERATIONS = 60  # at most, of the exit's location
+DENSE_RHS = N_STAGES_EXTENDED - N_STAGES - 1  # right-hand sides the dense output adds to a step
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
@@ -549,45 +552,17 @@ def integrate(t, y, h, t_stop, chain, profile, control, outputs, n_out_done, sam
         x1, y1, vx1, vy1 = centre_of_mass(ynew, chain, cos_t, sin_t)
         r1 = math.hypot(x1, y1)
         if t + h_try > control.exit_after and r1 >= exit_radius and r0 < exit_radius and x1 * vx1 + y1 * vy1 > 0:
-            # Locate the exit by secant iteration on the step size (Illinois variant).
-            ha, ga = 0.0, r0 - exit_radius
-            hb, gb = h_try, r1 - exit_radius
-            hs = h_try
-            for _ in range(60):
-                hs = hb - gb * (hb - ha) / (gb - ga)
-                dop853_step(y, hs, chain, rhs, step)
-                stats[STAT_RHS] += N_STAGES
-                xs, ys, _, _ = centre_of_mass(ynew, chain, cos_t, sin_t)
-                gs = math.hypot(xs, ys) - exit_radius
-                if abs(gs) < 1e-6:
-                    break
-                if gs * gb < 0:
-                    ha, ga = hb, gb
-                else:
-                    ga *= 0.5
-                hb, gb = hs, gs
-            # the samples and outputs before the exit from the dense output of the step that reaches it
-            if next_sample < t + hs or (i_out < n_out and out_times[i_out] < t + hs):
-                prepare_dense_output(y, hs, chain, rhs, step)
-                stats[STAT_RHS] += N_STAGES_EXTENDED - N_STAGES - 1
-                i_out = dense_outputs(t, y, hs, coefficients, ynew, outputs, i_out, False)
-                while next_sample < t + hs:
-                    dense_output(y, coefficients, (next_sample - t) / hs, ytmp)
-                    sample_state(next_sample, ytmp, sampling, samples.rows[i_sample])
-                    i_sample += 1
-                    next_sample += sample_spacing
-            y[:] = ynew
-            t += hs
-            out_times[i_out] = t
-            out_states[i_out, :] = y
-            sample_state(t, y, sampling, samples.rows[i_sample])
-            return EXITED, t, h, i_out + 1, i_sample + 1
+            record = (outputs, samples, sampling)
+            t, i_out, i_sample = record_exit(
+                t, y, h_try, r0, r1, chain, rhs, control, step, record, (i_out, i_sample, next_sample)
+            )
+            return EXITED, t, h, i_out, i_sample
         impact = lowest_radius(ynew, chain, cos_t, sin_t) <= par[R_PLANET]
         t_new = t_end if landing else t + h_try
         eps = 1e-12 * max(1.0, abs(t_new))
         if next_sample <= t_new + eps or (i_out < n_out and out_times[i_out] < t_new - eps):
             prepare_dense_output(y, h_try, chain, rhs, step)
-            stats[STAT_RHS] += N_STAGES_EXTENDED - N_STAGES - 1
+            stats[STAT_RHS] += DENSE_RHS
             while next_sample <= t_new + eps:
                 dense_output(y, coefficients, min((next_sample - t) / h_try, 1.0), ytmp)
                 sample_state(next_sample, ytmp, sampling, samples.rows[i_sample])
@@ -609,6 +584,62 @@ def integrate(t, y, h, t_stop, chain, profile, control, outputs, n_out_done, sam
                 i_sample += 1
             return IMPACT, t, h, i_out, i_sample
     return RUNNING, t, h, i_out, i_sample
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
+def locate_exit(y, h, r0, r1, chain, rhs, control, step, stats):
+    """The size of the step from y that ends where the centre of mass crosses `control.exit_radius`, its
+    radius r0 at y and r1 at the end of the step of size h (either side of it): secant iteration on the
+    step size (Illinois variant) to EXIT_RADIUS_TOLERANCE, every iterate a whole DOP853 step, so the exit
+    state has the integrator's accuracy; that step's stages and end state are left in `step`."""
+    n_rods = chain.n_rods
+    cos_t = rhs[0][0:n_rods]
+    sin_t = rhs[0][n_rods : 2 * n_rods]
+    exit_radius = control.exit_radius
+    ha, ga = 0.0, r0 - exit_radius
+    hb, gb = h, r1 - exit_radius
+    hs = h
+    for _ in range(EXIT_ITERATIONS):
+        hs = hb - gb * (hb - ha) / (gb - ga)
+        dop853_step(y, hs, chain, rhs, step)
+        stats[STAT_RHS] += N_STAGES
+        xs, ys, _, _ = centre_of_mass(step[2], chain, cos_t, sin_t)
+        gs = math.hypot(xs, ys) - exit_radius
+        if abs(gs) < EXIT_RADIUS_TOLERANCE:
+            break
+        if gs * gb < 0:
+            ha, ga = hb, gb
+        else:
+            ga *= 0.5
+        hb, gb = hs, gs
+    return hs
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
+def record_exit(t, y, h, r0, r1, chain, rhs, control, step, record, progress):
+    """End the run at the exit inside the accepted step of size h from (t, y) (`locate_exit`): the
+    outputs and samples before it from the dense output of the step that reaches it, then the exit
+    state, stored and sampled; y becomes it. `record` is (outputs, samples, sampling), `progress`
+    (i_out, i_sample, next_sample); returns (exit time, outputs written, samples written)."""
+    _, ytmp, ynew, coefficients = step
+    outputs, samples, sampling = record
+    i_out, i_sample, next_sample = progress
+    hs = locate_exit(y, h, r0, r1, chain, rhs, control, step, samples.stats)
+    t_exit = t + hs
+    if next_sample < t_exit or (i_out < outputs.times.shape[0] and outputs.times[i_out] < t_exit):
+        prepare_dense_output(y, hs, chain, rhs, step)
+        samples.stats[STAT_RHS] += DENSE_RHS
+        i_out = dense_outputs(t, y, hs, coefficients, ynew, outputs, i_out, False)
+        while next_sample < t_exit:
+            dense_output(y, coefficients, (next_sample - t) / hs, ytmp)
+            sample_state(next_sample, ytmp, sampling, samples.rows[i_sample])
+            i_sample += 1
+            next_sample += samples.spacing
+    y[:] = ynew
+    outputs.times[i_out] = t_exit
+    outputs.states[i_out, :] = y
+    sample_state(t_exit, y, sampling, samples.rows[i_sample])
+    return t_exit, i_out + 1, i_sample + 1
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
