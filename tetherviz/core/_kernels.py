@@ -496,41 +496,33 @@ def integrate(t, y, h, t_stop, chain, profile, control, outputs, n_out_done, sam
     The state is sampled into `samples` every `samples.spacing` seconds after the first sample (the
     start state, taken when `n_samples_done` is 0), whatever the steps, and at the exit or impact
     state that ends the run. Stops early when the centre of mass climbs back through
-    `control.exit_radius` (located to 1e-6 s and stored as the last output), on surface impact, on
+    `control.exit_radius` (`record_exit`: stored as the last output), on surface impact, on
     step-size collapse, after `control.max_steps` steps (PAUSED), or when `samples` has less than
     MAX_SAMPLES_PER_STEP rows free. Returns (status, t, h, outputs written, samples written);
     y is updated in place and `samples.stats` (STAT_*) counts steps and right-hand sides.
     """
-    par, n_rods, spring_free, _, _ = chain
-    out_times, out_states = outputs
+    par, n_rods, _, _, _ = chain
     stats = samples.stats
-    sample_spacing = samples.spacing
     rhs = rhs_scratch(n_rods)
     step = step_scratch(y.shape[0])
-    k, ytmp, ynew, coefficients = step
-    sampling = (chain, profile, frame_scratch(chain, profile))
+    k, _, ynew, _ = step
+    record = (outputs, samples, (chain, profile, frame_scratch(chain, profile)))
     i_sample = n_samples_done
-    capacity = samples.rows.shape[0]
     if i_sample == 0:
-        sample_state(t, y, sampling, samples.rows[0])
+        sample_state(t, y, record[2], samples.rows[0])
         i_sample = 1
-    # the samples lie on a grid of times `sample_spacing` apart from the first: the same for any
+    # the samples lie on a grid of times `samples.spacing` apart from the first: the same for any
     # step sequence, so peaks read from them are smooth functions of the maneuver
-    next_sample = samples.rows[i_sample - 1, SAMPLE_TIME] + sample_spacing
+    next_sample = samples.rows[i_sample - 1, SAMPLE_TIME] + samples.spacing
     derivative(y, chain, rhs, k[0])
     stats[STAT_RHS] += 1
-    # after a right-hand side, `work` holds every rod's cos and sin at its state
-    cos_t = rhs[0][0:n_rods]
-    sin_t = rhs[0][n_rods : 2 * n_rods]
+    cos_t, sin_t = rhs[0][0:n_rods], rhs[0][n_rods : 2 * n_rods]  # a right-hand side leaves them there
     x0, y0, _, _ = centre_of_mass(y, chain, cos_t, sin_t)
     r0 = math.hypot(x0, y0)
-    n_out = out_times.shape[0]
-    i_out = n_out_done
-    t_end = out_times[n_out - 1]
-    steps = 0
-    exit_radius = control.exit_radius
-    while i_out < n_out and t < t_stop and capacity - i_sample >= MAX_SAMPLES_PER_STEP:
-        h_try = min(h, t_end - t, (MAX_SAMPLES_PER_STEP - 1) * sample_spacing)
+    n_out = outputs.times.shape[0]
+    i_out, steps, t_end, exit_radius = n_out_done, 0, outputs.times[n_out - 1], control.exit_radius
+    while i_out < n_out and t < t_stop and samples.rows.shape[0] - i_sample >= MAX_SAMPLES_PER_STEP:
+        h_try = min(h, t_end - t, (MAX_SAMPLES_PER_STEP - 1) * samples.spacing)
         landing = h_try >= t_end - t - 1e-12 * max(1.0, abs(t))
         if landing:
             h_try = t_end - t
@@ -551,39 +543,69 @@ def integrate(t, y, h, t_stop, chain, profile, control, outputs, n_out_done, sam
         # the step's last right-hand side was at ynew: its rod directions, loads and q'' are at hand
         x1, y1, vx1, vy1 = centre_of_mass(ynew, chain, cos_t, sin_t)
         r1 = math.hypot(x1, y1)
+        progress = (i_out, i_sample, next_sample)
         if t + h_try > control.exit_after and r1 >= exit_radius and r0 < exit_radius and x1 * vx1 + y1 * vy1 > 0:
-            record = (outputs, samples, sampling)
-            t, i_out, i_sample = record_exit(
-                t, y, h_try, r0, r1, chain, rhs, control, step, record, (i_out, i_sample, next_sample)
-            )
+            t, i_out, i_sample = record_exit(t, y, h_try, r0, r1, chain, rhs, control, step, record, progress)
             return EXITED, t, h, i_out, i_sample
         impact = lowest_radius(ynew, chain, cos_t, sin_t) <= par[R_PLANET]
         t_new = t_end if landing else t + h_try
-        eps = 1e-12 * max(1.0, abs(t_new))
-        if next_sample <= t_new + eps or (i_out < n_out and out_times[i_out] < t_new - eps):
-            prepare_dense_output(y, h_try, chain, rhs, step)
-            stats[STAT_RHS] += DENSE_RHS
-            while next_sample <= t_new + eps:
-                dense_output(y, coefficients, min((next_sample - t) / h_try, 1.0), ytmp)
-                sample_state(next_sample, ytmp, sampling, samples.rows[i_sample])
-                i_sample += 1
-                next_sample += sample_spacing
-        i_out = dense_outputs(t, y, h_try, coefficients, ynew, outputs, i_out, True)
+        i_out, i_sample, next_sample = record_step(t, y, h_try, t_new, chain, rhs, step, record, progress)
         y[:] = ynew
         k[0, :] = k[N_STAGES]
         r0 = r1
         t = t_new
         h = max(h_next, h) if landing else h_next
         if impact:
-            if i_out == 0 or out_times[i_out - 1] < t:
-                out_times[i_out] = t
-                out_states[i_out, :] = y
-                i_out += 1
-            if samples.rows[i_sample - 1, SAMPLE_TIME] < t:
-                sample_state(t, y, sampling, samples.rows[i_sample])
-                i_sample += 1
+            i_out, i_sample = record_last(t, y, record, i_out, i_sample)
             return IMPACT, t, h, i_out, i_sample
     return RUNNING, t, h, i_out, i_sample
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
+def record_step(t, y, h, t_new, chain, rhs, step, record, progress):
+    """The outputs and samples that fall in the accepted step of size h from (t, y) to t_new (its end
+    included), from the step's dense output, prepared only when one falls inside it. `record` is
+    (outputs, samples, sampling), `progress` (i_out, i_sample, next_sample) before the step; returns it after."""
+    _, ytmp, ynew, coefficients = step
+    outputs, samples, sampling = record
+    i_out, i_sample, next_sample = progress
+    eps = 1e-12 * max(1.0, abs(t_new))
+    if next_sample <= t_new + eps or (i_out < outputs.times.shape[0] and outputs.times[i_out] < t_new - eps):
+        prepare_dense_output(y, h, chain, rhs, step)
+        samples.stats[STAT_RHS] += DENSE_RHS
+        i_sample, next_sample = sample_dense(t, y, h, t_new, True, step, sampling, samples, i_sample, next_sample)
+    i_out = dense_outputs(t, y, h, coefficients, ynew, outputs, i_out, True)
+    return i_out, i_sample, next_sample
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
+def sample_dense(t, y, h, t_until, through, step, sampling, samples, i_sample, next_sample):
+    """The samples from next_sample on before t_until (or through it, to rounding, if `through`), from
+    the dense output of the step of size h from (t, y). Returns (samples written, next sample time)."""
+    _, ytmp, _, coefficients = step
+    eps = 1e-12 * max(1.0, abs(t_until))
+    while next_sample <= t_until + eps if through else next_sample < t_until:
+        theta = (next_sample - t) / h
+        dense_output(y, coefficients, min(theta, 1.0) if through else theta, ytmp)
+        sample_state(next_sample, ytmp, sampling, samples.rows[i_sample])
+        i_sample += 1
+        next_sample += samples.spacing
+    return i_sample, next_sample
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
+def record_last(t, y, record, i_out, i_sample):
+    """The state y that ends the run at t as the last output and sample, unless one is there already.
+    Returns (outputs written, samples written)."""
+    outputs, samples, sampling = record
+    if i_out == 0 or outputs.times[i_out - 1] < t:
+        outputs.times[i_out] = t
+        outputs.states[i_out, :] = y
+        i_out += 1
+    if samples.rows[i_sample - 1, SAMPLE_TIME] < t:
+        sample_state(t, y, sampling, samples.rows[i_sample])
+        i_sample += 1
+    return i_out, i_sample
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
@@ -621,7 +643,7 @@ def record_exit(t, y, h, r0, r1, chain, rhs, control, step, record, progress):
     outputs and samples before it from the dense output of the step that reaches it, then the exit
     state, stored and sampled; y becomes it. `record` is (outputs, samples, sampling), `progress`
     (i_out, i_sample, next_sample); returns (exit time, outputs written, samples written)."""
-    _, ytmp, ynew, coefficients = step
+    _, _, ynew, coefficients = step
     outputs, samples, sampling = record
     i_out, i_sample, next_sample = progress
     hs = locate_exit(y, h, r0, r1, chain, rhs, control, step, samples.stats)
@@ -630,11 +652,7 @@ def record_exit(t, y, h, r0, r1, chain, rhs, control, step, record, progress):
         prepare_dense_output(y, hs, chain, rhs, step)
         samples.stats[STAT_RHS] += DENSE_RHS
         i_out = dense_outputs(t, y, hs, coefficients, ynew, outputs, i_out, False)
-        while next_sample < t_exit:
-            dense_output(y, coefficients, (next_sample - t) / hs, ytmp)
-            sample_state(next_sample, ytmp, sampling, samples.rows[i_sample])
-            i_sample += 1
-            next_sample += samples.spacing
+        i_sample, _ = sample_dense(t, y, hs, t_exit, False, step, sampling, samples, i_sample, next_sample)
     y[:] = ynew
     outputs.times[i_out] = t_exit
     outputs.states[i_out, :] = y
