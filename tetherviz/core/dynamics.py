@@ -193,7 +193,8 @@ class TetherSystem:
         climbs back through `exit_radius_m` after `exit_after_s`, or at surface impact.
         Returns (status, t, next step size, outputs done).
         """
-        chain, profile = self.chain, _bundles.Profile(*PROFILE_RULE, self.profile_subdivisions)
+        sub_nodes, sub_weights = PROFILE_RULE
+        chain, profile = self.chain, _bundles.Profile(sub_nodes, sub_weights, self.profile_subdivisions)
         control = _bundles.Control(
             float(tolerance), self.state_scale(), float(exit_radius_m), float(exit_after_s), max_steps
         )
