@@ -759,97 +759,123 @@ def recover_frame(y, chain, profile, frame):
 def internal_forces(y, chain, profile, rhs, frame):
     """`recover_frame` once the right-hand side at y is known (`rhs`: every rod's cos and sin, the
     external force on every rod from the equations' own quadrature, the loads on the end masses;
-    frame[4]: q''). Every piece of a rod but its last is integrated by the profile's rule; the last
-    takes the rest of the rod's load, so the hinge and end forces balance the equations of motion."""
+    frame[4]: q''): the end masses (`probe_end`, `orbiter_end`), the joints, and along every rod the
+    internal force (`rod_tension`)."""
     par, N, spring_free, _, _ = chain
-    sub_nodes, sub_weights, subdivisions = profile
-    work, force, _, ol, pl = rhs
-    joints, ends, tension_profile, hinge_force, qdd_out = frame
+    work, _, _, orbiter_load, probe_load = rhs
+    joints, ends, tension_profile, _, qdd = frame
     cos_t = work[0:N]
     sin_t = work[N : 2 * N]
     n = n_dof(N, spring_free)
     L = par[L_ROD]
-    lam = par[LINEAR_DENSITY]
-
-    # Probe: force of the tether = m a - external.
-    ax, ay = qdd_out[0], qdd_out[1]
-    nx = par[M_PROBE] * ax - pl[0]
-    ny = par[M_PROBE] * ay - pl[1]
-    ends[END_FORCE_ON_PROBE, 0] = nx
-    ends[END_FORCE_ON_PROBE, 1] = ny
+    nx, ny = probe_end(y, par, n, qdd, probe_load, ends)
+    ax, ay = qdd[0], qdd[1]
     bx, by, bvx, bvy = y[0], y[1], y[n], y[n + 1]
-    end_drag(bx, by, bvx, bvy, par[DRAG_PROBE], par, ends, END_DRAG_ON_PROBE)
-    ends[END_PROBE_VELOCITY, 0] = bvx
-    ends[END_PROBE_VELOCITY, 1] = bvy
     joints[0, 0] = bx
     joints[0, 1] = by
-    station = 0
     c = 1.0
     s = 0.0
     thd = 0.0
     thdd = 0.0
-    seg = L / subdivisions
     for i in range(N):
         thd = y[n + 2 + i]
-        thdd = qdd_out[2 + i]
+        thdd = qdd[2 + i]
         c = cos_t[i]
         s = sin_t[i]
-        rest_x = force[i, 0]  # the external load on the rod not yet assigned to a piece
-        rest_y = force[i, 1]
         # Point acceleration along the rod: a0 + sigma * (thdd n - thd^2 e).
         ux = -thdd * s - thd * thd * c
         uy = thdd * c - thd * thd * s
         if i == 0:
             tension_profile[0] = nx * c + ny * s
-        for kseg in range(subdivisions):
-            s0 = kseg * seg
-            s1 = s0 + seg
-            # inertia of the segment minus the external loads on it
-            ix = lam * (seg * ax + 0.5 * (s1 * s1 - s0 * s0) * ux)
-            iy = lam * (seg * ay + 0.5 * (s1 * s1 - s0 * s0) * uy)
-            if kseg == subdivisions - 1:
-                ix -= rest_x
-                iy -= rest_y
-            else:
-                for kk in range(sub_nodes.shape[0]):
-                    sig = s0 + sub_nodes[kk] * seg
-                    w = sub_weights[kk] * seg
-                    fx, fy = point_load(
-                        bx + sig * c,
-                        by + sig * s,
-                        bvx - sig * thd * s,
-                        bvy + sig * thd * c,
-                        lam,
-                        par[DRAG_PER_LENGTH],
-                        par,
-                    )
-                    ix -= w * fx
-                    iy -= w * fy
-                    rest_x -= w * fx
-                    rest_y -= w * fy
-            nx += ix
-            ny += iy
-            station += 1
-            if kseg == subdivisions - 1 and i < N - 1:
-                # hinge: project on the bisector of the two rods
-                bxn = c + cos_t[i + 1]
-                byn = s + sin_t[i + 1]
-                norm = math.hypot(bxn, byn)
-                tension_profile[station] = (nx * bxn + ny * byn) / norm
-                hinge_force[i, 0] = nx
-                hinge_force[i, 1] = ny
-            else:
-                tension_profile[station] = nx * c + ny * s
+        nx, ny = rod_tension(i, (bx, by, bvx, bvy, c, s, thd, ax, ay, ux, uy), nx, ny, chain, profile, rhs, frame)
         ax += L * ux
         ay += L * uy
         bx, by, bvx, bvy = along_rod(bx, by, bvx, bvy, c, s, thd, L)
         joints[i + 1, 0] = bx
         joints[i + 1, 1] = by
-    # Orbiter kinematics.
+    orbiter_end(y, chain, qdd, orbiter_load, (bx, by, bvx, bvy, ax, ay, c, s, thd, thdd), ends)
+    ends[END_CM_POSITION, 0], ends[END_CM_POSITION, 1], ends[END_CM_VELOCITY, 0], ends[END_CM_VELOCITY, 1] = (
+        centre_of_mass(y, chain, cos_t, sin_t)
+    )
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
+def rod_tension(i, rod, nx, ny, chain, profile, rhs, frame):
+    """The internal force along rod i from (nx, ny) at its probe end, piece by piece into the tension
+    profile, and at a hinge into its force; returns the force at the rod's far end. `rod`: the probe
+    end's position and velocity, the rod's cos, sin and rate, the probe end's acceleration and that
+    acceleration's growth per metre along the rod. Every piece but the last is integrated by the
+    profile's rule; the last takes the rest of the rod's load (`rhs`: the equations' own quadrature),
+    so the hinge and end forces balance the equations of motion."""
+    par, N, _, _, _ = chain
+    sub_nodes, sub_weights, subdivisions = profile
+    work, force, _, _, _ = rhs
+    tension_profile, hinge_force = frame[2], frame[3]
+    bx, by, bvx, bvy, c, s, thd, ax, ay, ux, uy = rod
+    lam = par[LINEAR_DENSITY]
+    seg = par[L_ROD] / subdivisions
+    rest_x = force[i, 0]  # the external load on the rod not yet assigned to a piece
+    rest_y = force[i, 1]
+    for kseg in range(subdivisions):
+        s0 = kseg * seg
+        s1 = s0 + seg
+        # inertia of the segment minus the external loads on it
+        ix = lam * (seg * ax + 0.5 * (s1 * s1 - s0 * s0) * ux)
+        iy = lam * (seg * ay + 0.5 * (s1 * s1 - s0 * s0) * uy)
+        if kseg == subdivisions - 1:
+            ix -= rest_x
+            iy -= rest_y
+        else:
+            for kk in range(sub_nodes.shape[0]):
+                sig = s0 + sub_nodes[kk] * seg
+                w = sub_weights[kk] * seg
+                px, py, pvx, pvy = bx + sig * c, by + sig * s, bvx - sig * thd * s, bvy + sig * thd * c
+                fx, fy = point_load(px, py, pvx, pvy, lam, par[DRAG_PER_LENGTH], par)
+                ix -= w * fx
+                iy -= w * fy
+                rest_x -= w * fx
+                rest_y -= w * fy
+        nx += ix
+        ny += iy
+        station = i * subdivisions + kseg + 1
+        if kseg == subdivisions - 1 and i < N - 1:
+            # hinge: project on the bisector of the two rods
+            bxn = c + work[i + 1]
+            byn = s + work[N + i + 1]
+            norm = math.hypot(bxn, byn)
+            tension_profile[station] = (nx * bxn + ny * byn) / norm
+            hinge_force[i, 0] = nx
+            hinge_force[i, 1] = ny
+        else:
+            tension_profile[station] = nx * c + ny * s
+    return nx, ny
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
+def probe_end(y, par, n, qdd, probe_load, ends):
+    """The tether's force on the probe (m a - external: returned too), its drag and velocity, into `ends`."""
+    nx = par[M_PROBE] * qdd[0] - probe_load[0]
+    ny = par[M_PROBE] * qdd[1] - probe_load[1]
+    ends[END_FORCE_ON_PROBE, 0] = nx
+    ends[END_FORCE_ON_PROBE, 1] = ny
+    end_drag(y[0], y[1], y[n], y[n + 1], par[DRAG_PROBE], par, ends, END_DRAG_ON_PROBE)
+    ends[END_PROBE_VELOCITY, 0] = y[n]
+    ends[END_PROBE_VELOCITY, 1] = y[n + 1]
+    return nx, ny
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
+def orbiter_end(y, chain, qdd, orbiter_load, tip, ends):
+    """The orbiter's position and velocity, the tether's force on it and its drag, into `ends`, from
+    `tip`: the position, velocity and acceleration (x, y each) of the end of rod N, then rod N's cos,
+    sin, rate and angular acceleration."""
+    par, _, spring_free, _, _ = chain
+    bx, by, bvx, bvy, ax, ay, c, s, thd, thdd = tip
+    n = qdd.shape[0]
     if spring_free:
         st = y[n - 1]
         sd = y[2 * n - 1]
-        sdd = qdd_out[n - 1]
+        sdd = qdd[n - 1]
         ox, oy, ovx, ovy = along_spring(y, n, bx, by, bvx, bvy, c, s, thd)
         aox = ax + sdd * c + 2.0 * sd * thd * (-s) + st * (-thdd * s - thd * thd * c)
         aoy = ay + sdd * s + 2.0 * sd * thd * c + st * (thdd * c - thd * thd * s)
@@ -859,12 +885,9 @@ def internal_forces(y, chain, profile, rhs, frame):
     ends[END_ORBITER_POSITION, 1] = oy
     ends[END_ORBITER_VELOCITY, 0] = ovx
     ends[END_ORBITER_VELOCITY, 1] = ovy
-    ends[END_FORCE_ON_ORBITER, 0] = par[M_ORBITER] * aox - ol[0]
-    ends[END_FORCE_ON_ORBITER, 1] = par[M_ORBITER] * aoy - ol[1]
+    ends[END_FORCE_ON_ORBITER, 0] = par[M_ORBITER] * aox - orbiter_load[0]
+    ends[END_FORCE_ON_ORBITER, 1] = par[M_ORBITER] * aoy - orbiter_load[1]
     end_drag(ox, oy, ovx, ovy, par[DRAG_ORBITER], par, ends, END_DRAG_ON_ORBITER)
-    ends[END_CM_POSITION, 0], ends[END_CM_POSITION, 1], ends[END_CM_VELOCITY, 0], ends[END_CM_VELOCITY, 1] = (
-        centre_of_mass(y, chain, cos_t, sin_t)
-    )
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
