@@ -234,27 +234,38 @@ def accelerations(y, chain, rhs, qdd):
     equation gives its acceleration, and a sweep back out every rod's angular acceleration.
     `rhs` is its scratch (`rhs_scratch`); its `work` may be any C-contiguous shape of at least 4 * n_rods floats.
     """
-    par, N, spring_free, _, _ = chain
+    par, N, _, _, _ = chain
     work, force, moment, orbiter_load, probe_load = rhs
-    n = n_dof(N, spring_free)
-    L = par[L_ROD]
-    mr = par[M_ROD]
-    mo = par[M_ORBITER]
     scratch = work.reshape(work.size)
-    cos_t = scratch[0:N]
-    sin_t = scratch[N : 2 * N]
-    gain_x = scratch[2 * N : 3 * N]  # d(theta_i'') / d(acceleration of the probe end of rod i)
-    gain_y = scratch[3 * N : 4 * N]
-    rod_loads(y, chain, force, moment, orbiter_load, probe_load, cos_t, sin_t)
-    rod_first_moment = 0.5 * mr * L
-    rod_end_inertia = mr * L * L / 3.0
+    rod_loads(y, chain, force, moment, orbiter_load, probe_load, scratch[0:N], scratch[N : 2 * N])
+    beyond, stretch, spring_force = orbiter_across_last_rod(y, chain, scratch, orbiter_load)
+    inertia_xx, inertia_xy, inertia_yy, bias_x, bias_y = inward_sweep(y, chain, scratch, force, moment, beyond, qdd)
+    # The probe: (m_p I + K) a = F_p + z.
+    a_xx = par[M_PROBE] + inertia_xx
+    a_yy = par[M_PROBE] + inertia_yy
+    fx = probe_load[0] + bias_x
+    fy = probe_load[1] + bias_y
+    det = a_xx * a_yy - inertia_xy * inertia_xy
+    ax = (a_yy * fx - inertia_xy * fy) / det
+    ay = (a_xx * fy - inertia_xy * fx) / det
+    qdd[0] = ax
+    qdd[1] = ay
+    outward_sweep(y, chain, scratch, orbiter_load, ax, ay, stretch, spring_force, qdd)
 
-    # What the orbiter exerts on rod N (K, z), at its lever from the probe end of rod N.
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
+def orbiter_across_last_rod(y, chain, scratch, orbiter_load):
+    """What the orbiter exerts on rod N: ((K_xx, K_xy, K_yy, z_x, z_y, its lever from the probe end of
+    rod N), the spring's stretch, the spring's force on the orbiter along rod N). `scratch` holds every
+    rod's cos, then sin."""
+    par, N, spring_free, _, _ = chain
+    n = n_dof(N, spring_free)
+    mo = par[M_ORBITER]
     stretch = 0.0
     spring_force = 0.0  # on the orbiter, along rod N
     if spring_free:
-        c = cos_t[N - 1]
-        s = sin_t[N - 1]
+        c = scratch[N - 1]
+        s = scratch[2 * N - 1]
         thd = y[n + 1 + N]
         stretch = y[n - 1]
         stretch_rate = y[2 * n - 1]
@@ -268,11 +279,24 @@ def accelerations(y, chain, rhs, qdd):
         inertia_xx, inertia_xy, inertia_yy = mo, 0.0, mo
         bias_x = orbiter_load[0]
         bias_y = orbiter_load[1]
-    lever = L + stretch
+    return (inertia_xx, inertia_xy, inertia_yy, bias_x, bias_y, par[L_ROD] + stretch), stretch, spring_force
 
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
+def inward_sweep(y, chain, scratch, force, moment, beyond, qdd):
+    """The sweep from rod N to rod 1: from what lies beyond rod N (`beyond`: K, z and its lever), the
+    articulated inertia K and bias z of the whole chain at the probe, returned as (K_xx, K_xy, K_yy, z_x,
+    z_y). Leaves every rod's gains in `scratch` (after its cos and sin) and its free theta'' in qdd."""
+    par, N, spring_free, _, _ = chain
+    n = n_dof(N, spring_free)
+    L = par[L_ROD]
+    mr = par[M_ROD]
+    rod_first_moment = 0.5 * mr * L
+    rod_end_inertia = mr * L * L / 3.0
+    inertia_xx, inertia_xy, inertia_yy, bias_x, bias_y, lever = beyond
     for i in range(N - 1, -1, -1):
-        c = cos_t[i]
-        s = sin_t[i]
+        c = scratch[i]
+        s = scratch[N + i]
         rate2 = y[n + 2 + i] ** 2
         inertia_n_x = -inertia_xx * s + inertia_xy * c
         inertia_n_y = -inertia_xy * s + inertia_yy * c
@@ -292,8 +316,8 @@ def accelerations(y, chain, rhs, qdd):
         gx = coupling_x * inverse_inertia
         gy = coupling_y * inverse_inertia
         free_thdd = torque * inverse_inertia  # theta_i'' if the probe end of rod i did not accelerate
-        gain_x[i] = gx
-        gain_y[i] = gy
+        scratch[2 * N + i] = gx  # d(theta_i'') / d(acceleration of the probe end of rod i)
+        scratch[3 * N + i] = gy
         qdd[2 + i] = free_thdd
         bias_x += force[i, 0] + rate2 * (lever * inertia_e_x + rod_first_moment * c) - coupling_x * free_thdd
         bias_y += force[i, 1] + rate2 * (lever * inertia_e_y + rod_first_moment * s) - coupling_y * free_thdd
@@ -301,29 +325,31 @@ def accelerations(y, chain, rhs, qdd):
         inertia_xy -= coupling_x * gy
         inertia_yy += mr - coupling_y * gy
         lever = L
+    return inertia_xx, inertia_xy, inertia_yy, bias_x, bias_y
 
-    # The probe: (m_p I + K) a = F_p + z.
-    a_xx = par[M_PROBE] + inertia_xx
-    a_yy = par[M_PROBE] + inertia_yy
-    fx = probe_load[0] + bias_x
-    fy = probe_load[1] + bias_y
-    det = a_xx * a_yy - inertia_xy * inertia_xy
-    ax = (a_yy * fx - inertia_xy * fy) / det
-    ay = (a_xx * fy - inertia_xy * fx) / det
-    qdd[0] = ax
-    qdd[1] = ay
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
+def outward_sweep(y, chain, scratch, orbiter_load, ax, ay, stretch, spring_force, qdd):
+    """The sweep from the probe, accelerating at (ax, ay), out to rod N: every rod's theta'' from its
+    free value and gains (`inward_sweep`), then the spring's stretch acceleration."""
+    par, N, spring_free, _, _ = chain
+    n = n_dof(N, spring_free)
+    L = par[L_ROD]
+    c = 1.0
+    s = 0.0
+    thd = 0.0
     for i in range(N):
-        c = cos_t[i]
-        s = sin_t[i]
+        c = scratch[i]
+        s = scratch[N + i]
         thd = y[n + 2 + i]
-        thdd = qdd[2 + i] - gain_x[i] * ax - gain_y[i] * ay
+        thdd = qdd[2 + i] - scratch[2 * N + i] * ax - scratch[3 * N + i] * ay
         qdd[2 + i] = thdd
         ax += L * (-thdd * s - thd * thd * c)
         ay += L * (thdd * c - thd * thd * s)
     if spring_free:
         # along rod N only the spring holds the orbiter; (ax, ay) is now the end of rod N
         along_load = c * orbiter_load[0] + s * orbiter_load[1]
-        qdd[n - 1] = (along_load + spring_force) / mo - (c * ax + s * ay) + stretch * thd * thd
+        qdd[n - 1] = (along_load + spring_force) / par[M_ORBITER] - (c * ax + s * ay) + stretch * thd * thd
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
