@@ -253,7 +253,7 @@ def accelerations(y, chain, rhs, qdd):
     outward_sweep(y, chain, scratch, orbiter_load, ax, ay, stretch, spring_force, qdd)
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
 def orbiter_across_last_rod(y, chain, scratch, orbiter_load):
     """What the orbiter exerts on rod N: ((K_xx, K_xy, K_yy, z_x, z_y, its lever from the probe end of
     rod N), the spring's stretch, the spring's force on the orbiter along rod N). `scratch` holds every
@@ -282,7 +282,7 @@ def orbiter_across_last_rod(y, chain, scratch, orbiter_load):
     return (inertia_xx, inertia_xy, inertia_yy, bias_x, bias_y, par[L_ROD] + stretch), stretch, spring_force
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
 def inward_sweep(y, chain, scratch, force, moment, beyond, qdd):
     """The sweep from rod N to rod 1: from what lies beyond rod N (`beyond`: K, z and its lever), the
     articulated inertia K and bias z of the whole chain at the probe, returned as (K_xx, K_xy, K_yy, z_x,
@@ -328,7 +328,7 @@ def inward_sweep(y, chain, scratch, force, moment, beyond, qdd):
     return inertia_xx, inertia_xy, inertia_yy, bias_x, bias_y
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
 def outward_sweep(y, chain, scratch, orbiter_load, ax, ay, stretch, spring_force, qdd):
     """The sweep from the probe, accelerating at (ax, ay), out to rod N: every rod's theta'' from its
     free value and gains (`inward_sweep`), then the spring's stretch acceleration."""
