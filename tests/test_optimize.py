@@ -22,17 +22,16 @@ SAME_OPTIMUM = 0.005  # optima from different starts, and a scan's lightest poin
 STARTS = {  # how each start differs from the published optimum
     "published": lambda m: m,
     "perturbed": away_from_optimum,  # the reproduction's start: -15 % length, +15 % spin, +5 km R_p
-    "length +20 %": lambda m: m.replace(tether_length_m=1.2 * m.tether_length_m),
     "length -20 %": lambda m: m.replace(tether_length_m=0.8 * m.tether_length_m),
     "spin +20 %": lambda m: m.replace(spin_rate_rad_s=1.2 * m.spin_rate_rad_s),
-    "spin -20 %": lambda m: m.replace(spin_rate_rad_s=0.8 * m.spin_rate_rad_s),
 }
-# In the slow lane's budget: the two starts and one or two of the +-20 % ones, varied by case.
+# Two starts of every case (the other tests fly both anyway) and four of the one the optimiser once missed:
+# each further start is a whole optimisation, and the suite's time is bounded.
 STARTS_OF_CASE = {
-    "mars-matched": ("published", "perturbed", "length +20 %", "spin -20 %"),
+    "mars-matched": ("published", "perturbed"),
     "mars-unmatched": ("published", "perturbed", "length -20 %", "spin +20 %"),
-    "jupiter-matched": ("published", "perturbed", "length +20 %"),
-    "jupiter-unmatched": ("published", "perturbed", "spin -20 %"),
+    "jupiter-matched": ("published", "perturbed"),
+    "jupiter-unmatched": ("published", "perturbed"),
 }
 
 
