@@ -159,17 +159,24 @@ def test_heating_does_not_move_the_tether(published):
         assert all(cold_numbers[name] is None for name in HEATING_FIELDS)
 
 
+# Numbers that amplify rounding (the kernels' split moved them, as moving alpha0 by one ulp does): the apoapsis
+# of an e = 0.9999 orbit (a / (1 - e); 3e-9 for one ulp), the smallest tension (a difference of large forces;
+# 1.2e-8) and the tension of rods still swinging at the end of a long flight (1.6e-10 after the split).
+ROUNDING_AMPLIFIED = {"apoapsis_radius_m": 1e-7, "min_tension_N": 1e-7, "spin_tension_after_N": 1e-8}
+
+
 def test_heating_off_gives_the_numbers_of_before(published):
     """Every shipped preset: the outcome and every Summary number as tetherviz gave them before heating existed
     (main at c0a1148; bit for bit on the same kernels, measured; here to 1e-10, as the kernels built ahead of
-    time and numba's JIT may contract a multiply-add differently)."""
+    time and numba's JIT may contract a multiply-add differently, and the kernels' split rounds differently)."""
     before = json.loads(SUMMARIES_BEFORE_HEATING.read_text())
     for name, numbers in before.items():
         now = simulate(load_preset(name)).summary.as_dict()
         assert now["outcome"] == numbers.pop("outcome"), name
         for key, value in numbers.items():
             if isinstance(value, float):
-                assert now[key] == pytest.approx(value, rel=1e-10, abs=1e-9), (name, key)
+                rel = ROUNDING_AMPLIFIED.get(key, 1e-10)
+                assert now[key] == pytest.approx(value, rel=rel, abs=1e-9), (name, key)
             else:
                 assert now[key] == value, (name, key)
 

@@ -315,3 +315,42 @@ REFERENCE_WHITENESS = 0.5
 def pale(rgb, whiteness: float = REFERENCE_WHITENESS) -> np.ndarray:
     """`rgb` (any shape ending in 3) mixed toward white: light on the dark background whatever its hue."""
     return np.round((1.0 - whiteness) * np.asarray(rgb, float) + whiteness * 255.0)
+
+
+# The outcome in words: one plain sentence, the same in the explorer's readouts and in recordings.
+
+
+def ground_hit_by(history) -> str:
+    """Which end reached the ground at the end of a surface impact: "orbiter", "probe" or "both ends"."""
+    orbiter, probe = float(history.altitude_orbiter_m[-1]), float(history.altitude_probe_m[-1])
+    if orbiter <= 0.0 and probe <= 0.0:
+        return "both ends"
+    return "orbiter" if orbiter < probe else "probe"
+
+
+def outcome_sentence(result) -> str:
+    """What happened, in one plain sentence a class can read: why a design fails, up front."""
+    s, m = result.summary, result.maneuver
+    load = 100.0 * s.max_tension_N / s.breaking_load_N
+    planet = m.body.name
+    sentences = {
+        "captured": f"**Captured**: the air slowed the pair enough for {planet}'s gravity to hold it in orbit, "
+        f"and the tether never pulled harder than {load:.0f} % of what it can carry.",
+        "break": f"**Breaks**: at its hardest pull the tether carries {load:.1f} % of its breaking load, "
+        "so a real tether this thin would snap (a thicker one would hold).",
+        "compression": "**Goes slack**: for a moment the tether is pushed instead of pulled, "
+        "so a real tether would go limp and tangle.",
+        "escape": f"**Escapes**: the air did not slow the pair enough, so it flies on past {planet} "
+        "instead of staying in orbit.",
+        "overheat": "**Overheats**: the air heats the tether above what its material can stand, so a real "
+        "tether would weaken and fail.",
+        "surface impact": f"**Hits the ground**: the {ground_hit_by(result.history)} reached {planet}'s surface, "
+        "so the flight ended there.",
+    }
+    sentence = sentences.get(s.outcome, f"**{s.outcome}**")
+    if s.outcome == "captured" and s.apoapsis_within_limit is False:  # said, so the e_f row's "not a success" is clear
+        sentence += (
+            f" Its orbit is so long, though, that its far end lies beyond {planet}'s sphere of influence, "
+            "where the Sun's pull takes over: not yet a success."
+        )
+    return sentence

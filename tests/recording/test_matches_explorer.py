@@ -14,7 +14,9 @@ from test_web_viewer import free_port
 
 from tetherviz import display
 from tetherviz.core.result import format_summary, summary_rows
+from tetherviz.display import outcome_sentence
 from tetherviz.explorer._plots import plot_definitions
+from tetherviz.explorer._readouts import _explained as explained
 from tetherviz.explorer._scene import vertex_colours
 
 
@@ -47,11 +49,13 @@ def _rgb(colour) -> tuple[int, int, int]:
 def test_the_summary_reads_the_same_in_the_recording_and_the_explorer(shown, entities, flexible_result):
     (overview,) = static(entities["/info/overview"], "TextDocument:text")
     assert format_summary(flexible_result) in overview
+    sentence = outcome_sentence(flexible_result)  # what happened, in plain words: the same in both
+    assert sentence in overview
     readouts = shown.readouts.content
     (_, outcome), *rows = summary_rows(flexible_result)
-    assert readouts.startswith(f"**Outcome**: {outcome}")
+    assert readouts.startswith(sentence) and f"Outcome: {outcome} " in readouts
     for label, value in rows:
-        assert f"| {label} | {value.replace('|', chr(92) + '|')} |" in readouts
+        assert f"| {explained(label)} | {value.replace('|', chr(92) + '|')} |" in readouts  # hover text aside
 
 
 def test_end_masses_and_their_plot_lines_have_one_colour_each(shown, entities):

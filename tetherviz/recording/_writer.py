@@ -38,6 +38,7 @@ from ..display import (
     atmosphere_shells,
     end_forces,
     local_vertical_basis,
+    outcome_sentence,
     plotted_values,
     series_colours,
     shell_colour,
@@ -132,7 +133,7 @@ def overview_markdown(result: ManeuverResult) -> str:
     rows = "\n".join(f"| `{key}` | {value!r} |" for key, value in m.to_dict().items())
     return (
         f"# {m.name}\n\n{m.description}\n\n"
-        f"## Outcome: {result.summary.outcome}\n\n```\n{format_summary(result)}\n```\n\n"
+        f"## Outcome: {result.summary.outcome}\n\n{outcome_sentence(result)}\n\n```\n{format_summary(result)}\n```\n\n"
         f"## Parameters\n\n| parameter | value |\n|---|---|\n{rows}\n\n"
         f"Recorded by tetherviz {result.software_version} with rerun {rr.__version__}. "
         "The tether close-up follows the centre of mass with the local vertical up (km); "
