@@ -89,6 +89,14 @@ class FieldControl:
         """The control's value as the field's SI value."""
         return value / self.scale if self.scale >= 1 else value * round(1 / self.scale)
 
+    def add_to(self, gui):
+        """This control in `gui`: a slider where it has a range, else a number input."""
+        if self.low is None:
+            return gui.add_number(self.title, self.initial, step=self.step, hint=self.hint)
+        return gui.add_slider(
+            self.title, min=self.low, max=self.high, step=self.step, initial_value=self.initial, hint=self.hint
+        )
+
     def refusal(self, exc: ParameterError, si_value: float) -> str:
         """The field's error as the control says it: "Diameter: 0 mm is not allowed (allowed: above 0 mm, up to 100 mm)"."""
         bounds = re.fullmatch(r"([\[(])([-\d.e+]+), ([-\d.e+]+)([\])])", exc.allowed or "")
@@ -309,17 +317,7 @@ class Controls:
         for control in FIELD_CONTROLS:
             if control.folder != folder:
                 continue
-            if control.low is None:
-                handle = self.gui.add_number(control.title, control.initial, step=control.step, hint=control.hint)
-            else:
-                handle = self.gui.add_slider(
-                    control.title,
-                    min=control.low,
-                    max=control.high,
-                    step=control.step,
-                    initial_value=control.initial,
-                    hint=control.hint,
-                )
+            handle = control.add_to(self.gui)
             handle.on_update(self._user(_field_change(app, control)))
             self.fields[control.field] = handle
             setattr(self, control.name, handle)

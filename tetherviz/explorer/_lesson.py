@@ -75,14 +75,7 @@ class LessonScreen:
 
     def _add_slider(self, gui, field: str):
         control = CONTROL_OF_FIELD[field]
-        slider = gui.add_slider(
-            control.title,
-            min=control.low,
-            max=control.high,
-            step=control.step,
-            initial_value=control.initial,
-            hint=control.hint,
-        )
+        slider = control.add_to(gui)
         slider.on_update(
             user_change(self.session, lambda value: self.session.change(**{field: control.field_value(value)}))
         )
