@@ -711,6 +711,7 @@ def plot_robust_curve(curves: dict[str, list[RobustResult]], path) -> Path:
         note += f" ({ILLUSTRATIVE})"
     fig.text(0.01, 0.01, note, fontsize=7)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8)
+    if ax.get_legend_handles_labels()[0]:  # a curve with no design has nothing to name
+        ax.legend(fontsize=8)
     fig.tight_layout(rect=(0, 0.03, 1, 1))
     return _save(fig, path)
