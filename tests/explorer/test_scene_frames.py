@@ -33,9 +33,10 @@ def _z(node) -> float:
     return float(np.asarray(node.points)[..., 2].max())
 
 
-def test_every_arrow_is_drawn_above_every_line_on_a_dark_band(fresh):
+def test_every_arrow_is_drawn_above_every_line_and_across_the_tether_on_a_dark_band(fresh):
     """An arrow reads over the tether in any colour (thick white when overloaded) and over an air line:
-    it lies above them all, on a band of the background's colour a little wider than itself."""
+    it lies above them all. One across the tether (normal force, drag) lies on a band of the background's
+    colour a little wider than itself; a tension arrow lies along the tether, with no band to hide it."""
     fresh.load_preset("compare: rigid vs flexible")  # overloaded, with a reference
     assert fresh.wait_until_idle(60)
     fresh.seek(fresh.result.summary.time_of_closest_approach_s)
@@ -50,10 +51,15 @@ def test_every_arrow_is_drawn_above_every_line_on_a_dark_band(fresh):
     banded = {tuple(p) for p in np.round(np.asarray(casing.points)[..., :2], 4).reshape(-1, 2)}
     lines = [name for name in nodes if name.split("/")[1] not in ("forces", "guides", "masses")]  # masses: on top
     assert {"/tether", "/tether_overload", "/reference/tether", "/backdrop/atmosphere"} <= set(lines)
+    across: set = set()
     for name in arrows:
         points = np.asarray(nodes[name].points)
-        assert {tuple(p) for p in np.round(points[..., :2], 4).reshape(-1, 2)} <= banded, name
+        if not name.startswith("/forces/tension"):
+            drawn = {tuple(p) for p in np.round(points[..., :2], 4).reshape(-1, 2)}
+            assert drawn <= banded, name
+            across |= drawn
         assert points[..., 2].min() > _z(casing) > max(_z(nodes[line]) for line in lines), name
+    assert banded <= across  # no band under a tension arrow: the tether stays in sight beneath it
 
 
 def test_the_reference_is_drawn_over_the_tether(fresh):

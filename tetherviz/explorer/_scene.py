@@ -724,15 +724,17 @@ class SceneView:
             path = f"/forces/{name}"
             if visible:  # viser skips assignments that change nothing
                 segments = arrow_segments(start, vec, Z_ARROW)
-                casings.append(segments - [0.0, 0.0, Z_ARROW - Z_CASING])
+                if kind != "tension":  # a tension arrow lies along the tether: a band would hide the tether
+                    casings.append(segments - [0.0, 0.0, Z_ARROW - Z_CASING])
                 self._set_segments(path, segments, np.full(segments.shape, ARROW_COLOURS[kind]), **ARROW_STYLE)
             if path in self._nodes:
                 self._nodes[path].visible = visible
         self._show_casings(casings)
 
     def _show_casings(self, casings: list[np.ndarray]) -> None:
-        """A dark band under every arrow, so that it reads over any line (an air line, the tether in
-        any colour): one node, always CASING_CAPACITY segments (padding repeats one)."""
+        """A dark band under every arrow across the tether (normal force, drag), so that it reads over any
+        line (an air line, the tether in any colour): one node, always CASING_CAPACITY segments (padding
+        repeats one)."""
         if casings:
             segments = np.concatenate(casings)
             segments = segments[np.minimum(np.arange(CASING_CAPACITY), len(segments) - 1)]
