@@ -17,7 +17,7 @@ from ..core.errors import ParameterError, did_you_mean, shown
 from ..core.params import MAX_TEXT_CHARS
 from ..core.presets import preset_names, read_table
 from ..core.result import OUTCOMES, ManeuverResult
-from .reproduce import peak_tension_after_closest_approach_s
+from ._measures import peak_tension_after_closest_approach_s
 from .teaching import WATCHED, WATCHED_BENDING, Claim, OutcomeClaim, watch_numbers
 
 LESSON_DIR = Path(__file__).resolve().parent.parent / "lessons"  # package data

@@ -21,8 +21,8 @@ from ..core.presets import load_preset
 from ..core.result import BREAK_TOLERANCE, ManeuverResult
 from ..design.sizing import size_tether
 from ..design.trim import trim_alpha0
+from ._measures import bending, peak_tension_after_closest_approach_s
 from .published import PUBLISHED_RIGID
-from .reproduce import bending, peak_tension_after_closest_approach_s
 
 STRENGTH_MARGIN = 1.01  # sized to carry 1 % more than the peak: more and the Jupiter dumbbell goes slack
 DESIGN_ROUNDS = 30  # sizing and trim in turns; each round cuts the diameter change about fivefold

@@ -9,6 +9,7 @@ criterion applied to that run's numbers (`Verdict`), saying "reproduced" only wh
 (`tetherviz.study.published`) beside reproduced ones. Nothing here tunes the model.
 """
 
+from .._measures import PASS_FRACTION, bending, peak_tension_after_closest_approach_s
 from ._compute import (
     CORRIDOR_DESIGNS,
     DESIGN_MAP_POINTS,
@@ -16,15 +17,12 @@ from ._compute import (
     FINGERPRINTED,
     FLEXIBLE_VARIANTS,
     PARTS,
-    PASS_FRACTION,
     Reproduction,
     away_from_optimum,
-    bending,
     code_fingerprint,
     design_map_figure_name,
     design_map_figure_paths,
     flight_row,
-    peak_tension_after_closest_approach_s,
     reproduce,
     write_design_map_figures,
 )

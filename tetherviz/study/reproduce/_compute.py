@@ -10,8 +10,6 @@ from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
 
-import numpy as np
-
 from ..._version import __version__
 from ...core.maneuver import simulate
 from ...core.params import Maneuver, with_model
@@ -22,13 +20,13 @@ from ...design.trim import TrimError
 from .._corridor import CorridorResult, corridor
 from .._design_map import DesignMap, design_map, plot_design_map
 from .._engine import open_engine, require_whole
+from .._measures import bending
 from ..published import CASES
 
 MARS_MATCHED, MARS_UNMATCHED, JUPITER_MATCHED, JUPITER_UNMATCHED = CASES
 MARS = (MARS_MATCHED, MARS_UNMATCHED)
 JUPITER = (JUPITER_MATCHED, JUPITER_UNMATCHED)
 
-PASS_FRACTION = 0.01  # "during the pass": dynamic pressure at the probe above 1 % of its peak
 FLEXIBLE_VARIANTS = ((3, "unstretched"), (3, "prestretched"), (10, "unstretched"), (20, "unstretched"))
 STUDY_RODS = 3  # the flexible study's rods, spring unstretched (as published); the other variants beside it
 RODS_COMPARED = (3, 10, 20)  # the unstretched variants, by number of rods
@@ -60,28 +58,6 @@ def away_from_optimum(m: Maneuver) -> Maneuver:
         spin_rate_rad_s=1.15 * m.spin_rate_rad_s,
         periapsis_radius_m=m.periapsis_radius_m + 5e3,
     )
-
-
-def bending(result: ManeuverResult) -> dict:
-    """Largest spread of the rod angles (deg) during the pass and after it, and the pass window."""
-    h = result.history
-    spread = h.rod_angle_spread_deg()
-    q = h.dynamic_pressure_at_probe_Pa
-    in_pass = np.flatnonzero(q >= PASS_FRACTION * q.max())
-    first, last = in_pass[0], in_pass[-1]
-    after = spread[last + 1 :]
-    return {
-        "during_deg": float(spread[first : last + 1].max()),
-        "after_deg": float(after.max()) if after.size else 0.0,
-        "pass_s": (float(h.time_s[first]), float(h.time_s[last])),
-    }
-
-
-def peak_tension_after_closest_approach_s(result: ManeuverResult) -> float:
-    """When the tension peaks anywhere along the tether, in seconds after closest approach (negative: before)."""
-    h = result.history
-    peak = int(np.argmax(h.tension_profile_N.max(axis=1)))
-    return float(h.time_s[peak] - result.summary.time_of_closest_approach_s)
 
 
 def flight_row(rigid: ManeuverResult, flexible: ManeuverResult) -> dict:

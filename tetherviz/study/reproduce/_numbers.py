@@ -10,6 +10,7 @@ import math
 from dataclasses import dataclass
 
 from ...design.optimize import OptimizationResult
+from .._measures import bending, peak_tension_after_closest_approach_s
 from ..published import CASES, PUBLISHED_RIGID
 from ._compute import (
     FLEXIBLE_OPTIMUM_DESIGN,
@@ -21,8 +22,6 @@ from ._compute import (
     RODS_COMPARED,
     STUDY_RODS,
     Reproduction,
-    bending,
-    peak_tension_after_closest_approach_s,
 )
 from ._verdicts import MASS_RESOLUTION_PCT
 

@@ -6,6 +6,7 @@ from ...core.params import Maneuver
 from ...core.result import Summary
 from ...core.summary import TRANSIENT_TIME_CONSTANTS
 from ...design.optimize import METHOD, maneuver_kind
+from .._measures import PASS_FRACTION, bending
 from ..published import (
     PUBLISHED_FLEXIBLE_FLIGHT,
     PUBLISHED_FLEXIBLE_OPTIMUM,
@@ -26,13 +27,11 @@ from ._compute import (
     MARS,
     MARS_MATCHED,
     MARS_UNMATCHED,
-    PASS_FRACTION,
     RIGID_FLIGHTS,
     RIGID_OPTIMISATION,
     RODS_COMPARED,
     SETTINGS,
     Reproduction,
-    bending,
     design_map_figure_name,
 )
 from ._numbers import (
