@@ -146,6 +146,15 @@ def test_a_change_from_a_watch_tab_is_ignored():
         assert WATCH_PATH in explorer.watch_url
 
 
+_BEST_SHOWN_IN_READOUTS = """() => {
+    const text = document.body.innerText;
+    const best = text.match(/Lightest so far: ([\\d.]+) kg/), shown = text.match(/: ([\\d.]+) kg vs propellant/);
+    if (!shown) return null;
+    if (!best) return /Optimise (cancelled|stopped|: the lightest)/.test(text) ? parseFloat(shown[1]) : null;  // ended
+    return Math.abs(parseFloat(best[1]) - parseFloat(shown[1])) < 0.06 ? parseFloat(best[1]) : null;
+}"""  # the scene's readouts follow the best point, not the start
+
+
 def _shown_mass_kg(page) -> float:
     import re
 
@@ -158,10 +167,8 @@ def test_the_optimiser_shows_its_best_design_as_it_improves_and_keeps_it(browser
         start_mass = _shown_mass_kg(page)
         page.get_by_role("button", name="Optimise").click()
         page.wait_for_selector("text=/Lightest so far: [\\d.]+ kg/", timeout=120_000)
-        live = float(page.locator("text=/Lightest so far/").first.inner_text().split(":")[1].split("kg")[0])
-        page.wait_for_function(
-            f"() => document.body.innerText.includes(': {live:.1f} kg vs propellant')", timeout=20_000
-        )  # the scene's readouts follow the best point, not the start
+        # The search moves on while we look: read both numbers in one evaluation and compare them there.
+        live = page.wait_for_function(_BEST_SHOWN_IN_READOUTS, timeout=30_000).json_value()
         assert live != start_mass
         # The search may have ended meanwhile (Cancel then disabled): both ways keep the best, so press it only if live.
         page.evaluate(
