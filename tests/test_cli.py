@@ -20,7 +20,7 @@ SUMMARY_KEYS = [
     "alpha_min_deg",
     "min_probe_altitude_m",
     "tether_mass_kg",
-    "diameter_m",
+    "tether_diameter_m",
     "delta_v_m_s",
     "propellant_mass_kg",
 ]

@@ -148,7 +148,7 @@ def test_prestretched_start_carries_the_spin_tension(published):
     assert unstretched.history.tension_at_orbiter_N[0] == pytest.approx(0.0, abs=1e-6)
     spin = prestretched.history.tension_at_orbiter_N
     assert spin[0] == pytest.approx(unstretched.summary.spin_tension_before_N, rel=0.02)
-    assert prestretched.summary.spring_start == "prestretched"
+    assert prestretched.summary.spring == "prestretched"
     assert prestretched.summary.e_final != pytest.approx(unstretched.summary.e_final, abs=1e-4)
 
 

@@ -184,7 +184,7 @@ def test_optimize_command_json_and_preset(tmp_path, capsys):
     for key in (
         "tether_mass_kg",
         "tether_length_m",
-        "diameter_m",
+        "tether_diameter_m",
         "spin_rate_rad_s",
         "periapsis_radius_m",
         "alpha0_deg",

@@ -216,6 +216,20 @@ def test_a_heated_flight_round_trips_with_its_temperatures(tmp_path):
     assert_same_result(back, result)
 
 
+def test_a_recording_with_the_summary_names_of_earlier_versions_still_loads(rigid_result, tmp_path, monkeypatch):
+    """Summary.tether_diameter_m and Summary.spring were diameter_m and spring_start; such files read as today's."""
+    from tetherviz.core.result import RENAMED_SUMMARY_FIELDS
+
+    def earlier_names(document):
+        summary = document["summary"]
+        for old, new in RENAMED_SUMMARY_FIELDS.items():
+            summary[old] = summary.pop(new)
+
+    back = load_recording(recording_with(rigid_result, tmp_path / "earlier-names.rrd", monkeypatch, earlier_names))
+    assert_same_result(back, rigid_result)
+    assert back.summary.tether_diameter_m == rigid_result.maneuver.tether_diameter_m
+
+
 def test_a_recording_from_before_heating_still_loads(rigid_result, tmp_path, monkeypatch):
     """Written before the heating's Summary fields and temperature column existed: its checksum covers neither."""
     from tetherviz.core.result import HEATING_FIELDS

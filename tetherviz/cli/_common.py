@@ -39,7 +39,7 @@ JSON_KEYS = (
     "alpha_min_deg",
     "min_probe_altitude_m",
     "tether_mass_kg",
-    "diameter_m",
+    "tether_diameter_m",
     "delta_v_m_s",
     "propellant_mass_kg",
     "apoapsis_radius_m",
@@ -50,7 +50,7 @@ JSON_KEYS = (
     "max_normal_at_probe_N",
     "model",
     "rods",
-    "spring_start",
+    "spring",
     "compute_time_s",
 )
 

@@ -26,7 +26,7 @@ from ._common import (
 OPTIMUM_KEYS = (
     "tether_mass_kg",
     "tether_length_m",
-    "diameter_m",
+    "tether_diameter_m",
     "spin_rate_rad_s",
     "periapsis_radius_m",
     "alpha0_deg",

@@ -123,6 +123,10 @@ class History:
         return temperature.reshape(len(temperature), rods, -1).max(axis=2)
 
 
+# Summary fields as earlier versions named them, for reading their recordings
+RENAMED_SUMMARY_FIELDS = {"diameter_m": "tether_diameter_m", "spring_start": "spring"}
+
+
 @dataclass
 class Summary:
     """Derived quantities of a maneuver (docs/model.md: outcomes, peaks, sizing, propellant)."""
@@ -151,13 +155,13 @@ class Summary:
     max_normal_at_probe_N: float
     max_rod_angle_spread_deg: float
     tether_mass_kg: float
-    diameter_m: float
+    tether_diameter_m: float
     delta_v_m_s: float
     propellant_mass_kg: float
     min_tension_ignores_first_s: float
     model: str
     rods: int
-    spring_start: str
+    spring: str
     duration_s: float
     frames: int
     quadrature_points: int
@@ -253,7 +257,7 @@ def _km(metres: float, decimals: int = 2) -> str:
 
 def model_label(summary: Summary) -> str:
     """The model of a flown maneuver in words (see `describe_model`)."""
-    return describe_model(summary.model, summary.rods, summary.spring_start)
+    return describe_model(summary.model, summary.rods, summary.spring)
 
 
 def describe_model(model: str, rods: int, spring: str) -> str:

@@ -26,7 +26,7 @@ from rerun.chunk import RrdReader
 from ..core.errors import ParameterError
 from ..core.kepler import OrbitElements
 from ..core.params import from_dict
-from ..core.result import History, ManeuverResult, Summary
+from ..core.result import RENAMED_SUMMARY_FIELDS, History, ManeuverResult, Summary
 from . import _schema as schema
 
 T = typing.TypeVar("T")
@@ -242,6 +242,11 @@ def _dataclass(path: Path, cls: type, values: dict, what: str):
     return cls(**values)
 
 
+def _renamed(values: dict, renames: dict[str, str]) -> dict:
+    """`values` with the names of earlier versions replaced by today's."""
+    return {renames.get(name, name): value for name, value in values.items()}
+
+
 def load_recording(path: str | os.PathLike) -> ManeuverResult:
     """The maneuver in a tetherviz `.rrd`: parameters, summary, final orbit and the full history.
 
@@ -260,7 +265,7 @@ def load_recording(path: str | os.PathLike) -> ManeuverResult:
     return ManeuverResult(
         maneuver=maneuver,
         history=History(**with_later_fields(history)),
-        summary=_dataclass(path, Summary, document["summary"], "summary"),
+        summary=_dataclass(path, Summary, _renamed(document["summary"], RENAMED_SUMMARY_FIELDS), "summary"),
         final_orbit=_dataclass(path, OrbitElements, document["final_orbit"], "final orbit"),
         software_version=document["software_version"],
         extras=document["extras"],
