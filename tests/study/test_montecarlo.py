@@ -35,7 +35,7 @@ def test_outcome_shares_add_up(odds):
 
 
 def test_one_tether_flies_every_case(odds):
-    diameters = odds.table.column("diameter_m")
+    diameters = odds.table.column("flown_tether_diameter_m")
     assert np.all(diameters == diameters[0])  # auto_size: sized once, nominally, not per dispersed case
 
 
@@ -81,5 +81,21 @@ def test_a_study_file_written_before_success_still_reads(held_odds, tmp_path):
     held_odds.table.to_parquet(tmp_path / "new.parquet")
     old = pq.read_table(tmp_path / "new.parquet")
     pq.write_table(old.drop_columns(["success"]).replace_schema_metadata(old.schema.metadata), tmp_path / "old.parquet")
+    read = read_study(tmp_path / "old.parquet")
+    assert read.complete and read.results_equal(held_odds.table)
+
+
+def test_a_study_file_with_the_column_names_of_earlier_versions_still_reads(held_odds, tmp_path):
+    """The as-flown diameter was the column `diameter_m`, now `flown_tether_diameter_m` beside the input's name."""
+    import pyarrow.parquet as pq
+
+    from tetherviz.study import read_study
+    from tetherviz.study._table import RENAMED_COLUMNS
+
+    held_odds.table.to_parquet(tmp_path / "new.parquet")
+    new = pq.read_table(tmp_path / "new.parquet")
+    earlier = {today: old for old, today in RENAMED_COLUMNS.items()}
+    old = new.rename_columns([earlier.get(name, name) for name in new.column_names])
+    pq.write_table(old.replace_schema_metadata(new.schema.metadata), tmp_path / "old.parquet")
     read = read_study(tmp_path / "old.parquet")
     assert read.complete and read.results_equal(held_odds.table)

@@ -55,7 +55,7 @@ def test_the_diameter_stays_fixed_across_a_candidates_cases(rigid):
     assert flown
     for candidate in flown:
         assert candidate.maneuver.auto_size is False
-        np.testing.assert_array_equal(candidate.table.column("diameter_m"), candidate.diameter_m)
+        np.testing.assert_array_equal(candidate.table.column("flown_tether_diameter_m"), candidate.diameter_m)
 
 
 @pytest.mark.slow
@@ -115,7 +115,7 @@ def test_the_design_preset_is_written_and_printed(capsys, tmp_path):
                  "--json", "-o", str(target)])  # fmt: skip
     data = json.loads(capsys.readouterr()[0])
     design = load_preset(target)
-    assert code == 0 and design.tether_diameter_m == data["rigid"][0]["design"]["diameter_m"]
+    assert code == 0 and design.tether_diameter_m == data["rigid"][0]["design"]["tether_diameter_m"]
 
 
 def test_the_trade_curve_is_printed_and_written(capsys, tmp_path):

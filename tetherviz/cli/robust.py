@@ -179,7 +179,7 @@ def _design_lines(r, args) -> list[str]:
         f"{r.elapsed_s:.0f} s",
         f"  started at    l {start['tether_length_m'] / 1e3:.3f} km, spin {start['spin_rate_rad_s']:.4e} rad/s, "
         f"R_p {start['periapsis_radius_m'] / 1e3:,.3f} km, e_t {start['target_eccentricity']:.4f}, "
-        f"d {start['diameter_m'] * 1e3:.3f} mm",
+        f"d {start['tether_diameter_m'] * 1e3:.3f} mm",
     ]
     if r.best is None:
         return [*lines, "  design        none flown"]

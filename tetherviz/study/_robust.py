@@ -155,7 +155,7 @@ class Candidate:
     def to_dict(self) -> dict:
         return {
             **dict(zip(GEOMETRY, self.geometry, strict=True)),
-            "diameter_m": self.diameter_m,
+            "tether_diameter_m": self.diameter_m,
             "tether_mass_kg": self.tether_mass_kg,
             "alpha0_deg": self.alpha0_deg,
             "successes": self.successes,
@@ -580,7 +580,7 @@ def _curve(base, probabilities, confidence, cases, seed, dispersions, source, ma
         best = min(search.seen, key=Candidate.rank, default=None)  # the incumbent, or a lighter flight of a stopped one
         result = RobustResult(
             None, best, probability, confidence, cases, seed, dispersions, source, search.seen,
-            {**dict(zip(GEOMETRY, geometry, strict=True)), "diameter_m": diameter}, not stopped, stopped, message,
+            {**dict(zip(GEOMETRY, geometry, strict=True)), "tether_diameter_m": diameter}, not stopped, stopped, message,
             search.flights, time.perf_counter() - started,
         )  # fmt: skip
         result.maneuver = design_preset(base, result)
@@ -639,7 +639,7 @@ def robust(
 
 
 CURVE_COLUMNS = (
-    "model", "rods", "probability", "confidence", "cases", "seed", "found", "final", "tether_mass_kg", "diameter_m",
+    "model", "rods", "probability", "confidence", "cases", "seed", "found", "final", "tether_mass_kg", "tether_diameter_m",
     *GEOMETRY, "alpha0_deg", "successes", "lower_bound", "propellant_mass_kg", "capture_delta_v_m_s",
     "periapsis_raise_delta_v_m_s", "periapsis_raise_propellant_kg", "dispersion_file",
 )  # fmt: skip
@@ -657,7 +657,7 @@ def curve_rows(results: list[RobustResult]) -> list[dict]:
                 "model": m.model if m is not None else "",
                 "rods": m.rods if m is not None else 0,
                 **{k: data[k] for k in ("probability", "confidence", "cases", "seed", "found", "final")},
-                **{k: design.get(k) for k in ("tether_mass_kg", "diameter_m", *GEOMETRY, "alpha0_deg")},
+                **{k: design.get(k) for k in ("tether_mass_kg", "tether_diameter_m", *GEOMETRY, "alpha0_deg")},
                 **{k: design.get(k) for k in ("successes", "lower_bound")},
                 **{k: data[k] for k in CURVE_COLUMNS[-5:-1]},
                 "dispersion_file": r.dispersion_source,

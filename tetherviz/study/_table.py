@@ -28,6 +28,7 @@ ENGINE_ERROR_PREFIXES = ("FutureCancelledError:", "CancelledError:", "CommClosed
 STUDY_OUTCOMES = (*OUTCOMES, ERROR)
 # Output columns newer than the first study files: a file without them reads with them null (nothing was computed)
 LATER_COLUMNS = ("peak_tether_temperature_K", "peak_probe_heat_rate_W_m2")
+RENAMED_COLUMNS = {"diameter_m": "flown_tether_diameter_m"}  # output columns as earlier versions named them
 MEASURED_COLUMNS = ("compute_time_s",)  # measurements of this machine, not results: left out of equality
 OUTPUT_COLUMNS = (
     ("outcome", pa.string()),
@@ -46,7 +47,7 @@ OUTPUT_COLUMNS = (
     ("peak_tether_temperature_K", pa.float64()),  # null with heating off
     ("peak_probe_heat_rate_W_m2", pa.float64()),  # null with heating off
     ("tether_mass_kg", pa.float64()),
-    ("diameter_m", pa.float64()),  # as flown: sized when the study sizes
+    ("flown_tether_diameter_m", pa.float64()),  # as flown: sized when the study sizes
     ("flown_alpha0_deg", pa.float64()),  # as flown: trimmed when the study trims
     ("compute_time_s", pa.float64()),
     ("error", pa.string()),  # null unless the case failed
@@ -81,7 +82,7 @@ def result_columns(result) -> dict:
         "peak_tether_temperature_K": s.peak_tether_temperature_K,
         "peak_probe_heat_rate_W_m2": s.peak_probe_heat_rate_W_m2,
         "tether_mass_kg": float(s.tether_mass_kg),
-        "diameter_m": float(s.diameter_m),
+        "flown_tether_diameter_m": float(s.tether_diameter_m),
         "flown_alpha0_deg": float(result.maneuver.alpha0_deg),
     }
 
@@ -196,8 +197,9 @@ def _with_success(table: pa.Table, spec: StudySpec) -> pa.Table:
 
 
 def _with_later_columns(table: pa.Table, spec: StudySpec) -> pa.Table:
-    """A table written before the LATER_COLUMNS, with them, null: those flights were not heated."""
+    """A table of an earlier version as today's: RENAMED_COLUMNS renamed, LATER_COLUMNS added null (not computed)."""
     expected = schema_for(spec)
+    table = table.rename_columns([RENAMED_COLUMNS.get(name, name) for name in table.column_names])
     for name in LATER_COLUMNS:
         if name not in table.column_names and name in expected.names:
             field = expected.field(name)
