@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Everything CI checks, from a fresh machine: set-up, style, the fast lane, the wheel, the slow lanes.
-# CI has two cores: work that mostly waits (the wheel's downloads, the browser) runs beside work that computes.
+# CI has two cores: work that mostly waits (the wheel's downloads, the browser) runs beside work that computes;
+# a failing lane does not stop the others, and the script exits non-zero if any failed.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 command -v chromium >/dev/null || (apt-get update && apt-get install -y chromium)  # Debian's, never a download
@@ -22,18 +23,20 @@ wheel_check() {
 }
 wheel_check > "$logs/wheel.log" 2>&1 &
 wheel=$!
+# The kernels every lane uses, built once here rather than by each lane at once (a no-op when they are cached).
+python -c "from tetherviz.core._ahead_of_time import main; raise SystemExit(main())"
 
-python -m pytest -m "not browser and not slow and not distributed and not cli" -q  # fast lane: physics and units
+# The browser lane starts now and runs beside everything else: it mostly waits on Chromium.
+python -m pytest -m "browser" -p no:cacheprovider --durations=15 > "$logs/browser.log" 2>&1 &
+browser=$!
+python -m pytest -m "not browser and not slow and not distributed and not cli" -q || status=$?  # fast lane
 # JIT lane: the physics tests on numba's JIT kernels, the path every command takes until its fast start is built
 TETHERVIZ_KERNELS=jit python -m pytest -m "not slow" -q tests/test_dynamics.py tests/test_chain_solver.py tests/test_summary.py \
-    tests/test_ahead_of_time.py::test_the_suite_runs_the_kernels_it_was_asked_for
-wait "$wheel" || { cat "$logs/wheel.log"; exit 1; }
+    tests/test_ahead_of_time.py::test_the_suite_runs_the_kernels_it_was_asked_for || status=$?
+wait "$wheel" || { cat "$logs/wheel.log"; status=1; }
 cat "$logs/wheel.log"
-
-# The slow lanes, in two processes: the browser tests, and the cluster, command-line and long physics checks.
-python -m pytest -m "browser" -p no:cacheprovider > "$logs/browser.log" 2>&1 &
-browser=$!
-python -m pytest -m "(slow or distributed or cli) and not browser" || status=$?
+# The cluster, command-line and long physics checks, after the fast lane and beside the browser's rest.
+python -m pytest -m "(slow or distributed or cli) and not browser" --durations=15 || status=$?
 wait "$browser" || status=$?
 cat "$logs/browser.log"
 exit "${status:-0}"
