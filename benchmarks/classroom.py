@@ -61,11 +61,11 @@ def resident_mb() -> float:
     return float("nan")
 
 
-def time_sessions(session_class) -> tuple[dict, list]:
+def time_sessions(session_class, view_class) -> tuple[dict, list]:
     """Server side, per tab: seconds from its session being made to its first complete result sent;
     and for every change, seconds from the change arriving to its complete result sent."""
     firsts, changes = {}, []
-    make, change, show = session_class.__init__, session_class.change, session_class._show_result
+    make, change, show = session_class.__init__, session_class.change, view_class.show_result
 
     def timed_init(self, *args, **kwargs):
         self._made_at, self._changed_at = time.perf_counter(), None
@@ -77,21 +77,22 @@ def time_sessions(session_class) -> tuple[dict, list]:
 
     def timed_show(self, *args, **kwargs):
         show(self, *args, **kwargs)
-        now = time.perf_counter()
-        firsts.setdefault(id(self), now - self._made_at)
-        if self._changed_at is not None:
-            changes.append(now - self._changed_at)
-            self._changed_at = None
+        now, session = time.perf_counter(), self.session
+        firsts.setdefault(id(session), now - session._made_at)
+        if session._changed_at is not None:
+            changes.append(now - session._changed_at)
+            session._changed_at = None
 
-    session_class.__init__, session_class.change, session_class._show_result = timed_init, timed_change, timed_show
+    session_class.__init__, session_class.change, view_class.show_result = timed_init, timed_change, timed_show
     return firsts, changes
 
 
 def prepare() -> dict:
     """The explorer's process, before the explorer is made: its sessions timed."""
     from tetherviz.explorer._app import Session
+    from tetherviz.explorer._view import View
 
-    firsts, changes = time_sessions(Session)
+    firsts, changes = time_sessions(Session, View)
     return {"firsts": firsts, "changes": changes}
 
 

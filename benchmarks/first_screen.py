@@ -35,10 +35,10 @@ VIEWPORT = {"width": 1280, "height": 720}
 
 def prepare() -> dict:
     """The explorer's process, before the explorer is made: timestamps of each tab's connect and result."""
-    from tetherviz.explorer import _app
+    from tetherviz.explorer import _app, _view
 
     marks: dict[str, list[float]] = {"connected": [], "sent": []}
-    connect, show = _app.Explorer._connect, _app.Session._show_result
+    connect, show = _app.Explorer._connect, _view.View.show_result
 
     async def timed_connect(self, client):
         marks["connected"].append(time.time())
@@ -48,7 +48,7 @@ def prepare() -> dict:
         show(self, *args, **kwargs)
         marks["sent"].append(time.time())
 
-    _app.Explorer._connect, _app.Session._show_result = timed_connect, timed_show
+    _app.Explorer._connect, _view.View.show_result = timed_connect, timed_show
     return {"marks": marks}
 
 

@@ -66,8 +66,12 @@ class ServerClock:
 
     def __init__(self, app):  # the session of the measured tab
         self.marks = {}
-        for name, key in (("change", "change"), ("_paint", "first"), ("_show_result", "complete")):
-            setattr(app, name, self._wrap(getattr(app, name), key))
+        for owner, name, key in (
+            (app, "change", "change"),
+            (app.view, "paint", "first"),
+            (app.view, "show_result", "complete"),
+        ):
+            setattr(owner, name, self._wrap(getattr(owner, name), key))
 
     def _wrap(self, method, key):
         def wrapped(*args, **kwargs):
@@ -121,11 +125,11 @@ def answer(app, state: dict, command: str, *args) -> dict:
     if command == "model":
         session.change_model(model=args[0], rods=args[1])
         session.wait_until_idle(60)
-    elif command == "playing" and session.playing != args[0]:  # Play/Pause toggles
-        session.toggle_playing()
+    elif command == "playing" and session.playback.playing != args[0]:  # Play/Pause toggles
+        session.playback.toggle_playing()
     return {
-        "run": session.run_number,
-        "busy": session.lane.busy,
+        "run": session.runs.run_number,
+        "busy": session.runs.lane.busy,
         "server first": clock.since_change_ms("first"),
         "server complete": clock.since_change_ms("complete"),
     }

@@ -25,12 +25,12 @@ def fresh(explorer):
     times a second leaves its page little time for anything else.
     """
     explorer.load_preset("mars-matched")
-    explorer.set_view("follow")
-    explorer.set_exaggeration(1.0)
+    explorer.view.set_view("follow")
+    explorer.view.set_exaggeration(1.0)
     explorer.controls.view.value = "follow"
     explorer.controls.exaggeration.value = "1"
     explorer.controls.rods.value = 3  # a rigid preset keeps the slider's last count for the next flexible model
-    if explorer.playing:
-        explorer.toggle_playing()
+    if explorer.playback.playing:
+        explorer.playback.toggle_playing()
     assert explorer.wait_until_idle(30)
     return explorer

@@ -18,7 +18,7 @@ def free_port() -> int:
 def open_explorer(page, app):
     """Load the page and wait until it shows the explorer's latest complete run."""
     page.goto(app.url)
-    wait_for_run(page, app.run_number)
+    wait_for_run(page, app.runs.run_number)
     page.wait_for_function("() => document.querySelectorAll('.uplot').length >= 1", timeout=60_000)
     dismiss_notifications(page)
 
@@ -96,13 +96,13 @@ def fill(page, label: str, value: str, submit: bool = True):
 def settle(page, app, done, timeout_s: float = 20.0):
     """Wait until `done(app)` holds and the session's runs are done, then until the page shows that run."""
     wait_until(
-        lambda: done(app) and not app.lane.busy,
+        lambda: done(app) and not app.runs.lane.busy,
         timeout_s,
         "the explorer did not settle",
         interval=0.05,
         pause=lambda seconds: page.wait_for_timeout(seconds * 1000),
     )
-    wait_for_run(page, app.run_number)
+    wait_for_run(page, app.runs.run_number)
 
 
 def scene_pixels(page) -> bytes:

@@ -58,14 +58,15 @@ def test_bending_follows_the_preset_and_a_one_rod_tether_is_drawn_true_to_scale(
     from test_jobs import idle_explorer
 
     with idle_explorer("teach-jupiter-bending") as app:
-        assert app.scene.exaggeration == 10.0 and app.controls.exaggeration.value == "10"  # as its text asks
+        assert app.view.scene.exaggeration == 10.0 and app.controls.exaggeration.value == "10"  # as its text asks
         app.load_preset("teach-matched-vs-unmatched-unmatched")
         assert app.wait_until_idle(60)
-        assert app.scene.exaggeration == 30.0 and app.controls.exaggeration.value == "30"  # it kept 10
+        assert app.view.scene.exaggeration == 30.0 and app.controls.exaggeration.value == "30"  # it kept 10
         app.load_preset("mars-unmatched")
         assert app.wait_until_idle(60)
-        app.set_exaggeration(10.0)  # asked on a rigid tether (the control itself is disabled there)
+        app.view.set_exaggeration(10.0)  # asked on a rigid tether (the control itself is disabled there)
         assert app.controls.exaggeration.disabled
         assert (
-            "Bending drawn true to scale." in app.legend.content and "Bending drawn &times;" not in app.legend.content
+            "Bending drawn true to scale." in app.view.legend.content
+            and "Bending drawn &times;" not in app.view.legend.content
         )

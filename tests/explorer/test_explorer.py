@@ -25,7 +25,7 @@ pytestmark = pytest.mark.browser
 
 
 def test_page_connects_and_shows_a_complete_maneuver(fresh, page):
-    fresh.toggle_playing()  # the explorer opens playing
+    fresh.playback.toggle_playing()  # the explorer opens playing
     open_explorer(page, fresh)
     page.get_by_role("button", name="Pause").click()
     assert len(fresh.server.get_clients()) >= 1
@@ -41,7 +41,7 @@ AXIS_LABELS_JS = """() => Object.values(window.__viserTestpoints.uplots).map(
 
 
 def test_plots_keep_their_axes_while_playing(fresh, page):
-    fresh.toggle_playing()  # the cursor moves while the charts are first drawn
+    fresh.playback.toggle_playing()  # the cursor moves while the charts are first drawn
     open_explorer(page, fresh)
     page.locator(".uplot").first.scroll_into_view_if_needed()  # a chart out of view is not drawn
     page.wait_for_timeout(3000)
@@ -63,7 +63,7 @@ def test_every_charts_top_tick_label_is_drawn_whole(fresh, page, preset):
     open_explorer(page, fresh)
     fresh.load_preset(preset)
     assert fresh.wait_until_idle(60)
-    wait_for_run(page, fresh.run_number)
+    wait_for_run(page, fresh.runs.run_number)
     half_label_px = int(AXIS_FONT.split("px")[0]) / 2  # a label is centred on its tick
     seen: dict = {}
 
@@ -76,10 +76,10 @@ def test_every_charts_top_tick_label_is_drawn_whole(fresh, page, preset):
         wait_until(
             charts_drawn(count), 20, f"the {tab} tab drew no chart", pause=lambda s: page.wait_for_timeout(s * 1000)
         )
-    assert set(seen) == set(fresh.plots.y_ranges()), seen
+    assert set(seen) == set(fresh.view.plots.y_ranges()), seen
     for title, (offset, top) in seen.items():
         assert offset >= half_label_px, (title, offset)
-        assert top == pytest.approx(fresh.plots.y_ranges()[title][1]), title  # the range the server sent
+        assert top == pytest.approx(fresh.view.plots.y_ranges()[title][1]), title  # the range the server sent
 
 
 def test_moving_a_slider_updates_readouts_and_scene(fresh, page):
@@ -96,7 +96,7 @@ def test_switching_presets(fresh, page):
     open_explorer(page, fresh)
     choose(page, "Preset", "jupiter-unmatched")
     page.wait_for_selector("text=Jupiter, unmatched probe", timeout=20_000)
-    wait_for_run(page, fresh.run_number)
+    wait_for_run(page, fresh.runs.run_number)
     assert fresh.maneuver.planet == "Jupiter"
     assert page.locator("text=/apoapsis/").count() >= 1
     open_advanced(page)
@@ -131,7 +131,7 @@ def test_a_long_run_streams_into_the_page(fresh, page):
     page.get_by_role("button", name="Apply").click()
     settle(page, fresh, lambda app: app.result.summary.rods == 80)
     statuses = page.evaluate("() => window.__statuses")
-    run = f"Run {fresh.run_number}: "
+    run = f"Run {fresh.runs.run_number}: "
     streamed = [i for i, s in enumerate(statuses) if s.startswith(run + "streaming")]
     completed = [i for i, s in enumerate(statuses) if s.startswith(run + "complete")]
     assert streamed and completed and streamed[0] < completed[0], statuses  # partial maneuvers shown first
@@ -160,7 +160,7 @@ def test_two_tabs_see_the_same_state(fresh, browser):
         assert len(fresh.server.get_clients()) >= 2
         nudge_slider(pages[0], "Length (km)", steps=5)
         settle(pages[0], fresh, lambda app: app.maneuver.tether_length_m == pytest.approx(19_500.0))
-        wait_for_run(pages[1], fresh.run_number)
+        wait_for_run(pages[1], fresh.runs.run_number)
         assert readouts_text(pages[0]) == readouts_text(pages[1])
         assert control(pages[1], "Length (km)").input_value() == "19.5"
     finally:
@@ -206,12 +206,12 @@ def test_the_time_box_follows_a_preset_load(fresh, page):
     page.wait_for_function(
         f"() => [...document.querySelectorAll('input')].some(i => i.value === '{int(closest)}')", timeout=10_000
     )
-    assert fresh.time_s == pytest.approx(closest)
+    assert fresh.playback.time_s == pytest.approx(closest)
     choose(page, "Preset", "mars-unmatched")
     settle(page, fresh, lambda app: app.maneuver.name.startswith("Mars, unmatched"))
     time_box = control(page, "Time (s)", "input[not(@role)]")
     page.wait_for_function("(box) => box.value === '0'", arg=time_box.element_handle(), timeout=10_000)
-    assert fresh.time_s == 0.0
+    assert fresh.playback.time_s == 0.0
 
 
 def test_every_listed_planet_flies(fresh, page):
@@ -223,7 +223,7 @@ def test_every_listed_planet_flies(fresh, page):
             continue
         choose(page, "Planet", planet)
         settle(page, fresh, lambda app, planet=planet: app.result.maneuver.planet == planet, timeout_s=60.0)
-        assert not fresh.error.visible, (planet, fresh.error.content)
+        assert not fresh.view.error.visible, (planet, fresh.view.error.content)
         assert control(page, "Planet").input_value() == planet
 
 

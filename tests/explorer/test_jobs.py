@@ -23,16 +23,16 @@ def idle_explorer(preset: str):
 def test_cancelled_optimisation_keeps_its_best_point():
     with idle_explorer("jupiter-matched") as app:
         start = app.maneuver
-        show_best = app._show_best_so_far
+        show_best = app.runs.show_best_so_far
 
         def cancel_once_a_best_is_shown(job, result, status):  # from inside the search: it cannot have ended
             show_best(job, result, status)
-            app.cancel()
+            app.runs.cancel()
 
-        app._show_best_so_far = cancel_once_a_best_is_shown
-        app.optimise()
+        app.runs.show_best_so_far = cancel_once_a_best_is_shown
+        app.runs.optimise()
         assert app.wait_until_idle(120)
-        assert "Optimise cancelled" in app.status.content and "Optimise cancelled" in app.controls.feedback.content
+        assert "Optimise cancelled" in app.view.status.content and "Optimise cancelled" in app.controls.feedback.content
         assert "Minimum-mass maneuver found" not in app.controls.description.content
         assert "Modified" in app.controls.description.content
         shown = app.result.maneuver.replace(name=app.maneuver.name, description=app.maneuver.description)
@@ -42,10 +42,10 @@ def test_cancelled_optimisation_keeps_its_best_point():
 
 def test_a_newer_change_supersedes_a_running_trim():
     with idle_explorer("mars-matched") as app:
-        app.trim()
-        trim_run = app.run_number
+        app.runs.trim()
+        trim_run = app.runs.run_number
         app.load_preset("jupiter-matched")
-        assert app.run_number == trim_run + 1
+        assert app.runs.run_number == trim_run + 1
         assert app.wait_until_idle(60)
         assert app.maneuver.planet == "Jupiter" and app.result.maneuver.planet == "Jupiter"
 
@@ -53,7 +53,7 @@ def test_a_newer_change_supersedes_a_running_trim():
 def test_long_runs_stream_in_and_short_ones_appear_whole():
     with idle_explorer("mars-matched") as app:
         painted, statuses = [], []
-        paint, set_status = app._paint, app._set_status
+        paint, set_status = app.view.paint, app.view.set_status
 
         def recording_paint(maneuver, history, frame, complete):
             painted.append((history.frames, complete))
@@ -63,7 +63,7 @@ def test_long_runs_stream_in_and_short_ones_appear_whole():
             statuses.append((text, percent))
             set_status(text, percent)
 
-        app._paint, app._set_status = recording_paint, recording_status
+        app.view.paint, app.view.set_status = recording_paint, recording_status
         app.change(alpha0_deg=app.maneuver.alpha0_deg + 1.0)  # rigid: done in a few ms
         assert app.wait_until_idle(60)
         assert painted == [(app.result.history.frames, True)]
@@ -80,8 +80,10 @@ def test_long_runs_stream_in_and_short_ones_appear_whole():
 def test_design_changes_update_scene_nodes_in_place():
     """Re-created nodes cost the browser a frame (and a shader link): changes only update them."""
     with idle_explorer("mars-matched") as app:
-        app.toggle_playing()
-        app.seek(app.result.summary.time_of_closest_approach_s)  # every arrow drawn once (drag is zero far out)
+        app.playback.toggle_playing()
+        app.playback.seek(
+            app.result.summary.time_of_closest_approach_s
+        )  # every arrow drawn once (drag is zero far out)
         added = []
         for method in ("add_line_segments", "add_arrows", "add_mesh_simple", "add_label"):
             original = getattr(app.server.scene, method)
@@ -94,7 +96,7 @@ def test_design_changes_update_scene_nodes_in_place():
         for step in (1.0, -2.0, 1.0):
             app.change(alpha0_deg=app.maneuver.alpha0_deg + step)
             assert app.wait_until_idle(60)
-        app.set_show_forces(False)
-        app.set_show_forces(True)
-        app.seek(0.0)
+        app.view.set_show_forces(False)
+        app.view.set_show_forces(True)
+        app.playback.seek(0.0)
         assert added == []

@@ -41,7 +41,7 @@ def lesson():
 
 def on_step(session, index: int) -> bool:
     """The session shows step `index`, its run done and the step's time set."""
-    return session.lesson.step == index and not session.lane.busy and session.result is not None
+    return session.lesson.step == index and not session.runs.lane.busy and session.result is not None
 
 
 def open_step(session, index: int) -> None:
@@ -61,17 +61,19 @@ def test_the_lesson_walks_step_by_step_at_projector_size(browser, lesson, screen
     context.set_default_timeout(WAIT_S * 1000)  # a click waits for a page busy drawing WebGL in software
     page = context.new_page()
     page.goto(lesson.url)
-    wait_for_run(page, session.run_number)
+    wait_for_run(page, session.runs.run_number)
     dismiss_notifications(page)
     for index, step in enumerate(LESSON.steps):
         heading = f"Step {index + 1} of {len(LESSON.steps)}: {step.title}"
         page.get_by_text(heading).wait_for(timeout=WAIT_S * 1000)
         wait_until(lambda i=index: on_step(session, i), WAIT_S, f"step {index + 1} did not settle")
-        wait_for_run(page, session.run_number)
+        wait_for_run(page, session.runs.run_number)
         result = session.result
         assert result.maneuver == load_preset(step.preset), f"step {index + 1} shows another maneuver"
-        assert session.time_s == pytest.approx(step.opening_time_s(result)), f"step {index + 1} opens elsewhere"
-        page.get_by_text(f"Time: {session.time_s:.0f} s").wait_for(timeout=WAIT_S * 1000)
+        assert session.playback.time_s == pytest.approx(step.opening_time_s(result)), (
+            f"step {index + 1} opens elsewhere"
+        )
+        page.get_by_text(f"Time: {session.playback.time_s:.0f} s").wait_for(timeout=WAIT_S * 1000)
         assert page.get_by_text(f"Opens on the preset {step.preset}").is_visible()
         assert page.evaluate(SMALL_TEXT, MIN_TEXT_PX) == []
         assert visible_sliders(page) == len(LESSON_SLIDERS)
@@ -94,17 +96,17 @@ def test_play_pause_jump_reset_and_the_switch_to_the_lab_and_back(browser, lesso
     context.set_default_timeout(WAIT_S * 1000)  # a click waits for a page busy drawing WebGL in software
     page = context.new_page()
     page.goto(lesson.url)
-    wait_for_run(page, session.run_number)
+    wait_for_run(page, session.runs.run_number)
     dismiss_notifications(page)
-    opened = session.time_s
+    opened = session.playback.time_s
     page.get_by_role("button", name="Play", exact=True).click()
     page.get_by_role("button", name="Pause", exact=True).wait_for(timeout=WAIT_S * 1000)
-    wait_until(lambda: session.time_s != opened, WAIT_S, "Play did not move the time")
+    wait_until(lambda: session.playback.time_s != opened, WAIT_S, "Play did not move the time")
     page.get_by_role("button", name="Pause", exact=True).click()
-    wait_until(lambda: not session.playing, WAIT_S, "Pause did not stop playback")
+    wait_until(lambda: not session.playback.playing, WAIT_S, "Pause did not stop playback")
     page.get_by_role("button", name="Jump to closest approach").click()
     closest = session.result.summary.time_of_closest_approach_s
-    wait_until(lambda: session.time_s == closest, WAIT_S, "Jump did not go to closest approach")
+    wait_until(lambda: session.playback.time_s == closest, WAIT_S, "Jump did not go to closest approach")
     length = page.get_by_role("slider").nth(2)
     length.focus()
     length.press("ArrowRight")
@@ -115,7 +117,7 @@ def test_play_pause_jump_reset_and_the_switch_to_the_lab_and_back(browser, lesso
     )
     page.get_by_role("button", name="Reset").click()
     wait_until(lambda: on_step(session, 1) and session.maneuver == load_preset(LESSON.steps[1].preset), WAIT_S, "Reset")
-    assert session.time_s == pytest.approx(opened)
+    assert session.playback.time_s == pytest.approx(opened)
 
     page.get_by_role("button", name="Lab", exact=True).click()
     page.get_by_text("Rod angles", exact=True).first.wait_for(timeout=WAIT_S * 1000)  # the Lab's plots
@@ -149,12 +151,14 @@ def test_the_lesson_and_the_lab_take_only_the_shown_screens_controls(lesson):
     session.lesson.show_screen("Lesson")
     tab = RawTab(lesson.url)
     try:
-        time_before, speed = session.controls.time.value, session.speed
+        time_before, speed = session.controls.time.value, session.playback.speed
         tab.update(uuid_of(session.controls.speed), value="100x")  # a Lab control, hidden behind the Lesson
         tab.update(uuid_of(session.lesson.stepping), value="Skip ▶▶")  # not one of the offered steps
         tab.update(uuid_of(session.lesson.switch), value="Lab")  # lands, after both
         wait_until(lambda: session.lesson.screen == "Lab", WAIT_S, "the switch to the Lab did not land")
-        assert session.speed == speed and session.lesson.step == 2 and session.controls.time.value == time_before
+        assert (
+            session.playback.speed == speed and session.lesson.step == 2 and session.controls.time.value == time_before
+        )
         tab.update(uuid_of(session.lesson.stepping), value=STEPPING[1])  # the Lesson's, hidden behind the Lab
         tab.update(uuid_of(session.lesson.switch), value="Lesson")
         wait_until(lambda: session.lesson.screen == "Lesson", WAIT_S, "the switch back did not land")
@@ -216,8 +220,8 @@ def test_each_tab_opens_on_the_lesson_and_every_steps_flight_is_ready():
         wait_until(lambda: explorer.sessions, WAIT_S, "no session for the tab")
         (session,) = explorer.sessions.values()
         wait_until(lambda: on_step(session, 0), WAIT_S, "the tab did not open step 1")
-        assert not session.playing and session.lesson.screen == "Lesson"
-        assert session.time_s == pytest.approx(LESSON.steps[0].opening_time_s(session.result))
+        assert not session.playback.playing and session.lesson.screen == "Lesson"
+        assert session.playback.time_s == pytest.approx(LESSON.steps[0].opening_time_s(session.result))
     finally:
         if tab is not None:
             tab.close()

@@ -20,7 +20,7 @@ def test_replay_shows_the_recorded_maneuver_without_simulating(tmp_path, page):
     app = server.session
     try:
         assert app.wait_until_idle(30)
-        assert app.run_number == 1 and not app.lane.busy  # nothing was re-simulated
+        assert app.runs.run_number == 1 and not app.runs.lane.busy  # nothing was re-simulated
         open_explorer(page, app)
         page.wait_for_selector("text=/Replaying/")
         text = readouts_text(page)

@@ -22,9 +22,9 @@ def test_a_playback_frame_fits_in_one_message_window(fresh, monkeypatch, preset)
         AsyncMessageBuffer, "push", lambda buffer, message: (pushed.append(message), push(buffer, message))
     )
     counts = []
-    for time_s in np.linspace(0.0, float(fresh.history.time_s[-1]), 40):
+    for time_s in np.linspace(0.0, float(fresh.view.history.time_s[-1]), 40):
         pushed.clear()
-        fresh.seek(float(time_s))
+        fresh.playback.seek(float(time_s))
         counts.append(len(pushed))
     assert 0 < max(counts) < AsyncMessageBuffer.max_window_size, counts
 
@@ -39,8 +39,8 @@ def test_every_arrow_is_drawn_above_every_line_and_across_the_tether_on_a_dark_b
     colour a little wider than itself; a tension arrow lies along the tether, with no band to hide it."""
     fresh.load_preset("compare: rigid vs flexible")  # overloaded, with a reference
     assert fresh.wait_until_idle(60)
-    fresh.seek(fresh.result.summary.time_of_closest_approach_s)
-    nodes = fresh.scene._nodes
+    fresh.playback.seek(fresh.result.summary.time_of_closest_approach_s)
+    nodes = fresh.view.scene._nodes
     arrows = [
         name for name in nodes if name.startswith("/forces/") and name != "/forces/casing" and nodes[name].visible
     ]
@@ -67,14 +67,14 @@ def test_the_reference_is_drawn_over_the_tether(fresh):
     is on top, not hidden under the thicker tether."""
     fresh.load_preset("compare: rigid vs flexible")
     assert fresh.wait_until_idle(60)
-    nodes = fresh.scene._nodes
+    nodes = fresh.view.scene._nodes
     assert _z(nodes["/reference/tether"]) > _z(nodes["/tether_overload"]) >= _z(nodes["/tether"])
     assert nodes["/reference/tether"].thickness < nodes["/tether"].thickness
 
 
 def _drawn_length(session) -> float:
     """Scene units from the probe's ball to the orbiter's (the rigid tether as drawn)."""
-    probe, orbiter = np.asarray(session.scene._nodes["/masses"].points)[:, 0, :2]
+    probe, orbiter = np.asarray(session.view.scene._nodes["/masses"].points)[:, 0, :2]
     return float(np.hypot(*(orbiter - probe)))
 
 
@@ -84,13 +84,13 @@ def test_a_longer_tether_is_drawn_longer(fresh):
     from tetherviz.explorer._scene import TETHER_UNITS
 
     length_m = fresh.maneuver.tether_length_m
-    before, bar = _drawn_length(fresh), fresh.scene._scale_label.text
+    before, bar = _drawn_length(fresh), fresh.view.scene._scale_label.text
     assert before == pytest.approx(TETHER_UNITS, rel=1e-3)
     for factor in (1.25, 0.8):
         fresh.change(tether_length_m=factor * length_m)
         assert fresh.wait_until_idle(60)
         assert _drawn_length(fresh) == pytest.approx(factor * before, rel=1e-3)
-        assert fresh.scene._scale_label.text == bar
+        assert fresh.view.scene._scale_label.text == bar
     fresh.change(tether_length_m=3.0 * length_m)
     assert fresh.wait_until_idle(60)
     assert _drawn_length(fresh) == pytest.approx(TETHER_UNITS, rel=1e-3)
@@ -129,7 +129,7 @@ def test_the_scenes_alpha_reads_as_the_alpha0_box_and_the_plots_do(fresh):
     """One convention: at t = 0 of the inclined tether, the scene's α is the alpha0 box's, sign and all."""
     fresh.load_preset("teach-inclined-vs-dumbbell-mars")
     assert fresh.wait_until_idle(60)
-    fresh.seek(0.0)
+    fresh.playback.seek(0.0)
     alpha0 = fresh.maneuver.alpha0_deg
     assert alpha0 < 0  # the case the issue saw: -73.76 in the box, "74" in the scene
-    assert fresh.scene._alpha_label.text == f"α = {alpha0:.0f}°"
+    assert fresh.view.scene._alpha_label.text == f"α = {alpha0:.0f}°"

@@ -89,13 +89,15 @@ def _label_gaps(pixels: np.ndarray) -> list[int]:
 
 
 def test_during_play_balls_sit_on_the_tether_ends_and_labels_on_their_lines(fresh, page, screenshot_dir):
-    fresh.set_show_forces(False)  # arrows start at the balls: only the tether may meet them
+    fresh.view.set_show_forces(False)  # arrows start at the balls: only the tether may meet them
     page.set_viewport_size({"width": 1280, "height": 720})
     open_explorer(page, fresh)
     dismiss_notifications(page)
-    fresh.set_speed(50.0)
-    fresh.seek(fresh.result.summary.time_of_closest_approach_s - 150.0)  # in the air: lines and labels on screen
-    fresh.toggle_playing()
+    fresh.playback.set_speed(50.0)
+    fresh.playback.seek(
+        fresh.result.summary.time_of_closest_approach_s - 150.0
+    )  # in the air: lines and labels on screen
+    fresh.playback.toggle_playing()
     failures, labelled, seen = [], 0, 0
     try:
         for sample in range(SAMPLES):
@@ -112,8 +114,8 @@ def test_during_play_balls_sit_on_the_tether_ends_and_labels_on_their_lines(fres
                 failures.append((sample, missing, gaps))
                 Image.fromarray(pixels.astype(np.uint8)).save(screenshot_dir / f"in-motion-{sample}.png")
     finally:
-        fresh.toggle_playing()
-        fresh.set_speed(20.0)
-        fresh.set_show_forces(True)
+        fresh.playback.toggle_playing()
+        fresh.playback.set_speed(20.0)
+        fresh.view.set_show_forces(True)
     assert not failures, f"(sample, fractions off the tether, label-to-line pixels): {failures}"
     assert labelled >= SAMPLES // 2 and seen >= SAMPLES // 2, (labelled, seen)  # the frames did show them

@@ -19,17 +19,17 @@ SHOTS = [
 
 @pytest.mark.parametrize("filename, preset, view, exaggeration, after_closest_s", SHOTS)
 def test_screenshot(explorer, page, screenshot_dir, filename, preset, view, exaggeration, after_closest_s):
-    if explorer.playing:
-        explorer.toggle_playing()
+    if explorer.playback.playing:
+        explorer.playback.toggle_playing()
     explorer.load_preset(preset)
     assert explorer.wait_until_idle(60)
     explorer.controls.view.value = view
     explorer.controls.exaggeration.value = f"{exaggeration:g}"
-    explorer.set_view(view)
-    explorer.set_exaggeration(exaggeration)
+    explorer.view.set_view(view)
+    explorer.view.set_exaggeration(exaggeration)
     open_explorer(page, explorer)
-    explorer.seek(explorer.result.summary.time_of_closest_approach_s + after_closest_s)
-    wait_for_run(page, explorer.run_number)
+    explorer.playback.seek(explorer.result.summary.time_of_closest_approach_s + after_closest_s)
+    wait_for_run(page, explorer.runs.run_number)
     page.wait_for_timeout(5000)  # software WebGL: let the last frame paint
     dismiss_notifications(page)
     page.screenshot(path=str(screenshot_dir / filename))

@@ -37,7 +37,7 @@ def new_tab(browser, explorer, url=None):
         session = explorer.sessions[client_id]
         assert session.wait_until_idle(60)
     if url is None:  # a watch tab shows no status line
-        wait_for_run(page, (session or explorer.session).run_number)
+        wait_for_run(page, (session or explorer.session).runs.run_number)
     else:
         page.locator(".uplot").first.wait_for(timeout=60_000)
     dismiss_notifications(page)
@@ -63,19 +63,21 @@ def test_each_tab_has_its_own_maneuver(browser):
     with running_explorer() as explorer:
         first, mine = new_tab(browser, explorer)
         # a tab opens paused at closest approach, its scene drawn whole (labels are lost when sent too early)
-        assert not mine.playing and mine.time_s == mine.result.summary.time_of_closest_approach_s
-        assert mine.history.time_s[mine._frame_index()] >= mine.time_s - mine.maneuver.output_step_s
+        assert not mine.playback.playing and mine.playback.time_s == mine.result.summary.time_of_closest_approach_s
+        assert (
+            mine.view.history.time_s[mine.playback.frame_index()] >= mine.playback.time_s - mine.maneuver.output_step_s
+        )
         first.wait_for_timeout(3000)  # software WebGL: the last frame painted
         assert _label_pixels(first) > LABEL_PIXELS, "the scene's labels (shells, alpha, ground, scale) are missing"
         second, theirs = new_tab(browser, explorer)
         assert mine is not theirs
         choose(first, "Preset", "jupiter-matched")  # a person's change in the first tab only
         wait_until(
-            lambda: mine.result and mine.result.maneuver.planet == "Jupiter" and not mine.lane.busy,
+            lambda: mine.result and mine.result.maneuver.planet == "Jupiter" and not mine.runs.lane.busy,
             30,
             "the first tab did not fly its new preset",
         )
-        wait_for_run(first, mine.run_number)
+        wait_for_run(first, mine.runs.run_number)
         assert mine.maneuver.planet == "Jupiter" and theirs.maneuver.planet == "Mars"
         assert f"{mine.result.summary.e_final:.6f}" in readouts_text(first)
         assert f"{theirs.result.summary.e_final:.6f}" in readouts_text(second)
@@ -90,7 +92,7 @@ def test_a_closed_tab_ends_its_session_and_its_run(browser):
         session.change(rods=100, spring="unstretched", tolerance=1e-12)  # a run of several seconds
         time.sleep(0.2)
         page.context.close()
-        wait_until(lambda: not (session.lane.busy or explorer.sessions), 10, "the closed tab's run went on")
+        wait_until(lambda: not (session.runs.lane.busy or explorer.sessions), 10, "the closed tab's run went on")
         assert session.closed and explorer.known_result(session.maneuver) is None  # the half-run left nothing
 
 
@@ -103,7 +105,7 @@ def test_a_run_over_budget_is_stopped_with_a_message_and_other_tabs_go_on(browse
         assert heavy.wait_until_idle(30) and light.wait_until_idle(30)
         heavy_page.wait_for_selector("text=/too slow for the explorer's 0.3 s per run/", timeout=20_000)
         assert heavy.result.maneuver.rods == 1  # the last good maneuver stays on screen
-        wait_for_run(light_page, light.run_number)
+        wait_for_run(light_page, light.runs.run_number)
         assert light.result.maneuver.spin_rate_rad_s == light.maneuver.spin_rate_rad_s
         heavy_page.context.close()
         light_page.context.close()
@@ -120,11 +122,11 @@ def test_shared_mode_shows_one_maneuver_everywhere_and_watch_tabs_have_no_contro
         choose(presenter, "Preset", "jupiter-matched")
         session = explorer.session
         wait_until(
-            lambda: session.result.maneuver.planet == "Jupiter" and not session.lane.busy,
+            lambda: session.result.maneuver.planet == "Jupiter" and not session.runs.lane.busy,
             30,
             "the shared maneuver did not fly the presenter's preset",
         )
-        wait_for_run(presenter, session.run_number)
+        wait_for_run(presenter, session.runs.run_number)
         shown = f"{session.result.summary.e_final:.6f}"
         for page in (presenter, audience):  # the audience has no status line: it follows the readouts
             page.wait_for_function(f"() => document.body.innerText.includes('{shown}')", timeout=20_000)

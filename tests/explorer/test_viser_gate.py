@@ -114,7 +114,7 @@ def test_a_preset_that_is_not_offered_reads_no_file(shared, tmp_path, monkeypatc
         driver.update(preset, value=path)
         answers.append(driver.updates_of(preset, ANSWER_S))
     assert answers == [[{"value": shown}]] * 4  # the same answer for each: no oracle
-    assert reads == [] and controls.preset.value == shown and not session.error.visible
+    assert reads == [] and controls.preset.value == shown and not session.view.error.visible
 
 
 REFUSED = [  # (control, value): none of them is offered by the control
@@ -139,10 +139,10 @@ def test_a_value_the_control_does_not_offer_is_refused(shared, control, value):
     session = explorer.session
     settled(session, driver)
     handle = getattr(session.controls, control)
-    before, view, maneuver = handle.value, session.scene.view, session.maneuver
+    before, view, maneuver = handle.value, session.view.scene.view, session.maneuver
     driver.update(uuid_of(handle), value=value)
     assert driver.updates_of(uuid_of(handle), ANSWER_S) == [{"value": before}]
-    assert handle.value == before and session.scene.view == view and session.maneuver == maneuver
+    assert handle.value == before and session.view.scene.view == view and session.maneuver == maneuver
 
 
 def test_only_a_value_is_taken_and_only_from_a_shown_enabled_control(shared):
@@ -152,12 +152,12 @@ def test_only_a_value_is_taken_and_only_from_a_shown_enabled_control(shared):
     driver.update(uuid_of(controls.spin), value=20.0, visible=False)  # a value with something else
     assert driver.updates_of(uuid_of(controls.spin), ANSWER_S) == [{"value": controls.spin.value}]
     assert controls.spin.visible and controls.cancel.disabled
-    generation = session.run_number
+    generation = session.runs.run_number
     driver.update(uuid_of(controls.cancel), value=True)  # a disabled button
     driver.update(uuid_of(controls.trim), value=False)  # a button's only value is its click
     driver.update(uuid_of(controls.speed), value="50x")  # then a change that lands, after both
-    wait_until(lambda: session.speed == 50.0, WAIT_S, "never came: session.speed == 50.0")
-    assert session.run_number == generation
+    wait_until(lambda: session.playback.speed == 50.0, WAIT_S, "never came: session.playback.speed == 50.0")
+    assert session.runs.run_number == generation
 
 
 def test_a_message_the_explorer_never_offers_is_dropped(shared, monkeypatch):
@@ -168,7 +168,9 @@ def test_a_message_the_explorer_never_offers_is_dropped(shared, monkeypatch):
         tab.send({"type": "ShareUrlRequest"})  # would open a public tunnel to this server
         tab.send({"type": "GuiFormDirtyMessage", "uuid": "x"})  # would be sent on to every tab
     driver.update(uuid_of(explorer.session.controls.speed), value="10x")
-    wait_until(lambda: explorer.session.speed == 10.0, WAIT_S, "never came: explorer.session.speed == 10.0")
+    wait_until(
+        lambda: explorer.session.playback.speed == 10.0, WAIT_S, "never came: explorer.session.playback.speed == 10.0"
+    )
     time.sleep(0.5)  # the request would go to viser's thread pool
     assert asked == []
 
@@ -187,7 +189,7 @@ def test_only_the_offered_presets_load_and_the_teachers_file_is_one(tmp_path, mo
         reads = []
         monkeypatch.setattr(_app, "read_preset", lambda name: reads.append(name) or load_preset(name))
         session.load_preset("/etc/passwd")  # however a name gets here, only an offered one is read
-        assert reads == [] and "is not one of the presets offered" in session.error.content
+        assert reads == [] and "is not one of the presets offered" in session.view.error.content
         driver = RawTab(explorer.url)
         driver.update(uuid_of(preset), value="mars-matched")
         wait_until(lambda: session.maneuver.planet == "Mars", WAIT_S, "never came: session.maneuver.planet == 'Mars'")

@@ -255,15 +255,15 @@ class Controls:
     def _add_playback(self, app) -> None:
         gui, clicked = self.gui, self._clicked
         self.play = gui.add_button("Pause", color="green", icon=PAUSE_ICON)
-        self.play.on_click(clicked(lambda client: app.toggle_playing()))
+        self.play.on_click(clicked(lambda client: app.playback.toggle_playing()))
         self.closest = gui.add_button(
             "Jump to closest approach", color="gray", hint="show the moment the tether is deepest in the air"
         )
-        self.closest.on_click(clicked(lambda client: app.jump_to_closest_approach()))
+        self.closest.on_click(clicked(lambda client: app.playback.jump_to_closest_approach()))
         self.time = gui.add_slider(
             "Time (s)", min=0.0, max=1.0, step=1.0, initial_value=0.0, hint="seconds since the start of the flythrough"
         )
-        self.time.on_update(self._user(app.seek))
+        self.time.on_update(self._user(app.playback.seek))
 
     def _add_maneuver(self, app, replay: bool, opened: str | None) -> None:
         gui = self.gui
@@ -296,21 +296,21 @@ class Controls:
                 hint="follow: ride along with the tether, straight up is away from the planet; "
                 "orbit: the whole pass past the planet",
             )
-            self.view.on_update(self._user(app.set_view))
+            self.view.on_update(self._user(app.view.set_view))
             self.exaggeration = gui.add_dropdown(
                 BENDING_LABEL,
                 EXAGGERATIONS,
                 initial_value="1",
                 hint="draw the tether's bend magnified sideways (1: true to scale); capped so it never folds",
             )
-            self.exaggeration.on_update(self._user(lambda v: app.set_exaggeration(float(v))))
+            self.exaggeration.on_update(self._user(lambda v: app.view.set_exaggeration(float(v))))
             self.colouring = gui.add_dropdown(
                 "Tether colour",
                 TETHER_COLOURINGS,
                 initial_value="tension",
                 hint="tension, or temperature (with Heating on, in More design)",
             )
-            self.colouring.on_update(self._user(app.set_colouring))
+            self.colouring.on_update(self._user(app.view.set_colouring))
 
     def _add_field_controls(self, app, folder: str) -> None:
         """The field controls of `folder`, from the table: a slider where the control has a range."""
@@ -331,13 +331,13 @@ class Controls:
                 hint="find the starting angle alpha0 that ends in the target orbit",
                 visible=not replay,
             )
-            self.trim.on_click(clicked(lambda client: app.trim()))
+            self.trim.on_click(clicked(lambda client: app.runs.trim()))
             self.optimise = gui.add_button(
                 "Optimise",
                 hint="search spin, periapsis and length for the lightest tether that captures (can take minutes)",
                 visible=not replay,
             )
-            self.optimise.on_click(clicked(lambda client: app.optimise()))
+            self.optimise.on_click(clicked(lambda client: app.runs.optimise()))
             self.pin = gui.add_button(
                 "Pin as reference",
                 hint="keep the maneuver on screen to compare with: it stays drawn pale and thin, its curves in the plots",
@@ -347,7 +347,7 @@ class Controls:
             self.unpin = gui.add_button("Clear reference", disabled=True, visible=not replay)
             self.unpin.on_click(clicked(lambda client: app.clear_reference()))
             self.cancel = gui.add_button("Cancel", disabled=True, color="red")
-            self.cancel.on_click(clicked(lambda client: app.cancel()))
+            self.cancel.on_click(clicked(lambda client: app.runs.cancel()))
             self.feedback = gui.add_markdown("")  # what the last action did, next to its button
 
     def _add_playback_options(self, app) -> None:
@@ -355,11 +355,11 @@ class Controls:
         self.speed = gui.add_dropdown(
             "Speed", SPEEDS, initial_value="20x", hint="playback, simulated seconds per second"
         )
-        self.speed.on_update(self._user(lambda v: app.set_speed(float(v.rstrip("x")))))
+        self.speed.on_update(self._user(lambda v: app.playback.set_speed(float(v.rstrip("x")))))
         self.forces = gui.add_checkbox("Force arrows", True, hint="draw the forces on the two end masses")
-        self.forces.on_update(self._user(app.set_show_forces))
+        self.forces.on_update(self._user(app.view.set_show_forces))
         self.reset_camera = gui.add_button("Reset camera")
-        self.reset_camera.on_click(self._clicked(lambda client: app.reset_camera(client)))
+        self.reset_camera.on_click(self._clicked(lambda client: app.view.reset_camera(client)))
 
     def _add_model(self, app) -> None:
         gui, user = self.gui, self._user
@@ -409,17 +409,17 @@ class Controls:
     def _add_downloads(self, app) -> None:
         gui, clicked = self.gui, self._clicked
         self.save = gui.add_button("Save recording (.rrd)", hint="replay offline: rerun FILE.rrd")
-        self.save.on_click(clicked(lambda client: app.download(client, "rrd")))
+        self.save.on_click(clicked(lambda client: app.view.download(client, "rrd")))
         self.save_preset = gui.add_button(
             "Save preset (.toml)", hint="the maneuver on screen: tetherviz serve --preset FILE.toml"
         )
-        self.save_preset.on_click(clicked(lambda client: app.download(client, "toml")))
+        self.save_preset.on_click(clicked(lambda client: app.view.download(client, "toml")))
         self.save_history = gui.add_button("Save time history (.csv)", hint="every output time, every force")
-        self.save_history.on_click(clicked(lambda client: app.download(client, "csv")))
+        self.save_history.on_click(clicked(lambda client: app.view.download(client, "csv")))
         self.save_scene = gui.add_button(
             "Save scene (.html)", hint="the scene as one page that plays in any browser, with no Python or network"
         )
-        self.save_scene.on_click(clicked(lambda client: app.download(client, "html")))
+        self.save_scene.on_click(clicked(lambda client: app.view.download(client, "html")))
 
     def sync(self, maneuver, preset_name: str | None = None) -> None:
         """Show `maneuver` in the widgets (callbacks ignore these programmatic updates)."""

@@ -61,7 +61,7 @@ class LessonScreen:
             self.closest = gui.add_button(
                 "Jump to closest approach", hint="the moment the tether is deepest in the air"
             )
-            self.closest.on_click(clicked(session, lambda client: session.jump_to_closest_approach()))
+            self.closest.on_click(clicked(session, lambda client: session.playback.jump_to_closest_approach()))
             self.reset = gui.add_button("Reset", color="gray", icon=RESET_ICON, hint="this step again, as it opened")
             self.reset.on_click(clicked(session, lambda client: self.open_step(self.step)))
             self.sliders = {field: self._add_slider(gui, field) for field in LESSON_SLIDERS}
@@ -85,14 +85,14 @@ class LessonScreen:
     def open_step(self, index: int) -> None:
         """Show step `index`: its words, its preset opened paused at the step's moment."""
         session = self.session
-        with session._lock:
+        with session.lock:
             self.step = index
             step = self.lesson.steps[index]
             self.text.content = step_markdown(self.lesson, index)
             self._outcome_lines = self.outcome.content = "*Computing…*  \n"
-            if session.playing:
+            if session.playback.playing:
                 self.toggle_playing()
-            session.open_at(step.opening_time_s)
+            session.playback.open_at(step.opening_time_s)
             session.load_preset(step.preset)
 
     def _step_by(self, direction: str) -> None:
@@ -101,11 +101,11 @@ class LessonScreen:
             self.open_step(index)
 
     def toggle_playing(self) -> None:
-        self.session.toggle_playing()
+        self.session.playback.toggle_playing()
         self.show_playing()
 
     def show_playing(self) -> None:
-        playing = self.session.playing
+        playing = self.session.playback.playing
         self.play.label, self.play.icon = ("Pause", PAUSE_ICON) if playing else ("Play", PLAY_ICON)
 
     # What the session shows ----------------------------------------------------------
@@ -117,7 +117,7 @@ class LessonScreen:
             f"---\n\n**Outcome**: {outcome_words(result)}  \n"
             f"**Largest pull**: {100 * load:.0f} % of what the tether can carry  \n"
         )
-        self.show_time(self.session.time_s)
+        self.show_time(self.session.playback.time_s)
         periapsis = self.sliders["periapsis_radius_m"]
         periapsis.min, periapsis.max = periapsis_range_km(maneuver.planet)
         for field, slider in self.sliders.items():
@@ -137,7 +137,7 @@ class LessonScreen:
             self._lab_shown = {id(handle): handle.visible for handle in self.lab}
         for handle in self.lab:
             handle.visible = not lesson and self._lab_shown[id(handle)]
-        self.session.results_panel.visible = not lesson
+        self.session.view.results_panel.visible = not lesson
         self.reading.visible = lesson
         for handle in self.shown:
             handle.visible = lesson
