@@ -26,7 +26,9 @@ ALONG_TETHER = np.linspace(0.08, 0.92, 43)  # fractions of the way between the b
 BACKGROUND_MATCH = 30
 LABEL_TO_LINE_PX = 3
 AIR_LABELS_X = 0.15  # of the canvas width: the air lines' labels start left of it, every other label right of it
-GIZMO_PX = 70  # the axes widget in the bottom-left corner, drawn over the scene
+GIZMO_PX = 70  # the bottom-left corner, where viser draws its logo unless hidden (as the explorer hides it)
+WIDGETS_OVER_THE_SCENE = "a[title='About Viser']"  # viser's logo, bottom-left: drawn like an axes widget
+LABEL_HEIGHT_PX = (10, 24)  # a label's box: one line of text at LABEL_SCALE
 
 
 def _canvas(page) -> np.ndarray:
@@ -63,6 +65,28 @@ def _off_tether(pixels: np.ndarray, probe: np.ndarray, orbiter: np.ndarray) -> l
     return [float(f) for f, empty in zip(ALONG_TETHER, background[y, x], strict=True) if empty]
 
 
+def _label_boxes(pixels: np.ndarray) -> list[tuple[slice, slice]]:
+    """(rows, columns) of every label drawn in the scene: light grey boxes one line of text high."""
+    low, high = LABEL_HEIGHT_PX
+    return [
+        (rows, cols)
+        for rows, cols in ndimage.find_objects(ndimage.label(_label_grey(pixels))[0])
+        if low <= rows.stop - rows.start <= high
+    ]
+
+
+def _settled_canvas(page, tries: int = 20) -> np.ndarray:
+    """The scene's pixels once two reads in a row agree: the browser has drawn the last frame sent."""
+    last = _canvas(page)
+    for _ in range(tries):
+        page.wait_for_timeout(200)
+        pixels = _canvas(page)
+        if np.array_equal(pixels, last):
+            return pixels
+        last = pixels
+    return last
+
+
 def _label_gaps(pixels: np.ndarray) -> list[int]:
     """For each km label on the scene's left edge: pixels from its lower edge to the nearest air line,
     measured in the strip left of the labels, where nothing else is drawn (labels are anchored
@@ -70,10 +94,8 @@ def _label_gaps(pixels: np.ndarray) -> list[int]:
     grey = _label_grey(pixels)
     boxes = [  # a label's size: "181 km" (two that touch, as one blob, are measured by neither)
         (rows, cols)
-        for rows, cols in ndimage.find_objects(ndimage.label(grey)[0])
-        if 10 <= rows.stop - rows.start <= 24
-        and cols.stop - cols.start <= 80
-        and cols.start < AIR_LABELS_X * grey.shape[1]
+        for rows, cols in _label_boxes(pixels)
+        if cols.stop - cols.start <= 80 and cols.start < AIR_LABELS_X * grey.shape[1]
     ]
     if not boxes:
         return []
@@ -119,3 +141,36 @@ def test_during_play_balls_sit_on_the_tether_ends_and_labels_on_their_lines(fres
         fresh.view.set_show_forces(True)
     assert not failures, f"(sample, fractions off the tether, label-to-line pixels): {failures}"
     assert labelled >= SAMPLES // 2 and seen >= SAMPLES // 2, (labelled, seen)  # the frames did show them
+
+
+@pytest.mark.parametrize("size", [(1280, 720), (1400, 900)])
+def test_no_label_lies_under_a_widget_drawn_over_the_scene(fresh, page, size):
+    """viser draws its logo (which looks like an axes widget and teaches nothing) over the scene's bottom-left
+    corner, where the lowest air line's km label passes: no label's box may meet a widget's box."""
+    width, height = size
+    page.set_viewport_size({"width": width, "height": height})
+    open_explorer(page, fresh)
+    scene = max(
+        page.locator("canvas").all(), key=lambda c: (lambda b: b["width"] * b["height"] if b else 0)(c.bounding_box())
+    )
+    origin = scene.bounding_box()
+    widgets = [element.bounding_box() for element in page.locator(WIDGETS_OVER_THE_SCENE).all() if element.is_visible()]
+    closest = fresh.result.summary.time_of_closest_approach_s
+    overlaps, lowest = [], 0.0
+    for after_s in (-120.0, -60.0, 0.0, 60.0, 90.0, 120.0):  # the air lines slide: the lowest label passes the corner
+        fresh.playback.seek(closest + after_s)
+        pixels = _settled_canvas(page)
+        for rows, cols in _label_boxes(pixels):
+            top, left = origin["y"] + rows.start, origin["x"] + cols.start
+            bottom, right = origin["y"] + rows.stop, origin["x"] + cols.stop
+            lowest = max(lowest, rows.stop / len(pixels))
+            overlaps += [
+                (after_s, (left, top, right, bottom), widget)
+                for widget in widgets
+                if left < widget["x"] + widget["width"]
+                and widget["x"] < right
+                and top < widget["y"] + widget["height"]
+                and widget["y"] < bottom
+            ]
+    assert not overlaps, f"(seconds after closest approach, label box, widget box): {overlaps}"
+    assert lowest > 0.85, lowest  # a label did pass the bottom of the scene, where the logo was drawn

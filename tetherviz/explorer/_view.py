@@ -59,6 +59,7 @@ class View:
             dark_mode=True,
             control_width="large",
             show_share_button=False,
+            show_logo=False,  # drawn like an axes widget over the scene's corner, where the lowest km label passes
             titlebar_content=None,
             brand_color=(255, 170, 40),
         )
