@@ -46,7 +46,13 @@ class RawTab:
 
     def received(self, seconds: float, until=None) -> list[dict]:
         """The messages the server sent this tab within `seconds` (or until one satisfies `until`)."""
-        out, deadline = [], time.monotonic() + seconds
+        return [message for window in self.received_windows(seconds, until) for message in window]
+
+    def received_windows(self, seconds: float, until=None) -> list[list[dict]]:
+        """The message windows (one websocket frame each) the server sent this tab within `seconds` (or until
+        a message satisfies `until`)."""
+        out: list[list[dict]] = []
+        deadline = time.monotonic() + seconds
         while (left := deadline - time.monotonic()) > 0:
             try:
                 frame = self.socket.recv(timeout=left)
@@ -54,8 +60,8 @@ class RawTab:
                 break
             size, packed = int.from_bytes(frame[:8], "little"), int.from_bytes(frame[8:16], "little")
             payload = zstandard.ZstdDecompressor().decompress(frame[16 : 16 + packed], max_output_size=size)
-            out += msgspec.msgpack.decode(payload)["messages"]
-            if until is not None and any(until(m) for m in out):
+            out.append(msgspec.msgpack.decode(payload)["messages"])
+            if until is not None and any(until(m) for m in out[-1]):
                 deadline = min(deadline, time.monotonic() + LINGER_S)
         return out
 

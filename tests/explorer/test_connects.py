@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import gc
+import re
 import time
 import tracemalloc
 
@@ -16,6 +17,7 @@ from tetherviz.explorer._viser_gate import uuid_of
 IDLE_TABS = 40  # more than viser's 32 callback threads: each blocked one delayed every tab's change
 CHANGE_LANDS_S = 2.0  # a Spin change on an idle server lands in some 0.05 s
 WAIT_S = 30.0  # what a server on a loaded 2-core machine may take to answer
+COMPLETE = re.compile(r"Run \d+: complete")
 
 
 @pytest.fixture(scope="module")
@@ -74,3 +76,40 @@ def test_a_tab_closed_before_its_session_was_built_leaves_nothing(explorer):
     tracemalloc.stop()
     assert not explorer.sessions  # none built for a tab that is gone
     assert held < 200e3, f"{held / 1e6:.2f} MB held per closed tab"
+
+
+@pytest.mark.parametrize("preset", ["mars-unmatched", "mars-matched"])
+def test_a_tabs_first_maneuver_comes_in_one_message_window(preset):
+    """A frame of more than viser's window of messages is split, and the browser draws each part in a frame
+    of its own (a slow one, on a software-rendered page): the first maneuver's scene, its air lines' labels
+    and the status that says it is complete come in one message window."""
+    from tetherviz.explorer import Explorer
+
+    explorer = Explorer(preset=preset, port=free_port())
+    assert explorer.wait_until_idle(120)
+    try:
+        windows = _first_windows(explorer)
+    finally:
+        explorer.stop()
+    (last,) = [window for window in windows if any(_says(m, COMPLETE) for m in window)]
+    names = {m.get("name") for m in last}
+    assert "/tether" in names and any(str(name).startswith("/air_labels/") for name in names), sorted(map(str, names))
+
+
+def _first_windows(explorer) -> list[list[dict]]:
+    """The message windows a new tab receives, up to the one that says its first run is complete."""
+    tab = RawTab(explorer.url)
+    tab.send(CAMERA)  # its viewer mounted: its session is built
+    windows: list[list[dict]] = []
+    deadline = time.monotonic() + WAIT_S
+    while time.monotonic() < deadline and not any(_says(m, COMPLETE) for window in windows for m in window):
+        windows += tab.received_windows(1.0)
+    tab.close()
+    return windows
+
+
+def _says(message: dict, pattern: re.Pattern) -> bool:
+    """Whether a GUI message sets a markdown text that `pattern` finds."""
+    return message.get("type") == "GuiUpdateMessage" and bool(
+        pattern.search(str(message.get("updates", {}).get("_markdown", "")))
+    )

@@ -16,6 +16,7 @@ from __future__ import annotations
 import html
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -52,6 +53,9 @@ from ..display import (
     tension_colours,
 )
 
+if TYPE_CHECKING:
+    from viser import LabelHandle
+
 VIEWS = ("follow", "orbit")
 TETHER_UNITS = 10.0  # the tether's length in scene units in the follow view, when it is first drawn
 # A changed length keeps the follow view's scale while the tether stays within these many TETHER_UNITS
@@ -71,6 +75,7 @@ TOP_SHELL = 12  # shells drawn up to r_ref + 12 H, where the density is 6e-6 of 
 LABEL_SCALE = 1.2
 TETHER_MARKER = "◀ tether (too small to see here)"
 LABEL_X = -6.5  # scene x of the shells' altitude labels: the left edge of the scene, clear of the tether
+LABELLED_HALF_HEIGHT = 20.0  # scene units from the CM: an air line this near the view has its label made
 MAX_DEPARTURE = 0.25  # of the tether length: the largest drawn bend, so that no exaggeration folds the tether
 MASS_RADIUS = {"follow": 0.25, "orbit": 0.05}  # end masses, scene units: in the orbit view below the atmosphere band
 MASS_STUB = 1e-3  # scene units: an end mass is a segment this long, drawn as wide as the ball (round caps: a disc)
@@ -441,7 +446,8 @@ class SceneView:
         self.colour_by = "tension"  # or "temperature", where the maneuver was flown with heating on
         self._temperature_arclength_m = None  # where the temperatures are known, with heating on
         self._backdrop_key = None
-        self._labels = []
+        self._labels: dict[int, LabelHandle] = {}  # the air lines' labels made so far, by line
+        self._label_places: list[tuple[str, np.ndarray]] = []  # every air line's label and its place on the backdrop
         self._arrow_m_per_N = {"tension and drag": 0.0, "normal": 0.0}
         self._orbit_frame = None
         self._follow_length_m = 0.0  # the length the follow view is scaled for: drawn TETHER_UNITS long
@@ -541,27 +547,28 @@ class SceneView:
                 cast_shadow=False,
             )
             self._set_segments("/backdrop/atmosphere", backdrop.shell_segments, backdrop.shell_colours, **SHELL_STYLE)
-            for label, _ in self._labels:
+            for label in self._labels.values():
                 label.remove()
-            # Not under the sliding /backdrop: the browser places a label by its parent's pose as of the
-            # last frame drawn, so each is a child of the fixed root, moved to its absolute place.
-            self._labels = (
-                []
-                if self.view != "follow"
-                else [  # orbit view: shells too close to label
-                    (
-                        self._scene.add_label(
-                            f"/air_labels/{i}", text, font_screen_scale=LABEL_SCALE, anchor="bottom-left"
-                        ),
-                        pos,
-                    )
-                    for i, (text, pos) in enumerate(backdrop.labels)
-                ]
-            )
+            self._labels = {}
+            self._label_places = backdrop.labels if self.view == "follow" else []  # orbit view: shells too close
         slide = np.array([0.0, (body.radius_m - origin_radius) * frame.scale, 0.0])
         self._backdrop.position = tuple(slide)
-        for label, pos in self._labels:
-            label.position = tuple(float(c) for c in pos + slide)
+        self._place_labels(slide)
+
+    def _place_labels(self, slide: np.ndarray) -> None:
+        """The air lines' labels where their lines are now. Not under the sliding /backdrop: the browser places
+        a label by its parent's pose as of the last frame drawn, so each is a child of the fixed root, moved to
+        its absolute place. A label is made when its line first comes near the view, then kept: a first screen
+        sends the few it shows, not one for each of some twenty lines (three messages each, which split its frame)."""
+        for i, (text, pos) in enumerate(self._label_places):
+            x, y, z = (float(c) for c in pos + slide)
+            place = (x, y, z)
+            if i in self._labels:
+                self._labels[i].position = place
+            elif abs(y) <= LABELLED_HALF_HEIGHT:
+                self._labels[i] = self._scene.add_label(
+                    f"/air_labels/{i}", text, font_screen_scale=LABEL_SCALE, anchor="bottom-left", position=place
+                )
 
     def set_reference(self, maneuver=None, history=None) -> None:
         """Pin a maneuver to draw pale beside the one on screen (None: no reference)."""
