@@ -122,7 +122,8 @@ def test_the_first_screens_labels_are_one_size_and_few_glyphs(monkeypatch):
     finally:
         server.stop()
     assert len(labels) > 5 and len({label.font_screen_scale for label in labels}) == 1
-    assert len(set("".join(label.text for label in labels))) <= 36
+    # the browser draws the labels once every glyph is drawn, about one a frame on a software-rendered page
+    assert len(set("".join(label.text for label in labels)) - {" "}) <= 26
 
 
 def test_the_scenes_alpha_reads_as_the_alpha0_box_and_the_plots_do(fresh):

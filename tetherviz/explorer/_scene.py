@@ -692,9 +692,8 @@ class SceneView:
         if follow:
             self._scale_label.text = f"{bar_km:g} km"
             self._scale_label.position = (x0, y0 + 0.25, Z_ARROW)
-            self._surface_label.text = (
-                f"▼ the ground: {history.altitude_cm_m[frame] / 1e3:,.0f} km below the tether's centre"
-            )
+            # few letters beyond the air lines' digits and "km": the browser draws no label before every glyph
+            self._surface_label.text = f"▼ {history.altitude_cm_m[frame] / 1e3:,.0f} km down to the ground"
             self._surface_label.position = (0.0, -VERTICAL_HALF_LENGTH - 0.3, Z_ARROW)
             self._alpha_label.text = f"α = {float(shown_angle_deg(history.tether_angle_deg[frame])):.0f}°"
             middle = arc[len(arc) // 2]
