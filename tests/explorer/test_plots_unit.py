@@ -111,3 +111,31 @@ def test_the_tension_axis_ends_near_the_larger_of_the_peak_and_the_breaking_load
     (bottom, top), _ = y_axis(low, high)
     largest = max(result.summary.max_tension_N, result.maneuver.breaking_load_N) / 1e3
     assert high == pytest.approx(largest) and top <= 1.25 * largest  # it ran to 10.7 kN, 1.7 times
+
+
+def test_new_charts_are_sent_once_with_the_cursor_in_place(turning_result, monkeypatch):
+    """A tab's first frame carries every chart's data once: made at the cursor, not made and then moved."""
+    import viser
+    from explorer_page import free_port
+    from viser.infra._async_message_buffer import AsyncMessageBuffer
+
+    from tetherviz.explorer._plots import Plots
+
+    pushed = []
+    push = AsyncMessageBuffer.push
+    monkeypatch.setattr(
+        AsyncMessageBuffer, "push", lambda buffer, message: (pushed.append(message), push(buffer, message))
+    )
+    server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    try:
+        plots = Plots(server.gui)
+        pushed.clear()
+        frame = turning_result.history.frames // 2
+        plots.set_history(turning_result.history, turning_result.summary.breaking_load_N, frame)
+    finally:
+        server.stop()
+    charts = [m for m in pushed if type(m).__name__ == "GuiUplotMessage"]
+    data_updates = [m for m in pushed if type(m).__name__ == "GuiUpdateMessage" and "data" in m.updates]
+    assert len(charts) == 4 and not data_updates
+    cursor = [np.asarray(chart.props.data[-1]) for chart in charts]
+    assert all(c.argmax() == frame // plots._stride + 1 for c in cursor)  # the cursor's top is at the frame shown

@@ -259,12 +259,13 @@ class Plots:
                 handle.remove()
             self._handles = []
             self._signature = signature
-            self._add_charts(definitions)
-        else:  # the same charts: only the y axes that moved are sent again
-            for handle, (y_range, step) in zip(self._handles, self._y_axes, strict=True):
-                if handle.scales["y"]["range"] != y_range:
-                    handle.scales = _scales(y_range)
-                    handle.axes = _axes(step)
+            self._cursor_frame = cursor_frame
+            self._add_charts(definitions)  # made with the cursor in place: their data is sent once
+            return
+        for handle, (y_range, step) in zip(self._handles, self._y_axes, strict=True):  # only the y axes that moved
+            if handle.scales["y"]["range"] != y_range:
+                handle.scales = _scales(y_range)
+                handle.axes = _axes(step)
         self.set_cursor(cursor_frame)
 
     def _add_charts(self, definitions) -> None:
@@ -284,7 +285,7 @@ class Plots:
                     self._conventions[tab] = self._gui.add_markdown(f"*{ALPHA_CONVENTION}.*")
                 self._handles.append(
                     self._gui.add_uplot(
-                        data=with_cursor(self._time(), columns, 0),
+                        data=with_cursor(self._time(), columns, self._cursor_frame // self._stride),
                         series=tuple(config),
                         title=title,
                         scales=_scales(y_range),
