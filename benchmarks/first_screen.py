@@ -1,17 +1,20 @@
 """A fresh page's first screen: opening the explorer -> a complete maneuver -> its labels drawn.
 
-    python benchmarks/first_screen.py [--trials 5] [--preset mars-matched]
+    python benchmarks/first_screen.py [--trials 5] [--warm-up 1] [--preset mars-matched]
 
 The explorer runs in its own process (as `tetherviz serve`, one session per tab) and has flown its
 preset before the first page opens, as a server already running has. Each trial opens a new page
 in headless Debian Chromium and records, from the start of loading:
 
-- connected: the page's websocket reached the server (the page's script is loaded and running);
+- script: the page's script runs (viser's client has made its websocket worker; page clock);
+- connected: the page's websocket reached the server;
+- session: the server has built the tab's session (begun once the page's viewer reported; its controls sent);
 - sent: the server sent the tab its complete maneuver;
-- complete: the page shows "Run N: complete";
+- complete: the page shows "Run N: complete" (the moment the page changed, from the page's clock);
 - labels: the scene's canvas shows the air lines' and guides' labels (at least MIN_LABELS of them,
-  found as label boxes in the canvas's pixels, polled every POLL_MS).
+  found as label boxes in the canvas's pixels, polled every POLL_MS; the moment of the screenshot).
 
+A browser's first page also starts its GPU process: the `--warm-up` pages before the trials are not counted.
 All in software WebGL (swiftshader) on the machine that also runs the server: on a loaded machine
 the browser columns measure mostly the machine.
 """
@@ -31,24 +34,46 @@ MIN_LABELS = 3
 POLL_MS = 100
 TIMEOUT_S = 60.0
 VIEWPORT = {"width": 1280, "height": 720}
+# Timestamps on the page's clock (ms since it began loading): viser's client runs its websocket in a worker.
+PAGE_MARKS = """
+window.__marks = {};
+const PageWorker = window.Worker;
+window.Worker = function (...args) {
+  window.__marks.script ??= performance.now();
+  return new PageWorker(...args);
+};
+window.Worker.prototype = PageWorker.prototype;
+document.addEventListener('DOMContentLoaded', () => {
+  new MutationObserver(() => {
+    if (window.__marks.complete === undefined && /Run \\d+: complete/.test(document.body.innerText)) {
+      window.__marks.complete = performance.now();
+    }
+  }).observe(document.body, {subtree: true, childList: true, characterData: true});
+});
+"""
 
 
 def prepare() -> dict:
     """The explorer's process, before the explorer is made: timestamps of each tab's connect and result."""
     from tetherviz.explorer import _app, _view
 
-    marks: dict[str, list[float]] = {"connected": [], "sent": []}
-    connect, show = _app.Explorer._connect, _view.View.show_result
+    marks: dict[str, list[float]] = {"connected": [], "session": [], "sent": []}
+    connect, open_session, show = _app.Explorer._connect, _app.Explorer._open_session, _view.View.show_result
 
     async def timed_connect(self, client):
         marks["connected"].append(time.time())
         await connect(self, client)
 
+    def timed_open_session(self, client):
+        open_session(self, client)
+        marks["session"].append(time.time())
+
     def timed_show(self, *args, **kwargs):
         show(self, *args, **kwargs)
         marks["sent"].append(time.time())
 
-    _app.Explorer._connect, _view.View.show_result = timed_connect, timed_show
+    _app.Explorer._connect, _app.Explorer._open_session = timed_connect, timed_open_session
+    _view.View.show_result = timed_show
     return {"marks": marks}
 
 
@@ -77,27 +102,34 @@ def label_count(page) -> int:
 
 def trial(browser, server: ExplorerProcess) -> dict[str, float]:
     context = browser.new_context(viewport=VIEWPORT)
+    context.add_init_script(PAGE_MARKS)
     page = context.new_page()
-    start = time.time()
     page.goto(server.url)
-    page.wait_for_selector("text=/Run \\d+: complete/", timeout=1e3 * TIMEOUT_S)
-    complete = time.time()
-    while label_count(page) < MIN_LABELS and time.time() - start < TIMEOUT_S:
+    start = page.evaluate("performance.timeOrigin") / 1e3  # the page's clock starts as it begins to load
+    # the page's own mark, polled cheaply: a text selector's polling walks the whole page, and slows it
+    page.wait_for_function("window.__marks.complete !== undefined", polling=POLL_MS, timeout=1e3 * TIMEOUT_S)
+    while True:
+        shot = time.time()
+        if label_count(page) >= MIN_LABELS or shot - start > TIMEOUT_S:
+            break
         page.wait_for_timeout(POLL_MS)
-    labels = time.time()
+    page_marks = page.evaluate("window.__marks")
     server_marks = server.ask("marks")
     context.close()
     return {
+        "script": page_marks["script"] / 1e3,
         "connected": server_marks["connected"] - start,
+        "session": server_marks["session"] - start,
         "sent": server_marks["sent"] - start,
-        "complete": complete - start,
-        "labels": labels - start,
+        "complete": page_marks["complete"] / 1e3,
+        "labels": shot - start,
     }
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trials", type=int, default=5)
+    parser.add_argument("--warm-up", type=int, default=1, help="pages opened first and not counted")
     parser.add_argument("--preset", default="mars-matched")
     args = parser.parse_args(argv)
     executable = chromium()
@@ -106,6 +138,8 @@ def main(argv=None) -> int:
     try:
         with sync_playwright() as p:
             browser = p.chromium.launch(executable_path=executable, headless=True, args=CHROMIUM_ARGS)
+            for _ in range(args.warm_up):
+                trial(browser, server)
             for i in range(args.trials):
                 rows.append(trial(browser, server))
                 print(f"  trial {i + 1}: " + ", ".join(f"{k} {v:.1f} s" for k, v in rows[-1].items()), file=sys.stderr)
