@@ -134,3 +134,9 @@ def test_the_scenes_alpha_reads_as_the_alpha0_box_and_the_plots_do(fresh):
     alpha0 = fresh.maneuver.alpha0_deg
     assert alpha0 < 0  # the case the issue saw: -73.76 in the box, "74" in the scene
     assert fresh.view.scene._alpha_label.text == f"α = {alpha0:.0f}°"
+
+
+def test_the_scenes_alpha_never_reads_minus_zero():
+    from tetherviz.explorer._scene import alpha_text
+
+    assert alpha_text(-0.3) == "α = 0°" and alpha_text(-73.76) == "α = -74°" and alpha_text(48.6) == "α = 49°"

@@ -203,6 +203,11 @@ def temperature_key_html(start_K: float, limit_K: float) -> str:
     )
 
 
+def alpha_text(angle_deg: float) -> str:
+    """The scene's α label, in whole degrees: an angle just below zero reads 0, not -0."""
+    return f"α = {round(angle_deg)}°"
+
+
 def _css(rgb) -> str:
     return "rgb({},{},{})".format(*(int(c) for c in rgb))
 
@@ -695,7 +700,7 @@ class SceneView:
             # few letters beyond the air lines' digits and "km": the browser draws no label before every glyph
             self._surface_label.text = f"▼ {history.altitude_cm_m[frame] / 1e3:,.0f} km down to the ground"
             self._surface_label.position = (0.0, -VERTICAL_HALF_LENGTH - 0.3, Z_ARROW)
-            self._alpha_label.text = f"α = {float(shown_angle_deg(history.tether_angle_deg[frame])):.0f}°"
+            self._alpha_label.text = alpha_text(float(shown_angle_deg(history.tether_angle_deg[frame])))
             middle = arc[len(arc) // 2]
             self._alpha_label.position = (float(middle[0]) * 1.15, float(middle[1]) * 1.15, Z_ARROW)
         if not follow and self._tether_marker is None:
