@@ -132,7 +132,6 @@ class LessonScreen:
     def show_screen(self, screen: str) -> None:
         """Show the Lesson or the Lab: the other's controls are hidden (and so refused by the gate)."""
         lesson = screen == SCREENS[0]
-        self.screen = screen
         if lesson:  # remember what the Lab itself had hidden, to give it back as it was
             self._lab_shown = {id(handle): handle.visible for handle in self.lab}
         for handle in self.lab:
@@ -147,6 +146,7 @@ class LessonScreen:
             self.show_playing()
         else:
             default_width(self.gui.main_panel)
+        self.screen = screen  # last: a screen said to be on takes its controls (the gate reads their visibility)
 
 
 def outcome_words(result) -> str:
