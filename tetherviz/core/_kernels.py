@@ -47,6 +47,7 @@ from ._layout import (  # the kernels' array layout and status codes, shared wit
     MAX_SAMPLES_PER_STEP,
     MU,
     N_ENDS,
+    N_PAR,
     PAUSED,
     R_PLANET,
     R_REF,
@@ -69,6 +70,8 @@ from ._layout import (  # the kernels' array layout and status codes, shared wit
     STAT_REJECTED,
     STAT_RHS,
     STEP_FAILURE,
+    TABLE_NODES,
+    TABLE_PIECE,
 )
 
 # Floating-point licence of every kernel: reassociation, contraction (FMA), reciprocals and no signed
@@ -100,8 +103,21 @@ def airspeed(x, y, vx, vy, rate):
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
 def density(r, par):
-    """The atmosphere's density at radius r: exponential in the height above the reference radius."""
-    return par[RHO_REF] * math.exp(-(r - par[R_REF]) / par[SCALE_HEIGHT])
+    """The atmosphere's density at radius r: exponential in the height above the reference radius, or a
+    table's (`atmosphere.spline_par`): exp of ln rho's cubic on the piece r lies on, found by bisection."""
+    nodes = int(par[TABLE_NODES])
+    if nodes == 0:
+        return par[RHO_REF] * math.exp(-(r - par[R_REF]) / par[SCALE_HEIGHT])
+    lo, hi = 0, nodes  # the piece is the number of nodes at or below r
+    while lo < hi:
+        mid = (lo + hi) >> 1
+        if par[N_PAR + mid] <= r:
+            lo = mid + 1
+        else:
+            hi = mid
+    at = N_PAR + nodes + TABLE_PIECE * lo
+    dr = r - par[at]
+    return math.exp(par[at + 1] + dr * (par[at + 2] + dr * (par[at + 3] + dr * par[at + 4])))
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
@@ -165,11 +181,9 @@ def rod_loads(y, chain, force, moment, orbiter_load, probe_load, cos_t=None, sin
     cdl = par[DRAG_PER_LENGTH]
     gravity = -par[MU] * lam
     rate = par[ATMOSPHERE_RATE]
-    rho_ref = par[RHO_REF]
-    r_ref = par[R_REF]
     inv_h = 1.0 / par[SCALE_HEIGHT]
-    # along a short rod the density follows from its value at the first node by a short series
-    short = L * inv_h <= SHORT_ROD_SCALE_HEIGHTS
+    # along a short rod in the exponential the density follows from its value at the first node by a short series
+    short = par[TABLE_NODES] == 0.0 and L * inv_h <= SHORT_ROD_SCALE_HEIGHTS
     bx, by, bvx, bvy = y[0], y[1], y[n], y[n + 1]
     fx, fy = point_load(bx, by, bvx, bvy, par[M_PROBE], par[DRAG_PROBE], par)
     probe_load[0] = fx
@@ -197,8 +211,8 @@ def rod_loads(y, chain, force, moment, orbiter_load, probe_load, cos_t=None, sin
             vy = bvy + sig * thd * c
             r2 = px * px + py * py
             r = math.sqrt(r2)
-            if k == 0 or not short:  # `density`, with 1 / H taken once for every node
-                rho = rho_ref * math.exp(-(r - r_ref) * inv_h)
+            if k == 0 or not short:
+                rho = density(r, par)
                 r_first = r
                 rho_first = rho
             else:

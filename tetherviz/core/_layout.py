@@ -9,7 +9,9 @@ change made here: touch `_kernels.py` too when changing one (the ahead-of-time b
 MU, RHO_REF, R_REF, SCALE_HEIGHT, M_ORBITER, M_PROBE, M_ROD, L_ROD, LINEAR_DENSITY = range(9)
 DRAG_ORBITER, DRAG_PROBE, DRAG_PER_LENGTH, K_SPRING, C_SPRING, R_PLANET = range(9, 15)
 ATMOSPHERE_RATE = 15  # the atmosphere's angular velocity about +z, rad/s (0: at rest, the paper's)
-N_PAR = 16
+TABLE_NODES = 16  # nodes of a tabulated ln rho (0: the exponential of RHO_REF, R_REF, SCALE_HEIGHT)
+N_PAR = 17  # the fixed part; a table follows it (`atmosphere.spline_par`): its node radii, then its pieces
+TABLE_PIECE = 5  # floats of one piece of the table: the radius it starts at, then ln rho's cubic from there
 
 # Rows of the `ends` array that `recover_frame` fills, each a planar vector.
 (

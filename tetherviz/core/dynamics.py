@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import _bundles, _compiled
+from . import _bundles, _compiled, atmosphere
 from . import _layout as layout
 from .kepler import hyperbola_state
 from .params import Maneuver
@@ -134,11 +134,12 @@ class TetherSystem:
         """Time between the samples peaks are read from: a sixtieth of the time the pass takes to
         sink one scale height below periapsis, sqrt(2 H r_p) / v_p (fine enough that the sharp
         tension peaks of a flexible tether read from them are smooth in the design to about 1e-5,
-        which the optimiser's differences need)."""
+        which the optimiser's differences need); H is the local scale height at periapsis."""
         m = self.maneuver
         mu = self.par[layout.MU]
         speed = math.sqrt(m.effective_v_inf_m_s**2 + 2.0 * mu / m.periapsis_radius_m)
-        return math.sqrt(2.0 * self.par[layout.SCALE_HEIGHT] * m.periapsis_radius_m) / speed / 60.0
+        scale_height = abs(float(atmosphere.local_scale_height_m(m.periapsis_radius_m, self.par)))
+        return math.sqrt(2.0 * scale_height * m.periapsis_radius_m) / speed / 60.0
 
     @property
     def reduced_mass_kg(self) -> float:
@@ -331,8 +332,6 @@ def build_system(m: Maneuver, spring_free: bool | None = None, quadrature_points
     n_rods = m.rods
     free = (m.spring != "locked") if spring_free is None else spring_free
     rod_length = m.tether_length_m / n_rods
-    points = quadrature_points or quadrature_points_for(rod_length, atm.scale_height_m)
-    nodes, weights = gauss_legendre_01(points)
     area = m.tether_area_m2
     stiffness = mat.tensile_modulus_Pa * area / m.tether_length_m
     reduced = m.orbiter_mass_kg * m.probe_mass_kg / (m.orbiter_mass_kg + m.probe_mass_kg)
@@ -354,6 +353,9 @@ def build_system(m: Maneuver, spring_free: bool | None = None, quadrature_points
     par[layout.C_SPRING] = damping
     par[layout.R_PLANET] = body.radius_m
     par[layout.ATMOSPHERE_RATE] = m.atmosphere_rate_rad_s
+    par = atmosphere.atmosphere_par(m, par)
+    points = quadrature_points or quadrature_points_for(rod_length, atmosphere.steepest_scale_height_m(par))
+    nodes, weights = gauss_legendre_01(points)
     return TetherSystem(m, par, n_rods, int(free), nodes, weights, stiffness, damping)
 
 

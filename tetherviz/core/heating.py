@@ -24,6 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _layout as layout
+from . import atmosphere
 from .dynamics import build_system
 
 STEFAN_BOLTZMANN = 5.670374419e-8  # W/(m^2 K^4), CODATA 2018 (exact in the SI)
@@ -53,7 +54,7 @@ def probe_heat_rates_from_samples(system, samples) -> tuple[np.ndarray, np.ndarr
     m, par = system.maneuver, system.par
     t = samples.column(layout.SAMPLE_TIME)
     radius = samples.column(layout.SAMPLE_ALTITUDE_PROBE) + par[layout.R_PLANET]
-    density = par[layout.RHO_REF] * np.exp(-(radius - par[layout.R_REF]) / par[layout.SCALE_HEIGHT])
+    density = atmosphere.density(radius, par)
     pressure = samples.column(layout.SAMPLE_DYNAMIC_PRESSURE_AT_PROBE)
     speed = np.sqrt(np.divide(2.0 * pressure, density, out=np.zeros_like(density), where=density > 0.0))
     return t, probe_heat_rate_W_m2(m.body.sutton_graves_k, density, m.nose_radius_m, speed)
@@ -98,7 +99,7 @@ def absorbed_per_diameter_W_m2(system, states: np.ndarray) -> np.ndarray:
     omega = par[layout.ATMOSPHERE_RATE]
     wind = velocity - omega * np.stack([-position[..., 1], position[..., 0]], axis=-1)  # v - omega x r
     radius = np.hypot(position[..., 0], position[..., 1])
-    density = par[layout.RHO_REF] * np.exp(-(radius - par[layout.R_REF]) / par[layout.SCALE_HEIGHT])
+    density = atmosphere.density(radius, par)
     normal_wind = np.abs(np.sum(wind * normal[:, :, None], axis=-1))
     absorbed = m.tether_accommodation * 0.5 * density * np.sum(wind**2, axis=-1) * normal_wind
     return absorbed.reshape(len(states), -1)

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field, fields
 
 import numpy as np
 
+from . import atmosphere
 from .environment import bodies, get_body, get_material, materials
 from .errors import LONGEST_NAME, ParameterError, did_you_mean, shown
 
@@ -29,6 +30,7 @@ HEATED_MAX_OUTPUT_STEP_S = 5.0
 HEATED_MIN_DIAMETER_M = 1e-6
 MAX_FRAMES = 200_000  # time-history rows; beyond this a run is a memory hazard, not a maneuver
 TIME_LIMIT_FACTOR = 4.0  # a run stops at this many times the start-to-periapsis time at the latest
+MAX_SEED = 2**31 - 1  # of a random density profile: any whole number a TOML file and a study table hold
 MAX_TEXT_CHARS = 4000  # a name or description longer than this is a mistake (the longest preset's is 700)
 
 
@@ -71,6 +73,8 @@ class Maneuver:
     clearance_target_m: float = field(default=12.4e3, metadata=_rng(0, 1e6, unit="m"))
     drag_coefficient: float = field(default=2.0, metadata=_rng(0, 10, unit=""))
     atmosphere_rotation: str = "none"  # one of ATMOSPHERE_ROTATIONS; drag acts on the velocity relative to the wind
+    # A tabulated atmosphere (core.atmosphere): a shipped table's name or a CSV file; "" is the body's exponential
+    atmosphere_table: str = ""
     heating: str = "off"  # one of HEATING_MODES; "on" adds the heat rates, the tether's temperature and "overheat"
     nose_radius_m: float = field(default=1.0, metadata=_rng(0, 100, lo_open=True, unit="m"))  # the probe's, heating
     # Fraction of the free-molecular flow's energy the tether keeps (1: all of it, the upper bound)
@@ -82,6 +86,11 @@ class Maneuver:
     # What a dispersion study varies; 1 everywhere is the nominal model.
     density_factor: float = field(default=1.0, metadata=_rng(0.01, 100, unit=""))  # multiplies rho everywhere
     scale_height_factor: float = field(default=1.0, metadata=_rng(0.1, 10, unit=""))  # multiplies H
+    # A random profile added to ln rho, correlated in altitude (core.atmosphere): its 1 sigma (0: none), its
+    # correlation length (the correlation is e^-1 at it) and the seed that draws it
+    density_perturbation: float = field(default=0.0, metadata=_rng(0, 1, unit=""))
+    density_perturbation_length_m: float = field(default=8e3, metadata=_rng(1e3, 1e6, unit="m"))
+    density_perturbation_seed: int = field(default=0, metadata=_rng(0, MAX_SEED))
     strength_factor: float = field(default=1.0, metadata=_rng(0.01, 10, unit=""))  # actual / nominal sigma_u
     safety_factor: float = field(default=1.0, metadata=_rng(1, 10, unit=""))  # sizing: F_max = sigma_u A / k
 
@@ -187,6 +196,8 @@ def field_rows() -> list[dict]:
             allowed = "one of " + ", ".join(SPRING_STATES)
         elif f.name == "atmosphere_rotation":
             allowed = "one of " + ", ".join(ATMOSPHERE_ROTATIONS) + " (co-rotating at the planet's sidereal rate)"
+        elif f.name == "atmosphere_table":
+            allowed = f'"" (the exponential) or {atmosphere.FORM}; shipped: {", ".join(atmosphere.shipped_tables())}'
         elif f.name == "heating":
             allowed = (
                 "one of "
@@ -288,6 +299,8 @@ def validate(m: Maneuver) -> None:
         raise ParameterError("heating", f"{shown(m.heating)} is not one of {allowed}", allowed=allowed)
     if m.heating == "on":
         _check_heated(m)
+    if m.atmosphere_table:
+        atmosphere.read_table(m.atmosphere_table)
     body = get_body(m.planet)
     if m.v_inf_m_s == 0 and body.hohmann_v_inf_m_s is None:
         raise ParameterError(

@@ -94,6 +94,15 @@ def _parent_path(parent, path: Path) -> Path:
         return resolve_preset_path(parent)
 
 
+def _with_table_path(data: dict, path: Path) -> dict:
+    """The preset's fields with an `atmosphere_table` path relative to its folder made absolute (a shipped name,
+    or a path that is not beside the preset, is kept as written)."""
+    table = data.get("atmosphere_table")
+    if isinstance(table, str) and table and not Path(table).is_absolute() and _is_file(path.parent / table):
+        return {**data, "atmosphere_table": str((path.parent / table).resolve())}
+    return data
+
+
 def _preset_data(first: Path) -> dict:
     """The fields of a preset file, those of the presets it `extends` under its own: the chain is read
     to its root (at most MAX_EXTENDS_DEPTH files, none twice), then merged from the root down."""
@@ -111,7 +120,7 @@ def _preset_data(first: Path) -> dict:
                 f"{MAX_EXTENDS_DEPTH}, the file itself included)",
             )
         seen.add(path.resolve())
-        data = read_table(path)
+        data = _with_table_path(read_table(path), path)
         parent = data.pop("extends", None)
         chain.append((path, data, parent))
         path = None if parent is None else _parent_path(parent, path)

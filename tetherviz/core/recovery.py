@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from . import _layout as layout
+from . import atmosphere
 from .dynamics import PROFILE_RULE, TetherSystem
 from .environment import G0
 from .params import wrap_deg
@@ -49,10 +50,9 @@ class Recovery:
         else:
             hinge_tension = hinge_normal = np.empty((frames, 0))
         body = m.body
-        atm = m.atmosphere
         r_probe = np.hypot(probe[:, 0], probe[:, 1])
         r_orbiter = np.hypot(orbiter[:, 0], orbiter[:, 1])
-        density_probe = atm.density_ref_kg_m3 * np.exp(-(r_probe - atm.radius_ref_m) / atm.scale_height_m)
+        density_probe = atmosphere.density(r_probe, s.par)
         # the probe's speed through the air: v - omega x r, omega the atmosphere's rate about +z
         airspeed = ends[:, layout.END_PROBE_VELOCITY] - m.atmosphere_rate_rad_s * np.stack(
             [-probe[:, 1], probe[:, 0]], 1

@@ -1,0 +1,251 @@
+"""The density a flight meets (docs/model.md: Atmosphere profiles): the body's exponential, or a table.
+
+A table gives density (and optionally temperature) against altitude. Its ln rho is interpolated by a
+natural cubic spline in radius (C2, so that the integrator's step control meets no kink), and beyond its
+first and last rows continued by the straight line of the spline's end slope: the exponential of the end's
+local scale height, which joins the spline with its value, slope and (zero) curvature. An exponential
+written as a table is flown exactly, since a straight line is its own natural spline.
+
+The kernels read the density from the parameter vector: `TABLE_NODES` = 0 is the exponential of `RHO_REF`,
+`R_REF` and `SCALE_HEIGHT` (the paper's, its arithmetic unchanged); otherwise the table follows the fixed part
+of the vector (`spline_par`): its node radii, then one piece per interval (below the first node, between nodes,
+above the last), the radius it starts at and ln rho's cubic in the distance from it. `density` here is the same definition on arrays.
+
+For Monte Carlo, `density_perturbation` adds to ln rho a smooth random profile of altitude, stationary and
+Gaussian in the limit of many modes, with standard deviation `density_perturbation` and correlation
+exp(-(d / l)^2) at a distance d (e^-1 at one correlation length l): a sum of PERTURBATION_MODES random
+Fourier modes drawn from `density_perturbation_seed` (random Fourier features of that covariance).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from functools import lru_cache
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from . import _layout as layout
+from .errors import ParameterError, shown
+from .files import atomic_write
+
+FIELD = "atmosphere_table"
+SHIPPED_DIR = Path(str(resources.files("tetherviz.data").joinpath("atmospheres")))
+TABLE_SUFFIX = ".csv"
+MIN_ROWS = 3  # a spline through fewer says nothing an exponential does not
+MAX_TABLE_BYTES = 5_000_000
+PERTURBATION_MODES = 64
+# Nodes of a perturbed profile per correlation length: the spline follows its modes to about 1e-6 of the amplitude
+PERTURBATION_NODES_PER_LENGTH = 8
+# Where the exponential is tabulated to carry a perturbation: from this many scale heights below its reference
+# radius (or the surface) to this many above, beyond which the density is below e^-40 of the reference
+PERTURBED_BELOW_SCALE_HEIGHTS, PERTURBED_ABOVE_SCALE_HEIGHTS = 10.0, 40.0
+FORM = (
+    "a CSV file (or a shipped name) of rows `altitude_m, density_kg_m3[, temperature_K]`, altitudes increasing, "
+    f"densities > 0, at least {MIN_ROWS} rows, `#` comments"
+)
+
+
+@dataclass(frozen=True)
+class AtmosphereTable:
+    """A tabulated atmosphere as read from its file."""
+
+    path: Path
+    altitude_m: np.ndarray
+    density_kg_m3: np.ndarray
+    temperature_K: np.ndarray | None
+    notes: str  # its comment lines: the source and licence
+
+
+def shipped_tables() -> list[str]:
+    return sorted(p.stem for p in SHIPPED_DIR.glob(f"*{TABLE_SUFFIX}"))
+
+
+def table_path(name: str) -> Path:
+    """A shipped table's name, or a path to a user's file."""
+    if name in shipped_tables():
+        return SHIPPED_DIR / f"{name}{TABLE_SUFFIX}"
+    return Path(name)
+
+
+def read_table(name: str) -> AtmosphereTable:
+    """The table a preset names, checked: every refusal is one line naming the field and the form allowed."""
+    path = table_path(name)
+    try:
+        stat = path.stat()
+    except (OSError, ValueError):
+        raise _refused(
+            f"no such file or shipped table {shown(name)} (shipped: {', '.join(shipped_tables())})"
+        ) from None
+    return _read_table(path.resolve(), stat.st_mtime_ns, stat.st_size)
+
+
+def _refused(message: str) -> ParameterError:
+    return ParameterError(FIELD, f"{message}; allowed: {FORM}", allowed=FORM)
+
+
+@lru_cache(maxsize=16)
+def _read_table(path: Path, mtime_ns: int, size: int) -> AtmosphereTable:
+    """The rows of a table file (cached by its path, time and size: every maneuver built validates its table)."""
+    if size > MAX_TABLE_BYTES:
+        raise _refused(f"{path} is larger than {MAX_TABLE_BYTES:,} bytes")
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise _refused(f"{path} cannot be read as text ({exc})") from None
+    notes = "\n".join(line.lstrip("# ").rstrip() for line in lines if line.startswith("#"))
+    rows: list[list[float]] = []
+    for number, line in enumerate(lines, 1):
+        text = line.split("#", 1)[0].strip()
+        if not text or text.lower().startswith("altitude"):  # blank, comment or header
+            continue
+        try:
+            row = [float(cell) for cell in text.split(",")]
+        except ValueError:
+            raise _refused(f"{path} line {number}: {shown(text)} is not numbers") from None
+        if len(row) not in (2, 3) or (rows and len(row) != len(rows[0])) or not all(map(math.isfinite, row)):
+            raise _refused(f"{path} line {number}: {shown(text)} is not 2 or 3 finite numbers like the other rows")
+        rows.append(row)
+    if len(rows) < MIN_ROWS:
+        raise _refused(f"{path} has {len(rows)} rows")
+    table = np.array(rows)
+    if np.any(np.diff(table[:, 0]) <= 0):
+        raise _refused(f"{path}: altitudes do not increase at row {int(np.argmin(np.diff(table[:, 0]) > 0)) + 2}")
+    if np.any(table[:, 1] <= 0):
+        raise _refused(f"{path}: density {table[np.argmax(table[:, 1] <= 0), 1]:g} kg/m^3 is not positive")
+    temperature = table[:, 2] if table.shape[1] == 3 else None
+    return AtmosphereTable(path, table[:, 0], table[:, 1], temperature, notes)
+
+
+def write_table(path: str | os.PathLike, altitude_m, density_kg_m3, notes: str) -> None:
+    """A table file of the format `read_table` reads, its notes as comment lines (densities to 12 digits)."""
+    header = "".join(f"# {line}\n" for line in notes.splitlines())
+    rows = "".join(f"{z:.6f},{rho:.12e}\n" for z, rho in zip(altitude_m, density_kg_m3, strict=True))
+    atomic_write(path, f"{header}altitude_m,density_kg_m3\n{rows}")
+
+
+def spline_par(radius_m: np.ndarray, log_density: np.ndarray) -> np.ndarray:
+    """The tail of the parameter vector for ln rho through these nodes: the node radii, then (base radius,
+    c0, c1, c2, c3) for every piece (below the first node, each interval, above the last), ln rho = sum c_k dr^k."""
+    from scipy.interpolate import CubicSpline  # only a tabulated flight pays for scipy's import
+
+    spline = CubicSpline(radius_m, log_density, bc_type="natural")
+    pieces = np.zeros((len(radius_m) + 1, layout.TABLE_PIECE))
+    pieces[1:-1, 0] = radius_m[:-1]
+    pieces[1:-1, 1:] = spline.c[::-1].T  # scipy's coefficients, highest power first
+    pieces[[0, -1], 0] = radius_m[[0, -1]]
+    pieces[[0, -1], 1] = log_density[[0, -1]]
+    pieces[[0, -1], 2] = spline(radius_m[[0, -1]], 1)  # straight on with the end slope (the curvature there is 0)
+    return np.concatenate([radius_m, pieces.ravel()])
+
+
+def _pieces(radius_m, par: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The piece of the table every radius lies on (its rows: base radius, c0 .. c3), and the distance from its base."""
+    nodes = int(par[layout.TABLE_NODES])
+    start = layout.N_PAR + nodes
+    pieces = par[start : start + (nodes + 1) * layout.TABLE_PIECE].reshape(nodes + 1, layout.TABLE_PIECE)
+    piece = pieces[np.searchsorted(par[layout.N_PAR : start], radius_m, side="right")]
+    return piece, radius_m - piece[..., 0]
+
+
+def density(radius_m, par: np.ndarray):
+    """The density at every radius, by the kernels' definition (`_kernels.density`) on arrays."""
+    radius = np.asarray(radius_m, dtype=float)
+    if par[layout.TABLE_NODES] == 0:
+        return par[layout.RHO_REF] * np.exp(-(radius - par[layout.R_REF]) / par[layout.SCALE_HEIGHT])
+    c, dr = _pieces(radius, par)
+    return np.exp(c[..., 1] + dr * (c[..., 2] + dr * (c[..., 3] + dr * c[..., 4])))
+
+
+def local_scale_height_m(radius_m, par: np.ndarray):
+    """-1 / (d ln rho / dr) at every radius: the exponential's H, or the table's local one (negative where the
+    density grows with height)."""
+    radius = np.asarray(radius_m, dtype=float)
+    if par[layout.TABLE_NODES] == 0:
+        return np.full(radius.shape, par[layout.SCALE_HEIGHT])
+    c, dr = _pieces(radius, par)
+    return -1.0 / (c[..., 2] + dr * (2.0 * c[..., 3] + 3.0 * dr * c[..., 4]))
+
+
+def steepest_scale_height_m(par: np.ndarray) -> float:
+    """The smallest |local scale height| at the table's nodes (the exponential's H): what the quadrature must resolve."""
+    nodes = int(par[layout.TABLE_NODES])
+    if nodes == 0:
+        return float(par[layout.SCALE_HEIGHT])
+    return float(np.min(np.abs(local_scale_height_m(par[layout.N_PAR : layout.N_PAR + nodes], par))))
+
+
+def perturbation(altitude_m, amplitude: float, length_m: float, seed: int) -> np.ndarray:
+    """The random profile added to ln rho at these altitudes (see the module's docstring)."""
+    rng = np.random.default_rng(np.random.SeedSequence(seed))
+    frequency = rng.standard_normal(PERTURBATION_MODES) * math.sqrt(2.0) / length_m  # E cos(w d) = exp(-(d/l)^2)
+    phase = rng.uniform(0.0, 2.0 * math.pi, PERTURBATION_MODES)
+    modes = np.cos(np.multiply.outer(np.asarray(altitude_m, dtype=float), frequency) + phase)
+    return amplitude * math.sqrt(2.0 / PERTURBATION_MODES) * modes.sum(axis=-1)
+
+
+def table_nodes(maneuver) -> tuple[np.ndarray, np.ndarray] | None:
+    """(radii, ln rho) of the maneuver's tabulated atmosphere with its density and scale-height factors (the
+    latter stretches the table's heights about the reference radius, as it stretches the exponential's H),
+    or None for the exponential."""
+    if not maneuver.atmosphere_table:
+        return None
+    table = read_table(maneuver.atmosphere_table)
+    body = maneuver.body
+    r_ref = body.atmosphere.radius_ref_m
+    radius = r_ref + maneuver.scale_height_factor * (body.radius_m + table.altitude_m - r_ref)
+    return radius, np.log(maneuver.density_factor * table.density_kg_m3)
+
+
+def atmosphere_par(maneuver, base: np.ndarray) -> np.ndarray:
+    """The parameter vector `base` (its fixed part filled) with the maneuver's atmosphere: unchanged for the
+    exponential, else with TABLE_NODES set and the table (perturbed, when asked) after it."""
+    nodes = table_nodes(maneuver)
+    if nodes is None and maneuver.density_perturbation == 0.0:
+        return base
+    if nodes is not None:
+        base = _with_nodes(base, *nodes)
+    if maneuver.density_perturbation == 0.0:
+        return base
+    radius = _perturbation_grid(maneuver, base, nodes)
+    log_density = np.log(density(radius, base)) + perturbation(
+        radius - maneuver.body.radius_m,
+        maneuver.density_perturbation,
+        maneuver.density_perturbation_length_m,
+        maneuver.density_perturbation_seed,
+    )
+    return _with_nodes(base, radius, log_density)
+
+
+def _with_nodes(base: np.ndarray, radius: np.ndarray, log_density: np.ndarray) -> np.ndarray:
+    """`base`'s fixed part with the table of ln rho through these nodes."""
+    par = np.concatenate([base[: layout.N_PAR], spline_par(radius, log_density)])
+    par[layout.TABLE_NODES] = len(radius)
+    return par
+
+
+def _perturbation_grid(maneuver, base: np.ndarray, nodes) -> np.ndarray:
+    """Radii at which a perturbed profile is tabulated: over the table, or the span of the exponential that
+    matters, PERTURBATION_NODES_PER_LENGTH to a correlation length."""
+    if nodes is not None:
+        lo, hi = nodes[0][0], nodes[0][-1]
+    else:
+        atm, surface = maneuver.atmosphere, maneuver.body.radius_m
+        lo = max(surface, atm.radius_ref_m - PERTURBED_BELOW_SCALE_HEIGHTS * atm.scale_height_m)
+        hi = atm.radius_ref_m + PERTURBED_ABOVE_SCALE_HEIGHTS * atm.scale_height_m
+    count = math.ceil((hi - lo) / maneuver.density_perturbation_length_m * PERTURBATION_NODES_PER_LENGTH) + 1
+    return np.linspace(lo, hi, max(count, MIN_ROWS))
+
+
+def exponential_rows(body, spacing_scale_heights: float = 0.25) -> tuple[np.ndarray, np.ndarray]:
+    """(altitudes, densities) of the body's exponential every `spacing_scale_heights` scale heights, over the span
+    a perturbation is tabulated on (from the surface or 10 H below the reference radius to 40 H above it)."""
+    atm = body.atmosphere
+    lo = max(body.radius_m, atm.radius_ref_m - PERTURBED_BELOW_SCALE_HEIGHTS * atm.scale_height_m)
+    hi = atm.radius_ref_m + PERTURBED_ABOVE_SCALE_HEIGHTS * atm.scale_height_m
+    step = spacing_scale_heights * atm.scale_height_m
+    radius = lo + step * np.arange(math.floor((hi - lo) / step + 1e-9) + 1)
+    return radius - body.radius_m, np.array([atm.density(r) for r in radius])
