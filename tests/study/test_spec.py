@@ -120,7 +120,7 @@ def test_each_case_draws_its_own_stream(rigid):
     children = np.random.SeedSequence(7).spawn(50)
     for index in (0, 13, 49):
         rng = np.random.default_rng(children[index])
-        expected = {d.field: d.draw(getattr(rigid, d.field), rng) for d in spec.dispersions}
+        expected = {d.field: d.draw(getattr(rigid, d.field), rng) for d in spec.dispersions if d.scalar}
         assert spec.case_inputs(index) == expected  # the same as SeedSequence(seed).spawn()[index]
     assert spec.case_inputs(3) == StudySpec.random(rigid, load_dispersions(), 5, seed=7).case_inputs(3)
     assert spec.case_inputs(3) != StudySpec.random(rigid, load_dispersions(), 5, seed=8).case_inputs(3)
@@ -150,3 +150,55 @@ def test_spec_survives_the_file_metadata(rigid):
     assert again == spec and again.all_inputs() == spec.all_inputs()
     grid = StudySpec.grid(rigid, [parse_axis("density_factor=0.5:2:4")], trim=True)
     assert StudySpec.from_saved(grid.base_toml(), grid.to_json()) == grid
+
+
+PROFILE = '[density_perturbation]\ndistribution = "profile"\namplitude = {}\ncorrelation_length_m = 5000.0\n'
+
+
+def _without_profile(tmp_path):
+    """The default dispersion file less its density-perturbation entry, as it was before it."""
+    text = DEFAULT_DISPERSIONS.read_text().split("[density_perturbation]")[0]
+    (tmp_path / "before.toml").write_text(text)
+    return load_dispersions(tmp_path / "before.toml")
+
+
+def test_the_default_profile_is_off_and_changes_no_draw(rigid, tmp_path):
+    default = StudySpec.random(rigid, load_dispersions(), 20, seed=5)
+    before = StudySpec.random(rigid, _without_profile(tmp_path), 20, seed=5)
+    assert next(d for d in default.dispersions if not d.scalar).width == 0.0
+    assert default.all_inputs() == before.all_inputs() and default.input_keys == before.input_keys
+
+
+def test_a_profile_gives_every_case_its_own_seed_and_leaves_the_other_draws(rigid, tmp_path):
+    (tmp_path / "p.toml").write_text(DEFAULT_DISPERSIONS.read_text().split("[density_perturbation]")[0])
+    with (tmp_path / "p.toml").open("a") as file:
+        file.write(PROFILE.format(0.1))
+    spec = StudySpec.random(rigid, load_dispersions(tmp_path / "p.toml"), 20, seed=5)
+    before = StudySpec.random(rigid, _without_profile(tmp_path), 20, seed=5).all_inputs()
+    inputs = spec.all_inputs()
+    seeds = [case.pop("density_perturbation_seed") for case in inputs]
+    assert len(set(seeds)) == 20 and seeds == [c["density_perturbation_seed"] for c in spec.all_inputs()]
+    for case, old in zip(inputs, before, strict=True):
+        assert case == {**old, "density_perturbation": 0.1, "density_perturbation_length_m": 5000.0}
+    assert "density_perturbation_seed" in spec.input_keys
+    again = StudySpec.from_saved(spec.base_toml(), spec.to_json())
+    assert again == spec and again.all_inputs() == spec.all_inputs()
+
+
+@pytest.mark.parametrize(
+    ("name", "entry", "message"),
+    [
+        ("density_factor", {"distribution": "profile", "amplitude": 0.1}, '"profile" disperses only'),
+        ("density_perturbation", {"distribution": "profile", "amplitude": 0.1}, "needs both amplitude and"),
+        ("density_perturbation", {"distribution": "profile", "amplitude": 2, "correlation_length_m": 5e3}, "2 is out"),
+        (
+            "density_perturbation",
+            {"distribution": "profile", "amplitude": 0.1, "correlation_length_m": 10},
+            r"correlation_length_m: 10 is outside the allowed range \[1000, 1e\+06\] m",
+        ),
+        ("density_perturbation", {"distribution": "profile", "amplitude": 0.1, "sigma": 1}, "not a parameter of a"),
+    ],
+)
+def test_a_bad_profile_names_what_is_wrong(name, entry, message):
+    with pytest.raises(ParameterError, match=message):
+        parse_dispersion(name, entry)

@@ -204,6 +204,7 @@ def sensitivity(
     if dispersions is None or isinstance(dispersions, (str, Path)):
         dispersions = load_dispersions(dispersions)
     dispersions = StudySpec.random(maneuver, dispersions, 1, seed).dispersions  # checked, in the order of their names
+    dispersions = tuple(d for d in dispersions if d.scalar)  # a random profile is no one input with an index
     design = fixed_design(maneuver)
     spec = StudySpec.explicit(design, sobol_points(design, dispersions, samples, seed))
     table = run_study(

@@ -23,13 +23,21 @@ from ..core.errors import ParameterError
 from ..core.params import FIELDS, Maneuver, from_dict, wrap_deg
 from ..core.presets import PRESET_DIR, to_toml
 
-DISTRIBUTIONS = ("normal", "uniform", "lognormal")
+DISTRIBUTIONS = ("normal", "uniform", "lognormal", "profile")
+# The one field a "profile" disperses: a random ln rho profile per case (core.atmosphere), of a stated amplitude
+# and correlation length, drawn by its seed field from the case's own stream (PROFILE_STREAM), so that adding
+# it changes no other field's draws.
+PROFILE_FIELD = "density_perturbation"
+PROFILE_LENGTH_KEY = "correlation_length_m"
+PROFILE_LENGTH_FIELD, PROFILE_SEED_FIELD = "density_perturbation_length_m", "density_perturbation_seed"
+PROFILE_STREAM = 1
 DEFAULT_DISPERSIONS = PRESET_DIR / "dispersions" / "default.toml"
 # Per distribution: the TOML keys of its width, and whether each is relative to the base value.
 _WIDTH_KEYS = {
     "normal": {"sigma": False, "relative_sigma": True},
     "uniform": {"half_width": False, "relative_half_width": True},
     "lognormal": {"sigma_log": True},
+    "profile": {"amplitude": False},
 }
 # The widest width that is still a distribution of sensible draws: a lognormal's one sigma multiplies by e^3 = 20,
 # a relative width moves by the whole base value, an absolute one spans the field's allowed range.
@@ -43,7 +51,10 @@ def numeric_fields() -> tuple[str, ...]:
 
 
 def _check_numeric_field(name: str, floats_only: bool = False) -> None:
+    """A field a sweep may vary (any number), or a dispersion draw (`floats_only`: a float, not a profile's own)."""
     allowed = [n for n in numeric_fields() if not floats_only or FIELDS[n].type in ("float", float)]
+    if floats_only:
+        allowed = [n for n in allowed if n not in (PROFILE_FIELD, PROFILE_LENGTH_FIELD)]
     if name not in allowed:
         what = "unknown parameter" if name not in FIELDS else "not a number that can be varied"
         raise ParameterError(name, f"{what}; allowed: {', '.join(allowed)}")
@@ -102,12 +113,28 @@ class Dispersion:
     normal:    base + width z     (relative: base (1 + width z)),  z ~ N(0, 1)
     uniform:   base + width u     (relative: base (1 + width u)),  u ~ U(-1, 1)
     lognormal: base exp(width z): the median is the base value; one sigma multiplies or divides by exp(width)
+    profile:   (density_perturbation only) a random ln rho profile of amplitude `width` and correlation
+               length `length_m` per case, by a seed of its own (`profile_inputs`); amplitude 0 is none
     """
 
     field: str
     distribution: str
     width: float
     relative: bool
+    length_m: float = 0.0  # a profile's correlation length
+
+    @property
+    def scalar(self) -> bool:
+        """Whether a draw is one value of the field (not a profile)."""
+        return self.distribution != "profile"
+
+    def profile_inputs(self, seed: int, index: int) -> dict:
+        """What a profile sets in case `index` of a study seeded `seed`: nothing when its amplitude is 0."""
+        if self.width == 0.0:
+            return {}
+        stream = np.random.SeedSequence(seed, spawn_key=(index, PROFILE_STREAM))
+        profile_seed = int(stream.generate_state(1)[0]) % (FIELDS[PROFILE_SEED_FIELD].metadata["hi"] + 1)
+        return {self.field: self.width, PROFILE_LENGTH_FIELD: self.length_m, PROFILE_SEED_FIELD: profile_seed}
 
     def draw(self, base_value: float, rng: np.random.Generator) -> float:
         unit = rng.uniform(-1.0, 1.0) if self.distribution == "uniform" else rng.standard_normal()
@@ -128,7 +155,8 @@ class Dispersion:
 
     def to_dict(self) -> dict:
         width_key = next(k for k, rel in _WIDTH_KEYS[self.distribution].items() if rel == self.relative)
-        return {"field": self.field, "distribution": self.distribution, width_key: self.width}
+        extra = {} if self.scalar else {PROFILE_LENGTH_KEY: self.length_m}
+        return {"field": self.field, "distribution": self.distribution, width_key: self.width, **extra}
 
 
 def _is_angle(name: str) -> bool:
@@ -139,12 +167,16 @@ def _is_angle(name: str) -> bool:
 
 def parse_dispersion(name: str, entry) -> Dispersion:
     """One `[field]` table of a dispersion file, checked: every mistake names the field and what is allowed."""
+    if name == PROFILE_FIELD and isinstance(entry, dict) and entry.get("distribution") == "profile":
+        return _parse_profile(name, entry)
     _check_numeric_field(name, floats_only=True)
     if not isinstance(entry, dict):
         raise ParameterError(name, f'expected a table such as [{name}] distribution = "normal", sigma = 0.1')
     kind = entry.get("distribution")
     if kind not in DISTRIBUTIONS:
         raise ParameterError(f"{name}.distribution", f"{reprlib.repr(kind)} is not one of {', '.join(DISTRIBUTIONS)}")
+    if kind == "profile":
+        raise ParameterError(f"{name}.distribution", f'"profile" disperses only {PROFILE_FIELD}')
     width_keys = _WIDTH_KEYS[kind]
     unknown = [k for k in entry if k != "distribution" and k not in width_keys]
     given = [k for k in entry if k in width_keys]
@@ -155,6 +187,26 @@ def parse_dispersion(name: str, entry) -> Dispersion:
         raise ParameterError(name, f"a {kind} distribution needs exactly one of {allowed}")
     width_key = given[0]
     return Dispersion(name, kind, _checked_width(name, kind, width_key, entry[width_key]), width_keys[width_key])
+
+
+def _parse_profile(name: str, entry: dict) -> Dispersion:
+    """A `[density_perturbation]` table: distribution = "profile", amplitude and correlation_length_m."""
+    keys = ("amplitude", PROFILE_LENGTH_KEY)
+    unknown = [k for k in entry if k != "distribution" and k not in keys]
+    if unknown:
+        raise ParameterError(f"{name}.{unknown[0]}", f"not a parameter of a profile; allowed: {', '.join(keys)}")
+    missing = [k for k in keys if k not in entry]
+    if missing:
+        raise ParameterError(f"{name}.{missing[0]}", f"a profile needs both {' and '.join(keys)}")
+    amplitude = _checked_width(name, "profile", "amplitude", entry["amplitude"])
+    length = entry[PROFILE_LENGTH_KEY]
+    meta = FIELDS[PROFILE_LENGTH_FIELD].metadata
+    if isinstance(length, bool) or not isinstance(length, (int, float)) or not meta["lo"] <= length <= meta["hi"]:
+        raise ParameterError(
+            f"{name}.{PROFILE_LENGTH_KEY}",
+            f"{reprlib.repr(length)} is outside the allowed range [{meta['lo']:g}, {meta['hi']:g}] m",
+        )
+    return Dispersion(name, "profile", amplitude, False, float(length))
 
 
 def _widest(name: str, kind: str, width_key: str) -> float:
@@ -217,7 +269,8 @@ class StudySpec:
         if self.kind == "sweep":
             keys = tuple(a.key for a in self.axes)
         elif self.kind == "montecarlo":
-            keys = tuple(d.field for d in self.dispersions)
+            keys = tuple(d.field for d in self.dispersions if d.scalar)
+            keys += tuple(k for d in self.dispersions if not d.scalar for k in d.profile_inputs(self.seed, 0))
         else:
             keys = tuple(dict.fromkeys(k for point in self.points for k, _ in point))
         object.__setattr__(self, "input_keys", keys)
@@ -265,7 +318,10 @@ class StudySpec:
             return {a.key: a.values()[int(i)] for a, i in zip(self.axes, positions, strict=True)}
         if self.kind == "montecarlo":
             rng = np.random.default_rng(np.random.SeedSequence(self.seed, spawn_key=(index,)))  # = spawn()[index]
-            return {d.field: d.draw(getattr(self.base, d.field), rng) for d in self.dispersions}
+            inputs = {d.field: d.draw(getattr(self.base, d.field), rng) for d in self.dispersions if d.scalar}
+            for profile in (d for d in self.dispersions if not d.scalar):
+                inputs.update(profile.profile_inputs(self.seed, index))
+            return inputs
         return dict(self.points[index])
 
     def all_inputs(self) -> list[dict]:
