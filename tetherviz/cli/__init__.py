@@ -31,7 +31,7 @@ from ._common import (
 )
 
 # One module per command family, each with `register(subparsers)`.
-COMMAND_MODULES = ("simulate", "optimize", "record", "export", "serve", "study", "robust", "info")
+COMMAND_MODULES = ("simulate", "optimize", "record", "export", "serve", "study", "robust", "beyond", "info")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -48,7 +48,7 @@ PUBLISHED_DESIGN, RIGID_OPTIMUM_DESIGN, FLEXIBLE_OPTIMUM_DESIGN = CORRIDOR_DESIG
 )
 
 # What decides the report's numbers: a change to any of these makes the committed report stale.
-FINGERPRINTED = ("core/*.py", "design/*.py", "study/**/*.py", "data/*.toml", "presets/*.toml")
+FINGERPRINTED = ("core/*.py", "design/*.py", "study/**/*.py", "data/*.toml", "data/atmospheres/*.csv", "presets/*.toml")
 
 
 def away_from_optimum(m: Maneuver) -> Maneuver:
