@@ -88,7 +88,7 @@ def test_the_kernels_density_is_the_arrays_density(mars, tmp_path):
     radius = mars.body.radius_m + np.linspace(0.0, 400e3, 997)
     for m in (mars, mars.replace(atmosphere_table=table), mars.replace(density_perturbation=0.2)):
         par = _par(m)
-        compiled = np.array([core.density(r, par) for r in radius])
+        compiled = np.array([core.density(r, par, core.air_of(par)) for r in radius])
         assert compiled == pytest.approx(atmosphere.density(radius, par), rel=1e-13)
 
 

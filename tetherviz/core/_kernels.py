@@ -102,12 +102,25 @@ def airspeed(x, y, vx, vy, rate):
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
-def density(r, par):
-    """The atmosphere's density at radius r: exponential in the height above the reference radius, or a
-    table's (`atmosphere.spline_par`): exp of ln rho's cubic on the piece r lies on, found by bisection."""
-    nodes = int(par[TABLE_NODES])
+def air_of(par):
+    """What `density` reads of `par`, taken once for many points: (rho_ref, r_ref, 1 / H, the table's nodes)."""
+    return par[RHO_REF], par[R_REF], 1.0 / par[SCALE_HEIGHT], int(par[TABLE_NODES])
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
+def density(r, par, air):
+    """The atmosphere's density at radius r (`air` = `air_of(par)`): exponential in the height above the
+    reference radius, or a table's (`tabulated_density`)."""
+    rho_ref, r_ref, inv_h, nodes = air
     if nodes == 0:
-        return par[RHO_REF] * math.exp(-(r - par[R_REF]) / par[SCALE_HEIGHT])
+        return rho_ref * math.exp(-(r - r_ref) * inv_h)
+    return tabulated_density(r, par, nodes)
+
+
+@njit(cache=True, nogil=True, fastmath=FASTMATH)
+def tabulated_density(r, par, nodes):
+    """A table's density at radius r (`atmosphere.spline_par`): exp of ln rho's cubic on the piece r lies on,
+    found by bisection among the nodes (not inlined: the exponential's loops stay as small as they were)."""
     lo, hi = 0, nodes  # the piece is the number of nodes at or below r
     while lo < hi:
         mid = (lo + hi) >> 1
@@ -127,7 +140,7 @@ def point_load(x, y, vx, vy, mass, drag_factor, par):
     r = math.sqrt(r2)
     g = -par[MU] * mass / (r2 * r)
     ux, uy = airspeed(x, y, vx, vy, par[ATMOSPHERE_RATE])
-    d = -drag_factor * density(r, par) * math.sqrt(ux * ux + uy * uy)
+    d = -drag_factor * density(r, par, air_of(par)) * math.sqrt(ux * ux + uy * uy)
     return g * x + d * ux, g * y + d * uy
 
 
@@ -181,9 +194,10 @@ def rod_loads(y, chain, force, moment, orbiter_load, probe_load, cos_t=None, sin
     cdl = par[DRAG_PER_LENGTH]
     gravity = -par[MU] * lam
     rate = par[ATMOSPHERE_RATE]
-    inv_h = 1.0 / par[SCALE_HEIGHT]
+    air = air_of(par)
+    inv_h = air[2]
     # along a short rod in the exponential the density follows from its value at the first node by a short series
-    short = par[TABLE_NODES] == 0.0 and L * inv_h <= SHORT_ROD_SCALE_HEIGHTS
+    short = air[3] == 0 and L * inv_h <= SHORT_ROD_SCALE_HEIGHTS
     bx, by, bvx, bvy = y[0], y[1], y[n], y[n + 1]
     fx, fy = point_load(bx, by, bvx, bvy, par[M_PROBE], par[DRAG_PROBE], par)
     probe_load[0] = fx
@@ -212,7 +226,7 @@ def rod_loads(y, chain, force, moment, orbiter_load, probe_load, cos_t=None, sin
             r2 = px * px + py * py
             r = math.sqrt(r2)
             if k == 0 or not short:
-                rho = density(r, par)
+                rho = density(r, par, air)
                 r_first = r
                 rho_first = rho
             else:
@@ -763,7 +777,7 @@ def fill_sample(t, y, chain, frame, row):
     ox, oy = ends[END_ORBITER_POSITION]
     r_orbiter = math.hypot(ox, oy)
     ux, uy = airspeed(y[0], y[1], y[n], y[n + 1], par[ATMOSPHERE_RATE])
-    row[SAMPLE_DYNAMIC_PRESSURE_AT_PROBE] = 0.5 * density(r_probe, par) * (ux**2 + uy**2)
+    row[SAMPLE_DYNAMIC_PRESSURE_AT_PROBE] = 0.5 * density(r_probe, par, air_of(par)) * (ux**2 + uy**2)
     row[SAMPLE_ALTITUDE_PROBE] = r_probe - par[R_PLANET]
     row[SAMPLE_CLEARANCE] = r_orbiter - r_probe
     cx, cy = ends[END_CM_POSITION]
@@ -935,7 +949,7 @@ def end_drag(x, y, vx, vy, drag_factor, par, ends, row):
     """The drag on an end mass at (x, y) moving at (vx, vy) (on its velocity through the air), into ends[row]."""
     air_x, air_y = airspeed(x, y, vx, vy, par[ATMOSPHERE_RATE])
     speed = math.hypot(air_x, air_y)
-    rho = density(math.hypot(x, y), par)
+    rho = density(math.hypot(x, y), par, air_of(par))
     ends[row, 0] = -drag_factor * rho * speed * air_x
     ends[row, 1] = -drag_factor * rho * speed * air_y
 
