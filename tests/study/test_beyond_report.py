@@ -7,7 +7,17 @@ import re
 from dataclasses import replace
 from pathlib import Path
 
-from tetherviz.study.beyond import FEASIBLE, HEATED, VARIANTS, Beyond, Flight, feasibility, report_markdown, survivors
+from tetherviz.study.beyond import (
+    FEASIBLE,
+    HEATED,
+    VARIANTS,
+    Beyond,
+    Flight,
+    below_service_limit,
+    feasibility,
+    report_markdown,
+    survivors,
+)
 from tetherviz.study.reproduce import code_fingerprint
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -33,6 +43,9 @@ def test_the_verdicts_are_the_criterion_applied_to_the_flights():
     assert table["as published"] and not table["rotating prograde"]
     assert not table[f"{HEATED}, graphite"] and table[f"{HEATED}, zylon"]
     assert survivors(found) == {"mars-matched": ["zylon"]}
+    assert below_service_limit(found) == {"mars-matched": []}  # 700 K against 673 K, both
+    found.flights[-1] = replace(found.flights[-1], peak_tether_temperature_K=600.0)
+    assert below_service_limit(found) == {"mars-matched": ["zylon"]}
 
 
 def test_the_report_states_its_criterion_and_the_survivors_it_was_given():

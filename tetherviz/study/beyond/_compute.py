@@ -64,6 +64,13 @@ class Flight:
         """`FEASIBLE`, the one criterion of the report."""
         return self.outcome == CAPTURED
 
+    @property
+    def below_service_limit(self) -> bool:
+        """Heated, and the tether's peak temperature below its material's maximum service temperature."""
+        return (
+            self.peak_tether_temperature_K is not None and self.peak_tether_temperature_K < self.service_temperature_K
+        )
+
 
 def flight_numbers(case: str, variant: str, result: ManeuverResult) -> Flight:
     s, m = result.summary, result.maneuver
@@ -143,3 +150,8 @@ def feasibility(b: Beyond) -> dict[str, dict[str, bool]]:
 def survivors(b: Beyond) -> dict[str, list[str]]:
     """Per case, the materials whose heated flight is feasible (the design survives heating with them)."""
     return {case: [mat for mat in b.materials if b.flight(case, HEATED, mat).feasible] for case in b.cases}
+
+
+def below_service_limit(b: Beyond) -> dict[str, list[str]]:
+    """Per case, the materials whose heated tether peaks below its maximum service temperature (break or not)."""
+    return {case: [mat for mat in b.materials if b.flight(case, HEATED, mat).below_service_limit] for case in b.cases}

@@ -5,7 +5,17 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..published import CASE_LABELS, TITLE
-from ._compute import FEASIBLE, HEATED, PERTURBATION, VARIANTS, Beyond, Flight, feasibility, survivors
+from ._compute import (
+    FEASIBLE,
+    HEATED,
+    PERTURBATION,
+    VARIANTS,
+    Beyond,
+    Flight,
+    below_service_limit,
+    feasibility,
+    survivors,
+)
 
 FIGURE_NAME = "figures/beyond-peak-temperature.png"  # beside the report, in its folder
 
@@ -47,7 +57,7 @@ def _heated_rows(b: Beyond) -> list[str]:
             + [f"{peak - f.service_temperature_K:+.0f}", f"{(f.peak_probe_heat_rate_W_m2 or 0.0) / 1e4:.2f}"]
             + [f.outcome, _yes(f.success), f"{f.tension_over_breaking:.3f}"]
         )
-    header = ["case", "material", "peak T (K)", "service limit (K)", "margin (K)", "probe q (W/cm^2)"]
+    header = ["case", "material", "peak T (K)", "service limit (K)", "over the limit (K)", "probe q (W/cm^2)"]
     return _table(header + ["outcome", "success", "F_max / sigma_u A"], rows)
 
 
@@ -57,13 +67,18 @@ def _feasibility_rows(b: Beyond) -> list[str]:
     return _table(["case", *columns], [[CASE_LABELS[c], *(_yes(v) for v in row.values())] for c, row in table.items()])
 
 
-def _closing_note(b: Beyond) -> str:
-    kept = survivors(b)
-    parts = [
+def _by_case(found: dict[str, list[str]]) -> str:
+    return "; ".join(
         f"{CASE_LABELS[case]} with {', '.join(mats)}" if mats else f"{CASE_LABELS[case]} with none of them"
-        for case, mats in kept.items()
-    ]
-    return f"Designs that survive heating (feasible with heating on, by the criterion above): {'; '.join(parts)}."
+        for case, mats in found.items()
+    )
+
+
+def _closing_note(b: Beyond) -> str:
+    return (
+        f"Designs that survive heating (feasible with heating on, by the criterion above): {_by_case(survivors(b))}. "
+        f"Tethers kept below their service limit, whatever their strength: {_by_case(below_service_limit(b))}."
+    )
 
 
 def _header(b: Beyond, output: str | None) -> list[str]:
@@ -137,7 +152,9 @@ def write_figures(b: Beyond, report_folder: str | Path) -> list[Path]:
         limit = flights[0].service_temperature_K
         ax.hlines([limit] * len(x), [v - width / 2 for v in x], [v + width / 2 for v in x], colors="black")
     ax.plot([], [], color="black", label="service limit (each bar's material)")
-    ax.set_xticks(range(len(b.cases)), [CASE_LABELS[c] for c in b.cases])
+    ax.set_xticks(range(len(b.cases)), [CASE_LABELS[c].replace(", ", ",\n") for c in b.cases])
+    peaks = [f.peak_tether_temperature_K or 0.0 for f in b.flights if f.variant == HEATED]
+    ax.set_ylim(0.0, 1.3 * max(peaks, default=1.0))  # room above the bars for the legend
     ax.set_ylabel("peak tether temperature (K)")
     ax.set_title("Published optima with heating on: peak tether temperature by material")
     ax.legend(fontsize=8, ncol=2)
