@@ -7,9 +7,10 @@ local scale height, which joins the spline with its value, slope and (zero) curv
 written as a table is flown exactly, since a straight line is its own natural spline.
 
 The kernels read the density from the parameter vector: `TABLE_NODES` = 0 is the exponential of `RHO_REF`,
-`R_REF` and `SCALE_HEIGHT` (the paper's, its arithmetic unchanged); otherwise the table follows the fixed part
-of the vector (`spline_par`): its node radii, then one piece per interval (below the first node, between nodes,
-above the last), the radius it starts at and ln rho's cubic in the distance from it. `density` here is the same definition on arrays.
+`R_REF` and `SCALE_HEIGHT` (the paper's, its arithmetic unchanged); otherwise the table follows the fixed
+part of the vector (`spline_par`): its node radii, then one piece per interval (below the first node, between
+nodes, above the last), the radius it starts at and ln rho's cubic in the distance from it, read by the
+kernels' `tabulated_density`. `density` here is the same definition on arrays.
 
 For Monte Carlo, `density_perturbation` adds to ln rho a smooth random profile of altitude, stationary and
 Gaussian in the limit of many modes, with standard deviation `density_perturbation` and correlation
@@ -40,7 +41,7 @@ MAX_TABLE_BYTES = 5_000_000
 PERTURBATION_MODES = 64
 # Nodes of a perturbed profile per correlation length: the spline follows its modes to about 1e-6 of the amplitude
 PERTURBATION_NODES_PER_LENGTH = 8
-# Where the exponential is tabulated to carry a perturbation: from this many scale heights below its reference
+# Where an exponential is tabulated (`exponential_span`): from this many scale heights below its reference
 # radius (or the surface) to this many above, beyond which the density is below e^-40 of the reference
 PERTURBED_BELOW_SCALE_HEIGHTS, PERTURBED_ABOVE_SCALE_HEIGHTS = 10.0, 40.0
 FORM = (
@@ -171,7 +172,7 @@ def local_scale_height_m(radius_m, par: np.ndarray):
 
 
 def steepest_scale_height_m(par: np.ndarray) -> float:
-    """The smallest |local scale height| at the table's nodes (the exponential's H): what the quadrature must resolve."""
+    """The smallest |local scale height| at the table's nodes (the exponential's H): what the quadrature resolves."""
     nodes = int(par[layout.TABLE_NODES])
     if nodes == 0:
         return float(par[layout.SCALE_HEIGHT])
@@ -210,7 +211,7 @@ def atmosphere_par(maneuver, base: np.ndarray) -> np.ndarray:
         base = _with_nodes(base, *nodes)
     if maneuver.density_perturbation == 0.0:
         return base
-    radius = _perturbation_grid(maneuver, base, nodes)
+    radius = _perturbation_grid(maneuver, nodes)
     log_density = np.log(density(radius, base)) + perturbation(
         radius - maneuver.body.radius_m,
         maneuver.density_perturbation,
@@ -227,25 +228,29 @@ def _with_nodes(base: np.ndarray, radius: np.ndarray, log_density: np.ndarray) -
     return par
 
 
-def _perturbation_grid(maneuver, base: np.ndarray, nodes) -> np.ndarray:
-    """Radii at which a perturbed profile is tabulated: over the table, or the span of the exponential that
-    matters, PERTURBATION_NODES_PER_LENGTH to a correlation length."""
+def _perturbation_grid(maneuver, nodes) -> np.ndarray:
+    """Radii at which a perturbed profile is tabulated: over the table, or the exponential's span that matters
+    (`exponential_span`), PERTURBATION_NODES_PER_LENGTH to a correlation length."""
     if nodes is not None:
         lo, hi = nodes[0][0], nodes[0][-1]
     else:
-        atm, surface = maneuver.atmosphere, maneuver.body.radius_m
-        lo = max(surface, atm.radius_ref_m - PERTURBED_BELOW_SCALE_HEIGHTS * atm.scale_height_m)
-        hi = atm.radius_ref_m + PERTURBED_ABOVE_SCALE_HEIGHTS * atm.scale_height_m
+        lo, hi = exponential_span(maneuver.atmosphere, maneuver.body.radius_m)
     count = math.ceil((hi - lo) / maneuver.density_perturbation_length_m * PERTURBATION_NODES_PER_LENGTH) + 1
     return np.linspace(lo, hi, max(count, MIN_ROWS))
 
 
+def exponential_span(atm, surface_radius_m: float) -> tuple[float, float]:
+    """The radii between which an exponential is tabulated: from the surface, or 10 H below its reference radius,
+    to 40 H above it (the density there below e^-40 of the reference)."""
+    lo = max(surface_radius_m, atm.radius_ref_m - PERTURBED_BELOW_SCALE_HEIGHTS * atm.scale_height_m)
+    return lo, atm.radius_ref_m + PERTURBED_ABOVE_SCALE_HEIGHTS * atm.scale_height_m
+
+
 def exponential_rows(body, spacing_scale_heights: float = 0.25) -> tuple[np.ndarray, np.ndarray]:
-    """(altitudes, densities) of the body's exponential every `spacing_scale_heights` scale heights, over the span
-    a perturbation is tabulated on (from the surface or 10 H below the reference radius to 40 H above it)."""
+    """(altitudes, densities) of the body's exponential every `spacing_scale_heights` scale heights over its
+    `exponential_span`."""
     atm = body.atmosphere
-    lo = max(body.radius_m, atm.radius_ref_m - PERTURBED_BELOW_SCALE_HEIGHTS * atm.scale_height_m)
-    hi = atm.radius_ref_m + PERTURBED_ABOVE_SCALE_HEIGHTS * atm.scale_height_m
+    lo, hi = exponential_span(atm, body.radius_m)
     step = spacing_scale_heights * atm.scale_height_m
     radius = lo + step * np.arange(math.floor((hi - lo) / step + 1e-9) + 1)
     return radius - body.radius_m, np.array([atm.density(r) for r in radius])
