@@ -24,6 +24,7 @@ from .params import Maneuver
 QUADRATURE_TOLERANCE = 1e-10
 MAX_STEPS = 10_000_000  # accepted and rejected steps of one integrate call
 PROFILE_STATIONS = 16  # tension is evaluated at >= this many stations along the tether
+UNSAMPLED_SPACING_S = 1e30  # a sample spacing longer than any flight: only its ends are sampled
 
 
 @functools.cache
@@ -109,6 +110,7 @@ class TetherSystem:
     weights: np.ndarray
     spring_stiffness_N_m: float
     spring_damping_N_s_m: float
+    probe_area_m2: float  # the probe's drag area as flown now: less after a jettison (`jettison`)
 
     @property
     def n_dof(self) -> int:
@@ -185,11 +187,12 @@ class TetherSystem:
         exit_radius_m: float = math.inf,
         exit_after_s: float = math.inf,
         max_steps: int = MAX_STEPS,
+        sample_spacing_s: float | None = None,
     ) -> tuple[int, float, float, int]:
         """Integrate from (t, y) until t reaches t_stop (the steps do not land on it, except on the
         last output time), storing states at out_times[done:]; y is updated in place.
 
-        Every accepted step is sampled into `samples`. Stops early when the centre of mass
+        Every accepted step is sampled into `samples`, every `sample_spacing_s` (default `self.sample_spacing_s`). Stops early when the centre of mass
         climbs back through `exit_radius_m` after `exit_after_s`, or at surface impact.
         Returns (status, t, next step size, outputs done).
         """
@@ -211,11 +214,39 @@ class TetherSystem:
                 control,
                 outputs,
                 done,
-                _bundles.Samples(samples.rows, self.sample_spacing_s, samples.stats),
+                _bundles.Samples(samples.rows, sample_spacing_s or self.sample_spacing_s, samples.stats),
                 samples.count,
             )
             if status != layout.RUNNING or samples.has_room:
                 return status, t, h, done
+
+    def jettison(self, fraction: float) -> None:
+        """Drop `fraction` of the probe's drag area, from now on: the kernels read it from `par` at their next call."""
+        self.par[layout.DRAG_PROBE] *= 1.0 - fraction
+        self.probe_area_m2 *= 1.0 - fraction
+
+    def fly_to_end(
+        self,
+        t: float,
+        y: np.ndarray,
+        h: float,
+        t_limit: float,
+        tolerance: float,
+        exit_radius_m: float,
+        exit_after_s: float,
+    ) -> tuple[int, np.ndarray]:
+        """Fly a copy of (t, y) to the exit, an impact or `t_limit`, sampling only its ends (a predictor's flight,
+        the cheapest this system can fly): (status, the state where it ended)."""
+        y = np.array(y, dtype=float)
+        times = np.array([t, t_limit])
+        states = np.empty((2, len(y)))
+        states[0] = y
+        samples = StepSamples(capacity=2 * layout.MAX_SAMPLES_PER_STEP)
+        status, _, _, _ = self.advance(
+            t, y, h, t_limit, times, states, 1, tolerance, samples, exit_radius_m, exit_after_s,
+            sample_spacing_s=UNSAMPLED_SPACING_S,
+        )  # fmt: skip
+        return status, y
 
     def recover(self, states: np.ndarray, subdivisions: int, sub_nodes: np.ndarray, sub_weights: np.ndarray) -> dict:
         """Kinematics and internal forces for every row of `states` (see `_kernels.recover_frame`), the
@@ -354,7 +385,7 @@ def build_system(m: Maneuver, spring_free: bool | None = None, quadrature_points
     par[layout.C_SPRING] = damping
     par[layout.R_PLANET] = body.radius_m
     par[layout.ATMOSPHERE_RATE] = m.atmosphere_rate_rad_s
-    return TetherSystem(m, par, n_rods, int(free), nodes, weights, stiffness, damping)
+    return TetherSystem(m, par, n_rods, int(free), nodes, weights, stiffness, damping, m.probe_area_m2)
 
 
 def initial_state(system: TetherSystem, stretch: float = 0.0) -> np.ndarray:

@@ -17,6 +17,7 @@ import numpy as np
 from . import _layout as layout
 from .dynamics import StepSamples, TetherSystem, build_system, initial_state
 from .errors import ParameterError, SimulationBudgetError, SimulationCancelled, SimulationError
+from .guidance import JettisonGuidance
 from .heating import tether_heating
 from .params import TIME_LIMIT_FACTOR, Maneuver
 from .recovery import Recovery
@@ -153,13 +154,33 @@ class _Frames:
         self.recovery.add(self.times[:1].copy(), self.states[:1])
         self.done = self.recovered = 1  # frames the integrator has filled, and those recovered from them
 
-    def history(self) -> History:
-        """The history of the frames filled so far."""
+    def recover(self) -> None:
+        """Recover the frames filled so far (from the system as it flew them)."""
         if self.recovered < self.done:
             start, stop = self.recovered, self.done
             self.recovery.add(self.times[start:stop].copy(), self.states[start:stop].copy())
             self.recovered = stop
+
+    def history(self) -> History:
+        """The history of the frames filled so far."""
+        self.recover()
         return self.recovery.history()
+
+    def land(self, system: TetherSystem, run: tuple, t_land: float) -> tuple[int, float, float]:
+        """`system.advance` from run = (t, y, h, tolerance, samples, exit radius, exit after, max steps) to exactly
+        t_land (the kernels land on their last output time), filling the frames before it: (status, t, h)."""
+        t, y, h, tolerance, samples, exit_radius, exit_after, max_steps = run
+        before = int(np.searchsorted(self.times, t_land, side="left"))
+        times = np.append(self.times[self.done : before], t_land)
+        states = np.empty((len(times), len(y)))
+        status, t, h, written = system.advance(
+            t, y, h, t_land, times, states, 0, tolerance, samples, exit_radius, exit_after, max_steps
+        )
+        kept = written - 1 if written == len(times) and status == layout.RUNNING else written  # t_land is no frame
+        self.times[self.done : self.done + kept] = times[:kept]  # an exit's own time, the grid's otherwise
+        self.states[self.done : self.done + kept] = states[:kept]
+        self.done += kept
+        return status, t, h
 
 
 def _status_after_slice(status: int, t: float, system: TetherSystem, y: np.ndarray) -> int:
@@ -229,12 +250,13 @@ def simulate(
     y = initial_state(system, stretch=stretch)
     frames = _Frames(system, y, TIME_LIMIT_FACTOR * maneuver.start_before_periapsis_s)
     watch = _Watchers(on_frames, cancel, on_progress, started + stream_after_s, budget)
-    status, samples = _integrate(system, y, frames, tolerance or maneuver.tolerance, watch)
+    status, samples, guide = _integrate(system, y, frames, tolerance or maneuver.tolerance, watch)
     hist = frames.history()
     tether = tether_heating(system, hist.time_s, hist.states) if maneuver.heating == "on" else None
     if tether is not None:  # the heat does not act on the motion: its balance runs over the flight's frames
         hist = dataclasses.replace(hist, tether_temperature_K=tether.temperature_K)
-    summary, orbit = summarise(system, hist, samples, status, time.perf_counter() - started, tether)
+    guided = guide.summary_fields() if guide is not None else None
+    summary, orbit = summarise(system, hist, samples, status, time.perf_counter() - started, tether, guided)
     extras = {"initial_stretch_m": stretch, "integrator": samples.counters()}
     return ManeuverResult(maneuver=maneuver, history=hist, summary=summary, final_orbit=orbit, extras=extras)
 
@@ -252,12 +274,13 @@ class _Watchers:
 
 def _integrate(
     system: TetherSystem, y: np.ndarray, frames: _Frames, tol: float, watch: _Watchers
-) -> tuple[int, StepSamples]:
-    """Integrate from `y` in slices of about SLICE_S, filling `frames`; returns the final status and
-    the integrator's samples."""
+) -> tuple[int, StepSamples, JettisonGuidance | None]:
+    """Integrate from `y` in slices of about SLICE_S, filling `frames`, the guidance (if the maneuver has it)
+    deciding between them; returns the final status, the integrator's samples and the guidance."""
     t_before = system.maneuver.start_before_periapsis_s
     t_limit = frames.t_limit
     exit_radius = float(np.hypot(*system.centre_of_mass(y)[0]))
+    guide = JettisonGuidance(system, tol, t_limit, exit_radius, t_before) if system.maneuver.guidance != "off" else None
     samples = StepSamples()
     t, h, status = 0.0, min(1.0, system.maneuver.output_step_s), layout.RUNNING
     clock = _SliceClock()
@@ -266,12 +289,22 @@ def _integrate(
             raise SimulationCancelled("cancelled")
         t_stop = t_limit if watch.on_frames is None else min(t + CHUNK_S, t_limit)  # unstreamed: slices only
         clock.begin(samples)
-        status, t, h, frames.done = system.advance(
-            t, y, h, t_stop, frames.times, frames.states, frames.done, tol, samples, exit_radius, t_before,
-            clock.slice_steps,
-        )  # fmt: skip
+        landing = None if guide is None else guide.land_at(t, h)
+        if landing is not None:
+            status, t, h = frames.land(
+                system, (t, y, h, tol, samples, exit_radius, t_before, clock.slice_steps), landing
+            )
+        else:
+            status, t, h, frames.done = system.advance(
+                t, y, h, t_stop if guide is None else min(t_stop, guide.watch_until(t)), frames.times, frames.states,
+                frames.done, tol, samples, exit_radius, t_before, clock.slice_steps,
+            )  # fmt: skip
         clock.end(samples)
         status = _status_after_slice(status, t, system, y)
+        if guide is not None and status == layout.RUNNING and guide.observe(t, y, h, samples):
+            frames.recover()  # the frames before the jettison, with the area they flew
+            system.jettison(system.maneuver.jettison_area_fraction)
+            guide.jettisoned(t)
         error = _over_budget(system, watch.budget, clock.flown_s, samples.steps, t, 2.0 * t_before)
         if error is not None:
             raise error
@@ -280,4 +313,4 @@ def _integrate(
             watch.on_progress(fraction)
         if watch.on_frames is not None and time.perf_counter() >= watch.stream_from:  # recover now, else at the end
             watch.on_frames(frames.history(), fraction if status == layout.RUNNING else 1.0)
-    return (layout.TIME_LIMIT if status == layout.RUNNING else status), samples
+    return (layout.TIME_LIMIT if status == layout.RUNNING else status), samples, guide

@@ -23,6 +23,9 @@ MODELS = ("rigid", "flexible", "pinned-chain")
 ATMOSPHERE_ROTATIONS = ("none", "prograde", "retrograde")
 # Aerodynamic heating of the probe and the tether (core.heating), computed after the flight: off (the paper's) or on.
 HEATING_MODES = ("off", "on")
+# Guidance (core.guidance): none (the paper's unguided maneuver), or the probe jettisons a fraction of its drag area
+# once, when an on-board predictor of the remaining flight says that this brings the final orbit to e_t.
+GUIDANCE_MODES = ("off", "jettison")
 # With heating on: the heat balance runs over the output frames, which resolve the pass to 0.05 % at 4 s
 # (tests/test_heating.py); and a tether thinner than the finest fibres has no heat capacity worth the name.
 HEATED_MAX_OUTPUT_STEP_S = 5.0
@@ -84,6 +87,11 @@ class Maneuver:
     scale_height_factor: float = field(default=1.0, metadata=_rng(0.1, 10, unit=""))  # multiplies H
     strength_factor: float = field(default=1.0, metadata=_rng(0.01, 10, unit=""))  # actual / nominal sigma_u
     safety_factor: float = field(default=1.0, metadata=_rng(1, 10, unit=""))  # sizing: F_max = sigma_u A / k
+    guidance: str = "off"  # one of GUIDANCE_MODES
+    # With guidance "jettison": the share of the probe's drag area it drops (0.75: a factor 4 in drag, the default
+    # dispersions' density at +-2.6 sigma), and the longest wait between decisions
+    jettison_area_fraction: float = field(default=0.75, metadata=_rng(0, 1, lo_open=True, hi_open=True, unit=""))
+    guidance_interval_s: float = field(default=5.0, metadata=_rng(0.1, 100, unit="s"))
 
     def __post_init__(self):
         validate(self)
@@ -193,6 +201,12 @@ def field_rows() -> list[dict]:
                 + ", ".join(HEATING_MODES)
                 + f" (probe and tether heating, the outcome overheat; on needs output_step_s <= {HEATED_MAX_OUTPUT_STEP_S:g} s)"
             )
+        elif f.name == "guidance":
+            allowed = (
+                "one of "
+                + ", ".join(GUIDANCE_MODES)
+                + " (jettison: the probe drops jettison_area_fraction of its drag area once, when its predictor says so)"
+            )
         elif f.name == "periapsis_radius_m":
             unit, allowed = "m", "(planet radius, 20 planet radii]"
         elif f.type in ("bool", bool):
@@ -288,6 +302,9 @@ def validate(m: Maneuver) -> None:
         raise ParameterError("heating", f"{shown(m.heating)} is not one of {allowed}", allowed=allowed)
     if m.heating == "on":
         _check_heated(m)
+    if m.guidance not in GUIDANCE_MODES:
+        allowed = ", ".join(GUIDANCE_MODES)
+        raise ParameterError("guidance", f"{shown(m.guidance)} is not one of {allowed}", allowed=allowed)
     body = get_body(m.planet)
     if m.v_inf_m_s == 0 and body.hohmann_v_inf_m_s is None:
         raise ParameterError(

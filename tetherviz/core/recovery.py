@@ -96,6 +96,7 @@ class Recovery:
             spring_stretch_m=states[:, n - 1] if s.spring_free else np.zeros(frames),
             eccentricity=np.hypot(ex, ey),
             tether_temperature_K=np.empty((frames, 0)),  # computed after the flight, with heating on (core.heating)
+            probe_area_m2=np.full(frames, s.probe_area_m2),  # as flown: less after a jettison (core.guidance)
         )
         for key, value in columns.items():
             self.columns.setdefault(key, []).append(value)

@@ -80,6 +80,7 @@ class History:
     eccentricity: np.ndarray  # osculating eccentricity of the centre of mass
     # (frames, points) at the heat balance's points (core.heating.point_arclength_m); (frames, 0) with heating off
     tether_temperature_K: np.ndarray
+    probe_area_m2: np.ndarray  # the probe's drag area as flown (less after a jettison, core.guidance)
 
     @property
     def frames(self) -> int:
@@ -173,11 +174,22 @@ class Summary:
     peak_tether_temperature_at_m: float | None = None  # along the tether from the probe
     peak_tether_temperature_time_s: float | None = None
     tether_service_temperature_K: float | None = None  # the material's maximum service temperature
+    # Guidance (core.guidance): None unguided and in older recordings; jettison_time_s None when it never jettisoned
+    jettison_time_s: float | None = None
+    probe_area_before_m2: float | None = None
+    probe_area_after_m2: float | None = None  # the probe's drag area at the end of the flight
+    estimated_density_factor: float | None = None  # the guidance's flown / nominal density, at its last reading
+    guidance_predictions: int | None = None  # flights of the remainder the predictor flew
 
     @property
     def heated(self) -> bool:
         """Whether the flight was flown with heating on."""
         return self.peak_tether_temperature_K is not None
+
+    @property
+    def guided(self) -> bool:
+        """Whether the flight was flown with guidance."""
+        return self.guidance_predictions is not None
 
     @property
     def success(self) -> bool:
@@ -346,6 +358,7 @@ def summary_rows(result: ManeuverResult) -> list[tuple[str, str]]:
             f"(dV {s.delta_v_m_s / 1e3:.3f} km/s)",
         ),
         *_heating_rows(s, m),
+        *_guidance_rows(s),
         ("simulated", f"{s.duration_s:.1f} s in {s.frames} frames, computed in {1e3 * s.compute_time_s:.0f} ms"),
     ]
 
@@ -368,6 +381,22 @@ def _heating_rows(s: Summary, m: Maneuver) -> list[tuple[str, str]]:
             f"t = {s.peak_tether_temperature_time_s:.1f} s   vs {m.material} service limit {limit:.0f} K{hot}",
         ),
     ]
+
+
+def _guidance_rows(s: Summary) -> list[tuple[str, str]]:
+    """The guidance's row, when guided: the jettison (or none), the density it estimated, its predictions."""
+    if s.guidance_predictions is None or s.probe_area_before_m2 is None or s.probe_area_after_m2 is None:
+        return []
+    estimate = s.estimated_density_factor
+    read = "no drag sensed" if estimate is None else f"density estimated at {estimate:.3g} x nominal"
+    if s.jettison_time_s is None:
+        done = f"no jettison (probe area {s.probe_area_before_m2:g} m^2 throughout)"
+    else:
+        done = (
+            f"jettisoned at t = {s.jettison_time_s:.1f} s: probe area {s.probe_area_before_m2:g} -> "
+            f"{s.probe_area_after_m2:g} m^2"
+        )
+    return [("guidance", f"{done}; {read}, {s.guidance_predictions} predictions")]
 
 
 def within_diameter_rounding(diameter_m: float, load_fraction: float) -> bool:

@@ -161,9 +161,11 @@ def summarise(
     status: int,
     compute_time: float,
     tether_heating: TetherHeating | None = None,
+    guidance: dict | None = None,
 ) -> tuple[Summary, OrbitElements]:
     """The summary of a flown maneuver; `status` says how the run ended (exit, impact, time limit, overstretch);
-    `tether_heating` is the tether's heat balance of a flight with heating on.
+    `tether_heating` is the tether's heat balance of a flight with heating on, `guidance` the Summary's guidance
+    fields of a guided flight (`JettisonGuidance.summary_fields`).
 
     Peaks and the closest approach are read from the integrator's samples (a fixed grid, a sixtieth
     of the pass time scale apart, read from its dense output), so they do not depend on the output
@@ -226,5 +228,6 @@ def summarise(
         apoapsis_limit_m=m.effective_apoapsis_limit_m,
         apoapsis_within_limit=captured and apoapsis_within(orbit.apoapsis_radius_m, m.effective_apoapsis_limit_m),
         **heating,
+        **(guidance or {}),
     )
     return summary, orbit

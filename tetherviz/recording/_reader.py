@@ -25,7 +25,7 @@ from rerun.chunk import RrdReader
 
 from ..core.errors import ParameterError
 from ..core.kepler import OrbitElements
-from ..core.params import from_dict
+from ..core.params import Maneuver, from_dict
 from ..core.result import History, ManeuverResult, Summary
 from . import _schema as schema
 
@@ -208,10 +208,12 @@ def _history(path: Path, document: dict, chunks: dict[str, list[pa.RecordBatch]]
     return history
 
 
-def with_later_fields(history: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-    """The columns newer than a recording, empty ((frames, 0)), beside those it holds."""
+def with_later_fields(history: dict[str, np.ndarray], maneuver: Maneuver) -> dict[str, np.ndarray]:
+    """The columns newer than a recording beside those it holds: empty ((frames, 0)), and the probe's area as given
+    (a recording older than guidance never jettisoned)."""
     frames = len(history["time_s"])
-    return {name: np.empty((frames, 0)) for name in schema.LATER_FIELDS} | history
+    later = {name: np.empty((frames, 0)) for name in schema.LATER_FIELDS}
+    return later | {"probe_area_m2": np.full(frames, maneuver.probe_area_m2)} | history
 
 
 def _check_data(path: Path, document: dict, history: dict[str, np.ndarray]) -> None:
@@ -259,7 +261,7 @@ def load_recording(path: str | os.PathLike) -> ManeuverResult:
         raise schema.RecordingError(f"{path}: the recorded parameters are not valid here: {exc}") from None
     return ManeuverResult(
         maneuver=maneuver,
-        history=History(**with_later_fields(history)),
+        history=History(**with_later_fields(history, maneuver)),
         summary=_dataclass(path, Summary, document["summary"], "summary"),
         final_orbit=_dataclass(path, OrbitElements, document["final_orbit"], "final orbit"),
         software_version=document["software_version"],

@@ -60,8 +60,9 @@ STATIC_FIELDS = ("station_arclength_m",)  # not per frame: kept in the result do
 HISTORY_FIELDS = tuple(f.name for f in fields(History))
 PER_FRAME_FIELDS = tuple(name for name in HISTORY_FIELDS if name not in STATIC_FIELDS)
 # Per-frame columns newer than the format: a recording written before them lacks them (nothing was computed)
-# and loads with none, (frames, 0); its checksum covers what it holds.
-LATER_FIELDS = ("tether_temperature_K",)
+# and loads with none, (frames, 0), or the probe's area as given (no guidance: no jettison); its checksum covers
+# what it holds.
+LATER_FIELDS = ("tether_temperature_K", "probe_area_m2")
 # Plotted series that are not History columns but derived from them (the hottest point of each rod)
 DERIVED_FIELDS = frozenset(series.field for group in PLOTS for series in group.series) - set(HISTORY_FIELDS)
 
