@@ -10,7 +10,8 @@ predictor-corrector says that doing so now brings the final orbit to the target 
   probe jettisoned now. A later jettison means more drag, a lower e_f, so the first decision whose prediction is at
   or below e_t jettisons.
 - The corrector: from the last two predictions' misses (predicted e_f - e_t), the secant gives the time the miss
-  crosses zero; the next decision lands there exactly (or after `guidance_interval_s`, if sooner).
+  crosses zero; the next decision lands exactly CORRECTOR_REACH of the way there (or after `guidance_interval_s`,
+  if sooner), and a crossing closer than MIN_DECISION_GAP_S is taken at once.
 
 Decisions start when the probe first senses drag (SENSED_DRAG_M_S2) and end when it no longer does: a probe that
 never senses drag (a pass above the atmosphere) never jettisons, and flies exactly as unguided.
@@ -30,6 +31,9 @@ from .kepler import orbit_elements
 SENSED_DRAG_M_S2 = 0.05  # the probe's accelerometer resolves drag decelerations above this (about 5 milli-g)
 MIN_DECISION_GAP_S = 0.5  # a crossing the corrector puts closer than this is taken now
 MISS_TOLERANCE = 1e-6  # a predicted e_f this close above e_t is on target
+# The corrector lands this far toward the secant's crossing: the miss falls faster than the secant of predictions
+# seconds apart says (the drag grows toward periapsis), so a landing short of it, then a closer secant, overshoots less
+CORRECTOR_REACH = 0.7
 
 
 @dataclasses.dataclass
@@ -89,7 +93,7 @@ class JettisonGuidance:
         if self.last_miss is not None:
             t_before, miss_before = self.last_miss
             if miss_before > miss and t > t_before:
-                self.crossing_s = t + miss * (t - t_before) / (miss_before - miss)
+                self.crossing_s = t + CORRECTOR_REACH * miss * (t - t_before) / (miss_before - miss)
         self.last_miss = (t, miss)
         self.next_decision_s = min(self.crossing_s, t + self.system.maneuver.guidance_interval_s)
 
