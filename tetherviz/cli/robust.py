@@ -122,6 +122,7 @@ def cmd_robust(args, interrupts):
                 curves[_label(model)] = results = studies.robust_curve(
                     model, probabilities, args.confidence, cases, args.seed, args.dispersions,
                     max_candidates=args.max_candidates, chunk_size=args.chunk_size, progress=display, engine=engine,
+                    guidance=args.guidance,
                 )  # fmt: skip
             if results[-1].stopped:
                 break
@@ -190,7 +191,8 @@ def _design_lines(r, args) -> list[str]:
     lines += [
         f"  {label:<13} {b.tether_mass_kg:.1f} kg: l {m.tether_length_m / 1e3:.3f} km, d {b.diameter_m * 1e3:.4f} mm, "
         f"spin {m.spin_rate_rad_s:.4e} rad/s, R_p {m.periapsis_radius_m / 1e3:,.3f} km, "
-        f"e_t {m.target_eccentricity:.4f}, alpha0 {m.alpha0_deg:.3f} deg",
+        f"e_t {m.target_eccentricity:.4f}, alpha0 {m.alpha0_deg:.3f} deg"
+        + (f", guided (jettison {m.jettison_area_fraction:g} of the probe's area)" if m.guidance != "off" else ""),
         f"  success       {b.successes} of {b.cases} ({b.successes / b.cases:.4f}), lower bound {b.lower_bound:.4f} "
         f"{'>=' if b.meets else '<'} {r.probability:g}" + (f"; {b.note}" if b.note else ""),
         f"  propellant    a propulsive capture into the same orbit (e_t {m.target_eccentricity:.4f}): "
@@ -247,6 +249,10 @@ def register(sub) -> None:
         help=f"geometries flown at most, per probability (default {studies.DEFAULT_MAX_CANDIDATES})",
     )  # fmt: skip
     p.add_argument("--compare-rods", type=int, metavar="N", help="with several probabilities: also the flexible model")
+    p.add_argument(
+        "--guidance", action="store_true",
+        help='design with the jettison guidance (guidance = "jettison" in every case and in the design)',
+    )  # fmt: skip
     add_output(p, "-o", "--output", metavar="DESIGN.toml", help="write the design as a preset")
     add_output(p, "--curve", metavar="FILE.parquet", help="write the trade curve as Parquet")
     add_output(p, "--plot", metavar="FILE.png", help="draw the trade curve")

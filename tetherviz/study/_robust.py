@@ -322,10 +322,22 @@ def trimmed_design(design: Maneuver) -> Maneuver:
     """The design with alpha0 trimmed: of the roots of e_f = e_t that fly through taut (captured or broken, not
     compressed, no impact), the one with the smallest F_max. Not trim's default rule: the clearance target is a
     deterministic design's constraint, not part of a success."""
-    roots = [r for r in trim_alpha0(design).roots if r.result.summary.outcome in ("captured", "break")]
+    roots = [r for r in trim_alpha0(trimmed_as(design)).roots if r.result.summary.outcome in ("captured", "break")]
     if not roots:
         raise TrimError(f"alpha0_deg: every alpha0 with e_f = {design.target_eccentricity:g} compresses or hits")
-    return min(roots, key=lambda r: r.result.summary.max_tension_N).result.maneuver
+    return design.replace(
+        alpha0_deg=min(roots, key=lambda r: r.result.summary.max_tension_N).result.maneuver.alpha0_deg
+    )
+
+
+def trimmed_as(design: Maneuver) -> Maneuver:
+    """The flight a design is trimmed on: itself; a guided design unguided, with the geometric mean of its probe
+    areas before and after the jettison, so that its nominal flight jettisons mid-pass and the guidance's
+    authority (a factor 1 / (1 - fraction) in drag) is centred in log density, as the dispersions are."""
+    if design.guidance == "off":
+        return design
+    mean_area = design.probe_area_m2 * math.sqrt(1.0 - design.jettison_area_fraction)
+    return design.replace(guidance="off", probe_area_m2=mean_area)
 
 
 def needed_diameters(table: StudyTable, diameter: float) -> np.ndarray:
@@ -493,9 +505,12 @@ def _source(dispersions) -> str:
 
 def start_geometry(base: Maneuver) -> tuple[float, ...]:
     """Where the search starts: the preset's length and spin; e_t START_ECCENTRICITY_MARGIN below the limit's
-    eccentricity (or the preset's, if lower), the periapsis moved with it along `drag_periapsis_slope`."""
+    eccentricity (or the preset's, if lower), the periapsis moved with it along `drag_periapsis_slope` (and, guided,
+    lower by the scale heights that make up for the mean area's lesser drag)."""
     eccentricity = min(base.target_eccentricity, limit_eccentricity(base) - START_ECCENTRICITY_MARGIN)
     periapsis = base.periapsis_radius_m + drag_periapsis_slope(base) * (eccentricity - base.target_eccentricity)
+    if base.guidance != "off":  # as deep as the drag of the mean area it is trimmed on (`trimmed_as`) needs
+        periapsis -= 0.5 * base.atmosphere.scale_height_m * math.log(1.0 / (1.0 - base.jettison_area_fraction))
     return base.tether_length_m, base.spin_rate_rad_s, periapsis, eccentricity
 
 
@@ -510,6 +525,8 @@ def design_preset(base: Maneuver, result: RobustResult) -> Maneuver | None:
         f"({best.successes} of {best.cases} dispersed cases, seed {result.seed}, dispersions from "
         f"{result.dispersion_source}{note})"
     )
+    if best.maneuver.guidance != "off":
+        reached += f", guided: the probe jettisons {best.maneuver.jettison_area_fraction:g} of its drag area"
     if result.final and best.meets:
         name = f"{base.name} (robust: P(success) >= {result.probability:g} at {result.confidence:g} confidence)"
         text = f"Robust minimum-mass design from tetherviz robust: {reached}."
@@ -536,9 +553,12 @@ def robust_curve(
     progress: Callable[[RobustProgress], None] | None = None,
     cancel: Callable[[], bool] | None = None,
     engine=None,
+    guidance: bool = False,
 ) -> list[RobustResult]:
     """`robust` for each probability (ascending), on one set of common cases: each search starts from the
-    previous one's design and reuses its flights. An interrupted search is the last result (final False)."""
+    previous one's design and reuses its flights. An interrupted search is the last result (final False).
+    `guidance` flies every case with the jettison guidance (`guidance = "jettison"`, the maneuver's fraction);
+    a maneuver that has it already is guided anyway."""
     if not probabilities:
         raise ParameterError("probability", "expected at least one probability in (0, 1)")
     for p in probabilities:
@@ -550,6 +570,8 @@ def robust_curve(
         check_request(p, confidence, cases, seed)
     if max_candidates < 1:
         raise ParameterError("max_candidates", f"expected at least 1 candidate, got {max_candidates}")
+    if guidance:
+        maneuver = maneuver.replace(guidance="jettison")
     source = _source(dispersions)
     if dispersions is None or isinstance(dispersions, (str, Path)):
         dispersions = load_dispersions(dispersions)
@@ -620,7 +642,8 @@ def robust(
         What is dispersed and how, or a TOML file of it; default presets/dispersions/default.toml (illustrative).
     **options
         max_candidates (geometries flown at most), scheduler, workers, chunk_size, progress (a callable of
-        `RobustProgress`), cancel, engine: as for `robust_curve` and `monte_carlo`.
+        `RobustProgress`), cancel, engine: as for `robust_curve` and `monte_carlo`; guidance (True: every case
+        flies the jettison guidance, and the design carries it).
 
     Returns
     -------

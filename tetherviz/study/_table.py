@@ -27,7 +27,7 @@ ENGINE_LOST = "engine lost"  # how `stopped` starts when the cluster failed (not
 ENGINE_ERROR_PREFIXES = ("FutureCancelledError:", "CancelledError:", "CommClosedError:")
 STUDY_OUTCOMES = (*OUTCOMES, ERROR)
 # Output columns newer than the first study files: a file without them reads with them null (nothing was computed)
-LATER_COLUMNS = ("peak_tether_temperature_K", "peak_probe_heat_rate_W_m2")
+LATER_COLUMNS = ("peak_tether_temperature_K", "peak_probe_heat_rate_W_m2", "jettison_time_s")
 MEASURED_COLUMNS = ("compute_time_s",)  # measurements of this machine, not results: left out of equality
 OUTPUT_COLUMNS = (
     ("outcome", pa.string()),
@@ -45,6 +45,7 @@ OUTPUT_COLUMNS = (
     ("peak_dynamic_pressure_Pa", pa.float64()),
     ("peak_tether_temperature_K", pa.float64()),  # null with heating off
     ("peak_probe_heat_rate_W_m2", pa.float64()),  # null with heating off
+    ("jettison_time_s", pa.float64()),  # null unless the guidance jettisoned (core.guidance)
     ("tether_mass_kg", pa.float64()),
     ("diameter_m", pa.float64()),  # as flown: sized when the study sizes
     ("flown_alpha0_deg", pa.float64()),  # as flown: trimmed when the study trims
@@ -80,6 +81,7 @@ def result_columns(result) -> dict:
         "peak_dynamic_pressure_Pa": float(s.peak_dynamic_pressure_Pa),
         "peak_tether_temperature_K": s.peak_tether_temperature_K,
         "peak_probe_heat_rate_W_m2": s.peak_probe_heat_rate_W_m2,
+        "jettison_time_s": s.jettison_time_s,
         "tether_mass_kg": float(s.tether_mass_kg),
         "diameter_m": float(s.diameter_m),
         "flown_alpha0_deg": float(result.maneuver.alpha0_deg),
@@ -196,7 +198,7 @@ def _with_success(table: pa.Table, spec: StudySpec) -> pa.Table:
 
 
 def _with_later_columns(table: pa.Table, spec: StudySpec) -> pa.Table:
-    """A table written before the LATER_COLUMNS, with them, null: those flights were not heated."""
+    """A table written before the LATER_COLUMNS, with them, null: those flights were not heated, nor guided."""
     expected = schema_for(spec)
     for name in LATER_COLUMNS:
         if name not in table.column_names and name in expected.names:
