@@ -8,7 +8,10 @@ its confirming 10,000-case Monte Carlo on a seed the search never saw, and 1 aga
   target 10 minutes on 2 cores; its design, mass, flights and seconds per flight;
 - the confirming Monte Carlo of the design (2 workers, seed + 1), end to end; its lower Wilson bound;
 - one candidate's Monte Carlo of `--cases` cases on 1 and on 2 workers (cluster start-up not counted), medians of
-  `--repeats` runs after a warm-up: 2 workers should be at least 90 % as fast as twice 1 worker.
+  `--repeats` runs after a warm-up: 2 workers should be at least 90 % as fast as twice 1 worker;
+- the cost of the jettison guidance (`--guidance-cost-only` runs just this): the guided search's first design
+  flown serially on the same dispersed cases with guidance off and on, side by side in one run, medians of
+  `--repeats` runs of all cases: target at most 5 times the unguided flight.
 Flights use 10 s output steps by default (the summary, peaks and final orbit, does not depend on them; see
 tests/test_summary.py); the confirming Monte Carlo flies the same preset. The machine may be shared: the ratios
 hold better than the seconds.
@@ -21,9 +24,12 @@ import statistics
 import sys
 import time
 
-from tetherviz import load_preset
+from tetherviz import load_preset, simulate
 from tetherviz.core.params import apply_overrides
 from tetherviz.study import StudySpec, load_dispersions, monte_carlo, open_engine, robust, run_study
+from tetherviz.study._robust import GEOMETRY, start_geometry, trimmed_design
+
+GUIDANCE_COST_CASES = 40
 
 
 def one_vs_two_workers(design, cases: int, repeats: int) -> dict[int, float]:
@@ -42,6 +48,30 @@ def one_vs_two_workers(design, cases: int, repeats: int) -> dict[int, float]:
     return rates
 
 
+def guidance_cost(base, repeats: int) -> None:
+    """Seconds per flight of the guided search's first design, unguided and guided, on the same dispersed cases."""
+    guided = base.replace(guidance="jettison")
+    design = trimmed_design(guided.replace(**dict(zip(GEOMETRY, start_geometry(guided), strict=True))))
+    spec = StudySpec.random(design, load_dispersions(), GUIDANCE_COST_CASES, seed=0)
+    cases = [design.replace(**spec.case_inputs(i)) for i in range(GUIDANCE_COST_CASES)]
+    per_flight, predictions = {}, 0
+    for mode in ("off", "jettison"):
+        flights = [case.replace(guidance=mode) for case in cases]
+        simulate(flights[0])  # warm-up: loads the kernels
+        seconds = []
+        for _ in range(repeats):
+            started = time.perf_counter()
+            results = [simulate(flight) for flight in flights]
+            seconds.append(time.perf_counter() - started)
+        per_flight[mode] = statistics.median(seconds) / len(flights)
+        predictions = sum(r.summary.guidance_predictions or 0 for r in results) / len(flights)
+    ratio = per_flight["jettison"] / per_flight["off"]
+    print(f"guidance cost, {base.name}: {GUIDANCE_COST_CASES} dispersed cases serially, median of {repeats}")
+    print(f"  unguided            {per_flight['off'] * 1e3:.2f} ms a flight")
+    print(f"  guided              {per_flight['jettison'] * 1e3:.2f} ms a flight, {predictions:.1f} predictions a flight: "
+          f"{ratio:.2f} x unguided (target at most 5 x)")  # fmt: skip
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--preset", default="mars-matched")
@@ -53,8 +83,12 @@ def main() -> None:
     parser.add_argument("--max-candidates", type=int, default=40)
     parser.add_argument("--output-step", type=float, default=10.0, help="s; the summary does not depend on it")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="start elsewhere")
+    parser.add_argument("--guidance-cost-only", action="store_true", help="only the guidance's cost")
     args = parser.parse_args()
     base = apply_overrides(load_preset(args.preset).replace(output_step_s=args.output_step), args.set)
+    guidance_cost(base, args.repeats)
+    if args.guidance_cost_only:
+        return
 
     def progress(p) -> None:
         if p.study is None:
