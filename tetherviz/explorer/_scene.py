@@ -580,6 +580,7 @@ class SceneView:
         view = self._frame_for(history, frame)
         self._update_backdrop(view)
         self._show_trajectory(history, frame, view)
+        self._show_jettison(history, frame, view)
         self._show_tether(history, frame, view)
         if self.reference is not None:
             self._show_reference(float(history.time_s[frame]), view)
@@ -610,6 +611,16 @@ class SceneView:
         window = 2.0 * FOLLOW_HALF_WIDTH if self.view == "follow" else None
         segments, colours = trajectory_segments(points, frame, window)
         self._set_segments("/trajectory", segments, colours, **TRAJECTORY_STYLE)
+
+    def _show_jettison(self, history, frame: int, view: ViewFrame) -> None:
+        """A cross in the probe's colour on the trajectory where the guidance jettisoned, once the flight is past it."""
+        dropped = np.flatnonzero(history.probe_area_m2 < history.probe_area_m2[0])
+        shown = dropped.size > 0 and frame >= dropped[0]
+        at = dropped[0] if shown else 0
+        centre = view.to_scene(history.cm_position_m[at : at + 1], Z_TRAJECTORY)[0]
+        arms = 2.0 * MASS_RADIUS[self.view] * np.array([[[-1, -1, 0], [1, 1, 0]], [[-1, 1, 0], [1, -1, 0]]])
+        self._set_segments("/jettison", centre + arms, np.full((2, 2, 3), PROBE_COLOUR), **TRAJECTORY_STYLE)
+        self._nodes["/jettison"].visible = bool(shown)
 
     @property
     def temperature_range_K(self) -> tuple[float, float] | None:

@@ -38,6 +38,7 @@ TIMELINE = "sim_time"
 OVERVIEW_ENTITY = "info/overview"
 PARAMETERS_ENTITY = "info/parameters"
 RESULT_ENTITY = "info/result"
+EVENTS_ENTITY = "info/events"  # what happens at one moment: the guidance's jettison
 
 WORLD = "world"
 PLANET_ENTITY = "world/planet"

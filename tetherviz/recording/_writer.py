@@ -348,6 +348,17 @@ def _log_plotted_views(rec: rr.RecordingStream, time_column: rr.TimeColumn, resu
 # Assembly --------------------------------------------------------------------------------------
 
 
+def _log_jettison(rec: rr.RecordingStream, result: ManeuverResult) -> None:
+    """The guidance's jettison as a text event at its time."""
+    s = result.summary
+    if s.jettison_time_s is None or s.probe_area_before_m2 is None or s.probe_area_after_m2 is None:
+        return
+    rec.set_time(schema.TIMELINE, duration=s.jettison_time_s)
+    text = f"jettison: probe drag area {s.probe_area_before_m2:g} -> {s.probe_area_after_m2:g} m^2"
+    rec.log(schema.EVENTS_ENTITY, rr.TextLog(text, level=rr.TextLogLevel.INFO))
+    rec.reset_time()
+
+
 def _log_maneuver(rec: rr.RecordingStream, result: ManeuverResult) -> None:
     time_column = rr.TimeColumn(schema.TIMELINE, duration=result.history.time_s)
     frame = LocalFrame(result.history.cm_position_m)
@@ -361,6 +372,7 @@ def _log_maneuver(rec: rr.RecordingStream, result: ManeuverResult) -> None:
     _log_tether(rec, time_column, frame, result)
     _log_spring(rec, time_column, frame, result)
     _log_end_masses(rec, time_column, frame, result)
+    _log_jettison(rec, result)
     _log_force_arrows(rec, time_column, frame, result)
     _log_history(rec, time_column, result)
     _log_plotted_views(rec, time_column, result)
