@@ -140,3 +140,15 @@ def test_guidance_raises_success_at_a_fixed_tether_mass_in_a_seeded_monte_carlo(
     )
     assert runs["guided"].success.count >= runs["unguided"].success.count + 4, {k: r.success for k, r in runs.items()}
     assert np.isfinite(runs["guided"].table.column("jettison_time_s").astype(float)).any()
+
+
+@pytest.mark.slow
+def test_robust_guidance_designs_with_it_and_its_preset_carries_it(tmp_path, capsys):
+    design = tmp_path / "guided.toml"
+    args = ["robust", "mars-matched", "--guidance", "--probability", "0.8", "--cases", "40", "--seed", "3"]
+    assert main([*args, "--max-candidates", "1", "--set", "output_step_s=10", "--workers", "0", "-o", str(design)]) == 0
+    assert "guided (jettison 0.75 of the probe's area)" in capsys.readouterr().out
+    preset = load_preset(str(design))
+    assert preset.guidance == "jettison" and preset.jettison_area_fraction == 0.75
+    confirm = monte_carlo(preset, 20, 4, workers=0)
+    assert np.isfinite(confirm.table.column("jettison_time_s").astype(float)).any()
