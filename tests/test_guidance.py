@@ -124,21 +124,19 @@ def test_the_guidance_fields_are_listed_with_units_and_ranges(capsys):
 
 @pytest.mark.slow
 def test_guidance_raises_success_at_a_fixed_tether_mass_in_a_seeded_monte_carlo(guided):
-    """The same 40 dispersed cases, the same tether (length and diameter): the unguided robust start (trimmed at its
-    own area) against the guided one, at a diameter 1.3 times the unguided nominal flight's need in area."""
+    """The same 40 dispersed cases and the same tether (length and diameter, 1.2 times the guided nominal flight's
+    need in area): the guided design against itself flown unguided, and against the unguided robust start."""
+    nominal = simulate(guided).summary
+    diameter = guided.tether_diameter_m * math.sqrt(1.2 * nominal.max_tension_N / nominal.breaking_load_N)
     unguided = robust_start(load_preset("mars-matched").replace(output_step_s=10.0))
-    nominal = simulate(unguided).summary
-    diameter = unguided.tether_diameter_m * math.sqrt(1.3 * nominal.max_tension_N / nominal.breaking_load_N)
     assert guided.tether_length_m == unguided.tether_length_m
-    runs = {
-        name: monte_carlo(design.replace(tether_diameter_m=diameter), 40, 5, workers=0)
-        for name, design in (("unguided", unguided), ("guided", guided))
-    }
-    assert (
-        runs["guided"].table.column("density_factor").tolist()
-        == runs["unguided"].table.column("density_factor").tolist()
-    )
-    assert runs["guided"].success.count >= runs["unguided"].success.count + 4, {k: r.success for k, r in runs.items()}
+    designs = {"guided": guided, "guidance off": guided.replace(guidance="off"), "unguided design": unguided}
+    runs = {name: monte_carlo(d.replace(tether_diameter_m=diameter), 40, 5, workers=0) for name, d in designs.items()}
+    draws = {name: run.table.column("density_factor").tolist() for name, run in runs.items()}
+    assert draws["guided"] == draws["guidance off"] == draws["unguided design"]
+    success = {name: run.success.count for name, run in runs.items()}
+    assert success["guided"] > success["guidance off"], success
+    assert success["guided"] >= success["unguided design"] + 4, success
     assert np.isfinite(runs["guided"].table.column("jettison_time_s").astype(float)).any()
 
 
