@@ -69,8 +69,10 @@ class JettisonGuidance:
         return min(self.next_decision_s, t + self.system.maneuver.guidance_interval_s)
 
     def land_at(self, t: float, h: float) -> float | None:
-        """The corrector's crossing, when the next step of size h would pass it: the call must land on it."""
-        return self.crossing_s if not self.done and self.crossing_s < t + h else None
+        """The corrector's crossing, when the next step of size h would pass it (within the run's time limit): the
+        call must land on it."""
+        landing = not self.done and self.crossing_s < min(t + h, self.t_limit)
+        return self.crossing_s if landing else None
 
     def observe(self, t: float, y: np.ndarray, h: float, samples: StepSamples) -> bool:
         """After an integrator call ending at (t, y), next step h: read its samples, decide if it is time; True to
