@@ -27,7 +27,7 @@ ENGINE_LOST = "engine lost"  # how `stopped` starts when the cluster failed (not
 ENGINE_ERROR_PREFIXES = ("FutureCancelledError:", "CancelledError:", "CommClosedError:")
 STUDY_OUTCOMES = (*OUTCOMES, ERROR)
 # Output columns newer than the first study files: a file without them reads with them null (nothing was computed)
-LATER_COLUMNS = ("peak_tether_temperature_K", "peak_probe_heat_rate_W_m2")
+LATER_COLUMNS = ("peak_tether_temperature_K", "peak_probe_heat_rate_W_m2", "jettison_time_s")
 RENAMED_COLUMNS = {"diameter_m": "flown_tether_diameter_m"}  # output columns as earlier versions named them
 MEASURED_COLUMNS = ("compute_time_s",)  # measurements of this machine, not results: left out of equality
 OUTPUT_COLUMNS = (
@@ -46,6 +46,7 @@ OUTPUT_COLUMNS = (
     ("peak_dynamic_pressure_Pa", pa.float64()),
     ("peak_tether_temperature_K", pa.float64()),  # null with heating off
     ("peak_probe_heat_rate_W_m2", pa.float64()),  # null with heating off
+    ("jettison_time_s", pa.float64()),  # null unless the guidance jettisoned (core.guidance)
     ("tether_mass_kg", pa.float64()),
     ("flown_tether_diameter_m", pa.float64()),  # as flown: sized when the study sizes
     ("flown_alpha0_deg", pa.float64()),  # as flown: trimmed when the study trims
@@ -81,6 +82,7 @@ def result_columns(result) -> dict:
         "peak_dynamic_pressure_Pa": float(s.peak_dynamic_pressure_Pa),
         "peak_tether_temperature_K": s.peak_tether_temperature_K,
         "peak_probe_heat_rate_W_m2": s.peak_probe_heat_rate_W_m2,
+        "jettison_time_s": s.jettison_time_s,
         "tether_mass_kg": float(s.tether_mass_kg),
         "flown_tether_diameter_m": float(s.tether_diameter_m),
         "flown_alpha0_deg": float(result.maneuver.alpha0_deg),
