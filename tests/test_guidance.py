@@ -150,3 +150,15 @@ def test_robust_guidance_designs_with_it_and_its_preset_carries_it(tmp_path, cap
     assert preset.guidance == "jettison" and preset.jettison_area_fraction == 0.75
     confirm = monte_carlo(preset, 20, 4, workers=0)
     assert np.isfinite(confirm.table.column("jettison_time_s").astype(float)).any()
+
+
+def test_on_a_tabulated_atmosphere_the_estimate_is_against_the_nominal_model(guided, tmp_path):
+    """The flight meets a table of 1.2 times the nominal exponential (its density_factor left at 1): the on-board
+    estimate of flown / nominal density is 1.2, and the predictor flies the nominal exponential scaled by it."""
+    from tetherviz.core import atmosphere
+
+    altitude, density = atmosphere.exponential_rows(guided.body)
+    atmosphere.write_table(tmp_path / "denser.csv", altitude, 1.2 * density, "1.2 x the nominal exponential")
+    s = simulate(guided.replace(atmosphere_table=str(tmp_path / "denser.csv"))).summary
+    assert s.estimated_density_factor == pytest.approx(1.2, rel=1e-6)
+    assert s.jettison_time_s is not None

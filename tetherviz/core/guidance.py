@@ -25,6 +25,7 @@ import math
 import numpy as np
 
 from . import _layout as layout
+from . import atmosphere
 from .dynamics import StepSamples, TetherSystem
 from .kepler import orbit_elements
 
@@ -118,13 +119,9 @@ class JettisonGuidance:
             self.sensed = True
             self.next_decision_s = float(rows[np.argmax(sensed), layout.SAMPLE_TIME])
         radius = m.body.radius_m + rows[sensed, layout.SAMPLE_ALTITUDE_PROBE]
-        flown, nominal = m.atmosphere, m.body.atmosphere
-        # the model's drag at the measured state: the nominal density there, the navigated speed (measured q / rho)
-        nominal_over_flown = np.exp(
-            math.log(nominal.density_ref_kg_m3 / flown.density_ref_kg_m3)
-            - (radius - nominal.radius_ref_m) / nominal.scale_height_m
-            + (radius - flown.radius_ref_m) / flown.scale_height_m
-        )
+        # the model's drag at the measured state: the nominal density there, the navigated speed (measured q / rho);
+        # the flown density is whatever the flight meets (dispersed exponential, table or perturbed profile)
+        nominal_over_flown = atmosphere.density(radius, self._on_board_par(1.0)) / atmosphere.density(radius, par)
         self.measured_N += float(measured[sensed].sum())
         self.modelled_N += float((measured[sensed] * nominal_over_flown).sum())
 
@@ -133,10 +130,7 @@ class JettisonGuidance:
         atmosphere scaled by the estimate (0 for a predicted impact, inf when the predictor's integration fails)."""
         self.predictions += 1
         m = self.system.maneuver
-        nominal = m.body.atmosphere
-        par = self.system.par.copy()
-        par[layout.RHO_REF] = self.density_factor * nominal.density_ref_kg_m3
-        par[layout.R_REF], par[layout.SCALE_HEIGHT] = nominal.radius_ref_m, nominal.scale_height_m
+        par = self._on_board_par(self.density_factor or 1.0)  # nominal until drag is sensed
         par[layout.DRAG_PROBE] *= 1.0 - m.jettison_area_fraction
         predictor = dataclasses.replace(self.system, par=par)
         status, end = predictor.fly_to_end(t, y, h, self.t_limit, self.tolerance, self.exit_radius_m, self.exit_after_s)
@@ -146,6 +140,15 @@ class JettisonGuidance:
             return math.inf
         position, velocity = predictor.centre_of_mass(end)
         return orbit_elements(par[layout.MU], position, velocity).eccentricity
+
+    def _on_board_par(self, density_factor: float) -> np.ndarray:
+        """The flight's parameters in the on-board model: the body's nominal exponential times `density_factor`,
+        whatever atmosphere the flight meets (dispersed, tabulated or perturbed)."""
+        nominal, par = self.system.maneuver.body.atmosphere, self.system.par.copy()
+        par[layout.RHO_REF] = density_factor * nominal.density_ref_kg_m3
+        par[layout.R_REF], par[layout.SCALE_HEIGHT] = nominal.radius_ref_m, nominal.scale_height_m
+        par[layout.TABLE_NODES] = 0
+        return par
 
     def summary_fields(self) -> dict:
         """The Summary's guidance fields."""
