@@ -28,7 +28,7 @@ def shown(flexible_recording):
     try:
         app = server.session
         assert app.wait_until_idle(60)
-        app.seek(app.result.summary.time_of_closest_approach_s)  # every arrow drawn (drag is zero far out)
+        app.playback.seek(app.result.summary.time_of_closest_approach_s)  # every arrow drawn (drag is zero far out)
         yield app
     finally:
         server.stop()
@@ -51,7 +51,7 @@ def test_the_summary_reads_the_same_in_the_recording_and_the_explorer(shown, ent
     assert format_summary(flexible_result) in overview
     sentence = outcome_sentence(flexible_result)  # what happened, in plain words: the same in both
     assert sentence in overview
-    readouts = shown.readouts.content
+    readouts = shown.view.readouts.content
     (_, outcome), *rows = summary_rows(flexible_result)
     assert readouts.startswith(sentence) and f"Outcome: {outcome} " in readouts
     for label, value in rows:
@@ -62,7 +62,7 @@ def test_end_masses_and_their_plot_lines_have_one_colour_each(shown, entities):
     recorded = {
         end: _rgb(static(entities[f"/world/tether_frame/{end}"], "Points3D:colors")[0]) for end in ("orbiter", "probe")
     }
-    probe, orbiter = (_as_sent(c) for c in np.asarray(shown.scene._nodes["/masses"].colors)[:, 0])
+    probe, orbiter = (_as_sent(c) for c in np.asarray(shown.view.scene._nodes["/masses"].colors)[:, 0])
     assert recorded == {"orbiter": _rgb(orbiter), "probe": _rgb(probe)}
     definitions = plot_definitions(shown.result.history, shown.result.summary.breaking_load_N)
     plots = {tab: series for tab, _, series in definitions}
@@ -78,7 +78,7 @@ def test_end_masses_and_their_plot_lines_have_one_colour_each(shown, entities):
 )
 def test_force_arrows_have_the_same_colour(shown, entities, arrow):
     recorded = _rgb(static(entities[f"/world/tether_frame/forces/{arrow}"], "Arrows3D:colors")[0])
-    drawn = shown.scene._nodes[f"/forces/{arrow}"].colors
+    drawn = shown.view.scene._nodes[f"/forces/{arrow}"].colors
     assert {tuple(int(c) for c in row) for row in np.asarray(drawn).reshape(-1, 3)} == {
         tuple(int(c) for c in vertex_colours(recorded))  # sent decoded, so that the browser shows `recorded`
     }
@@ -97,7 +97,7 @@ def test_the_tether_is_coloured_by_one_tension_map(shown, entities, flexible_res
     times, colours = temporal(entities["/world/tether_frame/tether"], "LineStrips3D:colors")
     frame = int(np.argmin(np.abs(times - flexible_result.summary.time_of_closest_approach_s)))
     recorded = [_rgb(c) for c in colours[frame]]
-    drawn = np.asarray(shown.scene._nodes["/tether"].colors)[:, 0]
+    drawn = np.asarray(shown.view.scene._nodes["/tether"].colors)[:, 0]
     drawn = np.array([_as_sent(c) for c in drawn])
     rods = flexible_result.maneuver.rods
     breaking = flexible_result.maneuver.breaking_load_N
