@@ -139,7 +139,8 @@ def test_hostile_dispersion_files_are_one_line_or_error_rows(tmp_path):
         try:
             dispersions = load_dispersions(path)
         except ParameterError as error:
-            assert "\n" not in str(error) and len(str(error)) < 500, f"file {case}: {error!r}"
+            # one line; an unknown field's line lists every field that may be dispersed (about 30 names)
+            assert "\n" not in str(error) and len(str(error)) < 800, f"file {case}: {error!r}"
             counts["refused"] += 1
             continue
         if counts["flown"] < 20:  # flying a few is enough: each case is a row, flown or with its error
