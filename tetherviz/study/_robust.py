@@ -177,6 +177,7 @@ class RobustProgress:
     best_mass_kg: float | None  # the lightest design so far that reaches the bound
     study: StudyProgress | None  # the Monte Carlo in flight
     elapsed_s: float
+    best: Candidate | None = None  # the best flown so far, what a stop keeps (it may not reach the bound)
 
 
 class _Stopped(Exception):
@@ -267,7 +268,8 @@ class _Search:
         if self.progress is not None:
             elapsed = time.perf_counter() - self.started
             done = self.flights + (study.done if study else 0)
-            self.progress(RobustProgress(self.geometries, self.max_candidates, done, self.best_mass, study, elapsed))
+            best = min(self.seen, key=Candidate.rank, default=None)
+            self.progress(RobustProgress(self.geometries, self.max_candidates, done, self.best_mass, study, elapsed, best))
 
     def note_best(self, best: Candidate) -> None:
         self.best_mass = best.tether_mass_kg if best.meets else None
