@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import re
+from types import SimpleNamespace
+
 import pytest
 from explorer_page import dismiss_notifications, free_port, open_explorer
 from waiting import wait_until
 
 from tetherviz.core.presets import load_preset
-from tetherviz.explorer._study import outcome_markdown
+from tetherviz.explorer._study import ROBUST, design_outcome, outcome_markdown
 from tetherviz.study import StudySpec, StudyTable, read_study, run_study
 
 distributed = pytest.mark.distributed  # the panel's studies run on an embedded Dask cluster
@@ -143,4 +146,40 @@ def test_study_figures_read_at_panel_size_and_go_stale_with_the_design(app):
     app.change(spin_rate_rad_s=app.maneuver.spin_rate_rad_s * 1.01)  # the design on screen changes
     assert not app.study.figure.visible
     assert "The last study was of an earlier design" in app.study.summary.content
+    assert app.wait_until_idle(60)
+
+
+def test_a_stopped_design_search_never_says_complete():
+    stopped = design_outcome(SimpleNamespace(stopped="cancelled", message="stopped: cancelled"))
+    assert stopped == f"**{ROBUST}** stopped (cancelled): not complete, the best design so far is kept"
+    assert "complete:" not in stopped
+    converged = design_outcome(SimpleNamespace(stopped="", message="converged: no lighter design one step away"))
+    assert converged == f"**{ROBUST}** complete: converged: no lighter design one step away"
+
+
+@distributed
+@pytest.mark.browser
+def test_design_for_99_in_the_browser_shows_the_best_so_far_keeps_it_when_stopped_and_loads_it(
+    app, page, screenshot_dir
+):
+    page.set_viewport_size({"width": 1280, "height": 720})
+    open_explorer(page, app)
+    page.get_by_role("tab", name="Study").click()
+    page.get_by_role("button", name="Design for 99 %").click()
+    best = page.wait_for_selector("p:has-text('Best so far')", timeout=300_000)  # the first candidate has flown
+    odds = re.compile(r"[\d.]+ kg, success (\d+) of 400 \([\d.]+ %\), lower Wilson bound (0\.\d{4}|1\.0000)")
+    assert odds.search(best.inner_text()), best.inner_text()
+    page.get_by_role("button", name="Cancel study").click()
+    page.wait_for_selector("text=/stopped \\(cancelled\\): not complete/", timeout=60_000)
+    result = app.study.designed
+    assert result.stopped == "cancelled" and not result.final  # the search's own word: not complete
+    summary = page.wait_for_selector("p:has-text('Best so far (search stopped, not complete)')", timeout=10_000)
+    successes = int(odds.search(summary.inner_text()).group(1))
+    assert successes == result.best.successes and f"{result.best.lower_bound:.4f}" in summary.inner_text()
+    dismiss_notifications(page)
+    page.get_by_role("button", name="Load the design found").scroll_into_view_if_needed()
+    page.screenshot(path=str(screenshot_dir / "explorer-design-for-99.png"))
+    page.get_by_role("button", name="Load the design found").click()
+    wait_until(lambda: app.maneuver == result.maneuver, 30, "the design found was not loaded")
+    page.wait_for_selector("text=/Of an earlier design/", timeout=10_000)  # the search was of the design before it
     assert app.wait_until_idle(60)

@@ -506,6 +506,11 @@ class Session:
             except ParameterError as exc:
                 self._show_error(str(exc))
                 return
+            self.adopt(maneuver)
+
+    def adopt(self, maneuver: Maneuver) -> None:
+        """Put a whole design on screen (an override's, a study's): the controls follow it and it flies."""
+        with self._lock:
             self.maneuver = maneuver
             self.controls.sync(maneuver)
             self._describe()

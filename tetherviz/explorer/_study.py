@@ -1,4 +1,4 @@
-"""The Study panel: the capture corridor or a small Monte Carlo of the maneuver on screen.
+"""The Study panel: the capture corridor, a small Monte Carlo, or a robust design of the maneuver on screen.
 
 A study flies hundreds of maneuvers, so studies run on one thread of the explorer's that owns
 the study engine (an embedded Dask LocalCluster, started on the first study and closed by the
@@ -7,6 +7,10 @@ still re-simulates at once. Every tab's studies share that engine, one study at 
 asked first run. Its pictures are drawn for the panel (`panel_figure`: one chart, text as large
 as the panel's), in the study figures' outcome colours; once the design on screen changes, the
 last study is marked as of an earlier design and its picture is taken down.
+
+*Design for 99 %* runs `study.robust` on the design on screen: its progress (cases flown, candidates tried), the
+best design so far and its odds while it searches; Cancel stops it and keeps that best so far, marked not
+complete; the design found loads into the scene with one button.
 """
 
 from __future__ import annotations
@@ -21,6 +25,7 @@ import numpy as np
 
 from .. import study as studies  # dask and matplotlib load with the first study, not with the explorer
 from ..core.errors import TetherVizError
+from ..core.params import Maneuver
 from ._controls import clicked
 
 MONTE_CARLO_CASES = 500
@@ -30,6 +35,11 @@ PANEL_FIGURE_INCHES = (4.3, 3.1)  # at PANEL_DPI: the results panel's width, so 
 PANEL_DPI = 100
 PANEL_FONT_PT = 11.5  # 16 px at PANEL_DPI, as the panel's text
 PANEL_STYLE = {"face": "#242424", "ink": "#e6e6e6", "grid": "#4a4a4a"}  # the dark panel's colours
+ROBUST_PROBABILITY = 0.99
+ROBUST_CONFIDENCE = 0.95
+ROBUST = f"design for {100 * ROBUST_PROBABILITY:g} %"  # the study's kind, as its status names it
+ROBUST_CASES = ("400", "1000", "2000")  # common cases per candidate offered; the fewest (a browser's) first
+STALE_DESIGN = "*Of an earlier design"  # how a design search of another design than the one on screen begins
 
 
 class StudyService:
@@ -111,16 +121,46 @@ class StudyPanel:
             f"Monte Carlo ({MONTE_CARLO_CASES} cases)", hint="dispersions of the shipped default file, seed 1"
         )
         self.monte_carlo_button.on_click(clicked(app, lambda client: self.start("monte carlo")))
+        self.designed = None  # the last robust search's result (a RobustResult), beside the last study
+        self._designed_for: Maneuver | None = None  # the design on screen it was asked for
+        self._design_cases = int(ROBUST_CASES[0])
+        self._add_robust(gui, app)
         self.cancel_button = gui.add_button("Cancel study", disabled=True)
         self.cancel_button.on_click(clicked(app, lambda client: self.cancel()))
         self.progress = gui.add_progress_bar(0.0, animated=False)
         self.status = gui.add_markdown("")
+        self.robust_summary = gui.add_markdown("")  # the design search's best so far, beside the last study's
+        self.load_design = gui.add_button(
+            "Load the design found",
+            disabled=True,
+            hint="put the search's design on screen (the best so far if stopped)",
+        )
+        self.load_design.on_click(clicked(app, lambda client: self.show_design()))
         self.summary = gui.add_markdown("")
         self.figure = gui.add_image(np.zeros((2, 2, 3), np.uint8), format="png", visible=False)
         self.save = gui.add_button(
             "Save study table (.parquet)", disabled=True, hint="one row per maneuver flown: inputs, outcome, forces"
         )
         self.save.on_click(clicked(app, self.download))  # gated as the other downloads are
+
+    def _add_robust(self, gui, app) -> None:
+        gui.add_markdown(
+            f"*Design for {100 * ROBUST_PROBABILITY:g} %*: the lightest tether near this one that succeeds (captured "
+            f"intact, into an orbit the planet holds) in {100 * ROBUST_PROBABILITY:g} % of dispersed flights, as the "
+            f"lower Wilson bound at {100 * ROBUST_CONFIDENCE:g} % confidence on the same cases for every candidate. "
+            f"With {ROBUST_CASES[0]} cases every one must succeed. *Cancel study* keeps the best so far."
+        )
+        self.robust_cases = gui.add_dropdown("Cases per design", ROBUST_CASES, initial_value=ROBUST_CASES[0])
+        self.robust_button = gui.add_button(
+            f"Design for {100 * ROBUST_PROBABILITY:g} %",
+            hint="search length, spin, periapsis, diameter and target orbit",
+        )
+        self.robust_button.on_click(clicked(app, lambda client: self.start(ROBUST)))
+
+    def show_design(self) -> None:
+        """The design the last robust search found (or the best so far of a stopped one) on screen."""
+        if self.designed is not None and self.designed.maneuver is not None:
+            self._app.adopt(self.designed.maneuver)
 
     # Running ---------------------------------------------------------------------------
     @property
@@ -131,6 +171,11 @@ class StudyPanel:
         with self._lock:
             if self.running:
                 return
+            if kind == ROBUST:
+                if self.robust_cases.value not in ROBUST_CASES:  # a browser's value: only one the control offers
+                    self.status.content = f"**{kind}**: cases must be one of {', '.join(ROBUST_CASES)}"
+                    return
+                self._design_cases = int(self.robust_cases.value)
             self._idle.clear()
             self._cancelled.clear()
             self._set_busy(True)
@@ -163,6 +208,9 @@ class StudyPanel:
                 return
             options = {"engine": engine, "progress": self._on_progress, "cancel": self._cancelled.is_set}
             result: studies.CorridorResult | studies.MonteCarloResult
+            if kind == ROBUST:
+                self._show_design(self._design(maneuver, engine))
+                return
             if kind == "corridor":
                 result = studies.corridor(maneuver, **options)
             else:
@@ -185,9 +233,27 @@ class StudyPanel:
             else f"{progress.done} / {progress.total} maneuvers"
         )
 
+    def _design(self, maneuver, engine):
+        """The robust search of `maneuver`; Cancel stops it with its best so far."""
+        self.robust_summary.content = ""
+        return studies.robust(
+            maneuver, ROBUST_PROBABILITY, ROBUST_CONFIDENCE, self._design_cases, MONTE_CARLO_SEED,
+            engine=engine, progress=self._on_design_progress, cancel=self._cancelled.is_set,
+        )  # fmt: skip
+
+    def _on_design_progress(self, progress) -> None:
+        self.progress.value = float(100.0 * min(progress.candidates / max(progress.max_candidates, 1), 1.0))
+        self.status.content = (
+            f"**{ROBUST}**: {progress.candidates} of at most {progress.max_candidates} candidates tried, "
+            f"{progress.flights:,} cases flown ({progress.elapsed_s:.0f} s)"
+        )
+        if progress.best is not None:
+            self.robust_summary.content = f"**Best so far**: {design_odds(progress.best, ROBUST_PROBABILITY)}"
+
     def _set_busy(self, busy: bool) -> None:
         self.corridor_button.disabled = busy
         self.monte_carlo_button.disabled = busy
+        self.robust_button.disabled = busy
         self.cancel_button.disabled = not busy
 
     # Showing ---------------------------------------------------------------------------
@@ -202,8 +268,22 @@ class StudyPanel:
         self.save.disabled = False
         self.design_changed(self._app.maneuver)  # changed while the study ran
 
+    def _show_design(self, result) -> None:
+        self.designed, self._designed_for = result, self._asked
+        self.status.content = design_outcome(result)
+        self.robust_summary.content = design_markdown(result)
+        self.progress.value = 100.0
+        self.load_design.disabled = result.maneuver is None
+        self.design_changed(self._app.maneuver)  # changed while the search ran
+
     def design_changed(self, maneuver) -> None:
         """The design on screen is now `maneuver`: a study of another is marked as such and its picture taken down."""
+        searched = self._designed_for
+        if searched is not None and maneuver != searched and not self.robust_summary.content.startswith(STALE_DESIGN):
+            self.robust_summary.content = (
+                f"{STALE_DESIGN} ({searched.name} as it was then), not the one on screen.*\n\n"
+                + self.robust_summary.content
+            )
         if self.result is None or self._studied is None or maneuver == self._studied:
             return
         if self.figure.visible:
@@ -226,6 +306,47 @@ def outcome_markdown(kind: str, table) -> str:
     if table.complete:
         return f"**{kind}** done: {len(table)} maneuvers flown"
     return f"**{kind}** stopped ({table.stopped}): the {len(table)} maneuvers finished so far"
+
+
+def design_odds(candidate, probability: float) -> str:
+    """A candidate's mass and odds: its successes on the common cases, their share and lower Wilson bound."""
+    reach = "reaches" if candidate.meets else "below"
+    return (
+        f"{candidate.tether_mass_kg:.1f} kg, success {candidate.successes} of {candidate.cases} "
+        f"({100 * candidate.successes / max(candidate.cases, 1):.1f} %), lower Wilson bound "
+        f"{candidate.lower_bound:.4f} ({reach} {probability:g})"
+    )
+
+
+def design_outcome(result) -> str:
+    """How a robust search ended: never "complete" when it was stopped."""
+    if result.stopped:
+        return f"**{ROBUST}** stopped ({result.stopped}): not complete, the best design so far is kept"
+    return f"**{ROBUST}** complete: {result.message}"
+
+
+def design_markdown(result) -> str:
+    """The design found (or the best so far): its odds, geometry and the propellant it is weighed against."""
+    best, m = result.best, result.maneuver
+    if best is None or m is None:
+        return f"**No design flown**: {result.message}"
+    title = "Design found" if result.found and result.final else "Best so far" if result.final else (
+        "Best so far (search stopped, not complete)"
+    )  # fmt: skip
+    _, propellant = result.propellant
+    lines = [
+        f"**{title}**: {design_odds(best, result.probability)}",
+        "",
+        f"- d {best.diameter_m * 1e3:.3f} mm, l {m.tether_length_m / 1e3:.2f} km, spin {m.spin_rate_rad_s:.4f} rad/s, "
+        f"R_p {m.periapsis_radius_m / 1e3:,.2f} km, e_t {m.target_eccentricity:.4f}",
+        f"- propellant of a propulsive capture into the same orbit: {propellant:.0f} kg",
+        f"- {result.cases} common cases, seed {result.seed}, {result.confidence:.0%} confidence; dispersions "
+        f"{Path(result.dispersion_source).name}"
+        + (f" ({studies.ILLUSTRATIVE})" if result.dispersion_source == str(studies.DEFAULT_DISPERSIONS) else ""),
+    ]
+    if not result.found:
+        lines.insert(1, f"\nNo candidate reached {result.probability:g}: {result.message}.")
+    return "\n".join(lines)
 
 
 def corridor_markdown(result) -> str:
