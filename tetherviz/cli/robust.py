@@ -22,6 +22,7 @@ from ..core.errors import NotFinishedError, ParameterError
 from ..core.params import with_model
 from ..core.presets import to_toml
 from ..core.result import describe_model
+from ..study.published import CASES
 from ._common import (
     CommandError,
     CommandInterrupted,
@@ -228,6 +229,62 @@ def _curve_lines(results: list) -> list[str]:
     return lines
 
 
+def _rods(text: str) -> tuple[int, ...]:
+    try:
+        return tuple(int(part) for part in text.split(","))
+    except ValueError:
+        raise ParameterError("--rods", f"expected 0 (rigid) or rod counts, comma separated, got {text!r}") from None
+
+
+def _report_command(size, output: str | None) -> str:
+    """The command line that makes this report, with every size stated."""
+    cases = "".join(f" --case {c}" for c in size.cases) if size.cases != CASES else ""
+    return (
+        f"tetherviz robust-report --cases {size.search_cases} --monte-carlo-cases {size.monte_carlo_cases} "
+        f"--samples {size.samples} --rods {','.join(map(str, size.rods))} --max-candidates {size.max_candidates} "
+        f"--seed {size.seed}{cases}" + (f" -o {output}" if output else "")
+    )
+
+
+REPORT_SIZES = {  # option -> field of RobustReportSize; an option not given keeps the field's default
+    "probability": "probability", "confidence": "confidence", "cases": "search_cases",
+    "monte_carlo_cases": "monte_carlo_cases", "samples": "samples", "max_candidates": "max_candidates",
+    "seed": "seed", "workers": "workers",
+}  # fmt: skip
+
+
+def cmd_robust_report(args):
+    from ..core.files import check_target
+    from ..study import robust_report as report_of
+
+    given = {
+        field: getattr(args, option) for option, field in REPORT_SIZES.items() if getattr(args, option) is not None
+    }
+    size = report_of.RobustReportSize(tuple(args.case or CASES), _rods(args.rods), **given)
+    size.check()
+    folder = Path(args.output).parent if args.output else None
+    for name in report_of.figure_names(size.cases).values() if folder is not None else ():
+        if (folder / name).parent.is_dir():  # the figures beside the report follow its overwrite rule, checked first
+            check_target(folder / name, force=args.force)
+    command = _report_command(size, args.output)
+
+    def written(report) -> None:
+        if folder is not None:
+            report_of.write_robust_figures(report, folder)
+            write_output(args.output, report_of.report_markdown(report, command))
+            print(f"robust report: {'; '.join(report.parts_done)} written to {args.output}", file=sys.stderr)
+
+    def log(text: str) -> None:
+        print(text, file=sys.stderr, flush=True)
+
+    try:
+        report = report_of.robust_report(size, log=log, on_part=written)
+    except KeyboardInterrupt:
+        raise CommandInterrupted("the parts finished before it stay written; the one running is not") from None
+    if folder is None:
+        print(report_of.report_markdown(report, command))
+
+
 def register(sub) -> None:
     p = sub.add_parser("robust", help="the lightest tether that succeeds with an asked probability (dispersions)")
     add_maneuver_arguments(p, check=False)
@@ -254,3 +311,22 @@ def register(sub) -> None:
     p.add_argument("--workers", type=int, metavar="N", help="worker processes of the embedded cluster (0: here)")
     p.add_argument("--chunk-size", type=int, metavar="N", help="cases per task (default: 8 tasks per worker, <= 50)")
     p.set_defaults(func=cmd_robust, simulates_on_workers=True)
+
+    p = sub.add_parser("robust-report", help="docs/robust-design.md: the published cases designed for dispersions")
+    p.add_argument("--case", action="append", choices=CASES, help="one published case (repeatable; default all)")
+    p.add_argument("--rods", default="0,3", help="models: 0 rigid, N the flexible model's rods (default 0,3)")
+    p.add_argument("--probability", type=float, help="asked success probability (default 0.99)")
+    p.add_argument("--confidence", type=float, help="of the lower Wilson bound (default 0.95)")
+    p.add_argument("--cases", type=int, metavar="N", help="common cases per candidate of a search (default 1000)")
+    p.add_argument("--monte-carlo-cases", type=int, metavar="N", help="of each published optimum (default 4000)")
+    p.add_argument("--samples", type=int, metavar="N", help="Sobol' base samples, a power of 2 (default 64)")
+    p.add_argument(
+        "--max-candidates",
+        type=int,
+        metavar="N",
+        help=f"geometries flown at most, per search ({studies.DEFAULT_MAX_CANDIDATES})",
+    )
+    p.add_argument("--seed", type=int, metavar="S", help="seed of every study (default: 0)")
+    p.add_argument("--workers", type=int, metavar="N", help="worker processes of the embedded cluster (0: here)")
+    add_output(p, "-o", "--output", metavar="REPORT.md", help="write the report and its figures (default: print)")
+    p.set_defaults(func=cmd_robust_report, simulates_on_workers=True)
