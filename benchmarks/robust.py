@@ -2,21 +2,26 @@
 its confirming 10,000-case Monte Carlo on a seed the search never saw, and 1 against 2 workers.
 
     python benchmarks/robust.py [--preset mars-matched] [--cases 1000] [--confirm 10000] [--repeats 3]
-                                [--max-candidates 40] [--output-step 10]
+                                [--max-candidates 40] [--output-step 10] [--confirm-only]
 
 - the search, end to end as the command runs it (embedded cluster of 2 workers, start-up included), once:
   target 10 minutes on 2 cores; its design, mass, flights and seconds per flight;
 - the confirming Monte Carlo of the design (2 workers, seed + 1), end to end; its lower Wilson bound;
+- where a case's time goes, serially (cProfile shares of the CPU seconds of `--cases` cases): the integration
+  kernel, the history's recovery, the summary, and the rest (drawing the case, building the maneuver, the row);
 - one candidate's Monte Carlo of `--cases` cases on 1 and on 2 workers (cluster start-up not counted), medians of
   `--repeats` runs after a warm-up: 2 workers should be at least 90 % as fast as twice 1 worker.
 Flights use 10 s output steps by default (the summary, peaks and final orbit, does not depend on them; see
 tests/test_summary.py); the confirming Monte Carlo flies the same preset. The machine may be shared: the ratios
-hold better than the seconds.
+hold better than the seconds. `--confirm-only` measures the confirming Monte Carlo and the split of the preset
+itself, without a search (as `tetherviz montecarlo PRESET --cases 10000` flies it).
 """
 
 from __future__ import annotations
 
 import argparse
+import cProfile
+import pstats
 import statistics
 import sys
 import time
@@ -24,6 +29,13 @@ import time
 from tetherviz import load_preset
 from tetherviz.core.params import apply_overrides
 from tetherviz.study import StudySpec, load_dispersions, monte_carlo, open_engine, robust, run_study
+from tetherviz.study._engine import fly_cases
+
+CASE_PARTS = {  # where a case's time goes: the function that spends it (cumulative), by file and name
+    "integration kernel": ("core/dynamics.py", "advance"),
+    "history recovery": ("core/maneuver.py", "history"),
+    "summary": ("core/summary.py", "summarise"),
+}
 
 
 def one_vs_two_workers(design, cases: int, repeats: int) -> dict[int, float]:
@@ -42,6 +54,38 @@ def one_vs_two_workers(design, cases: int, repeats: int) -> dict[int, float]:
     return rates
 
 
+def case_split(design, cases: int) -> tuple[float, dict[str, float]]:
+    """CPU seconds a case costs serially, and the shares of CASE_PARTS in it (the rest: drawing, building, rows)."""
+    spec = StudySpec.random(design, load_dispersions(), cases, seed=0)
+    fly_cases(spec, 0, min(cases, 10))  # warm: the kernels loaded
+    profile = cProfile.Profile()
+    started = time.process_time()
+    profile.runcall(fly_cases, spec, 0, cases)
+    per_case = (time.process_time() - started) / cases
+    stats = pstats.Stats(profile).stats  # type: ignore[attr-defined]  # (file, line, name) -> (.., .., tt, ct, ..)
+    total = sum(ct for (_, _, name), (_, _, _, ct, _) in stats.items() if name == "fly_cases")
+    shares = {
+        part: sum(ct for (f, _, n), (_, _, _, ct, _) in stats.items() if f.endswith(file) and n == name) / total
+        for part, (file, name) in CASE_PARTS.items()
+    }
+    return per_case, shares | {"the rest": 1.0 - sum(shares.values())}
+
+
+def print_split(design, cases: int) -> None:
+    per_case, shares = case_split(design, cases)
+    parts = ", ".join(f"{part} {share:.0%}" for part, share in shares.items())
+    print(f"  a case, serially    {per_case * 1e3:.1f} ms CPU ({cases} cases): {parts}")
+
+
+def confirm(design, cases: int, seed: int) -> None:
+    started = time.perf_counter()
+    result = monte_carlo(design, cases, seed, workers=2)
+    seconds = time.perf_counter() - started
+    s = result.success
+    print(f"  confirming MC       {cases:,} cases seed {seed}: {seconds:.1f} s end to end (target 20 s); success "
+          f"{s.count} ({s.p:.4f}), 95 % Wilson [{s.ci95[0]:.4f}, {s.ci95[1]:.4f}]")  # fmt: skip
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--preset", default="mars-matched")
@@ -53,8 +97,14 @@ def main() -> None:
     parser.add_argument("--max-candidates", type=int, default=40)
     parser.add_argument("--output-step", type=float, default=10.0, help="s; the summary does not depend on it")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="start elsewhere")
+    parser.add_argument("--confirm-only", action="store_true", help="the preset's confirming MC and split, no search")
     args = parser.parse_args()
     base = apply_overrides(load_preset(args.preset).replace(output_step_s=args.output_step), args.set)
+    if args.confirm_only:
+        print(f"confirming Monte Carlo of {args.preset} (output step {args.output_step:g} s, 2 workers)")
+        confirm(base, args.confirm, args.seed + 1)
+        print_split(base, args.cases)
+        return
 
     def progress(p) -> None:
         if p.study is None:
@@ -78,12 +128,8 @@ def main() -> None:
         f"  propellant          {result.propellant[1]:.0f} kg (capture into e_t), raise burn {result.raise_burn[1]:.1f} m/s"
     )
 
-    started = time.perf_counter()
-    confirm = monte_carlo(m, args.confirm, args.seed + 1, workers=2)
-    confirm_s = time.perf_counter() - started
-    s = confirm.success
-    print(f"  confirming MC       {args.confirm:,} cases seed {args.seed + 1}: {confirm_s:.1f} s end to end; success "
-          f"{s.count} ({s.p:.4f}), 95 % Wilson [{s.ci95[0]:.4f}, {s.ci95[1]:.4f}]")  # fmt: skip
+    confirm(m, args.confirm, args.seed + 1)
+    print_split(m, args.cases)
 
     rates = one_vs_two_workers(m, args.cases, args.repeats)
     print(f"  1 worker            {rates[1]:.0f} cases/s (median of {args.repeats})")
