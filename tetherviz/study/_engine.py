@@ -90,7 +90,7 @@ def fly_design(maneuver: Maneuver, trim: bool, size: bool):
     with F_max within the break tolerance of the breaking load.
     """
     size = size or maneuver.auto_size
-    current = maneuver.replace(auto_size=False)
+    current = maneuver.replace(auto_size=False) if maneuver.auto_size else maneuver  # a replace re-validates: 4 %
     if not (trim and size):
         if trim:
             return trim_alpha0(current).result
