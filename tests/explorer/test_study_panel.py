@@ -166,14 +166,16 @@ def test_design_for_99_in_the_browser_shows_the_best_so_far_keeps_it_when_stoppe
     open_explorer(page, app)
     page.get_by_role("tab", name="Study").click()
     page.get_by_role("button", name="Design for 99 %").click()
-    best = page.wait_for_selector("p:has-text('Best so far')", timeout=300_000)  # the first candidate has flown
+    best = page.wait_for_selector("p:text-matches('^Best so far: ')", timeout=300_000)  # the first candidate has flown
     odds = re.compile(r"[\d.]+ kg, success (\d+) of 400 \([\d.]+ %\), lower Wilson bound (0\.\d{4}|1\.0000)")
     assert odds.search(best.inner_text()), best.inner_text()
     page.get_by_role("button", name="Cancel study").click()
     page.wait_for_selector("text=/stopped \\(cancelled\\): not complete/", timeout=60_000)
     result = app.study.designed
     assert result.stopped == "cancelled" and not result.final  # the search's own word: not complete
-    summary = page.wait_for_selector("p:has-text('Best so far (search stopped, not complete)')", timeout=10_000)
+    summary = page.wait_for_selector(
+        "p:text-matches('^Best so far \\\\(search stopped, not complete\\\\): ')", timeout=10_000
+    )
     successes = int(odds.search(summary.inner_text()).group(1))
     assert successes == result.best.successes and f"{result.best.lower_bound:.4f}" in summary.inner_text()
     dismiss_notifications(page)

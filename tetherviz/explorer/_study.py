@@ -340,7 +340,7 @@ def design_markdown(result) -> str:
         f"- d {best.diameter_m * 1e3:.3f} mm, l {m.tether_length_m / 1e3:.2f} km, spin {m.spin_rate_rad_s:.4f} rad/s, "
         f"R_p {m.periapsis_radius_m / 1e3:,.2f} km, e_t {m.target_eccentricity:.4f}",
         f"- propellant of a propulsive capture into the same orbit: {propellant:.0f} kg",
-        f"- {result.cases} common cases, seed {result.seed}, {result.confidence:.0%} confidence; dispersions "
+        f"- {result.cases} common cases, seed {result.seed}, {100 * result.confidence:g} % confidence; dispersions "
         f"{Path(result.dispersion_source).name}"
         + (f" ({studies.ILLUSTRATIVE})" if result.dispersion_source == str(studies.DEFAULT_DISPERSIONS) else ""),
     ]
