@@ -38,3 +38,4 @@ def test_a_robust_design_reaches_only_when_its_search_ended_by_itself_and_is_lig
     assert lighter_than_propellant_verdict(heavy).measured == "386.0 kg against 330 kg"
     short = search(900, 1000, 0.88, meets=False, final=True, mass=90.0, propellant=330.0)
     assert not reaches_verdict(short).holds and not lighter_than_propellant_verdict(short).holds
+    assert lighter_than_propellant_verdict(short).measured == "no design reaches the bound"  # its mass is no design's

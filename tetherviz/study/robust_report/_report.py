@@ -111,7 +111,7 @@ def _design_row(case: str, found: CaseRobustness, variant: str, r: RobustResult)
     b, m = r.best, r.maneuver
     if b is None or m is None or not b.meets:
         closest = f"closest: {b.successes} of {b.cases}, bound {b.lower_bound:.4f}" if b is not None else "none"
-        return [CASE_LABELS[case], variant, f"no design reaches the bound ({closest}; {r.message})", *[""] * 8]
+        return [CASE_LABELS[case], variant, f"no design reaches the bound ({closest})", *[""] * 8, r.message]
     deterministic = found.optimum.tether_mass_kg
     _, propellant = r.propellant
     return [
@@ -119,7 +119,7 @@ def _design_row(case: str, found: CaseRobustness, variant: str, r: RobustResult)
         f"{b.diameter_m * 1e3:.3f}, {m.tether_length_m / 1e3:.2f}, {m.spin_rate_rad_s:.4f}",
         f"{m.periapsis_radius_m / 1e3:,.2f}, {m.target_eccentricity:.4f}", f"{b.successes} of {b.cases}",
         f"{b.lower_bound:.4f}", f"{propellant:.0f}", f"{b.tether_mass_kg / propellant:.0%}",
-        f"{r.raise_burn[1]:.1f} m/s",
+        f"{r.raise_burn[1]:.1f} m/s", r.message,
     ]  # fmt: skip
 
 
@@ -130,11 +130,12 @@ def _designs_section(report: RobustReport, figure: str) -> list[str]:
         "",
         "Against the deterministic optimum (its mass, ×) and the propellant of a propulsive capture into the same "
         "target orbit (e_t), with the later burn that raises the periapsis out of the atmosphere. A design is the "
-        "search's; confirm it on fresh seeds with `tetherviz montecarlo`.",
+        "search's; confirm it on fresh seeds with `tetherviz montecarlo`. A search that spent its candidates "
+        "(`--max-candidates`) before it converged found a design, not the lightest one: its mass is an upper bound.",
         "",
     ]
     header = ["case", "designed", "tether kg", "× optimum", "d mm, l km, spin rad/s", "R_p km, e_t",
-              "successes", "lower bound", "propellant kg", "tether / propellant", "periapsis raise"]  # fmt: skip
+              "successes", "lower bound", "propellant kg", "tether / propellant", "periapsis raise", "search"]  # fmt: skip
     for rods in size.rods:
         lines += [f"### {model_label(rods)}", ""]
         if not report.done(rods):

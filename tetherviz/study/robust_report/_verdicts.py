@@ -43,11 +43,12 @@ def lighter_than_propellant_verdict(result: RobustResult) -> Verdict:
     """Whether the robust tether weighs less than the propellant it replaces (a propulsive capture into the same
     target orbit); judged only for a design that reaches the bound."""
     _, propellant = result.propellant
-    mass = result.best.tether_mass_kg if result.best is not None else float("nan")
+    reaches = reaches_verdict(result).holds
+    mass = result.best.tether_mass_kg if reaches and result.best is not None else float("nan")
     return Verdict(
         "the robust tether is lighter than the propellant of a propulsive capture into its orbit",
         "a design reaches the bound (above) and its tether mass < that propellant",
-        f"{mass:.1f} kg against {propellant:.0f} kg",
-        reaches_verdict(result).holds and mass < propellant,
+        f"{mass:.1f} kg against {propellant:.0f} kg" if reaches else "no design reaches the bound",
+        reaches and mass < propellant,
         published=False,
     )
