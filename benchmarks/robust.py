@@ -58,10 +58,11 @@ def case_split(design, cases: int) -> tuple[float, dict[str, float]]:
     """CPU seconds a case costs serially, and the shares of CASE_PARTS in it (the rest: drawing, building, rows)."""
     spec = StudySpec.random(design, load_dispersions(), cases, seed=0)
     fly_cases(spec, 0, min(cases, 10))  # warm: the kernels loaded
-    profile = cProfile.Profile()
     started = time.process_time()
+    fly_cases(spec, 0, cases)
+    per_case = (time.process_time() - started) / cases  # without the profiler, which slows the Python parts
+    profile = cProfile.Profile()
     profile.runcall(fly_cases, spec, 0, cases)
-    per_case = (time.process_time() - started) / cases
     stats = pstats.Stats(profile).stats  # type: ignore[attr-defined]  # (file, line, name) -> (.., .., tt, ct, ..)
     total = sum(ct for (_, _, name), (_, _, _, ct, _) in stats.items() if name == "fly_cases")
     shares = {
