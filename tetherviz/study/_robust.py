@@ -269,7 +269,9 @@ class _Search:
             elapsed = time.perf_counter() - self.started
             done = self.flights + (study.done if study else 0)
             best = min(self.seen, key=Candidate.rank, default=None)
-            self.progress(RobustProgress(self.geometries, self.max_candidates, done, self.best_mass, study, elapsed, best))
+            self.progress(
+                RobustProgress(self.geometries, self.max_candidates, done, self.best_mass, study, elapsed, best)
+            )
 
     def note_best(self, best: Candidate) -> None:
         self.best_mass = best.tether_mass_kg if best.meets else None
