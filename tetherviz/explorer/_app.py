@@ -401,6 +401,11 @@ class Session:
             except ParameterError as exc:
                 self.view.show_error(str(exc))
                 return
+            self.fly_design(maneuver)
+
+    def fly_design(self, maneuver: Maneuver) -> None:
+        """Put a whole design on screen (an override's, a study's) and fly it: the controls follow it."""
+        with self.lock:
             self.adopt(maneuver)
             self.runs.simulate(maneuver)
 
