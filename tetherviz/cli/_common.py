@@ -211,6 +211,11 @@ class Heartbeat:
         if doing is not None:
             self.doing = doing
 
+    def log_stage(self, text: str) -> None:
+        """A long command's stage line ("COMMAND: stage ..."), to stderr; the heartbeat then names the stage."""
+        print(text, file=sys.stderr, flush=True)
+        self.touch(text.removeprefix(f"{self.command}: ").removesuffix(" ..."))
+
     def __enter__(self):
         from ..core import _compiled
 

@@ -18,10 +18,7 @@ def cmd_beyond(args):
         check_target(figure_path(Path(args.output).parent), force=args.force)
     started = time.perf_counter()
     with Heartbeat("beyond", "starting", every_s=15.0) as heartbeat:
-
-        def log(text: str) -> None:
-            print(text, file=sys.stderr, flush=True)
-            heartbeat.touch(text.removeprefix("beyond: ").removesuffix(" ..."))
+        log = heartbeat.log_stage
 
         try:
             found = beyond(tuple(args.case or CASES), tuple(args.material or ()) or None, log=log)

@@ -196,10 +196,7 @@ def cmd_reproduce(args):
                 check_target(figure, force=args.force)
     started = time.perf_counter()
     with Heartbeat("reproduce", "starting", every_s=15.0) as heartbeat:
-
-        def log(text: str) -> None:
-            print(text, file=sys.stderr, flush=True)
-            heartbeat.touch(text.removeprefix("reproduce: ").removesuffix(" ..."))
+        log = heartbeat.log_stage
 
         try:
             reproduction = reproduce(log=log)
