@@ -73,9 +73,23 @@ def test_local_cluster_gives_the_serial_table_for_any_workers_and_chunks(spec, s
         assert run_study(spec, engine=engine).results_equal(serial)
 
 
-def test_no_case_pays_for_compilation(serial):
-    times = serial.column("compute_time_s")[1:]  # the serial run's first case loads the kernels in this process
-    assert times.max() < 0.25
+def test_no_case_pays_for_compilation(serial, spec):
+    """Once the kernels are loaded (by the serial run), a study's cases compile nothing: numba signals each
+    compilation, never a load from its cache (a timing bound on the cases would also catch a busy machine)."""
+    from numba.core import event
+
+    compiled = []
+
+    class Compiles(event.Listener):
+        def on_start(self, started):
+            compiled.append(started.data)
+
+        def on_end(self, ended):
+            pass
+
+    with event.install_listener("numba:compile", Compiles()):
+        again = run_study(spec, workers=0)
+    assert again.results_equal(serial) and compiled == []
 
 
 def test_failed_cases_become_rows_with_their_error(rigid):
