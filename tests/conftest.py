@@ -5,6 +5,7 @@ from __future__ import annotations
 import contextlib
 import os
 import shutil
+import signal
 import subprocess
 from pathlib import Path
 
@@ -15,9 +16,13 @@ from tetherviz.core import _ahead_of_time
 
 
 def pytest_sessionstart(session):
-    """Every process of the suite (this one, the commands it runs, the study workers) uses the kernels
+    """Ctrl-C as a user's: a shell that runs the suite in the background (`pytest &` in a script) starts it
+    ignoring SIGINT, which the commands it runs would inherit; a handler here is reset to the default in them.
+
+    Every process of the suite (this one, the commands it runs, the study workers) uses the kernels
     built ahead of time, as a user's commands do after their first one: built here, once, when missing,
     before any test chooses its kernels. tests/test_ahead_of_time.py checks they give the JIT's numbers."""
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     if not _ahead_of_time.module_path().is_file():
         subprocess.run(_ahead_of_time.build_command(), capture_output=True, check=False)
 

@@ -17,7 +17,7 @@ def test_robust_report_writes_the_report_and_its_figures_with_every_size_stated(
         "`tetherviz robust-report --cases 10 --monte-carlo-cases 20 --samples 8 --rods 0 --max-candidates 1 "
         "--seed 0 --case mars-matched" in text
     )
-    assert "`default.toml`" in text and "illustrative values, not published" in text
+    assert "`presets/dispersions/default.toml`" in text and "illustrative values, not published" in text
     assert "| Mars, matched probe | 62.1 | " in text and "20 of 20" not in text  # the knife edge does not survive
     assert "**does not hold**" in text or "**holds**" in text
     for name in ("odds", "masses", "sensitivity-mars-matched"):
