@@ -26,17 +26,20 @@ wheel=$!
 # The kernels every lane uses, built once here rather than by each lane at once (a no-op when they are cached).
 python -c "from tetherviz.core._ahead_of_time import main; raise SystemExit(main())"
 
-# The browser lane starts now and runs beside everything else: it mostly waits on Chromium.
+# The browser and the slow lanes start now and run beside the fast lane: CI's two cores are kept busy.
 python -m pytest -m "browser" -p no:cacheprovider --durations=15 > "$logs/browser.log" 2>&1 &
 browser=$!
+# The cluster, command-line and long physics checks.
+python -m pytest -m "(slow or distributed or cli) and not browser" -p no:cacheprovider --durations=15 > "$logs/slow.log" 2>&1 &
+slow=$!
 python -m pytest -m "not browser and not slow and not distributed and not cli" -q || status=$?  # fast lane
 # JIT lane: the physics tests on numba's JIT kernels, the path every command takes until its fast start is built
 TETHERVIZ_KERNELS=jit python -m pytest -m "not slow" -q tests/test_dynamics.py tests/test_chain_solver.py tests/test_summary.py \
     tests/test_ahead_of_time.py::test_the_suite_runs_the_kernels_it_was_asked_for || status=$?
 wait "$wheel" || { cat "$logs/wheel.log"; status=1; }
 cat "$logs/wheel.log"
-# The cluster, command-line and long physics checks, after the fast lane and beside the browser's rest.
-python -m pytest -m "(slow or distributed or cli) and not browser" --durations=15 || status=$?
+wait "$slow" || status=$?
+cat "$logs/slow.log"
 wait "$browser" || status=$?
 cat "$logs/browser.log"
 exit "${status:-0}"
