@@ -67,8 +67,13 @@ def test_each_tab_has_its_own_maneuver(browser):
         assert (
             mine.view.history.time_s[mine.playback.frame_index()] >= mine.playback.time_s - mine.maneuver.output_step_s
         )
-        first.wait_for_timeout(3000)  # software WebGL: the last frame painted
-        assert _label_pixels(first) > LABEL_PIXELS, "the scene's labels (shells, alpha, ground, scale) are missing"
+        # software WebGL rasterises a glyph a frame: the labels come seconds after the scene, later on a busy machine
+        wait_until(
+            lambda: _label_pixels(first) > LABEL_PIXELS,
+            60,
+            "the scene's labels (shells, alpha, ground, scale) are missing",
+            pause=lambda seconds: first.wait_for_timeout(seconds * 1000),
+        )
         second, theirs = new_tab(browser, explorer)
         assert mine is not theirs
         choose(first, "Preset", "jupiter-matched")  # a person's change in the first tab only

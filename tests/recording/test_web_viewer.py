@@ -17,7 +17,8 @@ from tetherviz.display import ORBITER_COLOUR, PROBE_COLOUR
 
 pytestmark = pytest.mark.browser
 
-VIEWER_TIMEOUT_S = 45.0
+VIEWER_TIMEOUT_S = 90.0  # rerun's wasm viewer in software WebGL, beside the other lanes
+SCREENSHOT_TIMEOUT_MS = 120_000  # a screenshot waits for the viewer's next frame
 BACKGROUND_3D = np.array([12, 14, 22])  # set by the recording's blueprint
 ORBITER_LINE = np.array(ORBITER_COLOUR)  # the explorer's colours: one meaning in browser and rerun
 PROBE_LINE = np.array(PROBE_COLOUR)
@@ -82,7 +83,7 @@ def web_viewer_url(flexible_recording):
 def _pixels(page) -> np.ndarray:
     from PIL import Image
 
-    return np.asarray(Image.open(io.BytesIO(page.screenshot())).convert("RGB")).astype(int)
+    return np.asarray(Image.open(io.BytesIO(page.screenshot(timeout=SCREENSHOT_TIMEOUT_MS))).convert("RGB")).astype(int)
 
 
 def _share_near(region: np.ndarray, color: np.ndarray, tolerance: int = 30) -> float:
@@ -136,4 +137,4 @@ def test_web_viewer_shows_the_3d_view_and_the_plots(page, web_viewer_url, flexib
     page.wait_for_timeout(1500)
     drawn = wait_until_drawn(page, 10.0)
     assert all(drawn.values()), f"lost after scrubbing: {[k for k, v in drawn.items() if not v]}"
-    page.screenshot(path=str(screenshot_dir / "rerun-web-viewer.png"))
+    page.screenshot(path=str(screenshot_dir / "rerun-web-viewer.png"), timeout=SCREENSHOT_TIMEOUT_MS)
