@@ -65,6 +65,12 @@ def _off_tether(pixels: np.ndarray, probe: np.ndarray, orbiter: np.ndarray) -> l
     return [float(f) for f, empty in zip(ALONG_TETHER, background[y, x], strict=True) if empty]
 
 
+def _trajectory(pixels: np.ndarray) -> np.ndarray:
+    """Green over red and blue: the centre of mass's path, flown or still ahead (and a green stretch of tether)."""
+    red, green, blue = pixels[..., 0], pixels[..., 1], pixels[..., 2]
+    return (green > 60) & (green > red + 10) & (green > blue + 15)
+
+
 def _label_boxes(pixels: np.ndarray) -> list[tuple[slice, slice]]:
     """(rows, columns) of every label drawn in the scene: light grey boxes one line of text high."""
     low, high = LABEL_HEIGHT_PX
@@ -101,7 +107,8 @@ def _label_gaps(pixels: np.ndarray) -> list[int]:
         return []
     left = min(b[1].start for b in boxes)
     air = (pixels[..., 2] > 80) & (pixels[..., 2] > pixels[..., 0] + 35)  # the blue air lines, thin and dark
-    lines = np.flatnonzero(air[:, 1 : max(2, left - 2)].any(axis=1))
+    path = _trajectory(pixels)  # drawn over the air lines: running along one, it hides it in the strip
+    lines = np.flatnonzero((air | path)[:, 1 : max(2, left - 2)].any(axis=1))
     bottom = len(pixels) - GIZMO_PX
     return [
         int(np.min(np.abs(lines - (rows.stop - 1))))
