@@ -1,12 +1,15 @@
 """Whole maneuvers of this checkout against another commit's, side by side in one run.
 
-    python benchmarks/against.py BASELINE_REV [--rounds 5] [--repeats 5] [--preset mars-matched] [--rods 1 3 20]
+    python benchmarks/against.py BASELINE_REV [--head REV] [--rounds 5] [--repeats 5] [--preset mars-matched]
+                                 [--rods 1 3 20]
 
-The baseline is checked out into a temporary git worktree. Each round runs one fresh process per
+The baseline (and `--head`, for two commits, neither of them this checkout) is checked out into a temporary
+git worktree. Each round runs one fresh process per
 tree, alternating (so a busy spell of the machine falls on both), and each process times every
 model: the median of `--repeats` whole `simulate` calls after a warm-up, and one right-hand side
 alone (best of a few compiled loops). Both trees use numba's JIT kernels, each with its own cache,
-so that both are built by the same compiler. It prints, per model, the median over rounds of each
+so that both are built by the same compiler. Times are the CPU time of the timing thread, which a
+busy machine moves far less than wall time (a shared core only delays the thread). It prints, per model, the median over rounds of each
 tree and their ratio, with the range of the per-round ratios: compare the ratios, which a noisy
 machine moves less than the times.
 """
@@ -57,9 +60,9 @@ def rhs_seconds(m):
     times = max(1, 100_000 // system.n_rods)
     best = math.inf
     for _ in range(5):
-        started = time.perf_counter()
+        started = time.thread_time()
         repeat(times, *args)
-        best = min(best, (time.perf_counter() - started) / times)
+        best = min(best, (time.thread_time() - started) / times)
     return best
 
 preset, repeats, rods = sys.argv[1], int(sys.argv[2]), [int(r) for r in sys.argv[3:]]
@@ -69,17 +72,17 @@ for n in rods:
     result = simulate(m)
     seconds = []
     for _ in range(repeats):
-        started = time.perf_counter()
+        started = time.thread_time()
         result = simulate(m)
-        seconds.append(time.perf_counter() - started)
+        seconds.append(time.thread_time() - started)
     out[n] = {"maneuver_s": statistics.median(seconds), "rhs_s": rhs_seconds(m), "e_final": result.summary.e_final}
 print(json.dumps(out))
 """
 
 
-def baseline_tree(revision: str, into: Path) -> Path:
-    """A worktree of `revision` under `into` (removed by the caller's temporary directory)."""
-    tree = into / "baseline"
+def worktree(revision: str, into: Path, name: str) -> Path:
+    """A worktree of `revision` at `into`/`name` (the caller removes it)."""
+    tree = into / name
     subprocess.run(["git", "-C", str(HERE), "worktree", "add", "--detach", "-q", str(tree), revision], check=True)
     return tree
 
@@ -102,6 +105,7 @@ def one_process(tree: Path, cache: Path, preset: str, repeats: int, rods: list[i
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("baseline", help="a git revision: commit, tag or branch")
+    parser.add_argument("--head", help="a second git revision, timed in place of this checkout")
     parser.add_argument("--rounds", type=int, default=5)
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--preset", default="mars-matched")
@@ -109,7 +113,8 @@ def main() -> None:
     args = parser.parse_args()
     with tempfile.TemporaryDirectory(prefix="tetherviz-against-") as scratch:
         scratch = Path(scratch)
-        trees = {"baseline": baseline_tree(args.baseline, scratch), "this checkout": HERE}
+        trees = {"baseline": worktree(args.baseline, scratch, "baseline")}
+        trees["this checkout"] = HERE if args.head is None else worktree(args.head, scratch, "head")
         try:
             runs: dict[str, list[dict]] = {name: [] for name in trees}
             for name, tree in trees.items():  # compiles each tree's kernels into its own cache
@@ -121,13 +126,15 @@ def main() -> None:
                 print(f"round {round_ + 1} of {args.rounds} done", file=sys.stderr, flush=True)
             report(args, runs)
         finally:
-            subprocess.run(["git", "-C", str(HERE), "worktree", "remove", "--force", str(trees["baseline"])])
+            for tree in trees.values():
+                if tree != HERE:
+                    subprocess.run(["git", "-C", str(HERE), "worktree", "remove", "--force", str(tree)])
 
 
 def report(args, runs: dict[str, list[dict]]) -> None:
     base, head = runs["baseline"], runs["this checkout"]
     print(
-        f"{args.preset}: this checkout against {args.baseline}, {args.rounds} alternating rounds, "
+        f"{args.preset}: {args.head or 'this checkout'} against {args.baseline}, {args.rounds} alternating rounds, "
         f"each the median of {args.repeats} maneuvers (JIT kernels in both)"
     )
     print(
