@@ -215,14 +215,17 @@ def rod_loads(y, chain, force, moment, orbiter_load, probe_load, cos_t=None, sin
             sin_t[i] = s
         fxs = fys = mxs = mys = 0.0
         r_first = rho_first = 0.0
+        # the wind along a rod: its probe end's, the rod turning at thd - rate relative to the air
+        wx, wy = airspeed(bx, by, bvx, bvy, rate)
+        turn = thd - rate
         for k in range(nodes.shape[0]):
             sig = nodes[k] * L
             w = weights[k] * L
             # point_load, per unit length, with the density along a short rod by exp_small
             px = bx + sig * c
             py = by + sig * s
-            vx = bvx - sig * thd * s
-            vy = bvy + sig * thd * c
+            ux = wx - sig * turn * s
+            uy = wy + sig * turn * c
             r2 = px * px + py * py
             r = math.sqrt(r2)
             if k == 0 or not short:
@@ -232,7 +235,6 @@ def rod_loads(y, chain, force, moment, orbiter_load, probe_load, cos_t=None, sin
             else:
                 rho = rho_first * exp_small(-(r - r_first) * inv_h)
             g = gravity / (r2 * r)
-            ux, uy = airspeed(px, py, vx, vy, rate)
             d = -cdl * rho * math.sqrt(ux * ux + uy * uy)
             fx = g * px + d * ux
             fy = g * py + d * uy
