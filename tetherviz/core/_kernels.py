@@ -562,7 +562,7 @@ def integrate(t, y, h, t_stop, chain, profile, control, outputs, n_out_done, sam
     rhs = rhs_scratch(n_rods)
     step = step_scratch(y.shape[0])
     k, _, ynew, _ = step
-    record = (outputs, samples, (chain, profile, frame_scratch(chain, profile)))
+    record = (outputs, samples, (chain, profile, frame_scratch(chain, profile), rhs_scratch(n_rods)))
     i_sample = n_samples_done
     if i_sample == 0:
         sample_state(t, y, record[2], samples.rows[0])
@@ -753,9 +753,9 @@ def frame_scratch(chain, profile):
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
 def sample_state(t, y, sampling, row):
     """Fill one row of SAMPLE_* columns at state y (the forces by `recover_frame`); `sampling` is
-    (chain, profile, a frame of scratch from `frame_scratch`)."""
-    chain, profile, frame = sampling
-    recover_frame(y, chain, profile, frame)
+    (chain, profile, a frame of scratch from `frame_scratch`, a right-hand side's from `rhs_scratch`)."""
+    chain, profile, frame, rhs = sampling
+    recover_frame(y, chain, profile, frame, rhs)
     fill_sample(t, y, chain, frame, row)
 
 
@@ -797,16 +797,15 @@ def fill_sample(t, y, chain, frame, row):
 
 
 @njit(cache=True, nogil=True, fastmath=FASTMATH)
-def recover_frame(y, chain, profile, frame):
+def recover_frame(y, chain, profile, frame, rhs):
     """Kinematics and internal forces at one instant, into `frame`: (joints, ends, tension_profile,
     hinge_force, q''), the arrays of `_bundles.Frames` for one frame.
 
     Fills joints (N+1, 2) [probe end of rod 1 .. orbiter end of rod N], ends (N_ENDS, 2) (rows
     named END_*: end-mass kinematics, the tether's force on each end mass, drag, centre of mass),
     the tension along the tether at N*subdivisions+1 stations, the internal force vector at every
-    hinge (N-1, 2), and q''.
+    hinge (N-1, 2), and q''. `rhs` is a right-hand side's scratch (`rhs_scratch`), reused from frame to frame.
     """
-    rhs = rhs_scratch(chain.n_rods)
     accelerations(y, chain, rhs, frame[4])
     internal_forces(y, chain, profile, rhs, frame)
 
@@ -960,5 +959,6 @@ def end_drag(x, y, vx, vy, drag_factor, par, ends, row):
 def recover_frames(states, chain, profile, frames):
     """`recover_frame` for every row of `states`, into the rows of `frames` (`_bundles.Frames`)."""
     joints, ends, tension_profile, hinge_force, qdd = frames
+    rhs = rhs_scratch(chain.n_rods)
     for f in range(states.shape[0]):
-        recover_frame(states[f], chain, profile, (joints[f], ends[f], tension_profile[f], hinge_force[f], qdd[f]))
+        recover_frame(states[f], chain, profile, (joints[f], ends[f], tension_profile[f], hinge_force[f], qdd[f]), rhs)
