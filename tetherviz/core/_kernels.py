@@ -854,7 +854,7 @@ def internal_forces(y, chain, profile, rhs, frame):
     )
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
 def rod_tension(i, rod, nx, ny, chain, profile, rhs, frame):
     """The internal force along rod i from (nx, ny) at its probe end, piece by piece into the tension
     profile, and at a hinge into its force; returns the force at the rod's far end. `rod`: the probe
@@ -906,7 +906,7 @@ def rod_tension(i, rod, nx, ny, chain, profile, rhs, frame):
     return nx, ny
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
 def probe_end(y, par, n, qdd, probe_load, ends):
     """The tether's force on the probe (m a - external: returned too), its drag and velocity, into `ends`."""
     nx = par[M_PROBE] * qdd[0] - probe_load[0]
@@ -919,7 +919,7 @@ def probe_end(y, par, n, qdd, probe_load, ends):
     return nx, ny
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
 def orbiter_end(y, chain, qdd, orbiter_load, tip, ends):
     """The orbiter's position and velocity, the tether's force on it and its drag, into `ends`, from
     `tip`: the position, velocity and acceleration (x, y each) of the end of rod N, then rod N's cos,
