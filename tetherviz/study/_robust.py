@@ -10,9 +10,12 @@ stated confidence, is at least the asked one under dispersions.
   compression) would hold at d sqrt(F_max / breaking load) if F_max did not change with d; it changes little (it is
   the probe's drag and the spin). The diameter at which the k-th such case holds, k the fewest successes that reach
   the bound, is flown, re-trimmed, until the flown cases reach the bound: the estimate only proposes, flights decide.
-- The geometry: a compass (pattern) search, each variable polled up and down by its step, moving to the first
-  lighter design that reaches the bound, halving the steps when none does. A candidate that cannot reach it ranks
-  by how many of its cases could succeed at any diameter, so the search walks toward the feasible designs.
+- The geometry: first up to MAX_JUMPS jumps, each from the last flights: e_t moved so that the cases the bound
+  needs end inside the apoapsis limit, the spin raised so that they stay taut, flown at the diameter that holds
+  their F_max (a published optimum's dispersed cases escape, go slack and break, far from any robust design). Then
+  a compass (pattern) search, each variable polled up and down by its step, moving to the first lighter design
+  that reaches the bound, halving the steps when none does. A candidate that cannot reach it ranks by how many of
+  its cases could succeed at any diameter, so the search walks toward the feasible designs.
 """
 
 from __future__ import annotations
@@ -44,6 +47,8 @@ START_ECCENTRICITY_MARGIN = 0.1  # the first e_t: this far below the eccentricit
 ECCENTRICITY_STEP = 0.05  # first steps of the pattern search: e_t, R_p in scale heights, l and spin as fractions
 PERIAPSIS_STEP_SCALE_HEIGHTS = 0.5
 RELATIVE_STEP = 0.1
+MAX_JUMPS = 8  # moves toward the limit and a taut tether before the compass search (`_jump`)
+SECANT_ECCENTRICITY = 0.005  # jumps this close in e_t give T_min's slope in the spin squared; a smaller move ends them
 STEP_HALVINGS = 3  # the search ends when every step has been halved this often
 DIAMETER_RTOL = 0.01  # a flown diameter within this of the next proposed one has converged
 MAX_DIAMETER_ROUNDS = 5
@@ -52,6 +57,7 @@ MAX_DIAMETER_M = 0.1  # the largest diameter a maneuver allows
 # After capture the periapsis (in the atmosphere) is raised at apoapsis by the tether length and this many scale
 # heights, where the density is e^-7 (a thousandth) of that at the capture periapsis.
 RAISE_SCALE_HEIGHTS = 7.0
+BUDGET_SPENT = "(--max-candidates)"  # ends the message of a search that spent its candidates
 ILLUSTRATIVE = "the default dispersions are illustrative values, not published ones"
 
 
@@ -213,6 +219,11 @@ class RobustResult:
         return self.best is not None and self.best.meets
 
     @property
+    def spent(self) -> bool:
+        """The search spent its candidates (`max_candidates`) before it converged."""
+        return self.final and self.message.endswith(BUDGET_SPENT)
+
+    @property
     def propellant(self) -> tuple[float, float]:
         """Delta-v (m/s) and the orbiter's propellant (kg) of a propulsive capture into the design's target orbit."""
         return propellant_comparison(self.maneuver) if self.maneuver is not None else (math.nan, math.nan)
@@ -260,6 +271,7 @@ class _Search:
         self.engine, self.chunk_size, self.progress, self.cancel = engine, chunk_size, progress, cancel
         self.flown: dict[tuple, Candidate] = {}  # every flight of the search, by geometry and diameter
         self.seen: list[Candidate] = []  # the candidates of the current probability, judged against it
+        self.polled: set[tuple] = set()  # the geometries the compass search polled (`same_point`)
         self.flights, self.geometries, self.max_candidates = 0, 0, 0
         self.best_mass: float | None = None
         self.started = time.perf_counter()
@@ -279,7 +291,7 @@ class _Search:
 
     def fly(self, geometry: tuple, diameter: float, probability: float, confidence: float) -> Candidate:
         """The geometry at this diameter: trimmed, its common cases flown (cached: a candidate flies once)."""
-        key = (*geometry, diameter)
+        key = same_point((*geometry, diameter))
         if key not in self.flown:
             self.flown[key] = self._fly(geometry, diameter)
         judged = self._judged(self.flown[key], probability, confidence)
@@ -320,6 +332,11 @@ class _Search:
             f"only {flown.possible} of {flown.cases} cases can succeed at any diameter; {k} are needed"
         )  # fmt: skip
         return replace(flown, lower_bound=bound, needed_diameter_m=next_diameter, meets=meets, note=note)
+
+
+def same_point(values: tuple) -> tuple:
+    """The values rounded to 12 significant digits: a step and its reverse land on the point they left."""
+    return tuple(float(f"{v:.12g}") for v in values)
 
 
 def trimmed_design(design: Maneuver) -> Maneuver:
@@ -427,22 +444,67 @@ def _directions(base: Maneuver) -> list[tuple[float, ...]]:
     ]
 
 
-def _toward_the_limit(search: _Search, flown: Candidate, probability: float, confidence: float) -> tuple | None:
-    """The first flights' geometry with e_t moved (and R_p along `drag_periapsis_slope`) so that as many of its
-    cases' e_f as the bound needs would fall below the limit's eccentricity, if the spread of e_f stays as flown;
-    None when it cannot say (no flights, or too few cases with a final orbit)."""
+def _toward_the_limit(
+    search: _Search, flown: Candidate, probability: float, confidence: float, previous: Candidate | None = None
+) -> tuple | None:
+    """The flights' geometry with e_t moved (and R_p along `drag_periapsis_slope`) so that as many of its cases'
+    e_f as the bound needs would fall below the limit's eccentricity, if the spread of e_f stays as flown, and the
+    spin raised (`_taut_spin`, with the `previous` flights) so that as many would stay taut; None when it cannot say (no flights, or too few
+    cases with a final orbit), the move is not allowed, or it is too small to matter."""
     if flown.table is None:
         return None
     e_final = np.nan_to_num(flown.table.column("e_final"), nan=np.inf)
-    share = successes_needed(probability, confidence, flown.cases) / flown.cases
-    high = float(np.quantile(e_final, min(share, 1.0)))
+    share = min(successes_needed(probability, confidence, flown.cases) / flown.cases, 1.0)
+    high = float(np.quantile(e_final, share))
     if not np.isfinite(high):
         return None
     length, spin, periapsis, eccentricity = flown.geometry
     limit = limit_eccentricity(search.base.replace(periapsis_radius_m=periapsis))
     change = limit - high - 0.5 * ECCENTRICITY_STEP  # half a step inside: the pattern search refines it
+    spin = _taut_spin(flown, share, previous)
     moved = (length, spin, periapsis + drag_periapsis_slope(search.base) * change, eccentricity + change)
-    return moved if _allowed(search.base, moved) else None
+    small = abs(change) <= SECANT_ECCENTRICITY and abs(moved[1] - flown.geometry[1]) <= DIAMETER_RTOL * abs(spin)
+    return moved if _allowed(search.base, moved) and not small else None
+
+
+def _taut_spin(flown: Candidate, share: float, previous: Candidate | None) -> float:
+    """The spin at which the `share` of the flights' cases with the highest T_min would have T_min >= 0, T_min
+    taken as linear in the spin squared. Its slope: the secant from the `previous` flights, when they differ little
+    in e_t (the drag's push changes with it); else the spin tension's, m_red l, steeper than a pass of seconds
+    gives (the tether does not settle to it), so that move falls short of taut, never past it (where the trim's
+    root may jump), and the next one takes the secant."""
+    length, spin, _, eccentricity = flown.geometry
+    low = _lowest_tension(flown, share)
+    m = flown.maneuver
+    if not low < 0.0 or m is None:
+        return spin
+    slope = m.orbiter_mass_kg * m.probe_mass_kg / (m.orbiter_mass_kg + m.probe_mass_kg) * length
+    if (
+        previous is not None
+        and previous.table is not None
+        and previous.geometry[1] != spin
+        and abs(previous.geometry[3] - eccentricity) <= SECANT_ECCENTRICITY
+    ):
+        secant = (low - _lowest_tension(previous, share)) / (spin**2 - previous.geometry[1] ** 2)
+        slope = min(secant, slope) if secant > 0.0 else slope
+    return math.sqrt(spin**2 - low / slope)
+
+
+def _holding_diameter(flown: Candidate, probability: float, confidence: float) -> float:
+    """The diameter at which as many of the flights' cases as the bound needs would hold their F_max, whatever else
+    they do (the tether's mass changes the flight: the geometry is moved at the diameter it will have)."""
+    assert flown.table is not None
+    share = min(successes_needed(probability, confidence, flown.cases) / flown.cases, 1.0)
+    ratio = float(np.quantile(np.nan_to_num(flown.table.column("max_tension_over_breaking_load"), nan=0.0), share))
+    return min(flown.diameter_m * math.sqrt(max(ratio, 0.0) / (1.0 + BREAK_TOLERANCE)), MAX_DIAMETER_M) or (
+        flown.diameter_m
+    )
+
+
+def _lowest_tension(flown: Candidate, share: float) -> float:
+    """The T_min (N) above which the `share` of the flights' cases lie (a case that failed to fly: +inf)."""
+    assert flown.table is not None
+    return float(np.quantile(np.nan_to_num(flown.table.column("min_tension_N"), nan=np.inf), 1.0 - share))
 
 
 def _allowed(base: Maneuver, geometry: tuple) -> bool:
@@ -458,25 +520,22 @@ def _pattern_search(search: _Search, run: _Run) -> str:
     directions = _directions(search.base)
     polls = [(i, sign) for i in range(len(directions)) for sign in (-1.0, 1.0)]
     scale = 1.0
-    run.best = _lightest(search, run.start_geometry, run.start_diameter, run.probability, run.confidence, None)
+    first = _lightest(search, run.start_geometry, run.start_diameter, run.probability, run.confidence, None)
     search.geometries += 1
-    moved = _toward_the_limit(search, run.best, run.probability, run.confidence)
-    if not run.best.meets and moved is not None and search.geometries < search.max_candidates:
-        jumped = _lightest(search, moved, run.best.diameter_m, run.probability, run.confidence, None)
-        search.geometries += 1
-        run.best = min(run.best, jumped, key=Candidate.rank)
+    run.best = _jump(search, run, first)
     search.note_best(run.best)
     for _ in range(STEP_HALVINGS + 1):
         while True:
             for index, sign in list(polls):
                 if search.geometries >= search.max_candidates:
-                    return f"stopped after {search.geometries} candidates (--max-candidates)"
+                    return f"stopped after {search.geometries} candidates {BUDGET_SPENT}"
                 step = directions[index]
                 geometry = tuple(g + sign * scale * d for g, d in zip(run.best.geometry, step, strict=True))
                 if not _allowed(search.base, geometry):
                     continue
+                search.geometries += same_point(geometry) not in search.polled  # polled before: nothing new flies
+                search.polled.add(same_point(geometry))
                 candidate = _lightest(search, geometry, run.best.diameter_m, run.probability, run.confidence, run.best)
-                search.geometries += 1
                 if candidate.rank() < run.best.rank():
                     run.best = candidate
                     search.note_best(candidate)
@@ -488,6 +547,23 @@ def _pattern_search(search: _Search, run: _Run) -> str:
                 break
         scale /= 2.0
     return f"converged: no lighter design one step away at {2.0 * scale:g} of the first steps"
+
+
+def _jump(search: _Search, run: _Run, first: Candidate) -> Candidate:
+    """Before the compass search, up to MAX_JUMPS moves `_toward_the_limit` (at the diameter that holds the cases
+    flown), each from the last flown geometry, while none reaches the bound: the published optima sit far from the
+    robust designs (their dispersed cases escape and go slack), farther than the compass steps walk in a budget.
+    The best flown, `first` included."""
+    best, last, previous = first, first, None
+    for _ in range(MAX_JUMPS):
+        moved = _toward_the_limit(search, last, run.probability, run.confidence, previous)
+        if best.meets or moved is None or search.geometries >= search.max_candidates:
+            break
+        diameter = _holding_diameter(last, run.probability, run.confidence)
+        previous, last = last, _lightest(search, moved, diameter, run.probability, run.confidence, None)
+        search.geometries += 1
+        best = min(best, last, key=Candidate.rank)
+    return best
 
 
 @dataclass
