@@ -238,13 +238,26 @@ def _rods(text: str) -> tuple[int, ...]:
         raise ParameterError("--rods", f"expected 0 (rigid) or rod counts, comma separated, got {text!r}") from None
 
 
+def _variants(text: str) -> tuple:
+    from ..study.robust_report import VARIANTS
+
+    modes = text.split(",")
+    if not modes or any(mode not in VARIANTS for mode in modes) or len(set(modes)) < len(modes):
+        allowed = ", ".join(VARIANTS)
+        raise ParameterError("--guidance", f"expected some of {allowed}, comma separated, each once, got {text!r}")
+    return tuple(VARIANTS[mode] for mode in modes)
+
+
 def _report_command(size, output: str | None) -> str:
     """The command line that makes this report, with every size stated."""
+    from ..study.robust_report import VARIANTS
+
     cases = "".join(f" --case {c}" for c in size.cases) if size.cases != CASES else ""
+    modes = ",".join(mode for variant in size.variants for mode, v in VARIANTS.items() if v == variant)
     return (
         f"tetherviz robust-report --cases {size.search_cases} --monte-carlo-cases {size.monte_carlo_cases} "
         f"--samples {size.samples} --rods {','.join(map(str, size.rods))} --max-candidates {size.max_candidates} "
-        f"--seed {size.seed}{cases}" + (f" -o {output}" if output else "")
+        f"--seed {size.seed}{cases} --guidance {modes}" + (f" -o {output}" if output else "")
     )
 
 
@@ -262,7 +275,7 @@ def cmd_robust_report(args):
     given = {
         field: getattr(args, option) for option, field in REPORT_SIZES.items() if getattr(args, option) is not None
     }
-    size = report_of.RobustReportSize(tuple(args.case or CASES), _rods(args.rods), **given)
+    size = report_of.RobustReportSize(tuple(args.case or CASES), _rods(args.rods), _variants(args.guidance), **given)
     size.check()
     folder = Path(args.output).parent if args.output else None
     for name in report_of.figure_names(size.cases).values() if folder is not None else ():
@@ -333,6 +346,10 @@ def register(sub) -> None:
         help=f"geometries flown at most, per search ({studies.DEFAULT_MAX_CANDIDATES})",
     )
     p.add_argument("--seed", type=int, metavar="S", help="seed of every study (default: 0)")
+    p.add_argument(
+        "--guidance", default="off,jettison", metavar="MODE[,MODE]",
+        help="design unguided (off), guided (jettison), or both side by side (default off,jettison)",
+    )  # fmt: skip
     p.add_argument("--workers", type=int, metavar="N", help="worker processes of the embedded cluster (0: here)")
     add_output(p, "-o", "--output", metavar="REPORT.md", help="write the report and its figures (default: print)")
     p.set_defaults(func=cmd_robust_report, simulates_on_workers=True)

@@ -41,6 +41,8 @@ class Variant:
 
 
 UNGUIDED = Variant("unguided")
+GUIDED = Variant("guided", MappingProxyType({"guidance": True}))  # every case flies `guidance = "jettison"`
+VARIANTS = {"off": UNGUIDED, "jettison": GUIDED}  # by guidance mode (`Maneuver.guidance`)
 
 
 @dataclass(frozen=True)
@@ -49,7 +51,7 @@ class RobustReportSize:
 
     cases: tuple[str, ...] = CASES
     rods: tuple[int, ...] = DEFAULT_RODS  # RIGID (0) for the rigid model, else the flexible model's rod count
-    variants: tuple[Variant, ...] = (UNGUIDED,)
+    variants: tuple[Variant, ...] = (UNGUIDED, GUIDED)
     probability: float = 0.99
     confidence: float = 0.95
     search_cases: int = DEFAULT_SEARCH_CASES  # common cases of every candidate of a robust search
@@ -70,6 +72,8 @@ class RobustReportSize:
             or len(set(self.rods)) < len(self.rods)
         ):
             raise ParameterError("rods", f"expected 0 (rigid) or 2 to 100 rods, each once, got {self.rods}")
+        if not self.variants or len({v.label for v in self.variants}) < len(self.variants):
+            raise ParameterError("guidance", f"expected some of {', '.join(VARIANTS)}, each once")
         check_request(self.probability, self.confidence, self.search_cases, self.seed)
         if self.monte_carlo_cases < 1:
             raise ParameterError("monte_carlo_cases", f"expected at least 1 case, got {self.monte_carlo_cases}")

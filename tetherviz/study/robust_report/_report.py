@@ -11,8 +11,14 @@ from .._sensitivity import OUTPUT_LABELS, OUTPUTS
 from .._spec import DEFAULT_DISPERSIONS
 from ..published import CASE_LABELS
 from ..reproduce import Verdict
-from ._compute import REPORT_OUTPUT_STEP_S, CaseRobustness, RobustReport, model_label, model_part
-from ._verdicts import lighter_than_propellant_verdict, odds_verdict, reaches_verdict
+from ._compute import GUIDED, REPORT_OUTPUT_STEP_S, UNGUIDED, CaseRobustness, RobustReport, model_label, model_part
+from ._verdicts import (
+    guidance_saves_verdict,
+    guidance_saving,
+    lighter_than_propellant_verdict,
+    odds_verdict,
+    reaches_verdict,
+)
 
 FIGURE_PREFIX = "figures/robust-"  # beside the report: figures/robust-*.png
 
@@ -110,8 +116,12 @@ def _odds_section(report: RobustReport, figure: str) -> list[str]:
 def _design_row(case: str, found: CaseRobustness, variant: str, r: RobustResult) -> list[str]:
     b, m = r.best, r.maneuver
     if b is None or m is None or not b.meets:
-        closest = f"closest: {b.successes} of {b.cases}, bound {b.lower_bound:.4f}" if b is not None else "none"
-        return [CASE_LABELS[case], variant, f"no design reaches the bound ({closest})", *[""] * 8, r.message]
+        closest = (
+            f"closest: {b.successes} of {b.cases}, bound {b.lower_bound:.4f}; {b.possible} could succeed at some "
+            "diameter" if b is not None else "none flown"
+        )  # fmt: skip
+        budget = "; the budget ran out: a larger --max-candidates may find one" if r.spent else ""
+        return [CASE_LABELS[case], variant, f"no design reaches the bound ({closest}{budget})", *[""] * 8, r.message]
     deterministic = found.optimum.tether_mass_kg
     _, propellant = r.propellant
     return [
@@ -148,8 +158,27 @@ def _designs_section(report: RobustReport, figure: str) -> list[str]:
                 rows.append(_design_row(case, found, variant.label, r))
                 where = f"{CASE_LABELS[case]}, {variant.label}"
                 verdicts += [(where, reaches_verdict(r)), (where, lighter_than_propellant_verdict(r))]
-        lines += [*_table(header, rows), "", *verdict_table(verdicts), ""]
+        lines += [*_table(header, rows), "", *_guidance_lines(report, rods, verdicts), *verdict_table(verdicts), ""]
     return [*lines, f"![Tether masses against propellant]({figure})", ""]
+
+
+def _guidance_lines(report: RobustReport, rods: int, verdicts: list[tuple[str, Verdict]]) -> list[str]:
+    """With both variants: each case's guided and unguided masses side by side, the saving computed from them (its
+    verdicts join `verdicts`); nothing with one variant."""
+    if not {UNGUIDED.label, GUIDED.label} <= {v.label for v in report.size.variants}:
+        return []
+    rows = []
+    for case, found in report.cases.items():
+        unguided, guided = found.designs[rods, UNGUIDED.label], found.designs[rods, GUIDED.label]
+        saved, share = guidance_saving(unguided, guided)
+        rows.append(
+            [CASE_LABELS[case], *(f"{r.best.tether_mass_kg:.1f}" if r.found and r.best else "none" for r in (unguided, guided)),
+             "" if math.isnan(saved) else f"{saved:.1f}", "" if math.isnan(share) else f"{share:.0%}"]
+        )  # fmt: skip
+        verdicts.append((CASE_LABELS[case], guidance_saves_verdict(unguided, guided)))
+    header = ["case", "unguided kg", "guided kg", "saved by guidance kg", "saved share"]
+    return [f"Saved by guidance at P(success) >= {report.size.probability:g} (unguided − guided tether mass, where "
+            "both searches reach the bound):", "", *_table(header, rows), ""]  # fmt: skip
 
 
 def _sensitivity_section(report: RobustReport, figures: dict[str, str]) -> list[str]:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 from .._montecarlo import MonteCarloResult
 from .._robust import RobustResult, lower_bound
 from ..reproduce import Verdict
@@ -52,3 +54,35 @@ def lighter_than_propellant_verdict(result: RobustResult) -> Verdict:
         reaches and mass < propellant,
         published=False,
     )
+
+
+def guidance_saves_verdict(unguided: RobustResult, guided: RobustResult) -> Verdict:
+    """Whether the guided robust design is lighter than the unguided one of the same case and model; judged only
+    when both reach the bound. The saving is `guidance_saving` (computed here, never typed)."""
+    both = reaches_verdict(unguided).holds and reaches_verdict(guided).holds
+    saved = guidance_saving(unguided, guided)
+    measured = (
+        f"{guided.best.tether_mass_kg:.1f} kg guided against {unguided.best.tether_mass_kg:.1f} kg unguided: "
+        + (f"{saved[0]:.1f} kg ({saved[1]:.0%}) saved" if saved[0] > 0 else f"{-saved[0]:.1f} kg heavier")
+        if both and guided.best is not None and unguided.best is not None
+        else "no pair: " + " and ".join(
+            f"{label} reaches no design" for label, r in (("unguided", unguided), ("guided", guided))
+            if not reaches_verdict(r).holds
+        )
+    )  # fmt: skip
+    return Verdict(
+        f"guidance makes the robust design lighter at P(success) >= {guided.probability:g}",
+        "both searches reach the bound (above) and the guided design's tether mass < the unguided one's",
+        measured,
+        both and saved[0] > 0.0,
+        published=False,
+    )
+
+
+def guidance_saving(unguided: RobustResult, guided: RobustResult) -> tuple[float, float]:
+    """The tether mass guidance saves (kg) and its share of the unguided design's; NaN unless both reach the bound."""
+    if not (reaches_verdict(unguided).holds and reaches_verdict(guided).holds):
+        return math.nan, math.nan
+    assert unguided.best is not None and guided.best is not None
+    saved = unguided.best.tether_mass_kg - guided.best.tether_mass_kg
+    return saved, saved / unguided.best.tether_mass_kg
