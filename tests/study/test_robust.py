@@ -15,7 +15,7 @@ from tetherviz.cli import main
 from tetherviz.core.params import wrap_deg
 from tetherviz.core.presets import load_preset
 from tetherviz.study import StudySpec, load_dispersions, minimum_cases, monte_carlo, robust
-from tetherviz.study._robust import lower_bound, needed_diameters
+from tetherviz.study._robust import lower_bound, needed_diameters, successes_needed
 
 QUICK = ["--set", "output_step_s=10", "--workers", "0"]
 
@@ -69,6 +69,20 @@ def test_the_design_reaches_the_bound_on_its_cases_and_its_preset_says_so(search
     assert m.tether_diameter_m == best.diameter_m and not m.auto_size
     assert m.target_eccentricity == best.geometry[3] and "robust: P(success) >= 0.9" in m.name
     assert "illustrative" in m.description and "default.toml" in m.description
+
+
+@pytest.mark.slow
+def test_a_search_whose_start_breaks_every_case_jumps_to_a_taut_thick_enough_design(rigid):
+    # At the published geometry every dispersed case breaks at the 1.52 mm start, and too few could succeed at
+    # any diameter (the thin atmospheres leave, the dense ones go slack): the compass search alone never flew a
+    # thicker tether (0 successes in every candidate). The jumps lower e_t, spin up and thicken it first.
+    result = robust(rigid, 0.95, confidence=0.5, cases=60, seed=0, workers=0, max_candidates=16)
+    start = result.candidates[0]
+    assert start.successes == 0 and start.possible < successes_needed(0.95, 0.5, 60)
+    assert result.found, result.message
+    spin, eccentricity = result.best.geometry[1], result.best.geometry[3]
+    assert spin > 1.2 * rigid.spin_rate_rad_s and eccentricity < start.geometry[3]
+    assert result.best.diameter_m > 1.5 * start.diameter_m
 
 
 @pytest.mark.slow
