@@ -9,14 +9,19 @@ TINY = [
 
 
 def test_robust_report_writes_the_report_and_its_figures_with_every_size_stated(cli, tmp_path):
+    """The default variants: each case designed unguided and guided, its rows side by side."""
     report = tmp_path / "robust-design.md"
     done = cli("robust-report", *TINY, "-o", report, timeout=180)
     assert done.returncode == 0, done.stderr
     text = report.read_text()
     assert (
         "`tetherviz robust-report --cases 10 --monte-carlo-cases 20 --samples 8 --rods 0 --max-candidates 1 "
-        "--seed 0 --case mars-matched" in text
+        "--seed 0 --case mars-matched --guidance off,jettison -o " in text
     )
+    # guided and unguided side by side (the default), and the saving of guidance set out for the case
+    assert "| Mars, matched probe | unguided | " in text and "| Mars, matched probe | guided | " in text
+    assert "Saved by guidance at P(success) >= 0.9" in text and "| Mars, matched probe, unguided | " in text
+    assert "| Mars, matched probe | guidance makes the robust design lighter at P(success) >= 0.9 |" in text
     assert "`presets/dispersions/default.toml`" in text and "illustrative values, not published" in text
     assert "| Mars, matched probe | 62.1 | " in text and "20 of 20" not in text  # the knife edge does not survive
     assert "**does not hold**" in text or "**holds**" in text
@@ -28,7 +33,10 @@ def test_robust_report_writes_the_report_and_its_figures_with_every_size_stated(
 
 
 def test_robust_report_refuses_sizes_it_cannot_reach_in_one_line(cli, tmp_path):
-    for flag, value, field in (("--rods", "1", "rods"), ("--cases", "3", "cases"), ("--samples", "12", "samples")):
+    for flag, value, field in (
+        ("--rods", "1", "rods"), ("--cases", "3", "cases"), ("--samples", "12", "samples"),
+        ("--guidance", "off,on", "--guidance"), ("--guidance", "off,off", "--guidance"),
+    ):  # fmt: skip
         done = cli("robust-report", *TINY, flag, value, "-o", tmp_path / "r.md")  # the last value given counts
         assert done.returncode != 0 and field in done.stderr and done.stderr.count("\n") == 1, done.stderr
         assert not (tmp_path / "r.md").exists()

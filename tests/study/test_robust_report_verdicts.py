@@ -2,10 +2,19 @@
 
 from __future__ import annotations
 
+import math
 from types import SimpleNamespace
 
+import pytest
+
 from tetherviz.study._montecarlo import share_of
-from tetherviz.study.robust_report import lighter_than_propellant_verdict, odds_verdict, reaches_verdict
+from tetherviz.study.robust_report import (
+    guidance_saves_verdict,
+    guidance_saving,
+    lighter_than_propellant_verdict,
+    odds_verdict,
+    reaches_verdict,
+)
 
 
 def odds(successes: int, cases: int, complete: bool = True):
@@ -39,3 +48,17 @@ def test_a_robust_design_reaches_only_when_its_search_ended_by_itself_and_is_lig
     short = search(900, 1000, 0.88, meets=False, final=True, mass=90.0, propellant=330.0)
     assert not reaches_verdict(short).holds and not lighter_than_propellant_verdict(short).holds
     assert lighter_than_propellant_verdict(short).measured == "no design reaches the bound"  # its mass is no design's
+
+
+def test_guidance_saves_only_where_both_searches_reach_the_bound_and_the_saving_is_computed():
+    unguided = search(997, 1000, 0.9913, meets=True, final=True, mass=329.0, propellant=416.0)
+    guided = search(998, 1000, 0.9927, meets=True, final=True, mass=185.0, propellant=346.0)
+    assert guidance_saving(unguided, guided) == pytest.approx((144.0, 144.0 / 329.0))
+    verdict = guidance_saves_verdict(unguided, guided)
+    assert verdict.holds and verdict.measured == "185.0 kg guided against 329.0 kg unguided: 144.0 kg (44%) saved"
+    heavier = guidance_saves_verdict(guided, unguided)  # the pair the other way round: guidance adds mass
+    assert not heavier.holds and heavier.measured.endswith("144.0 kg heavier")
+    short = search(900, 1000, 0.88, meets=False, final=True, mass=90.0, propellant=330.0)
+    assert all(math.isnan(x) for x in guidance_saving(short, guided))  # a design that misses the bound saves nothing
+    assert not guidance_saves_verdict(short, guided).holds
+    assert guidance_saves_verdict(short, guided).measured == "no pair: unguided reaches no design"

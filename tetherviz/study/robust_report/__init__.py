@@ -22,7 +22,13 @@ from ._compute import (
     robust_report,
 )
 from ._report import figure_names, report_markdown, write_robust_figures
-from ._verdicts import guidance_saves_verdict, lighter_than_propellant_verdict, odds_verdict, reaches_verdict
+from ._verdicts import (
+    guidance_saves_verdict,
+    guidance_saving,
+    lighter_than_propellant_verdict,
+    odds_verdict,
+    reaches_verdict,
+)
 
 __all__ = [
     "DEFAULT_RODS",
@@ -37,6 +43,7 @@ __all__ = [
     "Variant",
     "figure_names",
     "guidance_saves_verdict",
+    "guidance_saving",
     "lighter_than_propellant_verdict",
     "model_label",
     "model_part",
