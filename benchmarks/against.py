@@ -1,23 +1,26 @@
 """Whole maneuvers of this checkout against another commit's, side by side in one process.
 
-    python benchmarks/against.py BASELINE_REV [--rounds 21] [--preset mars-matched] [--rods 1 3 20]
+    python benchmarks/against.py BASELINE_REV [--copies 3] [--rounds 15] [--preset mars-matched] [--rods 1 3 20]
 
-The baseline's package is copied out of git (`git archive`) under another name, `tetherviz_baseline`, so
-that both versions load into this one process, each with its own numba kernels (JIT in both, so that
-one compiler builds both; the copy's are cached beside it). Rounds alternate one maneuver of each, and every maneuver is timed by
-the CPU time of this thread: separate processes on a shared 2-core machine differed by up to 2x from
-run to run, two versions interleaved in one process by a few per cent. It prints, per model, the
-median maneuver of each version, their ratio, the quartiles of the paired per-round ratios, and the
-relative difference of their e_f (rounding, when the change should not move the numbers).
+Both packages are copied under other names (the baseline's out of git), `--copies` times each, and all
+the copies load into this one process, each compiling its own numba kernels afresh (JIT in all, so one
+compiler builds every copy, and no stale cache of an edited file is loaded). Rounds fly one maneuver of
+every copy, in turns of order, and each maneuver is timed by the CPU time of this thread: separate
+processes on this shared machine differed by up to 2x from run to run. Where the compiler places a
+kernel moves its speed too: two compilations of the same commit differed by up to 30 %, so a version's
+time is the median over its copies, and the ratio's range over every pair of copies is the measure's own
+noise (run it against this checkout's own commit to see it). e_f range: how far all copies' e_f lie apart.
 """
 
 from __future__ import annotations
 
 import argparse
+import gc
 import importlib
 import io
 import os
 import re
+import shutil
 import statistics
 import subprocess
 import sys
@@ -27,68 +30,76 @@ import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parents[1]
-BASELINE = "tetherviz_baseline"
+VERSIONS = ("tvbaseline", "tvthis")  # package names of the two versions' copies
 
 
-def baseline_package(revision: str, into: Path) -> None:
-    """`revision`'s tetherviz package as `into`/tetherviz_baseline, its absolute imports renamed."""
-    archive = subprocess.run(
-        ["git", "-C", str(HERE), "archive", "--format=tar", revision, "tetherviz"], capture_output=True, check=True
-    ).stdout
-    with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
-        tar.extractall(into, filter="data")
-    (into / "tetherviz").rename(into / BASELINE)
-    for source in (into / BASELINE).rglob("*.py"):
-        text = source.read_text()
-        source.write_text(re.sub(r"\btetherviz(?=[.\s])", BASELINE, text))
+def package_copy(revision: str | None, into: Path, name: str) -> None:
+    """`revision`'s tetherviz package (this checkout's working tree when None) as `into`/`name`, its absolute
+    imports renamed."""
+    if revision is None:
+        shutil.copytree(HERE / "tetherviz", into / name, ignore=shutil.ignore_patterns("__pycache__", "*.so"))
+    else:
+        archive = subprocess.run(
+            ["git", "-C", str(HERE), "archive", "--format=tar", revision, "tetherviz"], capture_output=True, check=True
+        ).stdout
+        with tarfile.open(fileobj=io.BytesIO(archive)) as tar:
+            tar.extractall(into / f"unpacked-{name}", filter="data")
+        (into / f"unpacked-{name}" / "tetherviz").rename(into / name)
+    for source in (into / name).rglob("*.py"):
+        source.write_text(re.sub(r"\btetherviz(?=[.\s])", name, source.read_text()))
 
 
 def time_maneuvers(packages: dict, preset: str, rods: int, rounds: int) -> dict:
-    """{version: (CPU seconds of each round's maneuver, e_f)} of `preset` with `rods` rods."""
+    """{package name: (CPU seconds of each round's maneuver, e_f)} of `preset` with `rods` rods."""
     maneuvers = {name: package.with_rods(package.load_preset(preset), rods) for name, package in packages.items()}
     for name, package in packages.items():
-        package.simulate(maneuvers[name])  # compiles (or loads) the kernels
+        package.simulate(maneuvers[name])  # compiles the kernels
     seconds: dict[str, list[float]] = {name: [] for name in packages}
-    for _ in range(rounds):
-        for name, package in packages.items():
+    names = list(packages)
+    for round_ in range(rounds):
+        for name in names if round_ % 2 == 0 else names[::-1]:  # each goes first as often: no order bias
+            gc.collect()  # another's garbage is not collected on this one's clock
             started = time.thread_time()
-            package.simulate(maneuvers[name])
+            packages[name].simulate(maneuvers[name])
             seconds[name].append(time.thread_time() - started)
     finals = {name: package.simulate(maneuvers[name]).summary.e_final for name, package in packages.items()}
     return {name: (seconds[name], finals[name]) for name in packages}
 
 
 def report_line(label: str, runs: dict) -> str:
-    (old, old_e), (new, new_e) = runs["baseline"], runs["this checkout"]
-    paired = sorted(b / a for a, b in zip(old, new, strict=True))
-    quartiles = paired[len(paired) // 4], paired[(3 * len(paired)) // 4]
-    ratio = statistics.median(new) / statistics.median(old)
-    return (
-        f"{label:>8} {statistics.median(old) * 1e3:9.2f} {statistics.median(new) * 1e3:9.2f} {ratio:6.3f} "
-        f"{quartiles[0]:6.3f}-{quartiles[1]:.3f} {abs(new_e - old_e) / abs(old_e):9.1e}"
-    )
+    """Per version the median over its copies of each copy's median maneuver, their ratio and its range over
+    pairs of copies, and how far apart the versions' e_f are."""
+    medians = {
+        version: [statistics.median(runs[name][0]) for name in runs if name.startswith(version)] for version in VERSIONS
+    }
+    old, new = (statistics.median(medians[version]) for version in VERSIONS)
+    pairs = [b / a for a in medians[VERSIONS[0]] for b in medians[VERSIONS[1]]]
+    finals = [runs[name][1] for name in runs]
+    spread = (max(finals) - min(finals)) / abs(finals[0])
+    return f"{label:>8} {old * 1e3:9.2f} {new * 1e3:9.2f} {new / old:6.3f} {min(pairs):6.3f}-{max(pairs):.3f} {spread:9.1e}"
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("baseline", help="a git revision: commit, tag or branch")
-    parser.add_argument("--rounds", type=int, default=21)
+    parser.add_argument("--copies", type=int, default=3, help="compilations of each version (default 3)")
+    parser.add_argument("--rounds", type=int, default=15)
     parser.add_argument("--preset", default="mars-matched")
     parser.add_argument("--rods", type=int, nargs="+", default=[1, 3, 20])
     args = parser.parse_args()
     os.environ["TETHERVIZ_KERNELS"] = "jit"
     with tempfile.TemporaryDirectory(prefix="tetherviz-against-") as scratch:
-        baseline_package(args.baseline, Path(scratch))
-        sys.path[:0] = [str(HERE), scratch]
-        packages = {
-            "baseline": importlib.import_module(BASELINE),
-            "this checkout": importlib.import_module("tetherviz"),
-        }
+        names = [f"{version}_{copy}" for copy in range(args.copies) for version in VERSIONS]
+        for name in names:
+            package_copy(args.baseline if name.startswith(VERSIONS[0]) else None, Path(scratch), name)
+        os.environ["NUMBA_CACHE_DIR"] = str(Path(scratch) / "numba")  # compiled afresh: no stale cache
+        sys.path.insert(0, scratch)
+        packages = {name: importlib.import_module(name) for name in names}
         print(
-            f"{args.preset}: this checkout against {args.baseline}, {args.rounds} alternating rounds in one process, "
-            "CPU time of the thread (JIT kernels in both)"
+            f"{args.preset}: this checkout against {args.baseline}, {args.copies} compilations of each, "
+            f"{args.rounds} rounds in one process, CPU time of the thread (JIT kernels)"
         )
-        print(f"{'model':>8} {'base ms':>9} {'this ms':>9} {'ratio':>6} {'quartiles':>13} {'e_f diff':>9}")
+        print(f"{'model':>8} {'base ms':>9} {'this ms':>9} {'ratio':>6} {'range':>13} {'e_f range':>9}")
         for rods in args.rods:
             runs = time_maneuvers(packages, args.preset, rods, args.rounds)
             print(report_line("rigid" if rods == 1 else f"{rods} rods", runs), flush=True)
