@@ -29,8 +29,12 @@ python -c "from tetherviz.core._ahead_of_time import main; raise SystemExit(main
 # The browser and the slow lanes start now and run beside the fast lane: CI's two cores are kept busy.
 python -m pytest -m "browser" -p no:cacheprovider --durations=15 > "$logs/browser.log" 2>&1 &
 browser=$!
-# The cluster, command-line and long physics checks.
-python -m pytest -m "(slow or distributed or cli) and not browser" -p no:cacheprovider --durations=15 > "$logs/slow.log" 2>&1 &
+# The slow lane in two halves, each about half of it: one alone would run on for minutes after the others, on one core.
+# The command line in subprocesses:
+python -m pytest -m "cli and not browser" -p no:cacheprovider --durations=15 > "$logs/cli.log" 2>&1 &
+cli=$!
+# the cluster and the long physics checks:
+python -m pytest -m "(slow or distributed) and not cli and not browser" -p no:cacheprovider --durations=15 > "$logs/slow.log" 2>&1 &
 slow=$!
 python -m pytest -m "not browser and not slow and not distributed and not cli" -q || status=$?  # fast lane
 # JIT lane: the physics tests on numba's JIT kernels, the path every command takes until its fast start is built
@@ -38,6 +42,8 @@ TETHERVIZ_KERNELS=jit python -m pytest -m "not slow" -q tests/test_dynamics.py t
     tests/test_ahead_of_time.py::test_the_suite_runs_the_kernels_it_was_asked_for || status=$?
 wait "$wheel" || { cat "$logs/wheel.log"; status=1; }
 cat "$logs/wheel.log"
+wait "$cli" || status=$?
+cat "$logs/cli.log"
 wait "$slow" || status=$?
 cat "$logs/slow.log"
 wait "$browser" || status=$?
