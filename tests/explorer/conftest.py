@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from explorer_page import free_port
+from explorer_page import free_port, pause
 
 
 @pytest.fixture(scope="module")
@@ -19,18 +19,13 @@ def explorer():
 
 @pytest.fixture
 def fresh(explorer):
-    """The explorer back on the default preset, follow view, 3 rods for a flexible model, paused.
-
-    Paused because headless Chromium renders WebGL in software: a scene repainted twenty
-    times a second leaves its page little time for anything else.
-    """
+    """The explorer back on the default preset, follow view, 3 rods for a flexible model, paused (`pause`)."""
     explorer.load_preset("mars-matched")
     explorer.view.set_view("follow")
     explorer.view.set_exaggeration(1.0)
     explorer.controls.view.value = "follow"
     explorer.controls.exaggeration.value = "1"
     explorer.controls.rods.value = 3  # a rigid preset keeps the slider's last count for the next flexible model
-    if explorer.playback.playing:
-        explorer.playback.toggle_playing()
+    pause(explorer)
     assert explorer.wait_until_idle(30)
     return explorer

@@ -15,6 +15,13 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+def pause(app):
+    """Stop the session's playback: headless Chromium repaints a playing scene in software, a core's worth,
+    which the other tests and lanes then wait for."""
+    if app.playback.playing:
+        app.playback.toggle_playing()
+
+
 def open_explorer(page, app):
     """Load the page and wait until it shows the explorer's latest complete run."""
     page.goto(app.url)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from explorer_page import free_port, open_advanced, open_explorer, plot_titles, readouts_text
+from explorer_page import free_port, open_advanced, open_explorer, pause, plot_titles, readouts_text
 
 from tetherviz import load_preset, simulate
 
@@ -21,6 +21,7 @@ def test_replay_shows_the_recorded_maneuver_without_simulating(tmp_path, page):
     try:
         assert app.wait_until_idle(30)
         assert app.runs.run_number == 1 and not app.runs.lane.busy  # nothing was re-simulated
+        pause(app)  # what the replay shows, not its motion, is looked at here
         open_explorer(page, app)
         page.wait_for_selector("text=/Replaying/")
         text = readouts_text(page)

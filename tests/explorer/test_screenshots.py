@@ -4,7 +4,7 @@ writes them to docs/screenshots/; a plain test run to test-artifacts/)."""
 from __future__ import annotations
 
 import pytest
-from explorer_page import dismiss_notifications, open_explorer, wait_for_run
+from explorer_page import dismiss_notifications, open_explorer, pause, wait_for_run
 
 pytestmark = pytest.mark.browser
 
@@ -19,8 +19,7 @@ SHOTS = [
 
 @pytest.mark.parametrize("filename, preset, view, exaggeration, after_closest_s", SHOTS)
 def test_screenshot(explorer, page, screenshot_dir, filename, preset, view, exaggeration, after_closest_s):
-    if explorer.playback.playing:
-        explorer.playback.toggle_playing()
+    pause(explorer)
     explorer.load_preset(preset)
     assert explorer.wait_until_idle(60)
     explorer.controls.view.value = view

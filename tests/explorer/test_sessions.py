@@ -6,7 +6,7 @@ import contextlib
 import time
 
 import pytest
-from explorer_page import choose, dismiss_notifications, free_port, readouts_text, wait_for_run
+from explorer_page import choose, dismiss_notifications, free_port, pause, readouts_text, wait_for_run
 from waiting import wait_until
 
 pytestmark = pytest.mark.browser
@@ -19,6 +19,8 @@ def running_explorer(**options):
     explorer = Explorer(port=free_port(), **options)
     try:
         assert explorer.wait_until_idle(120)
+        if explorer.shared:  # a shared maneuver opens playing; these tests look at its design, not its motion
+            pause(explorer.session)
         yield explorer
     finally:
         explorer.stop()
@@ -45,6 +47,7 @@ def new_tab(browser, explorer, url=None):
 
 
 LABEL_PIXELS = 3000  # nine labels on light boxes, each some 1,000 pixels; arrows and guides far fewer
+LABEL_POLL_S = 0.5  # each look is a screenshot, a frame Chromium paints in software: looking often slows the labels
 
 
 def _label_pixels(page) -> int:
@@ -72,6 +75,7 @@ def test_each_tab_has_its_own_maneuver(browser):
             lambda: _label_pixels(first) > LABEL_PIXELS,
             60,
             "the scene's labels (shells, alpha, ground, scale) are missing",
+            interval=LABEL_POLL_S,
             pause=lambda seconds: first.wait_for_timeout(seconds * 1000),
         )
         second, theirs = new_tab(browser, explorer)

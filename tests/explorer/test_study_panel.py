@@ -6,7 +6,7 @@ import re
 from types import SimpleNamespace
 
 import pytest
-from explorer_page import dismiss_notifications, free_port, open_explorer
+from explorer_page import dismiss_notifications, free_port, open_explorer, pause
 from waiting import wait_until
 
 from tetherviz.core.presets import load_preset
@@ -22,6 +22,7 @@ def app():
 
     explorer = Explorer(preset="mars-unmatched", port=free_port(), shared=True)
     assert explorer.wait_until_idle(120)
+    pause(explorer.session)  # the studies are of the design on screen, not of its motion
     yield explorer.session
     explorer.stop()
 
