@@ -47,7 +47,6 @@ def new_tab(browser, explorer, url=None):
 
 
 LABEL_PIXELS = 3000  # nine labels on light boxes, each some 1,000 pixels; arrows and guides far fewer
-LABEL_POLL_S = 0.5  # each look is a screenshot, a frame Chromium paints in software: looking often slows the labels
 
 
 def _label_pixels(page) -> int:
@@ -75,7 +74,6 @@ def test_each_tab_has_its_own_maneuver(browser):
             lambda: _label_pixels(first) > LABEL_PIXELS,
             60,
             "the scene's labels (shells, alpha, ground, scale) are missing",
-            interval=LABEL_POLL_S,
             pause=lambda seconds: first.wait_for_timeout(seconds * 1000),
         )
         second, theirs = new_tab(browser, explorer)
