@@ -22,8 +22,10 @@ def app():
 
     explorer = Explorer(preset="mars-unmatched", port=free_port(), shared=True)
     assert explorer.wait_until_idle(120)
-    pause(explorer.session)  # the studies are of the design on screen, not of its motion
-    yield explorer.session
+    session = explorer.session
+    pause(session)  # the studies are of the design on screen, not of its motion
+    session.playback.seek(session.result.summary.time_of_closest_approach_s)  # the moment its screenshots show
+    yield session
     explorer.stop()
 
 
