@@ -6,7 +6,7 @@ import contextlib
 import time
 
 import pytest
-from explorer_page import choose, dismiss_notifications, free_port, readouts_text, wait_for_run
+from explorer_page import choose, dismiss_notifications, free_port, pause, readouts_text, wait_for_run
 from waiting import wait_until
 
 pytestmark = pytest.mark.browser
@@ -19,6 +19,8 @@ def running_explorer(**options):
     explorer = Explorer(port=free_port(), **options)
     try:
         assert explorer.wait_until_idle(120)
+        if explorer.shared:  # a shared maneuver opens playing; these tests look at its design, not its motion
+            pause(explorer.session)
         yield explorer
     finally:
         explorer.stop()

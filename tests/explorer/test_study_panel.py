@@ -6,7 +6,7 @@ import re
 from types import SimpleNamespace
 
 import pytest
-from explorer_page import dismiss_notifications, free_port, open_explorer
+from explorer_page import dismiss_notifications, free_port, open_explorer, pause
 from waiting import wait_until
 
 from tetherviz.core.presets import load_preset
@@ -22,7 +22,10 @@ def app():
 
     explorer = Explorer(preset="mars-unmatched", port=free_port(), shared=True)
     assert explorer.wait_until_idle(120)
-    yield explorer.session
+    session = explorer.session
+    pause(session)  # the studies are of the design on screen, not of its motion
+    session.playback.seek(session.result.summary.time_of_closest_approach_s)  # the moment its screenshots show
+    yield session
     explorer.stop()
 
 
