@@ -3,9 +3,10 @@ stated criterion, the writer only formats, and the committed report was computed
 
 from __future__ import annotations
 
-import re
 from dataclasses import replace
 from pathlib import Path
+
+from committed_reports import assert_computed_by_this_code
 
 from tetherviz.study.beyond import (
     FEASIBLE,
@@ -18,10 +19,8 @@ from tetherviz.study.beyond import (
     report_markdown,
     survivors,
 )
-from tetherviz.study.reproduce import code_fingerprint
 
 ROOT = Path(__file__).resolve().parents[2]
-REPORT = ROOT / "docs" / "beyond-the-paper.md"
 
 
 def _flight(case, variant, material="graphite", success=True, peak=None):
@@ -57,12 +56,5 @@ def test_the_report_states_its_criterion_and_the_survivors_it_was_given():
 
 
 def test_the_committed_report_comes_from_this_code():
-    header = REPORT.read_text().split("\n## ", 1)[0]
-    found = re.search(r"code fingerprint `([0-9a-f]+)`", header)
-    assert found, "docs/beyond-the-paper.md names no code fingerprint: regenerate it"
-    assert found.group(1) == code_fingerprint(), (
-        "docs/beyond-the-paper.md is stale (the code it was computed from has changed): "
-        "regenerate it with `tetherviz beyond -o docs/beyond-the-paper.md --force`"
-    )
-    assert "`tetherviz beyond -o docs/beyond-the-paper.md`" in header
+    assert_computed_by_this_code("beyond-the-paper.md", "tetherviz beyond -o docs/beyond-the-paper.md")
     assert (ROOT / "docs" / "figures" / "beyond-peak-temperature.png").is_file()

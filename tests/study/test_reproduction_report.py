@@ -6,10 +6,12 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+from committed_reports import assert_computed_by_this_code
+
 import tetherviz
 from tetherviz.core.presets import load_preset
 from tetherviz.study import reproduce as reproduce_package
-from tetherviz.study.reproduce import FINGERPRINTED, code_fingerprint, reproduce
+from tetherviz.study.reproduce import FINGERPRINTED, reproduce
 from tetherviz.study.reproduce._report import _tether_and_masses
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -17,14 +19,7 @@ REPORT = ROOT / "docs" / "reproduction.md"
 
 
 def test_the_committed_report_comes_from_this_code():
-    header = REPORT.read_text().split("\n## ", 1)[0]
-    found = re.search(r"code fingerprint `([0-9a-f]+)`", header)
-    assert found, "docs/reproduction.md names no code fingerprint: regenerate it"
-    assert found.group(1) == code_fingerprint(), (
-        "docs/reproduction.md is stale (the code it was computed from has changed): "
-        "regenerate it with `tetherviz reproduce -o docs/reproduction.md --force`"
-    )
-    assert "`tetherviz reproduce -o docs/reproduction.md`" in header
+    assert_computed_by_this_code("reproduction.md", "tetherviz reproduce -o docs/reproduction.md")
 
 
 def test_the_fingerprint_covers_the_reproduction_package():
