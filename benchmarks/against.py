@@ -87,6 +87,33 @@ def main() -> None:
     parser.add_argument("--preset", default="mars-matched")
     parser.add_argument("--rods", type=int, nargs="+", default=[1, 3, 20])
     args = parser.parse_args()
+    check_arguments(parser, args)
+    try:
+        compare(args)
+    except KeyboardInterrupt:
+        sys.exit("against: interrupted (nothing is written; the copies are removed)")
+
+
+def check_arguments(parser: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    """One line naming the field for a bad argument, before anything is copied or compiled."""
+    found = subprocess.run(
+        ["git", "-C", str(HERE), "rev-parse", "--verify", "--quiet", f"{args.baseline}^{{commit}}"], capture_output=True
+    )
+    if found.returncode != 0:
+        parser.error(f"baseline: {args.baseline!r} is no commit of {HERE}")
+    for field, value, low, high in (("--copies", args.copies, 1, 10), ("--rounds", args.rounds, 1, 1000)):
+        if not low <= value <= high:
+            parser.error(f"{field}: {value} is outside the allowed range [{low}, {high}]")
+    from tetherviz.core.presets import preset_names  # numba not yet loaded: its cache is set later
+
+    if args.preset not in preset_names():
+        parser.error(f"--preset: {args.preset!r} is none of {', '.join(preset_names())}")
+    if any(not 1 <= rods <= 100 for rods in args.rods):
+        parser.error(f"--rods: {args.rods} has a count outside the allowed range [1, 100]")
+
+
+def compare(args: argparse.Namespace) -> None:
+    """Copy, load and time both versions, a line per model as each is done."""
     os.environ["TETHERVIZ_KERNELS"] = "jit"
     with tempfile.TemporaryDirectory(prefix="tetherviz-against-") as scratch:
         names = [f"{version}_{copy}" for copy in range(args.copies) for version in VERSIONS]
@@ -101,6 +128,7 @@ def main() -> None:
         )
         print(f"{'model':>8} {'base ms':>9} {'this ms':>9} {'ratio':>6} {'range':>13} {'e_f range':>9}")
         for rods in args.rods:
+            print(f"  compiling {len(packages)} copies and flying {rods} rods ...", file=sys.stderr, flush=True)
             runs = time_maneuvers(packages, args.preset, rods, args.rounds)
             print(report_line("rigid" if rods == 1 else f"{rods} rods", runs), flush=True)
 
