@@ -48,6 +48,42 @@ def test_the_suite_runs_the_kernels_it_was_asked_for():
     assert _compiled.kind() == _compiled.AHEAD_OF_TIME  # conftest built them before the first simulation
 
 
+# Compiles a flight's kernels afresh (numba shows the code of no kernel it loaded from its cache) and prints, for
+# every kernel compiled with the KERNEL options, the calls to numba's reference counters in its code.
+COUNT_REFERENCES = """
+import json, re
+from tetherviz import load_preset, simulate, with_rods
+from tetherviz.core import _kernels
+simulate(with_rods(load_preset("mars-matched"), 3).replace(spring="unstretched", atmosphere_table="mars-exponential"))
+uncounted = {n for n in dir(_kernels) if getattr(getattr(_kernels, n), "targetoptions", {}).get("_nrt") is False}
+counted = {}
+for entry in (_kernels.integrate, _kernels.recover_frames):  # their code holds every kernel they call
+    for function in "".join(entry.inspect_llvm().values()).split("\\ndefine ")[1:]:
+        mangled = re.search(r"@\\W?\\w+_kernels(\\d+)(\\w+)", function.split("\\n", 1)[0])
+        name = mangled.group(2)[: int(mangled.group(1))] if mangled else ""
+        if name in uncounted:
+            counted[name] = counted.get(name, 0) + function.count("@NRT_incref(") + function.count("@NRT_decref(")
+print(json.dumps(counted))
+"""
+
+
+def test_the_jit_kernels_count_no_references(tmp_path):
+    """Every kernel compiled with the KERNEL options calls neither of numba's reference counters (`_nrt=False`
+    honoured), and the hot ones are such kernels."""
+    if not _compiled.forced_jit():
+        pytest.skip("the JIT lane (TETHERVIZ_KERNELS=jit, tools/check.sh) checks the JIT kernels")
+    done = subprocess.run(
+        [sys.executable, "-c", COUNT_REFERENCES],
+        env=dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path)),
+        capture_output=True,
+        text=True,
+    )
+    assert done.returncode == 0, done.stderr[-3000:]
+    counted = json.loads(done.stdout)
+    assert {"derivative", "attempt_step", "sample_state", "recover_frame", "prepare_dense_output"} <= set(counted)
+    assert counted == dict.fromkeys(counted, 0)
+
+
 def test_both_kinds_of_kernels_give_the_same_numbers_and_only_the_jit_imports_numba():
     ahead = fly_in_a_process(TETHERVIZ_KERNELS="auto")
     jit = fly_in_a_process(TETHERVIZ_KERNELS="jit")

@@ -39,7 +39,8 @@ slow=$!
 python -m pytest -m "not browser and not slow and not distributed and not cli" -q || status=$?  # fast lane
 # JIT lane: the physics tests on numba's JIT kernels, the path every command takes until its fast start is built
 TETHERVIZ_KERNELS=jit python -m pytest -m "not slow" -q tests/test_dynamics.py tests/test_chain_solver.py tests/test_summary.py \
-    tests/test_ahead_of_time.py::test_the_suite_runs_the_kernels_it_was_asked_for || status=$?
+    tests/test_ahead_of_time.py::test_the_suite_runs_the_kernels_it_was_asked_for \
+    tests/test_ahead_of_time.py::test_the_jit_kernels_count_no_references || status=$?
 wait "$wheel" || { cat "$logs/wheel.log"; status=1; }
 cat "$logs/wheel.log"
 wait "$cli" || status=$?

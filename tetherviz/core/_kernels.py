@@ -16,6 +16,7 @@ is the friendly layer above it.
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 from numba import njit
@@ -78,6 +79,11 @@ from ._layout import (  # the kernels' array layout and status codes, shared wit
 # zeros, which let the compiler vectorise the sums; never "no NaNs" or "no infinities", so a state
 # that blows up is still seen as NaN and reported (STEP_FAILURE).
 FASTMATH = {"reassoc", "contract", "arcp", "nsz"}
+# Every kernel but the few that allocate (ALLOCATING) runs without numba's reference counting: with it, every
+# array a call passed on was counted in and out atomically, 38 % of a rigid flight's time (perf on this machine).
+# Such a kernel may not allocate nor assign whole arrays (`copy_into`); a test checks it counts no references.
+KERNEL: Any = {"cache": True, "nogil": True, "fastmath": FASTMATH, "_nrt": False}
+ALLOCATING: Any = {"cache": True, "nogil": True, "fastmath": FASTMATH}
 
 # The integrator is DOP853 (`_dop853`, 8th order, 12 stages): it is stable along the imaginary axis
 # up to h |lambda| of about 6, where Dormand-Prince 5(4) (6 stages) reaches only about 1. The chain's
@@ -95,19 +101,19 @@ EXIT_ITERATIONS = 60  # at most, of the exit's location
 DENSE_RHS = N_STAGES_EXTENDED - N_STAGES - 1  # right-hand sides the dense output adds to a step
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
+@njit(**KERNEL, inline="always")
 def airspeed(x, y, vx, vy, rate):
     """The velocity v - omega x r relative to an atmosphere turning at `rate` about +z (v itself when 0)."""
     return vx + rate * y, vy - rate * x
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
+@njit(**KERNEL, inline="always")
 def air_of(par):
     """What `density` reads of `par`, taken once for many points: (rho_ref, r_ref, 1 / H, the table's nodes)."""
     return par[RHO_REF], par[R_REF], 1.0 / par[SCALE_HEIGHT], int(par[TABLE_NODES])
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
+@njit(**KERNEL, inline="always")
 def density(r, par, air):
     """The atmosphere's density at radius r (`air` = `air_of(par)`): exponential in the height above the
     reference radius, or a table's (`tabulated_density`)."""
@@ -117,7 +123,7 @@ def density(r, par, air):
     return tabulated_density(r, par, nodes)
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**KERNEL)
 def tabulated_density(r, par, nodes):
     """A table's density at radius r (`atmosphere.spline_par`): exp of ln rho's cubic on the piece r lies on,
     found by bisection among the nodes (not inlined: the exponential's loops stay as small as they were)."""
@@ -133,7 +139,7 @@ def tabulated_density(r, par, nodes):
     return math.exp(par[at + 1] + dr * (par[at + 2] + dr * (par[at + 3] + dr * par[at + 4])))
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**KERNEL)
 def point_load(x, y, vx, vy, mass, drag_factor, par):
     """Gravity plus drag on a point (or, per unit length, on a rod element)."""
     r2 = x * x + y * y
@@ -147,7 +153,7 @@ def point_load(x, y, vx, vy, mass, drag_factor, par):
 SHORT_ROD_SCALE_HEIGHTS = 0.1  # rods shorter than this many scale heights take `exp_small` along them
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
+@njit(**KERNEL, inline="always")
 def exp_small(x):
     """exp(x) for |x| <= SHORT_ROD_SCALE_HEIGHTS by its Taylor series (remainder below 3e-17 relative)."""
     acc = 1.0
@@ -156,18 +162,18 @@ def exp_small(x):
     return acc
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**KERNEL)
 def n_dof(n_rods, spring_free):
     return n_rods + 2 + spring_free
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
+@njit(**KERNEL, inline="always")
 def along_rod(bx, by, bvx, bvy, c, s, thd, length):
     """Position and velocity of the point `length` along a rod from (bx, by), (bvx, bvy)."""
     return bx + length * c, by + length * s, bvx - length * thd * s, bvy + length * thd * c
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
+@njit(**KERNEL, inline="always")
 def along_spring(y, n, bx, by, bvx, bvy, c, s, thd):
     """Orbiter position and velocity from the end of rod N: stretch s along rod N."""
     st = y[n - 1]
@@ -176,14 +182,14 @@ def along_spring(y, n, bx, by, bvx, bvy, c, s, thd):
     return px, py, pvx + sd * c, pvy + sd * s
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**ALLOCATING)
 def rhs_scratch(n_rods):
     """Scratch of a right-hand side: (work, force, moment, orbiter load, probe load). After one, `work`
     holds every rod's cos and sin (then the chain solver's gains), the others its external loads."""
     return np.empty(4 * n_rods), np.empty((n_rods, 2)), np.empty((n_rods, 2)), np.empty(2), np.empty(2)
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**KERNEL)
 def rod_loads(y, chain, force, moment, orbiter_load, probe_load, cos_t=None, sin_t=None):
     """Total external force on every rod and its first moment about the rod's probe end,
     and the external loads on both end masses; every rod's cos and sin into cos_t, sin_t if given."""
@@ -254,7 +260,7 @@ def rod_loads(y, chain, force, moment, orbiter_load, probe_load, cos_t=None, sin
     orbiter_load[1] = fy
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**KERNEL)
 def accelerations(y, chain, rhs, qdd):
     """Generalised accelerations q'' (written over `qdd`) at state y; also leaves the external loads.
 
@@ -283,7 +289,7 @@ def accelerations(y, chain, rhs, qdd):
     outward_sweep(y, chain, scratch, orbiter_load, ax, ay, stretch, spring_force, qdd)
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
+@njit(**KERNEL, inline="always")
 def orbiter_across_last_rod(y, chain, scratch, orbiter_load):
     """What the orbiter exerts on rod N: ((K_xx, K_xy, K_yy, z_x, z_y, its lever from the probe end of
     rod N), the spring's stretch, the spring's force on the orbiter along rod N). `scratch` holds every
@@ -312,7 +318,7 @@ def orbiter_across_last_rod(y, chain, scratch, orbiter_load):
     return (inertia_xx, inertia_xy, inertia_yy, bias_x, bias_y, par[L_ROD] + stretch), stretch, spring_force
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
+@njit(**KERNEL, inline="always")
 def inward_sweep(y, chain, scratch, force, moment, beyond, qdd):
     """The sweep from rod N to rod 1: from what lies beyond rod N (`beyond`: K, z and its lever), the
     articulated inertia K and bias z of the whole chain at the probe, returned as (K_xx, K_xy, K_yy, z_x,
@@ -358,7 +364,7 @@ def inward_sweep(y, chain, scratch, force, moment, beyond, qdd):
     return inertia_xx, inertia_xy, inertia_yy, bias_x, bias_y
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
+@njit(**KERNEL, inline="always")
 def outward_sweep(y, chain, scratch, orbiter_load, ax, ay, stretch, spring_force, qdd):
     """The sweep from the probe, accelerating at (ax, ay), out to rod N: every rod's theta'' from its
     free value and gains (`inward_sweep`), then the spring's stretch acceleration."""
@@ -382,7 +388,7 @@ def outward_sweep(y, chain, scratch, orbiter_load, ax, ay, stretch, spring_force
         qdd[n - 1] = (along_load + spring_force) / par[M_ORBITER] - (c * ax + s * ay) + stretch * thd * thd
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**KERNEL)
 def derivative(y, chain, rhs, dydt):
     """The right-hand side y' = (q', q'') into dydt (`rhs` its scratch, see `rhs_scratch`)."""
     n = n_dof(chain.n_rods, chain.spring_free)
@@ -391,7 +397,7 @@ def derivative(y, chain, rhs, dydt):
     accelerations(y, chain, rhs, dydt[n:])
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**KERNEL)
 def centre_of_mass(y, chain, cos_t, sin_t):
     """Centre-of-mass position and velocity of the whole system (every rod's cos and sin in cos_t, sin_t)."""
     par, n_rods, spring_free, _, _ = chain
@@ -425,7 +431,7 @@ def centre_of_mass(y, chain, cos_t, sin_t):
     return sx / m_total, sy / m_total, svx / m_total, svy / m_total
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**KERNEL)
 def lowest_radius(y, chain, cos_t, sin_t):
     """Smallest distance from the planet centre of the probe, every joint and the orbiter (every
     rod's cos and sin in cos_t, sin_t)."""
@@ -447,7 +453,14 @@ def lowest_radius(y, chain, cos_t, sin_t):
     return low
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**KERNEL, inline="always")
+def copy_into(target, source):
+    """target[:] = source, element by element (a kernel without reference counting has no array assignment)."""
+    for i in range(source.shape[0]):
+        target[i] = source[i]
+
+
+@njit(**ALLOCATING)
 def step_scratch(m):
     """Scratch of a DOP853 step of m state components: (k, ytmp, ynew, coefficients): the stages
     (k[0] = f(y), k[1..11], k[12] = f(ynew), k[13..15] the dense output's), a stage's state, the new
@@ -455,10 +468,10 @@ def step_scratch(m):
     return np.empty((N_STAGES_EXTENDED, m)), np.empty(m), np.empty(m), np.empty((INTERPOLATOR_POWER, m))
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**KERNEL)
 def _combine(y, h, k, row, out):
     """out = y + h sum_j _A[row, j] k[j] over the rows of k before `row` (those an explicit stage uses)."""
-    out[:] = y
+    copy_into(out, y)
     for j in range(row):
         a = h * _A[row, j]
         if a != 0.0:
@@ -466,7 +479,7 @@ def _combine(y, h, k, row, out):
                 out[i] += a * k[j, i]
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**KERNEL)
 def dop853_step(y, h, chain, rhs, step):
     """One DOP853 step from y (k[0] holds f(y)): fills k[1..11], ynew and k[12] = f(ynew). The last
     right-hand side is the one at ynew: `rhs` holds its rod directions and loads."""
@@ -478,7 +491,7 @@ def dop853_step(y, h, chain, rhs, step):
     derivative(ynew, chain, rhs, k[N_STAGES])
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**KERNEL)
 def error_norm(y, ynew, h, k, control):
     """DOP853's error measure of the step (its 5th-order estimate, damped by the 3rd-order one where
     that is the larger), each component relative to tol * max(|y|, |ynew|, scale); accept if <= 1."""
@@ -499,7 +512,7 @@ def error_norm(y, ynew, h, k, control):
     return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * m)
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**KERNEL)
 def attempt_step(y, h, chain, rhs, control, step):
     """Try a step of size h from y (k[0] holds f(y)), as scipy's `rk_step`: (accepted, its error norm,
     the step to try next, from the controller's factor). The new state is left in the step's ynew."""
@@ -509,7 +522,7 @@ def attempt_step(y, h, chain, rhs, control, step):
     return norm <= 1.0, norm, h * factor
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**KERNEL)
 def prepare_dense_output(y, h, chain, rhs, step):
     """DOP853's 7th-order dense output of the step from y to ynew (k[0..12] its stages): three more
     right-hand sides into k[13..15], then the INTERPOLATOR_POWER rows of `coefficients`."""
@@ -532,7 +545,7 @@ def prepare_dense_output(y, h, chain, rhs, step):
                     coefficients[3 + row, i] += d * k[j, i]
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**KERNEL)
 def dense_output(y, coefficients, theta, out):
     """The state a fraction `theta` into the step from y whose dense output is `coefficients`."""
     for i in range(y.shape[0]):
@@ -543,7 +556,7 @@ def dense_output(y, coefficients, theta, out):
         out[i] = y[i] + acc
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**ALLOCATING)
 def integrate(t, y, h, t_stop, chain, profile, control, outputs, n_out_done, samples, n_samples_done):
     """Adaptive DOP853 from (t, y) until t reaches t_stop, the states at the output times read from
     every step's dense output (the steps follow the accuracy demand alone, not the output grid;
@@ -617,7 +630,7 @@ def integrate(t, y, h, t_stop, chain, profile, control, outputs, n_out_done, sam
     return RUNNING, t, h, i_out, i_sample
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**KERNEL)
 def record_step(t, y, h, t_new, chain, rhs, step, record, progress):
     """The outputs and samples that fall in the accepted step of size h from (t, y) to t_new (its end
     included), from the step's dense output, prepared only when one falls inside it. `record` is
@@ -634,7 +647,7 @@ def record_step(t, y, h, t_new, chain, rhs, step, record, progress):
     return i_out, i_sample, next_sample
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**KERNEL)
 def sample_dense(t, y, h, t_until, through, step, sampling, samples, i_sample, next_sample):
     """The samples from next_sample on before t_until (or through it, to rounding, if `through`), from
     the dense output of the step of size h from (t, y). Returns (samples written, next sample time)."""
@@ -649,14 +662,14 @@ def sample_dense(t, y, h, t_until, through, step, sampling, samples, i_sample, n
     return i_sample, next_sample
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**KERNEL)
 def record_last(t, y, record, i_out, i_sample):
     """The state y that ends the run at t as the last output and sample, unless one is there already.
     Returns (outputs written, samples written)."""
     outputs, samples, sampling = record
     if i_out == 0 or outputs.times[i_out - 1] < t:
         outputs.times[i_out] = t
-        outputs.states[i_out, :] = y
+        copy_into(outputs.states[i_out], y)
         i_out += 1
     if samples.rows[i_sample - 1, SAMPLE_TIME] < t:
         sample_state(t, y, sampling, samples.rows[i_sample])
@@ -664,7 +677,7 @@ def record_last(t, y, record, i_out, i_sample):
     return i_out, i_sample
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**KERNEL)
 def locate_exit(y, h, r0, r1, chain, rhs, control, step, stats):
     """The size of the step from y that ends where the centre of mass crosses `control.exit_radius`, its
     radius r0 at y and r1 at the end of the step of size h (either side of it): secant iteration on the
@@ -693,7 +706,7 @@ def locate_exit(y, h, r0, r1, chain, rhs, control, step, stats):
     return hs
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**KERNEL)
 def record_exit(t, y, h, r0, r1, chain, rhs, control, step, record, progress):
     """End the run at the exit inside the accepted step of size h from (t, y) (`locate_exit`): the
     outputs and samples before it from the dense output of the step that reaches it, then the exit
@@ -709,14 +722,14 @@ def record_exit(t, y, h, r0, r1, chain, rhs, control, step, record, progress):
         samples.stats[STAT_RHS] += DENSE_RHS
         i_out = dense_outputs(t, y, hs, coefficients, ynew, outputs, i_out, False)
         i_sample, _ = sample_dense(t, y, hs, t_exit, False, step, sampling, samples, i_sample, next_sample)
-    y[:] = ynew
+    copy_into(y, ynew)
     outputs.times[i_out] = t_exit
-    outputs.states[i_out, :] = y
+    copy_into(outputs.states[i_out], y)
     sample_state(t_exit, y, sampling, samples.rows[i_sample])
     return t_exit, i_out + 1, i_sample + 1
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**KERNEL)
 def dense_outputs(t, y, h, coefficients, y_end, outputs, i_out, include_end):
     """Store the states at the output times from i_out on that fall in the step of size h from
     (t, y) with dense output `coefficients` and end state y_end: up to and including t + h if
@@ -730,14 +743,14 @@ def dense_outputs(t, y, h, coefficients, y_end, outputs, i_out, include_end):
         if at >= t_new - eps:
             if not include_end or at > t_new + eps:
                 break
-            out_states[i_out, :] = y_end
+            copy_into(out_states[i_out], y_end)
         else:
             dense_output(y, coefficients, (at - t) / h, out_states[i_out])
         i_out += 1
     return i_out
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**ALLOCATING)
 def frame_scratch(chain, profile):
     """One frame of what `recover_frame` fills: (joints, ends, tension profile, hinge forces, q'')."""
     n_rods = chain.n_rods
@@ -750,7 +763,7 @@ def frame_scratch(chain, profile):
     )
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**KERNEL)
 def sample_state(t, y, sampling, row):
     """Fill one row of SAMPLE_* columns at state y (the forces by `recover_frame`); `sampling` is
     (chain, profile, a frame of scratch from `frame_scratch`, a right-hand side's from `rhs_scratch`)."""
@@ -759,7 +772,7 @@ def sample_state(t, y, sampling, row):
     fill_sample(t, y, chain, frame, row)
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**KERNEL)
 def fill_sample(t, y, chain, frame, row):
     """One row of SAMPLE_* columns from a recovered frame at state y."""
     par, n_rods, spring_free, _, _ = chain
@@ -767,8 +780,12 @@ def fill_sample(t, y, chain, frame, row):
     ends = frame[1]
     profile = frame[2]
     row[SAMPLE_TIME] = t
-    row[SAMPLE_TENSION_MAX] = profile.max()
-    row[SAMPLE_TENSION_MIN] = profile.min()
+    lowest = highest = profile[0]
+    for tension in profile:
+        lowest = min(lowest, tension)
+        highest = max(highest, tension)
+    row[SAMPLE_TENSION_MAX] = highest
+    row[SAMPLE_TENSION_MIN] = lowest
     c_last, s_last = math.cos(y[2 + n_rods - 1]), math.sin(y[2 + n_rods - 1])
     c_first, s_first = math.cos(y[2]), math.sin(y[2])
     fo = ends[END_FORCE_ON_ORBITER]
@@ -796,7 +813,7 @@ def fill_sample(t, y, chain, frame, row):
     row[SAMPLE_ROD_ANGLE_SPREAD] = hi - lo
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**KERNEL)
 def recover_frame(y, chain, profile, frame, rhs):
     """Kinematics and internal forces at one instant, into `frame`: (joints, ends, tension_profile,
     hinge_force, q''), the arrays of `_bundles.Frames` for one frame.
@@ -810,7 +827,7 @@ def recover_frame(y, chain, profile, frame, rhs):
     internal_forces(y, chain, profile, rhs, frame)
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**KERNEL)
 def internal_forces(y, chain, profile, rhs, frame):
     """`recover_frame` once the right-hand side at y is known (`rhs`: every rod's cos and sin, the
     external force on every rod from the equations' own quadrature, the loads on the end masses;
@@ -854,7 +871,7 @@ def internal_forces(y, chain, profile, rhs, frame):
     )
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
+@njit(**KERNEL, inline="always")
 def rod_tension(i, rod, nx, ny, chain, profile, rhs, frame):
     """The internal force along rod i from (nx, ny) at its probe end, piece by piece into the tension
     profile, and at a hinge into its force; returns the force at the rod's far end. `rod`: the probe
@@ -906,7 +923,7 @@ def rod_tension(i, rod, nx, ny, chain, profile, rhs, frame):
     return nx, ny
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
+@njit(**KERNEL, inline="always")
 def probe_end(y, par, n, qdd, probe_load, ends):
     """The tether's force on the probe (m a - external: returned too), its drag and velocity, into `ends`."""
     nx = par[M_PROBE] * qdd[0] - probe_load[0]
@@ -919,7 +936,7 @@ def probe_end(y, par, n, qdd, probe_load, ends):
     return nx, ny
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
+@njit(**KERNEL, inline="always")
 def orbiter_end(y, chain, qdd, orbiter_load, tip, ends):
     """The orbiter's position and velocity, the tether's force on it and its drag, into `ends`, from
     `tip`: the position, velocity and acceleration (x, y each) of the end of rod N, then rod N's cos,
@@ -945,7 +962,7 @@ def orbiter_end(y, chain, qdd, orbiter_load, tip, ends):
     end_drag(ox, oy, ovx, ovy, par[DRAG_ORBITER], par, ends, END_DRAG_ON_ORBITER)
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH, inline="always")
+@njit(**KERNEL, inline="always")
 def end_drag(x, y, vx, vy, drag_factor, par, ends, row):
     """The drag on an end mass at (x, y) moving at (vx, vy) (on its velocity through the air), into ends[row]."""
     air_x, air_y = airspeed(x, y, vx, vy, par[ATMOSPHERE_RATE])
@@ -955,7 +972,7 @@ def end_drag(x, y, vx, vy, drag_factor, par, ends, row):
     ends[row, 1] = -drag_factor * rho * speed * air_y
 
 
-@njit(cache=True, nogil=True, fastmath=FASTMATH)
+@njit(**ALLOCATING)
 def recover_frames(states, chain, profile, frames):
     """`recover_frame` for every row of `states`, into the rows of `frames` (`_bundles.Frames`)."""
     joints, ends, tension_profile, hinge_force, qdd = frames
