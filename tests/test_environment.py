@@ -72,3 +72,14 @@ def test_equatorial_speeds_from_the_sidereal_periods(planet, equator_m_s):
 
 def test_every_body_turns():
     assert all(body.rotation_rate_rad_s > 0 for body in bodies().values())
+
+
+@pytest.mark.parametrize("planet, gas_constant, gamma", [("Mars", 191.84, 1.294), ("Jupiter", 3745.3, 1.422)])
+def test_the_gas_of_each_atmosphere(planet, gas_constant, gamma):
+    """R = 8.314462618 / M (M from the fact sheets: 43.34, 2.22 g/mol), gamma of CO2-N2 and of H2-He at 298 K."""
+    body = get_body(planet)
+    assert body.gas_constant_J_kg_K == pytest.approx(gas_constant, rel=1e-4) and body.heat_capacity_ratio == gamma
+
+
+def test_every_gas_lies_between_monatomic_and_polyatomic():
+    assert all(1.0 < body.heat_capacity_ratio < 5 / 3 and body.gas_constant_J_kg_K > 0 for body in bodies().values())

@@ -14,6 +14,7 @@ G0 = 9.80665  # standard gravity, m/s^2 (propellant and deceleration in g)
 MU_SUN = 1.32712440018e20  # m^3/s^2, for Hohmann excess speeds and the planets' spheres of influence
 SPHERE_OF_INFLUENCE_EXPONENT = 0.4  # r_SOI = a (m / M)^(2/5) (Laplace)
 SECONDS_PER_HOUR = 3600.0
+MOLAR_GAS_CONSTANT = 8.314462618  # J/(mol K), CODATA 2018 (exact in the SI)
 
 
 @dataclass(frozen=True)
@@ -46,12 +47,19 @@ class Body:
     primary_mu_m3_s2: float  # the Sun's, or the planet's a moon orbits
     sidereal_rotation_period_h: float  # negative for a body turning retrograde (Venus, Uranus)
     sutton_graves_k: float  # kg^0.5/m: the probe's stagnation-point heat rate k sqrt(rho / R_n) v^3, W/m^2
+    mean_molar_mass_g_mol: float  # of the atmosphere's gas
+    heat_capacity_ratio: float  # gamma = cp / cv of the atmosphere's gas
     hohmann_v_inf_m_s: float | None = None
 
     @property
     def rotation_rate_rad_s(self) -> float:
         """The body's sidereal spin rate, 2 pi / |period|, whichever way it turns."""
         return 2.0 * math.pi / (abs(self.sidereal_rotation_period_h) * SECONDS_PER_HOUR)
+
+    @property
+    def gas_constant_J_kg_K(self) -> float:
+        """The atmosphere's specific gas constant R = R_molar / M."""
+        return MOLAR_GAS_CONSTANT / (self.mean_molar_mass_g_mol * 1e-3)
 
     @property
     def sphere_of_influence_m(self) -> float:
@@ -92,6 +100,8 @@ def bodies() -> dict[str, Body]:
             primary_mu_m3_s2=rows[row["primary"]]["mu_m3_s2"] if "primary" in row else MU_SUN,
             sidereal_rotation_period_h=row["sidereal_rotation_period_h"],
             sutton_graves_k=row["sutton_graves_k"],
+            mean_molar_mass_g_mol=row["mean_molar_mass_g_mol"],
+            heat_capacity_ratio=row["heat_capacity_ratio"],
             hohmann_v_inf_m_s=row.get("hohmann_v_inf_m_s"),
         )
     return out
