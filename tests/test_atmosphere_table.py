@@ -171,6 +171,7 @@ def test_a_preset_names_a_table_beside_it(mars, tmp_path):
         ("0,1e-2\n1000,abc\n2000,1e-4\n", "line 2"),
         ("0,1e-2,200\n1000,1e-3\n2000,1e-4\n", "line 2"),
         ("0,1e-2\n1000,nan\n2000,1e-4\n", "finite"),
+        ("0,1e-2,200\n1000,1e-3,0\n2000,1e-4,180\n", "temperature 0 K is not positive"),
     ],
 )
 def test_a_bad_table_is_one_line_naming_the_field_and_the_form(mars, tmp_path, text, said):
@@ -182,6 +183,33 @@ def test_a_bad_table_is_one_line_naming_the_field_and_the_form(mars, tmp_path, t
     message = str(caught.value)
     assert caught.value.field == "atmosphere_table" and said in message and "\n" not in message
     assert "altitude_m, density_kg_m3[, temperature_K]" in message
+
+
+def test_the_exponential_has_the_temperature_its_scale_height_implies(mars):
+    """Mars by hand: g(r_ref) = 42828.37e9 / 3477.8e3^2 = 3.54097 m/s^2, R = 8.314462618 / 43.34e-3 = 191.843
+    J/(kg K), so T = g H / R = 3.54097 * 8300 / 191.843 = 153.199 K; a scale height 10 % larger, 10 % hotter."""
+    assert atmosphere.isothermal_temperature_K(mars.body, 8300.0) == pytest.approx(153.199, rel=1e-5)
+    radius = mars.body.radius_m + np.array([60e3, 100e3, 200e3])
+    assert atmosphere.free_stream_temperature_K(mars, radius) == pytest.approx(153.199, rel=1e-5)
+    warmer = atmosphere.free_stream_temperature_K(mars.replace(scale_height_factor=1.1), radius)
+    assert warmer == pytest.approx(1.1 * 153.199, rel=1e-5)
+    table = mars.replace(atmosphere_table="mars-exponential")  # no temperature column: the exponential's
+    assert atmosphere.free_stream_temperature_K(table, radius) == pytest.approx(153.199, rel=1e-5)
+
+
+def test_the_temperature_column_is_splined_and_held_beyond_the_rows(mars, tmp_path):
+    """ln T through every row (at the rows' radii), the end rows' temperatures beyond them."""
+    altitude = np.linspace(50e3, 150e3, 11)
+    temperature = np.round(140.0 + 60.0 * np.sin(altitude / 30e3) ** 2, 6)  # as the file holds them
+    path = tmp_path / "t.csv"
+    atmosphere.write_table(path, altitude, _two_scale_heights(mars, altitude), "test table", temperature)
+    m = mars.replace(atmosphere_table=str(path))
+    at_rows = atmosphere.free_stream_temperature_K(m, mars.body.radius_m + altitude)
+    assert at_rows == pytest.approx(temperature, rel=1e-12)
+    beyond = atmosphere.free_stream_temperature_K(m, mars.body.radius_m + np.array([0.0, 40e3, 160e3, 400e3]))
+    assert beyond == pytest.approx(temperature[[0, 0, -1, -1]], rel=1e-12)
+    between = atmosphere.free_stream_temperature_K(m, mars.body.radius_m + altitude[:-1] + 5e3)
+    assert np.all((between > 130.0) & (between < 210.0))
 
 
 def test_the_field_listing_names_the_new_fields():

@@ -46,7 +46,7 @@ PERTURBATION_NODES_PER_LENGTH = 8
 PERTURBED_BELOW_SCALE_HEIGHTS, PERTURBED_ABOVE_SCALE_HEIGHTS = 10.0, 40.0
 FORM = (
     "a CSV file (or a shipped name) of rows `altitude_m, density_kg_m3[, temperature_K]`, altitudes increasing, "
-    f"densities > 0, at least {MIN_ROWS} rows, `#` comments"
+    f"densities and temperatures > 0, at least {MIN_ROWS} rows, `#` comments"
 )
 
 
@@ -117,15 +117,22 @@ def _read_table(path: Path, mtime_ns: int, size: int) -> AtmosphereTable:
         raise _refused(f"{path}: altitudes do not increase at row {int(np.argmin(np.diff(table[:, 0]) > 0)) + 2}")
     if np.any(table[:, 1] <= 0):
         raise _refused(f"{path}: density {table[np.argmax(table[:, 1] <= 0), 1]:g} kg/m^3 is not positive")
+    if table.shape[1] == 3 and np.any(table[:, 2] <= 0):
+        raise _refused(f"{path}: temperature {table[np.argmax(table[:, 2] <= 0), 2]:g} K is not positive")
     temperature = table[:, 2] if table.shape[1] == 3 else None
     return AtmosphereTable(path, table[:, 0], table[:, 1], temperature, notes)
 
 
-def write_table(path: str | os.PathLike, altitude_m, density_kg_m3, notes: str) -> None:
-    """A table file of the format `read_table` reads, its notes as comment lines (densities to 12 digits)."""
+def write_table(path: str | os.PathLike, altitude_m, density_kg_m3, notes: str, temperature_K=None) -> None:
+    """A table file of the format `read_table` reads, its notes as comment lines (densities to 12 digits), with
+    the temperature column when given."""
     header = "".join(f"# {line}\n" for line in notes.splitlines())
-    rows = "".join(f"{z:.6f},{rho:.12e}\n" for z, rho in zip(altitude_m, density_kg_m3, strict=True))
-    atomic_write(path, f"{header}altitude_m,density_kg_m3\n{rows}")
+    columns = [[f"{z:.6f}" for z in altitude_m], [f"{rho:.12e}" for rho in density_kg_m3]]
+    if temperature_K is not None:
+        columns.append([f"{t:.6f}" for t in temperature_K])
+    names = ("altitude_m", "density_kg_m3", "temperature_K")[: len(columns)]
+    rows = "".join(",".join(row) + "\n" for row in zip(*columns, strict=True))
+    atomic_write(path, f"{header}{','.join(names)}\n{rows}")
 
 
 def spline_par(radius_m: np.ndarray, log_density: np.ndarray) -> np.ndarray:
@@ -189,16 +196,45 @@ def perturbation(altitude_m, amplitude: float, length_m: float, seed: int) -> np
 
 
 def table_nodes(maneuver) -> tuple[np.ndarray, np.ndarray] | None:
-    """(radii, ln rho) of the maneuver's tabulated atmosphere with its density and scale-height factors (the
-    latter stretches the table's heights about the reference radius, as it stretches the exponential's H),
+    """(radii, ln rho) of the maneuver's tabulated atmosphere with its density and scale-height factors,
     or None for the exponential."""
     if not maneuver.atmosphere_table:
         return None
     table = read_table(maneuver.atmosphere_table)
+    return _node_radii(maneuver, table), np.log(maneuver.density_factor * table.density_kg_m3)
+
+
+def _node_radii(maneuver, table: AtmosphereTable) -> np.ndarray:
+    """The radii of the table's rows, its heights stretched by the scale-height factor about the reference radius
+    (as the factor stretches the exponential's H)."""
     body = maneuver.body
     r_ref = body.atmosphere.radius_ref_m
-    radius = r_ref + maneuver.scale_height_factor * (body.radius_m + table.altitude_m - r_ref)
-    return radius, np.log(maneuver.density_factor * table.density_kg_m3)
+    return r_ref + maneuver.scale_height_factor * (body.radius_m + table.altitude_m - r_ref)
+
+
+def isothermal_temperature_K(body, scale_height_m: float) -> float:
+    """T = g(r_ref) H / R: the temperature of the isothermal atmosphere in hydrostatic balance whose density falls
+    off with the scale height H (g = mu / r_ref^2 at the exponential's reference radius, R the gas's)."""
+    return body.mu_m3_s2 / body.atmosphere.radius_ref_m**2 * scale_height_m / body.gas_constant_J_kg_K
+
+
+def free_stream_temperature_K(maneuver, radius_m) -> np.ndarray:
+    """The gas's temperature at every radius, times the scale-height factor (in hydrostatic balance H goes as T).
+
+    A table's temperature column: ln T by a natural cubic spline at its rows' radii, as ln rho, and constant
+    beyond its first and last rows (isothermal, as the density's exponential continuation there). Otherwise (the
+    exponential, or a table without the column) the exponential's `isothermal_temperature_K`.
+    """
+    radius = np.asarray(radius_m, dtype=float)
+    table = read_table(maneuver.atmosphere_table) if maneuver.atmosphere_table else None
+    if table is None or table.temperature_K is None:
+        temperature = isothermal_temperature_K(maneuver.body, maneuver.body.atmosphere.scale_height_m)
+        return np.full(radius.shape, maneuver.scale_height_factor * temperature)
+    from scipy.interpolate import CubicSpline  # only a tabulated flight pays for scipy's import
+
+    nodes = _node_radii(maneuver, table)
+    spline = CubicSpline(nodes, np.log(table.temperature_K), bc_type="natural")
+    return maneuver.scale_height_factor * np.exp(spline(np.clip(radius, nodes[0], nodes[-1])))
 
 
 def atmosphere_par(maneuver, base: np.ndarray) -> np.ndarray:
