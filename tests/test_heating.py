@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from tetherviz import load_preset, simulate
-from tetherviz.core import heating
+from tetherviz.core import atmosphere, heating
 from tetherviz.core._heat_balance import integrate_balance
 from tetherviz.core.dynamics import build_system
 from tetherviz.core.params import field_rows
@@ -57,31 +57,64 @@ def test_the_probe_heat_rate_from_the_samples_matches_the_frames(mars_heated):
     assert s.probe_heat_load_J_m2 == pytest.approx(np.trapezoid(frames, h.time_s), rel=1e-3)
 
 
+# Jupiter's gas by hand (bodies.toml): H2-He of mean molar mass 2.22 g/mol and gamma 1.422; the exponential's
+# isothermal temperature g(r_ref) H / R with g = mu / r_ref^2 = 126686534e9 / 71858.8e3^2 = 24.5341 m/s^2
+JUPITER_GAMMA, JUPITER_R = 1.422, 8.314462618 / 2.22e-3
+JUPITER_ISOTHERMAL_K = 126686534e9 / 71858.8e3**2 * 19.2e3 / JUPITER_R  # 125.774 K
+
+
 def test_the_tether_heating_at_one_instant_by_hand(published):
-    """A rigid Jupiter tether at 30 deg, spinning, in the prograde wind: alpha 1/2 rho |u|^2 |u_n| d at every point,
-    with the point's velocity, the wind omega x r and the density worked out here."""
+    """A rigid Jupiter tether at 30 deg, spinning, in the prograde wind, at 700 K: at every point
+    alpha rho |u_n| (|u|^2 / 2 + gamma/(gamma-1) R T_inf - (gamma+1)/(2(gamma-1)) R T_wall) d, with the point's
+    velocity, the wind omega x r, the density and the exponential's isothermal temperature worked out here."""
     m = published["jupiter-matched"].replace(heating="on", atmosphere_rotation="prograde", tether_accommodation=0.7)
     system = build_system(m)
-    theta, rate, speed = math.radians(30.0), -0.02, 60e3
+    theta, rate, speed, wall = math.radians(30.0), -0.02, 60e3, 700.0
     r_p = m.periapsis_radius_m - 10e3
     state = np.array([r_p, 0.0, theta, -200.0, speed, rate])
     along, normal = np.array([math.cos(theta), math.sin(theta)]), np.array([-math.sin(theta), math.cos(theta)])
     omega, atm = m.atmosphere_rate_rad_s, m.atmosphere
+    gamma, gas = JUPITER_GAMMA, JUPITER_R
+    assert atmosphere.isothermal_temperature_K(m.body, 19.2e3) == pytest.approx(JUPITER_ISOTHERMAL_K, rel=1e-12)
     expected = []
     for s in system.nodes * m.tether_length_m:
         position = np.array([r_p, 0.0]) + s * along
         wind = np.array([-200.0, speed]) + s * rate * normal - omega * np.array([-position[1], position[0]])
         rho = atm.density(float(np.hypot(*position)))
-        expected.append(0.7 * 0.5 * rho * (wind @ wind) * abs(wind @ normal) * m.tether_diameter_m)
-    got = heating.absorbed_per_length_W_m(system, state[None, :])[0]
+        energy = (wind @ wind) / 2 + gamma / (gamma - 1) * gas * JUPITER_ISOTHERMAL_K
+        energy -= (gamma + 1) / (2 * (gamma - 1)) * gas * wall
+        expected.append(0.7 * rho * abs(wind @ normal) * energy * m.tether_diameter_m)
+    got = heating.absorbed_per_length_W_m(system, state[None, :], wall)[0]
     np.testing.assert_allclose(got, expected, rtol=1e-12)
     assert heating.point_arclength_m(system) == pytest.approx(system.nodes * m.tether_length_m)
 
 
-def _balance(times, heating_K_s, cooling, ambient, step):
+def test_cold_gas_on_a_cold_wall_gives_the_hyperthermal_flux(published):
+    """T_inf, T_wall -> 0: alpha 1/2 rho |u|^2 |u_n|, the flux before the gas's temperature was counted, exactly
+    (numbers whose products are exact in binary)."""
+    alpha, rho, speed_squared, normal = 0.5, 2.0**-20, 4096.0**2, 1024.0
+    incident, per_kelvin = heating.free_molecular_terms(
+        alpha, rho, speed_squared, normal, published["mars-matched"].body, 0.0
+    )
+    assert incident - per_kelvin * 0.0 == alpha * 0.5 * rho * speed_squared * normal
+
+
+@pytest.mark.parametrize("planet", ["mars-matched", "jupiter-matched"])
+def test_a_wall_at_the_recovery_temperature_takes_no_heat(published, planet):
+    """Net zero at T_r = (|u|^2 / 2 + gamma/(gamma-1) R T_inf) 2 (gamma-1) / ((gamma+1) R); heat leaves a hotter wall."""
+    body = published[planet].body
+    gamma, gas, free_stream, speed_squared = body.heat_capacity_ratio, body.gas_constant_J_kg_K, 150.0, 1500.0**2
+    recovery = (speed_squared / 2 + gamma / (gamma - 1) * gas * free_stream) * 2 * (gamma - 1) / ((gamma + 1) * gas)
+    incident, per_kelvin = heating.free_molecular_terms(1.0, 1e-6, speed_squared, 800.0, body, free_stream)
+    assert abs(incident - per_kelvin * recovery) < 1e-14 * incident
+    assert incident - per_kelvin * 1.01 * recovery < 0.0 < incident - per_kelvin * 0.99 * recovery
+
+
+def _balance(times, heating_K_s, cooling, ambient, step, wall_cooling=None):
     temperatures = np.empty((len(times), np.shape(heating_K_s)[1]))
+    wall = np.zeros(np.shape(heating_K_s)) if wall_cooling is None else np.asarray(wall_cooling, float)
     peak = integrate_balance(
-        np.asarray(times, float), np.asarray(heating_K_s, float), cooling, ambient, step, temperatures
+        np.asarray(times, float), np.asarray(heating_K_s, float), wall, cooling, ambient, step, temperatures
     )
     return temperatures, peak
 
@@ -99,14 +132,32 @@ def test_constant_heating_settles_where_absorbed_equals_radiated(mars):
         assert temperatures[-1, 0] == pytest.approx(900.0, rel=1e-9)
 
 
-def test_the_exponential_approach_has_the_radiative_time_constant(mars):
-    """A small heating a about T0: T - T0 = a tau (1 - exp(-t / tau)), tau = 1 / (4 b T0^3)."""
+def test_the_wall_term_settles_where_incident_equals_reemitted_and_radiated(mars):
+    """dT/dt = a - c T - b (T^4 - T0^4), the absorbed flux falling as the wall warms: monotone to its root, never
+    beyond it, whatever the step."""
+    b, t0, hot = heating.cooling_per_length(mars), 300.0, 900.0
+    c = 0.2 * 4 * b * hot**3  # the wall term a fifth of the radiation's stiffness at 900 K
+    a = c * hot + b * (hot**4 - t0**4)
+    times = np.linspace(0.0, 200.0, 201)
+    for step in (0.01, 10.0, 1e6):
+        temperatures, (peak, _, _) = _balance(times, np.full((201, 1), a), b, t0, step, np.full((201, 1), c))
+        assert np.all(np.diff(temperatures[:, 0]) >= 0.0) and peak <= hot
+        assert temperatures[-1, 0] == pytest.approx(hot, rel=1e-9)
+
+
+@pytest.mark.parametrize("wall_share", [0.0, 1.0])
+def test_the_exponential_approach_has_the_radiative_time_constant(mars, wall_share):
+    """A small net heating a - c T0 about T0: T - T0 = (a - c T0) tau (1 - exp(-t / tau)), tau = 1 / (4 b T0^3 + c),
+    without the wall term (c = 0) and with one as stiff as the radiation."""
     b, t0 = heating.cooling_per_length(mars), 300.0
-    tau = heating.radiative_time_constant_s(mars, t0)
-    a = 1e-5 * t0 / tau  # a rise of 1e-5 T0: the linearisation holds to about that
+    c = wall_share * 4 * b * t0**3
+    tau = 1.0 / (4 * b * t0**3 + c)
+    assert tau == pytest.approx(heating.radiative_time_constant_s(mars, t0) / (1.0 + wall_share), rel=1e-12)
+    net = 1e-5 * t0 / tau  # a rise of 1e-5 T0: the linearisation holds to about that
     times = np.linspace(0.0, 3 * tau, 301)
-    temperatures, _ = _balance(times, np.full((301, 1), a), b, t0, tau / 2000)
-    rise = a * tau * (1.0 - np.exp(-times / tau))
+    incident, wall = np.full((301, 1), net + c * t0), np.full((301, 1), c)
+    temperatures, _ = _balance(times, incident, b, t0, tau / 2000, wall)
+    rise = net * tau * (1.0 - np.exp(-times / tau))
     np.testing.assert_allclose(temperatures[1:, 0] - t0, rise[1:], rtol=2e-3)
 
 
@@ -116,6 +167,32 @@ def test_in_vacuum_the_tether_stays_at_its_start_temperature(mars):
     assert np.all(result.history.tether_temperature_K == 250.0)
     s = result.summary
     assert s.peak_tether_temperature_K == 250.0 and s.peak_probe_heat_rate_W_m2 == 0.0 and s.outcome == "escape"
+
+
+def test_a_temperature_column_heats_the_tether_as_the_formula_says(mars, tmp_path):
+    """The shipped Mars table with a temperature column: at the exponential's own isothermal temperature the
+    tether's temperatures are those without the column; a hotter gas brings more enthalpy, so a hotter tether
+    (and a colder one a cooler tether); the flight itself is the same to the bit."""
+    table = atmosphere.read_table("mars-exponential")
+    plain = simulate(mars.replace(atmosphere_table="mars-exponential"))
+
+    def flown_at(temperature_K):
+        path = tmp_path / f"mars-{temperature_K:g}K.csv"
+        atmosphere.write_table(
+            path, table.altitude_m, table.density_kg_m3, "test", np.full(table.altitude_m.shape, temperature_K)
+        )
+        return simulate(mars.replace(atmosphere_table=str(path)))
+
+    isothermal = atmosphere.isothermal_temperature_K(mars.body, mars.atmosphere.scale_height_m)
+    same = flown_at(round(isothermal, 6))
+    assert np.array_equal(same.history.states, plain.history.states)
+    np.testing.assert_allclose(same.history.tether_temperature_K, plain.history.tether_temperature_K, rtol=1e-8)
+    hot, cold = flown_at(600.0), flown_at(50.0)
+    assert np.array_equal(hot.history.states, plain.history.states)
+    assert cold.summary.peak_tether_temperature_K < plain.summary.peak_tether_temperature_K
+    assert plain.summary.peak_tether_temperature_K < hot.summary.peak_tether_temperature_K
+    heated = plain.history.tether_temperature_K > mars.tether_initial_temperature_K + 1.0
+    assert np.all(hot.history.tether_temperature_K[heated] > plain.history.tether_temperature_K[heated])
 
 
 def test_the_peak_temperature_converges_in_the_output_step(mars):
@@ -182,7 +259,7 @@ def test_heating_off_gives_the_numbers_of_before(published):
 
 
 def test_a_tether_above_its_service_limit_overheats(mars):
-    """The published Mars design, strong enough not to break: its graphite reaches about 745 K, above 673 K."""
+    """The published Mars design, strong enough not to break: its graphite reaches about 739 K, above 673 K."""
     result = simulate(mars.replace(strength_factor=1.1))
     s = result.summary
     assert s.outcome == "overheat" and s.captured and not s.success
@@ -191,7 +268,7 @@ def test_a_tether_above_its_service_limit_overheats(mars):
     assert abs(s.peak_tether_temperature_time_s - s.time_of_closest_approach_s) < 20.0
     text = format_summary(result)
     assert "overheat: the tether gets hotter than its material can stand" in text
-    assert "tether temperature peak 745 K" in text and "graphite service limit 673 K" in text
+    assert "tether temperature peak 739 K" in text and "graphite service limit 673 K" in text
     cool = simulate(mars.replace(strength_factor=1.1, heating="off")).summary
     assert cool.outcome == "captured" and "tether temperature" not in format_summary(
         simulate(mars.replace(heating="off"))

@@ -10,7 +10,7 @@ from tetherviz.design.optimize import _Problem
 
 
 def test_heating_adds_the_temperature_constraint(published):
-    """The published Mars design overheats (about 745 K against graphite's 673 K): the constraint is negative."""
+    """The published Mars design overheats (about 739 K against graphite's 673 K): the constraint is negative."""
     heated = published["mars-matched"].replace(heating="on", strength_factor=1.1)
     result = simulate(heated)
     problem = _Problem(heated, simulate, None)
@@ -36,7 +36,7 @@ def test_the_heated_optimum_keeps_the_tether_at_its_service_limit(published):
 
 
 def test_trim_with_every_root_overheated_keeps_the_unheated_choice(published):
-    """Heating on, no root of the published Mars design is acceptable (the inclined one overheats at 745 K, the
+    """Heating on, no root of the published Mars design is acceptable (the inclined one overheats at 739 K, the
     other is in compression): trim still picks the lightest root acceptable but for its temperature, the one
     it picks with heating off, and says why."""
     from tetherviz.design import trim_alpha0

@@ -7,13 +7,15 @@ the output frames.
 
 - Probe (Sutton & Graves 1971): q = k sqrt(rho / R_n) |u|^3, W/m^2, u the velocity relative to the
   (possibly turning) atmosphere, k by the atmosphere's composition (bodies.toml), R_n the nose radius.
-- Tether, free-molecular and hyperthermal: the flow brings the energy flux 1/2 rho |u|^3 through a
-  plane normal to the wind, and a rod element intercepts the part that crosses its projected width
-  d |sin(angle between rod and wind)|, so it absorbs alpha 1/2 rho |u|^2 |u_n| d per unit length (u_n the
-  wind's component normal to the rod). With alpha = 1 and no re-emitted energy counted, and the flow
-  taken as free-molecular even where it is transitional (which heats less), this is an upper bound.
-- Balance per unit length: rho_t c (pi d^2 / 4) dT/dt = absorbed - eps sigma (T^4 - T_0^4) pi d, T_0 the
-  start temperature, which is also the surroundings' (the tether starts in balance with them).
+- Tether, free-molecular and hyperthermal (Schaaf & Chambre; Bird, "Molecular Gas Dynamics": the flat plate at
+  speed ratio S sin(theta) >> 1): a rod element intercepts the molecules that cross its projected width
+  d |sin(angle between rod and wind)|, the mass flux rho |u_n| per unit width (u_n the wind's component normal to
+  the rod), each bringing its kinetic energy 1/2 |u|^2 and the free stream's enthalpy gamma/(gamma-1) R T_inf, and
+  leaving, re-emitted at the wall's temperature, with (gamma+1)/(2(gamma-1)) R T_wall: it absorbs per unit length
+  q' = alpha rho |u_n| (1/2 |u|^2 + gamma/(gamma-1) R T_inf - (gamma+1)/(2(gamma-1)) R T_wall) d. With alpha = 1
+  and the flow taken as free-molecular even where it is transitional (which heats less), this is an upper bound.
+- Balance per unit length: rho_t c (pi d^2 / 4) dT/dt = q'(T) - eps sigma (T^4 - T_0^4) pi d, T_0 the start
+  temperature, which is also the surroundings' (the tether starts in balance with them).
 """
 
 from __future__ import annotations
@@ -77,13 +79,24 @@ def temperature_arclength_m(maneuver, temperature_K: np.ndarray) -> np.ndarray:
     return point_arclength_m(build_system(maneuver, quadrature_points=points))
 
 
-def absorbed_per_length_W_m(system, states: np.ndarray) -> np.ndarray:
-    """alpha 1/2 rho |u|^2 |u_n| d at every point (frames, points): the free-molecular heating per unit length."""
-    return absorbed_per_diameter_W_m2(system, states) * system.maneuver.tether_diameter_m
+def free_molecular_terms(accommodation, density, speed_squared, normal_speed, body, free_stream_K):
+    """(incident, per wall kelvin) of the free-molecular heat flux per unit projected area, W/m^2 and W/(m^2 K):
+    q = alpha rho |u_n| (1/2 |u|^2 + gamma/(gamma-1) R T_inf) - alpha rho |u_n| (gamma+1)/(2(gamma-1)) R T_wall."""
+    gamma, gas_constant = body.heat_capacity_ratio, body.gas_constant_J_kg_K
+    flow = accommodation * np.asarray(density) * np.asarray(normal_speed)
+    incident = flow * (0.5 * np.asarray(speed_squared) + gamma / (gamma - 1.0) * gas_constant * free_stream_K)
+    return incident, flow * ((gamma + 1.0) / (2.0 * (gamma - 1.0)) * gas_constant)
 
 
-def absorbed_per_diameter_W_m2(system, states: np.ndarray) -> np.ndarray:
-    """alpha 1/2 rho |u|^2 |u_n| at every point (frames, points): the heating per unit length and diameter."""
+def absorbed_per_length_W_m(system, states: np.ndarray, wall_K) -> np.ndarray:
+    """q' at every point (frames, points), W/m, of a tether at the temperatures `wall_K` (a number or per point)."""
+    incident, per_kelvin = flux_per_diameter(system, states)
+    return (incident - per_kelvin * wall_K) * system.maneuver.tether_diameter_m
+
+
+def flux_per_diameter(system, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """`free_molecular_terms` at every point (frames, points): the wind relative to the (turning) atmosphere,
+    its density and temperature at the point."""
     m, par = system.maneuver, system.par
     n, rods, rod = system.n_dof, system.n_rods, par[layout.L_ROD]
     angle, rate = states[:, 2 : 2 + rods], states[:, n + 2 : n + 2 + rods]
@@ -98,11 +111,17 @@ def absorbed_per_diameter_W_m2(system, states: np.ndarray) -> np.ndarray:
     velocity = base_velocity[:, :, None] + s * turning[:, :, None]
     omega = par[layout.ATMOSPHERE_RATE]
     wind = velocity - omega * np.stack([-position[..., 1], position[..., 0]], axis=-1)  # v - omega x r
-    radius = np.hypot(position[..., 0], position[..., 1])
-    density = atmosphere.density(radius, par)
-    normal_wind = np.abs(np.sum(wind * normal[:, :, None], axis=-1))
-    absorbed = m.tether_accommodation * 0.5 * density * np.sum(wind**2, axis=-1) * normal_wind
-    return absorbed.reshape(len(states), -1)
+    radius = np.hypot(position[..., 0], position[..., 1]).reshape(len(states), -1)
+    speed_squared = np.sum(wind**2, axis=-1).reshape(len(states), -1)
+    normal_wind = np.abs(np.sum(wind * normal[:, :, None], axis=-1)).reshape(len(states), -1)
+    return free_molecular_terms(
+        m.tether_accommodation,
+        atmosphere.density(radius, par),
+        speed_squared,
+        normal_wind,
+        m.body,
+        atmosphere.free_stream_temperature_K(m, radius),
+    )
 
 
 def heating_per_flux(maneuver) -> float:
@@ -127,11 +146,12 @@ def tether_heating(system, times: np.ndarray, states: np.ndarray, step_s: float 
     from ._heat_balance import integrate_balance  # numba loads with the first heated flight, not with the CLI
 
     m = system.maneuver
-    heating = absorbed_per_diameter_W_m2(system, states) * heating_per_flux(m)
-    temperature = np.empty_like(heating)
+    incident, per_kelvin = flux_per_diameter(system, states)
+    temperature = np.empty_like(incident)
     peak, point, when = integrate_balance(
         np.ascontiguousarray(times, dtype=float),
-        np.ascontiguousarray(heating),
+        np.ascontiguousarray(incident * heating_per_flux(m)),
+        np.ascontiguousarray(per_kelvin * heating_per_flux(m)),
         cooling_per_length(m),
         m.tether_initial_temperature_K,
         step_s,
