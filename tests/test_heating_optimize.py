@@ -26,7 +26,7 @@ def test_heating_adds_the_temperature_constraint(published):
 @pytest.mark.slow
 def test_the_heated_optimum_keeps_the_tether_at_its_service_limit(published):
     """Mars matched, graphite, the free-molecular upper bound: the lightest design that stays at or below 673 K
-    (about 91 kg, where the tether without heating weighs about 58 kg) is not overheated and sits on the limit."""
+    (about 88 kg, where the tether without heating weighs about 58 kg) is not overheated and sits on the limit."""
     heated = published["mars-matched"].replace(heating="on")
     best = optimize(heated)
     s = best.result.summary
