@@ -212,6 +212,27 @@ def test_the_temperature_column_is_splined_and_held_beyond_the_rows(mars, tmp_pa
     assert np.all((between > 130.0) & (between < 210.0))
 
 
+def test_a_table_knows_its_file_by_sha256_and_a_restored_one_is_checked_as_a_file(mars, tmp_path):
+    """`sha256sum FILE`; a table restored whole is found under its name where no file is, refused as a file is."""
+    import hashlib
+
+    altitude = np.linspace(50e3, 150e3, 11)
+    path = _write(tmp_path / "t.csv", altitude, _two_scale_heights(mars, altitude))
+    table = atmosphere.read_table(path)
+    assert table.sha256 == hashlib.sha256((tmp_path / "t.csv").read_bytes()).hexdigest()
+    name = str(tmp_path / "elsewhere.csv")
+    rows = {"altitude_m": list(table.altitude_m), "density_kg_m3": list(table.density_kg_m3), "temperature_K": None}
+    atmosphere.restore_table(name, **rows, notes=table.notes, sha256=table.sha256)
+    assert atmosphere.read_table(name).sha256 == table.sha256
+    assert atmosphere.density(
+        mars.body.radius_m + altitude, _par(mars.replace(atmosphere_table=name))
+    ) == pytest.approx(_two_scale_heights(mars, altitude), rel=1e-12)
+    with pytest.raises(ParameterError, match="altitudes do not increase"):
+        atmosphere.restore_table(name, **{**rows, "altitude_m": rows["altitude_m"][::-1]}, notes="", sha256="0")
+    with pytest.raises(ParameterError, match="not columns of numbers of one length"):
+        atmosphere.restore_table(name, **{**rows, "altitude_m": rows["altitude_m"][1:]}, notes="", sha256="0")
+
+
 def test_the_field_listing_names_the_new_fields():
     rows = {r["name"]: r for r in field_rows()}
     assert "mars-exponential" in rows["atmosphere_table"]["allowed"] and rows["atmosphere_table"]["default"] == '""'

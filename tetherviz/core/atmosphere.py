@@ -20,6 +20,7 @@ Fourier modes drawn from `density_perturbation_seed` (random Fourier features of
 
 from __future__ import annotations
 
+import hashlib
 import math
 import os
 from dataclasses import dataclass
@@ -59,6 +60,11 @@ class AtmosphereTable:
     density_kg_m3: np.ndarray
     temperature_K: np.ndarray | None
     notes: str  # its comment lines: the source and licence
+    sha256: str  # of the file's bytes (`sha256sum FILE`): which table it is, wherever it is read
+
+
+# Tables restored whole from recordings, by the name their maneuver gives them: found before any file of that name
+_RESTORED: dict[str, AtmosphereTable] = {}
 
 
 def shipped_tables() -> list[str]:
@@ -73,7 +79,13 @@ def table_path(name: str) -> Path:
 
 
 def read_table(name: str) -> AtmosphereTable:
-    """The table a preset names, checked: every refusal is one line naming the field and the form allowed."""
+    """The table a preset names, checked: every refusal is one line naming the field and the form allowed. A table
+    restored from a recording (`restore_table`) under this name comes first."""
+    restored = _RESTORED.get(name)
+    return restored if restored is not None else _table_file(name)
+
+
+def _table_file(name: str) -> AtmosphereTable:
     path = table_path(name)
     try:
         stat = path.stat()
@@ -82,6 +94,27 @@ def read_table(name: str) -> AtmosphereTable:
             f"no such file or shipped table {shown(name)} (shipped: {', '.join(shipped_tables())})"
         ) from None
     return _read_table(path.resolve(), stat.st_mtime_ns, stat.st_size)
+
+
+def restore_table(name: str, altitude_m, density_kg_m3, temperature_K, notes: str, sha256: str) -> AtmosphereTable:
+    """A table recorded whole, checked as a file's, which `read_table(name)` gives from now on in this process, before
+    any file of that name: a replay flies the table it was recorded on, wherever it replays. Where the file of that
+    name is this very table (the same SHA-256), the file is read as before."""
+    columns = [altitude_m, density_kg_m3] + ([] if temperature_K is None else [temperature_K])
+    try:
+        rows = np.column_stack([np.asarray(column, dtype=float) for column in columns])
+    except (TypeError, ValueError) as exc:
+        raise _refused(f"the recorded table {shown(name)} is not columns of numbers of one length ({exc})") from None
+    table = _checked_table(table_path(name), rows, notes, sha256)
+    try:
+        on_file = _table_file(name).sha256 == sha256
+    except ParameterError:
+        on_file = False
+    if on_file:
+        _RESTORED.pop(name, None)
+    else:
+        _RESTORED[name] = table
+    return table
 
 
 def _refused(message: str) -> ParameterError:
@@ -94,7 +127,8 @@ def _read_table(path: Path, mtime_ns: int, size: int) -> AtmosphereTable:
     if size > MAX_TABLE_BYTES:
         raise _refused(f"{path} is larger than {MAX_TABLE_BYTES:,} bytes")
     try:
-        lines = path.read_text(encoding="utf-8").splitlines()
+        content = path.read_bytes()
+        lines = content.decode("utf-8").splitlines()
     except (OSError, UnicodeDecodeError) as exc:
         raise _refused(f"{path} cannot be read as text ({exc})") from None
     notes = "\n".join(line.lstrip("# ").rstrip() for line in lines if line.startswith("#"))
@@ -110,9 +144,15 @@ def _read_table(path: Path, mtime_ns: int, size: int) -> AtmosphereTable:
         if len(row) not in (2, 3) or (rows and len(row) != len(rows[0])) or not all(map(math.isfinite, row)):
             raise _refused(f"{path} line {number}: {shown(text)} is not 2 or 3 finite numbers like the other rows")
         rows.append(row)
-    if len(rows) < MIN_ROWS:
-        raise _refused(f"{path} has {len(rows)} rows")
-    table = np.array(rows)
+    return _checked_table(path, np.array(rows, dtype=float), notes, hashlib.sha256(content).hexdigest())
+
+
+def _checked_table(path: Path, table: np.ndarray, notes: str, sha256: str) -> AtmosphereTable:
+    """The table of these rows (altitude, density[, temperature]), every refusal one line."""
+    if len(table) < MIN_ROWS:
+        raise _refused(f"{path} has {len(table)} rows")
+    if table.ndim != 2 or table.shape[1] not in (2, 3) or not np.all(np.isfinite(table)):
+        raise _refused(f"{path}: its rows are not 2 or 3 finite numbers each")
     if np.any(np.diff(table[:, 0]) <= 0):
         raise _refused(f"{path}: altitudes do not increase at row {int(np.argmin(np.diff(table[:, 0]) > 0)) + 2}")
     if np.any(table[:, 1] <= 0):
@@ -120,7 +160,7 @@ def _read_table(path: Path, mtime_ns: int, size: int) -> AtmosphereTable:
     if table.shape[1] == 3 and np.any(table[:, 2] <= 0):
         raise _refused(f"{path}: temperature {table[np.argmax(table[:, 2] <= 0), 2]:g} K is not positive")
     temperature = table[:, 2] if table.shape[1] == 3 else None
-    return AtmosphereTable(path, table[:, 0], table[:, 1], temperature, notes)
+    return AtmosphereTable(path, table[:, 0], table[:, 1], temperature, notes, sha256)
 
 
 def write_table(path: str | os.PathLike, altitude_m, density_kg_m3, notes: str, temperature_K=None) -> None:
