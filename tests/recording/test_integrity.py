@@ -32,8 +32,7 @@ def recording_with(result, path, monkeypatch, edit, sign=True):
         document = json.loads(written(result))
         edit(document)
         if sign and _schema.CHECKSUM_KEY in document and all(key in document for key in _schema.RECORD_KEYS):
-            record = {key: document[key] for key in _schema.RECORD_KEYS}
-            document[_schema.CHECKSUM_KEY] = _schema.data_checksum(record, vars(result.history))
+            document[_schema.CHECKSUM_KEY] = _schema.data_checksum(_schema.record_of(document), vars(result.history))
         return json.dumps(document)
 
     monkeypatch.setattr(_writer, "result_document", edited)

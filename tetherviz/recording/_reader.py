@@ -23,6 +23,7 @@ import pyarrow as pa
 import pyarrow.compute as pc
 from rerun.chunk import RrdReader
 
+from ..core import atmosphere
 from ..core.errors import ParameterError
 from ..core.kepler import OrbitElements
 from ..core.params import Maneuver, from_dict
@@ -44,6 +45,7 @@ DOCUMENT_TYPES = {  # what the result document holds, beside its format: the rea
 }
 DECODE_CHECK_S = 30.0  # a child decoding a 10 MB recording takes about 0.2 s
 ANSI_CODES = re.compile(r"\x1b\[[0-9;]*m")  # rerun colours its log
+SHA256 = re.compile(r"[0-9a-f]{64}")
 UNREADABLE = (KeyError, IndexError, TypeError, ValueError, pa.ArrowException)  # what damaged Arrow data raises
 
 
@@ -223,9 +225,29 @@ def _check_data(path: Path, document: dict, history: dict[str, np.ndarray]) -> N
         if document["format_version"] < schema.CHECKSUM_FROM_VERSION:
             return
         raise _damaged(path, f"its result document has no checksum ({schema.CHECKSUM_KEY!r})")
-    record = {key: document[key] for key in schema.RECORD_KEYS}
-    if stored != schema.data_checksum(record, history):
+    if stored != schema.data_checksum(schema.record_of(document), history):
         raise _damaged(path, "its data does not match its checksum")
+
+
+def _restore_table(path: Path, document: dict) -> None:
+    """The atmosphere table the recording holds, restored under the name its maneuver gives it (formats before
+    TABLE_FROM_VERSION hold none: their table is read from its file, as they were)."""
+    name, stored = document["maneuver"].get("atmosphere_table"), document.get(schema.TABLE_KEY)
+    if stored is None:
+        if name and document["format_version"] >= schema.TABLE_FROM_VERSION:
+            raise _damaged(path, f"it names the atmosphere table {name!r} but does not hold it")
+        return
+    if not (isinstance(name, str) and name and isinstance(stored, dict) and set(stored) == set(schema.TABLE_TYPES)):
+        raise _damaged(path, f"its atmosphere table does not have the fields {', '.join(schema.TABLE_TYPES)}")
+    for key, kind in schema.TABLE_TYPES.items():
+        if not isinstance(stored[key], kind):
+            raise _damaged(path, f"its atmosphere table's {key} is {type(stored[key]).__name__}")
+    if not SHA256.fullmatch(stored["sha256"]):
+        raise _damaged(path, "its atmosphere table's sha256 is not 64 hexadecimal digits")
+    try:
+        atmosphere.restore_table(name, **stored)
+    except ParameterError as exc:
+        raise _damaged(path, f"its atmosphere table is not valid ({exc})") from None
 
 
 def _dataclass(path: Path, cls: type, values: dict, what: str):
@@ -253,13 +275,15 @@ def load_recording(path: str | os.PathLike) -> ManeuverResult:
     """The maneuver in a tetherviz `.rrd`: parameters, summary, final orbit and the full history.
 
     Raises RecordingError when the file is missing, not an .rrd, not made by tetherviz, of a newer
-    format, or damaged (its data no longer matches the checksum written with it).
+    format, or damaged (its data no longer matches the checksum written with it). The atmosphere table it was
+    flown on is restored (`atmosphere.restore_table`): the replay needs no file of it.
     """
     path = Path(path)
     chunks = _read_chunks(path)
     document = _result_document(path, chunks)
     history = _history(path, document, chunks)
     _check_data(path, document, history)
+    _restore_table(path, document)
     try:
         maneuver = from_dict(document["maneuver"])
     except (ParameterError, TypeError) as exc:

@@ -3,7 +3,8 @@
 Positions for display are float32 km in a frame that follows the centre of mass; every column of
 the `History` is also stored as float64 `Scalars` at the entity below, so a recording replays the
 maneuver exactly. Angles are plotted unwrapped in time under plots/ and kept raw under history/.
-The result document carries a SHA-256 of everything the reader rebuilds, so damage is found, not replayed.
+The result document carries a SHA-256 of everything the reader rebuilds, so damage is found, not replayed, and
+the atmosphere table the maneuver flew on, whole, so that it replays where the table's file is not.
 Rerun itself requires none of this to open the file.
 """
 
@@ -16,15 +17,17 @@ from dataclasses import fields
 
 import numpy as np
 
+from ..core.atmosphere import AtmosphereTable
 from ..core.errors import TetherVizError
 from ..core.result import History
 from ..display import PLOTS
 
 APPLICATION_ID = "tetherviz"
 FORMAT_NAME = "tetherviz-recording"
-FORMAT_VERSION = 3
+FORMAT_VERSION = 4
 UNWRAPPED_FROM_VERSION = 2  # format 1 kept the angles, as simulated, under plots/
 CHECKSUM_FROM_VERSION = 3  # formats 1 and 2 carry no checksum: they load unchecked
+TABLE_FROM_VERSION = 4  # formats 1 to 3 name an atmosphere table by its path only: it must be there to replay
 CHECKSUM_KEY = "data_sha256"
 RECORD_KEYS = (
     "software_version",
@@ -33,6 +36,15 @@ RECORD_KEYS = (
     "final_orbit",
     "extras",
 )  # the result's fields beside its history
+# The atmosphere table flown on, whole, beside the RECORD_KEYS when the maneuver names one (`table_record`)
+TABLE_KEY = "atmosphere_table"
+TABLE_TYPES: dict[str, type | tuple[type, ...]] = {
+    "sha256": str,
+    "altitude_m": list,
+    "density_kg_m3": list,
+    "temperature_K": (list, type(None)),
+    "notes": str,
+}
 TIMELINE = "sim_time"
 
 OVERVIEW_ENTITY = "info/overview"
@@ -90,6 +102,22 @@ def json_default(value):
     if isinstance(value, np.generic):
         return value.item()
     raise TypeError(f"cannot store {type(value).__name__} in a recording")
+
+
+def table_record(table: AtmosphereTable) -> dict:
+    """What a recording holds of the table its maneuver flew on: its rows, notes and the SHA-256 of its file."""
+    return {
+        "sha256": table.sha256,
+        "altitude_m": table.altitude_m,
+        "density_kg_m3": table.density_kg_m3,
+        "temperature_K": table.temperature_K,
+        "notes": table.notes,
+    }
+
+
+def record_of(document: Mapping) -> dict:
+    """What the checksum covers of a result document beside the history: the RECORD_KEYS, and the table when held."""
+    return {key: document[key] for key in (*RECORD_KEYS, TABLE_KEY) if key in document}
 
 
 def data_checksum(record: Mapping, history: Mapping[str, np.ndarray]) -> str:

@@ -17,6 +17,7 @@ import numpy as np
 import rerun as rr
 
 from ..core import files
+from ..core.atmosphere import read_table
 from ..core.errors import OutputError
 from ..core.files import atomic_write
 from ..core.presets import to_toml
@@ -108,6 +109,8 @@ def result_document(result: ManeuverResult) -> str:
         "final_orbit": vars(result.final_orbit),
         "extras": result.extras,
     }
+    if result.maneuver.atmosphere_table:
+        record[schema.TABLE_KEY] = schema.table_record(read_table(result.maneuver.atmosphere_table))
     return json.dumps(
         {
             "format": schema.FORMAT_NAME,
@@ -134,13 +137,25 @@ def overview_markdown(result: ManeuverResult) -> str:
     return (
         f"# {m.name}\n\n{m.description}\n\n"
         f"## Outcome: {result.summary.outcome}\n\n{outcome_sentence(result)}\n\n```\n{format_summary(result)}\n```\n\n"
-        f"## Parameters\n\n| parameter | value |\n|---|---|\n{rows}\n\n"
+        f"## Parameters\n\n| parameter | value |\n|---|---|\n{rows}\n\n{_table_markdown(m)}"
         f"Recorded by tetherviz {result.software_version} with rerun {rr.__version__}. "
         "The tether close-up follows the centre of mass with the local vertical up (km); "
         f"rods are coloured by tension ({TENSION_MEANING}). "
         f"Atmosphere shells every scale height H = {atmosphere.scale_height_m * KM:g} km, from "
         f"ρ = {atmosphere.density(shells[0][0]):.2e} down to {atmosphere.density(shells[-1][0]):.2e} kg/m³. "
         f"Force arrows, length per force: {scales}.\n"
+    )
+
+
+def _table_markdown(maneuver) -> str:
+    """Which atmosphere table the maneuver flew on, which the recording holds whole: nothing for the exponential."""
+    if not maneuver.atmosphere_table:
+        return ""
+    table = read_table(maneuver.atmosphere_table)
+    notes = "".join(f"> {line}\n" for line in table.notes.splitlines())
+    return (
+        f"Flown on the atmosphere table `{maneuver.atmosphere_table}` ({len(table.altitude_m)} rows, SHA-256 "
+        f"`{table.sha256}`), held whole in this recording, so it replays without the file. Its notes:\n\n{notes}\n"
     )
 
 
