@@ -20,6 +20,7 @@ Fourier modes drawn from `density_perturbation_seed` (random Fourier features of
 
 from __future__ import annotations
 
+import hashlib
 import math
 import os
 from dataclasses import dataclass
@@ -46,7 +47,7 @@ PERTURBATION_NODES_PER_LENGTH = 8
 PERTURBED_BELOW_SCALE_HEIGHTS, PERTURBED_ABOVE_SCALE_HEIGHTS = 10.0, 40.0
 FORM = (
     "a CSV file (or a shipped name) of rows `altitude_m, density_kg_m3[, temperature_K]`, altitudes increasing, "
-    f"densities > 0, at least {MIN_ROWS} rows, `#` comments"
+    f"densities and temperatures > 0, at least {MIN_ROWS} rows, `#` comments"
 )
 
 
@@ -59,6 +60,11 @@ class AtmosphereTable:
     density_kg_m3: np.ndarray
     temperature_K: np.ndarray | None
     notes: str  # its comment lines: the source and licence
+    sha256: str  # of the file's bytes (`sha256sum FILE`): which table it is, wherever it is read
+
+
+# Tables restored whole from recordings, by the name their maneuver gives them: found before any file of that name
+_RESTORED: dict[str, AtmosphereTable] = {}
 
 
 def shipped_tables() -> list[str]:
@@ -73,7 +79,13 @@ def table_path(name: str) -> Path:
 
 
 def read_table(name: str) -> AtmosphereTable:
-    """The table a preset names, checked: every refusal is one line naming the field and the form allowed."""
+    """The table a preset names, checked: every refusal is one line naming the field and the form allowed. A table
+    restored from a recording (`restore_table`) under this name comes first."""
+    restored = _RESTORED.get(name)
+    return restored if restored is not None else _table_file(name)
+
+
+def _table_file(name: str) -> AtmosphereTable:
     path = table_path(name)
     try:
         stat = path.stat()
@@ -82,6 +94,27 @@ def read_table(name: str) -> AtmosphereTable:
             f"no such file or shipped table {shown(name)} (shipped: {', '.join(shipped_tables())})"
         ) from None
     return _read_table(path.resolve(), stat.st_mtime_ns, stat.st_size)
+
+
+def restore_table(name: str, altitude_m, density_kg_m3, temperature_K, notes: str, sha256: str) -> AtmosphereTable:
+    """A table recorded whole, checked as a file's, which `read_table(name)` gives from now on in this process, before
+    any file of that name: a replay flies the table it was recorded on, wherever it replays. Where the file of that
+    name is this very table (the same SHA-256), the file is read as before."""
+    columns = [altitude_m, density_kg_m3] + ([] if temperature_K is None else [temperature_K])
+    try:
+        rows = np.column_stack([np.asarray(column, dtype=float) for column in columns])
+    except (TypeError, ValueError) as exc:
+        raise _refused(f"the recorded table {shown(name)} is not columns of numbers of one length ({exc})") from None
+    table = _checked_table(table_path(name), rows, notes, sha256)
+    try:
+        on_file = _table_file(name).sha256 == sha256
+    except ParameterError:
+        on_file = False
+    if on_file:
+        _RESTORED.pop(name, None)
+    else:
+        _RESTORED[name] = table
+    return table
 
 
 def _refused(message: str) -> ParameterError:
@@ -94,7 +127,8 @@ def _read_table(path: Path, mtime_ns: int, size: int) -> AtmosphereTable:
     if size > MAX_TABLE_BYTES:
         raise _refused(f"{path} is larger than {MAX_TABLE_BYTES:,} bytes")
     try:
-        lines = path.read_text(encoding="utf-8").splitlines()
+        content = path.read_bytes()
+        lines = content.decode("utf-8").splitlines()
     except (OSError, UnicodeDecodeError) as exc:
         raise _refused(f"{path} cannot be read as text ({exc})") from None
     notes = "\n".join(line.lstrip("# ").rstrip() for line in lines if line.startswith("#"))
@@ -110,22 +144,35 @@ def _read_table(path: Path, mtime_ns: int, size: int) -> AtmosphereTable:
         if len(row) not in (2, 3) or (rows and len(row) != len(rows[0])) or not all(map(math.isfinite, row)):
             raise _refused(f"{path} line {number}: {shown(text)} is not 2 or 3 finite numbers like the other rows")
         rows.append(row)
-    if len(rows) < MIN_ROWS:
-        raise _refused(f"{path} has {len(rows)} rows")
-    table = np.array(rows)
+    return _checked_table(path, np.array(rows, dtype=float), notes, hashlib.sha256(content).hexdigest())
+
+
+def _checked_table(path: Path, table: np.ndarray, notes: str, sha256: str) -> AtmosphereTable:
+    """The table of these rows (altitude, density[, temperature]), every refusal one line."""
+    if len(table) < MIN_ROWS:
+        raise _refused(f"{path} has {len(table)} rows")
+    if table.ndim != 2 or table.shape[1] not in (2, 3) or not np.all(np.isfinite(table)):
+        raise _refused(f"{path}: its rows are not 2 or 3 finite numbers each")
     if np.any(np.diff(table[:, 0]) <= 0):
         raise _refused(f"{path}: altitudes do not increase at row {int(np.argmin(np.diff(table[:, 0]) > 0)) + 2}")
     if np.any(table[:, 1] <= 0):
         raise _refused(f"{path}: density {table[np.argmax(table[:, 1] <= 0), 1]:g} kg/m^3 is not positive")
+    if table.shape[1] == 3 and np.any(table[:, 2] <= 0):
+        raise _refused(f"{path}: temperature {table[np.argmax(table[:, 2] <= 0), 2]:g} K is not positive")
     temperature = table[:, 2] if table.shape[1] == 3 else None
-    return AtmosphereTable(path, table[:, 0], table[:, 1], temperature, notes)
+    return AtmosphereTable(path, table[:, 0], table[:, 1], temperature, notes, sha256)
 
 
-def write_table(path: str | os.PathLike, altitude_m, density_kg_m3, notes: str) -> None:
-    """A table file of the format `read_table` reads, its notes as comment lines (densities to 12 digits)."""
+def write_table(path: str | os.PathLike, altitude_m, density_kg_m3, notes: str, temperature_K=None) -> None:
+    """A table file of the format `read_table` reads, its notes as comment lines (densities to 12 digits), with
+    the temperature column when given."""
     header = "".join(f"# {line}\n" for line in notes.splitlines())
-    rows = "".join(f"{z:.6f},{rho:.12e}\n" for z, rho in zip(altitude_m, density_kg_m3, strict=True))
-    atomic_write(path, f"{header}altitude_m,density_kg_m3\n{rows}")
+    columns = [[f"{z:.6f}" for z in altitude_m], [f"{rho:.12e}" for rho in density_kg_m3]]
+    if temperature_K is not None:
+        columns.append([f"{t:.6f}" for t in temperature_K])
+    names = ("altitude_m", "density_kg_m3", "temperature_K")[: len(columns)]
+    rows = "".join(",".join(row) + "\n" for row in zip(*columns, strict=True))
+    atomic_write(path, f"{header}{','.join(names)}\n{rows}")
 
 
 def spline_par(radius_m: np.ndarray, log_density: np.ndarray) -> np.ndarray:
@@ -189,16 +236,45 @@ def perturbation(altitude_m, amplitude: float, length_m: float, seed: int) -> np
 
 
 def table_nodes(maneuver) -> tuple[np.ndarray, np.ndarray] | None:
-    """(radii, ln rho) of the maneuver's tabulated atmosphere with its density and scale-height factors (the
-    latter stretches the table's heights about the reference radius, as it stretches the exponential's H),
+    """(radii, ln rho) of the maneuver's tabulated atmosphere with its density and scale-height factors,
     or None for the exponential."""
     if not maneuver.atmosphere_table:
         return None
     table = read_table(maneuver.atmosphere_table)
+    return _node_radii(maneuver, table), np.log(maneuver.density_factor * table.density_kg_m3)
+
+
+def _node_radii(maneuver, table: AtmosphereTable) -> np.ndarray:
+    """The radii of the table's rows, its heights stretched by the scale-height factor about the reference radius
+    (as the factor stretches the exponential's H)."""
     body = maneuver.body
     r_ref = body.atmosphere.radius_ref_m
-    radius = r_ref + maneuver.scale_height_factor * (body.radius_m + table.altitude_m - r_ref)
-    return radius, np.log(maneuver.density_factor * table.density_kg_m3)
+    return r_ref + maneuver.scale_height_factor * (body.radius_m + table.altitude_m - r_ref)
+
+
+def isothermal_temperature_K(body, scale_height_m: float) -> float:
+    """T = g(r_ref) H / R: the temperature of the isothermal atmosphere in hydrostatic balance whose density falls
+    off with the scale height H (g = mu / r_ref^2 at the exponential's reference radius, R the gas's)."""
+    return body.mu_m3_s2 / body.atmosphere.radius_ref_m**2 * scale_height_m / body.gas_constant_J_kg_K
+
+
+def free_stream_temperature_K(maneuver, radius_m) -> np.ndarray:
+    """The gas's temperature at every radius, times the scale-height factor (in hydrostatic balance H goes as T).
+
+    A table's temperature column: ln T by a natural cubic spline at its rows' radii, as ln rho, and constant
+    beyond its first and last rows (isothermal, as the density's exponential continuation there). Otherwise (the
+    exponential, or a table without the column) the exponential's `isothermal_temperature_K`.
+    """
+    radius = np.asarray(radius_m, dtype=float)
+    table = read_table(maneuver.atmosphere_table) if maneuver.atmosphere_table else None
+    if table is None or table.temperature_K is None:
+        temperature = isothermal_temperature_K(maneuver.body, maneuver.body.atmosphere.scale_height_m)
+        return np.full(radius.shape, maneuver.scale_height_factor * temperature)
+    from scipy.interpolate import CubicSpline  # only a tabulated flight pays for scipy's import
+
+    nodes = _node_radii(maneuver, table)
+    spline = CubicSpline(nodes, np.log(table.temperature_K), bc_type="natural")
+    return maneuver.scale_height_factor * np.exp(spline(np.clip(radius, nodes[0], nodes[-1])))
 
 
 def atmosphere_par(maneuver, base: np.ndarray) -> np.ndarray:
