@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import pickle
 
 import numpy as np
 import pytest
@@ -202,3 +203,27 @@ def test_dispersion_factors_are_validated(published, field, value):
 
     with pytest.raises(ParameterError, match=f"{field}: .* outside the allowed range"):
         published["mars-matched"].replace(**{field: value})
+
+
+def test_a_flight_only_summarised_recovers_two_frames_and_its_history_when_read(published, monkeypatch):
+    """The history is recovered on first use, once, and equals the one a streamed flight recovers as it goes; a
+    summary recovers only the two frames it reads; a pickled result carries its history."""
+    from tetherviz.core.dynamics import TetherSystem
+
+    recovered_rows = []
+    recover = TetherSystem.recover
+    monkeypatch.setattr(
+        TetherSystem,
+        "recover",
+        lambda self, states, *rule: recovered_rows.append(len(states)) or recover(self, states, *rule),
+    )
+    lazy = simulate(published["mars-matched"])
+    assert recovered_rows == [2]
+    history = lazy.history
+    assert lazy.history is history and sum(recovered_rows) == 2 + history.frames
+    streamed = simulate(published["mars-matched"], on_frames=lambda history, fraction: None)
+    for name, value in vars(streamed.history).items():
+        np.testing.assert_array_equal(getattr(history, name), value, err_msg=name)
+    assert lazy.summary.as_dict() | {"compute_time_s": 0} == streamed.summary.as_dict() | {"compute_time_s": 0}
+    again = pickle.loads(pickle.dumps(simulate(published["mars-matched"])))
+    np.testing.assert_array_equal(again.history.tension_profile_N, history.tension_profile_N)

@@ -20,9 +20,9 @@ from .errors import ParameterError, SimulationBudgetError, SimulationCancelled, 
 from .guidance import JettisonGuidance
 from .heating import tether_heating
 from .params import TIME_LIMIT_FACTOR, Maneuver
-from .recovery import Recovery
+from .recovery import Recovery, frames_of, joined
 from .result import History, ManeuverResult
-from .summary import summarise
+from .summary import FlownFrames, summarise
 
 CHUNK_S = 40.0  # simulated seconds between streamed frames (an unstreamed run goes by SLICE_S alone)
 SLICE_S = 0.2  # wall seconds between checks of the budget and of cancellation
@@ -151,8 +151,7 @@ class _Frames:
         self.states = np.empty((len(self.times), len(y)))
         self.states[0] = y
         self.recovery = Recovery(system)
-        self.recovery.add(self.times[:1].copy(), self.states[:1])
-        self.done = self.recovered = 1  # frames the integrator has filled, and those recovered from them
+        self.done, self.recovered = 1, 0  # frames the integrator has filled, and those recovered from them
 
     def recover(self) -> None:
         """Recover the frames filled so far (from the system as it flew them)."""
@@ -165,6 +164,18 @@ class _Frames:
         """The history of the frames filled so far."""
         self.recover()
         return self.recovery.history()
+
+    def picked(self, rows: list[int]) -> History:
+        """The frames `rows` of those filled, as `history()` would give them, without recovering the others: a frame
+        recovered already is read, one not yet is recovered now (by the system as it is) and not kept."""
+        fresh = sorted({row for row in rows if row >= self.recovered})
+        parts = [self.recovery] if self.recovered else []
+        if fresh:
+            parts.append(Recovery(self.recovery.system))
+            parts[-1].add(self.times[fresh].copy(), self.states[fresh].copy())
+        history = parts[0].history() if len(parts) == 1 else joined(parts[0].history(), parts[1].history())
+        at = {row: self.recovered + i for i, row in enumerate(fresh)}
+        return frames_of(history, [at.get(row, row) for row in rows])
 
     def land(self, system: TetherSystem, run: tuple, t_land: float) -> tuple[int, float, float]:
         """`system.advance` from run = (t, y, h, tolerance, samples, exit radius, exit after, max steps) to exactly
@@ -251,14 +262,19 @@ def simulate(
     frames = _Frames(system, y, TIME_LIMIT_FACTOR * maneuver.start_before_periapsis_s)
     watch = _Watchers(on_frames, cancel, on_progress, started + stream_after_s, budget)
     status, samples, guide = _integrate(system, y, frames, tolerance or maneuver.tolerance, watch)
-    hist = frames.history()
-    tether = tether_heating(system, hist.time_s, hist.states) if maneuver.heating == "on" else None
-    if tether is not None:  # the heat does not act on the motion: its balance runs over the flight's frames
-        hist = dataclasses.replace(hist, tether_temperature_K=tether.temperature_K)
+    times, states = frames.times[: frames.done], frames.states[: frames.done]
+    tether = tether_heating(system, times, states) if maneuver.heating == "on" else None
     guided = guide.summary_fields() if guide is not None else None
-    summary, orbit = summarise(system, hist, samples, status, time.perf_counter() - started, tether, guided)
+    flown = FlownFrames(times, frames.picked)
+    summary, orbit = summarise(system, flown, samples, status, time.perf_counter() - started, tether, guided)
     extras = {"initial_stretch_m": stretch, "integrator": samples.counters()}
-    return ManeuverResult(maneuver=maneuver, history=hist, summary=summary, final_orbit=orbit, extras=extras)
+
+    def history() -> History:  # recovered when first read: a flight only summarised never recovers its frames
+        hist = frames.history()
+        # the heat does not act on the motion: its balance ran over the flight's frames
+        return hist if tether is None else dataclasses.replace(hist, tether_temperature_K=tether.temperature_K)
+
+    return ManeuverResult(maneuver=maneuver, history=history, summary=summary, final_orbit=orbit, extras=extras)
 
 
 @dataclass(frozen=True)

@@ -105,3 +105,20 @@ class Recovery:
         joined = {k: np.concatenate(v) for k, v in self.columns.items()}
         stations = self.system.n_rods * self.subdivisions + 1
         return History(station_arclength_m=np.linspace(0.0, self.system.maneuver.tether_length_m, stations), **joined)
+
+
+def frames_of(history: History, rows: list[int]) -> History:
+    """The history of only the frames `rows` of `history` (in that order)."""
+    return History(
+        **{name: value if name == "station_arclength_m" else value[rows] for name, value in vars(history).items()}
+    )
+
+
+def joined(first: History, second: History) -> History:
+    """The frames of `first`, then those of `second` (histories of one system)."""
+    return History(
+        **{
+            name: value if name == "station_arclength_m" else np.concatenate([value, getattr(second, name)])
+            for name, value in vars(first).items()
+        }
+    )

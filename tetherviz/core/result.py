@@ -10,7 +10,9 @@ import csv
 import importlib
 import io
 import json
-from dataclasses import asdict, dataclass, field
+import threading
+from collections.abc import Callable
+from dataclasses import asdict, dataclass
 from decimal import Decimal
 
 import numpy as np
@@ -230,14 +232,44 @@ def _view(name: str):
     return getattr(importlib.import_module(module), function)
 
 
-@dataclass
+@dataclass(init=False)
 class ManeuverResult:
+    """A flown maneuver: its history, summary and final orbit. `history` may be given as a function that recovers
+    it: it is then recovered once, on first use, so a flight only summarised (a trim, a study) never pays for it."""
+
     maneuver: Maneuver
-    history: History
     summary: Summary
     final_orbit: OrbitElements
-    software_version: str = __version__
-    extras: dict = field(default_factory=dict)
+    software_version: str
+    extras: dict
+
+    def __init__(
+        self,
+        maneuver: Maneuver,
+        history: History | Callable[[], History],
+        summary: Summary,
+        final_orbit: OrbitElements,
+        software_version: str = __version__,
+        extras: dict | None = None,
+    ):
+        self.maneuver, self.summary, self.final_orbit = maneuver, summary, final_orbit
+        self.software_version, self.extras = software_version, {} if extras is None else extras
+        self._history = history
+        self._recovering = threading.Lock()  # two threads reading it at once recover it once
+
+    @property
+    def history(self) -> History:
+        with self._recovering:
+            if not isinstance(self._history, History):
+                self._history = self._history()
+            return self._history
+
+    def __getstate__(self) -> dict:
+        """Pickled with its history recovered (a recovering function holds the flight's kernels' system)."""
+        return {**vars(self), "_history": self.history, "_recovering": None}
+
+    def __setstate__(self, state: dict) -> None:
+        vars(self).update(state, _recovering=threading.Lock())
 
     @property
     def outcome(self) -> str:

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -122,12 +124,12 @@ def _outcome(status: int, captured: bool, f_max: float, t_min: float, breaking_l
     return "captured" if captured else "escape"
 
 
-def _message(status: int, t: np.ndarray, hist: History) -> str:
+def _message(status: int, t: np.ndarray, frame_times: np.ndarray) -> str:
     """Why the run ended where it did, when that is not the exit from the atmosphere."""
     messages = {
         layout.IMPACT: f"surface impact at t = {t[-1]:.1f} s: the run stopped there",
         layout.TIME_LIMIT: "the centre of mass had not left the atmosphere by the time limit; final orbit read there",
-        layout.OVERSTRETCHED: f"the spring stretched past the tether's length at t = {hist.time_s[-1]:.1f} s "
+        layout.OVERSTRETCHED: f"the spring stretched past the tether's length at t = {frame_times[-1]:.1f} s "
         "(no material survives such a strain): the run stopped there",
     }
     return messages.get(status, "")
@@ -154,9 +156,18 @@ def _heating_fields(system: TetherSystem, samples: StepSamples, tether: TetherHe
     }
 
 
+@dataclass(frozen=True)
+class FlownFrames:
+    """What a summary reads of a flight's output frames: their times, and `picked(rows)`, the history of only the
+    frames `rows` (the summary needs two of them recovered, not all)."""
+
+    time_s: np.ndarray
+    picked: Callable[[list[int]], History]
+
+
 def summarise(
     system: TetherSystem,
-    hist: History,
+    flown: FlownFrames,
     samples: StepSamples,
     status: int,
     compute_time: float,
@@ -179,9 +190,12 @@ def summarise(
     after = t >= t[0] + skip
     settled = after if after.any() else np.ones_like(after)  # a run shorter than the transient: use it all
     t_min = _min_tension(t, samples, settled)
-    frames_after = np.flatnonzero(hist.time_s >= hist.time_s[0] + skip)
+    times = flown.time_s
+    frames_after = np.flatnonzero(times >= times[0] + skip)
+    # the spin tension once the transient has passed and at the end, and the final orbit from the last frame
+    spin, last = flown.picked([int(frames_after[0]) if len(frames_after) else 0, len(times) - 1]), 1
     pressure = samples.column(layout.SAMPLE_DYNAMIC_PRESSURE_AT_PROBE)
-    orbit = orbit_elements(m.body.mu_m3_s2, hist.cm_position_m[-1], hist.cm_velocity_m_s[-1])
+    orbit = orbit_elements(m.body.mu_m3_s2, spin.cm_position_m[last], spin.cm_velocity_m_s[last])
     delta_v, prop = propellant_comparison(m)
     captured = status != layout.IMPACT and orbit.eccentricity < 1.0
     breaking = m.breaking_load_N
@@ -203,8 +217,8 @@ def summarise(
         min_tension_N=t_min,
         breaking_load_N=breaking,
         tension_margin=breaking / f_max if f_max > 0 else math.inf,
-        spin_tension_before_N=float(hist.tension_at_orbiter_N[frames_after[0] if len(frames_after) else 0]),
-        spin_tension_after_N=float(hist.tension_at_orbiter_N[-1]),
+        spin_tension_before_N=float(spin.tension_at_orbiter_N[0]),
+        spin_tension_after_N=float(spin.tension_at_orbiter_N[last]),
         peak_dynamic_pressure_Pa=_peak(t, pressure, int(np.argmax(pressure)))[1],
         peak_deceleration_probe_g=float(samples.column(layout.SAMPLE_ACCELERATION_PROBE).max()) / G0,
         peak_deceleration_orbiter_g=float(samples.column(layout.SAMPLE_ACCELERATION_ORBITER).max()) / G0,
@@ -219,12 +233,12 @@ def summarise(
         model=m.model,
         rods=m.rods,
         spring=m.spring,
-        duration_s=float(hist.time_s[-1] - hist.time_s[0]),
-        frames=hist.frames,
+        duration_s=float(times[-1] - times[0]),
+        frames=len(times),
         quadrature_points=len(system.nodes),
         spring_time_constant_s=system.spring_time_constant_s,
         compute_time_s=compute_time,
-        message=_message(status, t, hist),
+        message=_message(status, t, times),
         apoapsis_limit_m=m.effective_apoapsis_limit_m,
         apoapsis_within_limit=captured and apoapsis_within(orbit.apoapsis_radius_m, m.effective_apoapsis_limit_m),
         **heating,
