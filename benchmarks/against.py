@@ -1,6 +1,7 @@
 """Whole maneuvers of this checkout against another commit's, side by side in one process.
 
     python benchmarks/against.py BASELINE_REV [--copies 3] [--rounds 15] [--preset mars-matched] [--rods 1 3 20]
+        [--read-history]
 
 Both packages are copied under other names (the baseline's out of git), `--copies` times each, and all
 the copies load into this one process, each compiling its own numba kernels afresh (JIT in all, so one
@@ -49,8 +50,9 @@ def package_copy(revision: str | None, into: Path, name: str) -> None:
         source.write_text(re.sub(r"\btetherviz(?=[.\s])", name, source.read_text()))
 
 
-def time_maneuvers(packages: dict, preset: str, rods: int, rounds: int) -> dict:
-    """{package name: (CPU seconds of each round's maneuver, e_f)} of `preset` with `rods` rods."""
+def time_maneuvers(packages: dict, preset: str, rods: int, rounds: int, read_history: bool = False) -> dict:
+    """{package name: (CPU seconds of each round's maneuver, e_f)} of `preset` with `rods` rods; with `read_history`
+    each maneuver's history is read too, as a front end does (recovered on first use since the lazy history)."""
     maneuvers = {name: package.with_rods(package.load_preset(preset), rods) for name, package in packages.items()}
     for name, package in packages.items():
         package.simulate(maneuvers[name])  # compiles the kernels
@@ -60,7 +62,9 @@ def time_maneuvers(packages: dict, preset: str, rods: int, rounds: int) -> dict:
         for name in names if round_ % 2 == 0 else names[::-1]:  # each goes first as often: no order bias
             gc.collect()  # another's garbage is not collected on this one's clock
             started = time.thread_time()
-            packages[name].simulate(maneuvers[name])
+            result = packages[name].simulate(maneuvers[name])
+            if read_history:
+                result.history  # noqa: B018 (recovered on this read)
             seconds[name].append(time.thread_time() - started)
     finals = {name: package.simulate(maneuvers[name]).summary.e_final for name, package in packages.items()}
     return {name: (seconds[name], finals[name]) for name in packages}
@@ -86,6 +90,7 @@ def main() -> None:
     parser.add_argument("--rounds", type=int, default=15)
     parser.add_argument("--preset", default="mars-matched")
     parser.add_argument("--rods", type=int, nargs="+", default=[1, 3, 20])
+    parser.add_argument("--read-history", action="store_true", help="read each maneuver's history, as a front end does")
     args = parser.parse_args()
     check_arguments(parser, args)
     try:
@@ -125,11 +130,12 @@ def compare(args: argparse.Namespace) -> None:
         print(
             f"{args.preset}: this checkout against {args.baseline}, {args.copies} compilations of each, "
             f"{args.rounds} rounds in one process, CPU time of the thread (JIT kernels)"
+            + (", every history read" if args.read_history else "")
         )
         print(f"{'model':>8} {'base ms':>9} {'this ms':>9} {'ratio':>6} {'range':>13} {'e_f range':>9}")
         for rods in args.rods:
             print(f"  compiling {len(packages)} copies and flying {rods} rods ...", file=sys.stderr, flush=True)
-            runs = time_maneuvers(packages, args.preset, rods, args.rounds)
+            runs = time_maneuvers(packages, args.preset, rods, args.rounds, args.read_history)
             print(report_line("rigid" if rods == 1 else f"{rods} rods", runs), flush=True)
 
 
