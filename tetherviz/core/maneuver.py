@@ -20,7 +20,7 @@ from .errors import ParameterError, SimulationBudgetError, SimulationCancelled, 
 from .guidance import JettisonGuidance
 from .heating import tether_heating
 from .params import TIME_LIMIT_FACTOR, Maneuver
-from .recovery import Recovery, frames_of, joined
+from .recovery import Recovery, SpinAndOrbit, spin_and_orbit
 from .result import History, ManeuverResult
 from .summary import FlownFrames, summarise
 
@@ -165,17 +165,14 @@ class _Frames:
         self.recover()
         return self.recovery.history()
 
-    def picked(self, rows: list[int]) -> History:
-        """The frames `rows` of those filled, as `history()` would give them, without recovering the others: a frame
-        recovered already is read, one not yet is recovered now (by the system as it is) and not kept."""
-        fresh = sorted({row for row in rows if row >= self.recovered})
-        parts = [self.recovery] if self.recovered else []
-        if fresh:
-            parts.append(Recovery(self.recovery.system))
-            parts[-1].add(self.times[fresh].copy(), self.states[fresh].copy())
-        history = parts[0].history() if len(parts) == 1 else joined(parts[0].history(), parts[1].history())
-        at = {row: self.recovered + i for i, row in enumerate(fresh)}
-        return frames_of(history, [at.get(row, row) for row in rows])
+    def spin_and_orbit(self, rows: list[int]) -> SpinAndOrbit:
+        """`SpinAndOrbit` at the frames `rows` of those filled, as `history()` gives them: recovering only those
+        frames, unless some are recovered already (a streamed or a guided flight, whose frames before the jettison
+        were recovered with the area they flew)."""
+        if self.recovered:
+            hist = self.history()
+            return SpinAndOrbit(hist.tension_at_orbiter_N[rows], hist.cm_position_m[rows], hist.cm_velocity_m_s[rows])
+        return spin_and_orbit(self.recovery.system, self.states[rows])
 
     def land(self, system: TetherSystem, run: tuple, t_land: float) -> tuple[int, float, float]:
         """`system.advance` from run = (t, y, h, tolerance, samples, exit radius, exit after, max steps) to exactly
@@ -265,7 +262,7 @@ def simulate(
     times, states = frames.times[: frames.done], frames.states[: frames.done]
     tether = tether_heating(system, times, states) if maneuver.heating == "on" else None
     guided = guide.summary_fields() if guide is not None else None
-    flown = FlownFrames(times, frames.picked)
+    flown = FlownFrames(times, frames.spin_and_orbit)
     summary, orbit = summarise(system, flown, samples, status, time.perf_counter() - started, tether, guided)
     extras = {"initial_stretch_m": stretch, "integrator": samples.counters()}
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from . import _layout as layout
@@ -15,6 +17,31 @@ from .result import History
 def _turned(directions):
     """Unit vectors turned +90 degrees: the positive normal direction."""
     return np.stack([-directions[:, 1], directions[:, 0]], axis=-1)
+
+
+class SpinAndOrbit(NamedTuple):
+    """What a summary reads of a few frames: the tension at the orbiter, the centre of mass's position and velocity."""
+
+    tension_at_orbiter_N: np.ndarray
+    cm_position_m: np.ndarray
+    cm_velocity_m_s: np.ndarray
+
+
+def spin_and_orbit(system: TetherSystem, states: np.ndarray) -> SpinAndOrbit:
+    """`SpinAndOrbit` at the frames `states`, recovered alone (as `Recovery.add` recovers them among the others)."""
+    ends = system.recover(states, system.profile_subdivisions, *PROFILE_RULE)["ends"]
+    return SpinAndOrbit(
+        tension_at_orbiter(ends, states, system.n_rods),
+        ends[:, layout.END_CM_POSITION],
+        ends[:, layout.END_CM_VELOCITY],
+    )
+
+
+def tension_at_orbiter(ends: np.ndarray, states: np.ndarray, n_rods: int) -> np.ndarray:
+    """The tether's tension at the orbiter: its force on the orbiter against the last rod's direction."""
+    last = states[:, 2 + n_rods - 1]
+    force = ends[:, layout.END_FORCE_ON_ORBITER]
+    return -(force[:, 0] * np.cos(last) + force[:, 1] * np.sin(last))
 
 
 class Recovery:
@@ -73,7 +100,7 @@ class Recovery:
             probe_position_m=probe,
             orbiter_position_m=orbiter,
             joint_positions_m=joints,
-            tension_at_orbiter_N=-np.sum(force_orbiter * last, axis=1),
+            tension_at_orbiter_N=tension_at_orbiter(ends, states, n_rods),
             normal_at_orbiter_N=np.sum(force_orbiter * _turned(last), axis=1),
             tension_at_probe_N=np.sum(force_probe * first, axis=1),
             normal_at_probe_N=np.sum(force_probe * _turned(first), axis=1),
@@ -105,20 +132,3 @@ class Recovery:
         joined = {k: np.concatenate(v) for k, v in self.columns.items()}
         stations = self.system.n_rods * self.subdivisions + 1
         return History(station_arclength_m=np.linspace(0.0, self.system.maneuver.tether_length_m, stations), **joined)
-
-
-def frames_of(history: History, rows: list[int]) -> History:
-    """The history of only the frames `rows` of `history` (in that order)."""
-    return History(
-        **{name: value if name == "station_arclength_m" else value[rows] for name, value in vars(history).items()}
-    )
-
-
-def joined(first: History, second: History) -> History:
-    """The frames of `first`, then those of `second` (histories of one system)."""
-    return History(
-        **{
-            name: value if name == "station_arclength_m" else np.concatenate([value, getattr(second, name)])
-            for name, value in vars(first).items()
-        }
-    )

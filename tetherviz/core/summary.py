@@ -14,7 +14,8 @@ from .environment import G0
 from .heating import TetherHeating, heat_load_J_m2, probe_heat_rates_from_samples
 from .kepler import OrbitElements, orbit_elements
 from .params import Maneuver, wrap_deg
-from .result import BREAK_TOLERANCE, History, Summary, apoapsis_within, in_compression
+from .recovery import SpinAndOrbit
+from .result import BREAK_TOLERANCE, Summary, apoapsis_within, in_compression
 
 ISP_S = 300.0
 TRANSIENT_TIME_CONSTANTS = 5.0  # T_min and the normal forces skip this many spring time constants of start-up
@@ -158,11 +159,11 @@ def _heating_fields(system: TetherSystem, samples: StepSamples, tether: TetherHe
 
 @dataclass(frozen=True)
 class FlownFrames:
-    """What a summary reads of a flight's output frames: their times, and `picked(rows)`, the history of only the
-    frames `rows` (the summary needs two of them recovered, not all)."""
+    """What a summary reads of a flight's output frames: their times, and `spin_and_orbit(rows)` at two of them
+    (recovering those, not all)."""
 
     time_s: np.ndarray
-    picked: Callable[[list[int]], History]
+    spin_and_orbit: Callable[[list[int]], SpinAndOrbit]
 
 
 def summarise(
@@ -193,7 +194,7 @@ def summarise(
     times = flown.time_s
     frames_after = np.flatnonzero(times >= times[0] + skip)
     # the spin tension once the transient has passed and at the end, and the final orbit from the last frame
-    spin, last = flown.picked([int(frames_after[0]) if len(frames_after) else 0, len(times) - 1]), 1
+    spin, last = flown.spin_and_orbit([int(frames_after[0]) if len(frames_after) else 0, len(times) - 1]), 1
     pressure = samples.column(layout.SAMPLE_DYNAMIC_PRESSURE_AT_PROBE)
     orbit = orbit_elements(m.body.mu_m3_s2, spin.cm_position_m[last], spin.cm_velocity_m_s[last])
     delta_v, prop = propellant_comparison(m)
