@@ -166,6 +166,14 @@ class FlownFrames:
     spin_and_orbit: Callable[[list[int]], SpinAndOrbit]
 
 
+def _settled_and_last(flown: FlownFrames, skip: float) -> SpinAndOrbit:
+    """`SpinAndOrbit` at the first output frame once the transient (`skip` s) has passed and at the last one: the spin
+    tensions before and after, and the final orbit."""
+    times = flown.time_s
+    frames_after = np.flatnonzero(times >= times[0] + skip)
+    return flown.spin_and_orbit([int(frames_after[0]) if len(frames_after) else 0, len(times) - 1])
+
+
 def summarise(
     system: TetherSystem,
     flown: FlownFrames,
@@ -192,11 +200,9 @@ def summarise(
     settled = after if after.any() else np.ones_like(after)  # a run shorter than the transient: use it all
     t_min = _min_tension(t, samples, settled)
     times = flown.time_s
-    frames_after = np.flatnonzero(times >= times[0] + skip)
-    # the spin tension once the transient has passed and at the end, and the final orbit from the last frame
-    spin, last = flown.spin_and_orbit([int(frames_after[0]) if len(frames_after) else 0, len(times) - 1]), 1
+    spin = _settled_and_last(flown, skip)
     pressure = samples.column(layout.SAMPLE_DYNAMIC_PRESSURE_AT_PROBE)
-    orbit = orbit_elements(m.body.mu_m3_s2, spin.cm_position_m[last], spin.cm_velocity_m_s[last])
+    orbit = orbit_elements(m.body.mu_m3_s2, spin.cm_position_m[1], spin.cm_velocity_m_s[1])
     delta_v, prop = propellant_comparison(m)
     captured = status != layout.IMPACT and orbit.eccentricity < 1.0
     breaking = m.breaking_load_N
@@ -219,7 +225,7 @@ def summarise(
         breaking_load_N=breaking,
         tension_margin=breaking / f_max if f_max > 0 else math.inf,
         spin_tension_before_N=float(spin.tension_at_orbiter_N[0]),
-        spin_tension_after_N=float(spin.tension_at_orbiter_N[last]),
+        spin_tension_after_N=float(spin.tension_at_orbiter_N[1]),
         peak_dynamic_pressure_Pa=_peak(t, pressure, int(np.argmax(pressure)))[1],
         peak_deceleration_probe_g=float(samples.column(layout.SAMPLE_ACCELERATION_PROBE).max()) / G0,
         peak_deceleration_orbiter_g=float(samples.column(layout.SAMPLE_ACCELERATION_ORBITER).max()) / G0,
