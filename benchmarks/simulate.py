@@ -2,7 +2,8 @@
 
     python benchmarks/simulate.py [--repeats 7] [--preset mars-matched] [--rods 1 3 20 50 100]
 
-For the full maneuver (start to exit, whole time history at the preset's output step) it times
+For the full maneuver (start to exit, whole time history at the preset's output step, read as a front end reads
+it; and beside it the flight only summarised, as a study flies it, the history never read) it times
 the numba core with a rigid tether and with 3, 20, 50 and 100 rods (the spring free), medians of
 several runs after a warm-up run that loads the compiled kernels, and says where the time goes:
 integration (which samples every accepted step), force recovery of the output frames, and the
@@ -91,6 +92,13 @@ def timed_runs(run, repeats: int, patches):
         for phase in {p for _, _, p in patches}:
             phases[phase].append(spent[phase])
     return statistics.median(totals), {p: statistics.median(v) for p, v in phases.items()}, result
+
+
+def flown_with_history(m):
+    """`m` flown and its history read, as a front end reads it (a result recovers its history when first read)."""
+    result = simulate(m)
+    result.history  # noqa: B018 (recovered on this read)
+    return result
 
 
 @njit
@@ -193,11 +201,13 @@ def main():
     print(
         f"{args.preset}: full maneuver, {base.output_step_s:g} s output, tolerance {base.tolerance:g}, "
         f"median of {args.repeats} runs, kernels {_compiled.kind()}; shares of the total: integration (with its "
-        "per-step sampling), force recovery of the output frames, summary\n"
+        "per-step sampling), force recovery of the output frames, summary; every history read (summary only: "
+        "not read, as a study flies)\n"
     )
     header = (
         f"{'model':>8} {'ms':>8} {'target':>7} {'accepted':>8} {'rejected':>8} {'rhs':>7} {'us/rhs':>7} "
-        f"{'rhs':>5} {'integr':>6} {'recov':>6} {'summ':>5} {'h|lam|':>6} {'force err':>9} {'e_f err':>8}  ok"
+        f"{'rhs':>5} {'integr':>6} {'recov':>6} {'summ':>5} {'h|lam|':>6} {'force err':>9} {'e_f err':>8}  ok "
+        f"{'summary only ms':>15}"
     )
     print(header)
     all_ok = True
@@ -205,7 +215,8 @@ def main():
     rigid = None
     for rods in args.rods:
         m = with_rods(base, rods)
-        seconds, phases, run = timed_runs(lambda m=m: simulate(m), args.repeats, CORE_PHASES)
+        seconds, phases, run = timed_runs(lambda m=m: flown_with_history(m), args.repeats, CORE_PHASES)
+        summarised, _, _ = timed_runs(lambda m=m: simulate(m), args.repeats, [])
         tight = simulate(m, tolerance=1e-13)
         f_err = force_error(run.history, tight.history)
         e_err = abs(run.summary.e_final - tight.summary.e_final)
@@ -221,7 +232,8 @@ def main():
         print(
             f"{label:>8} {seconds * 1e3:8.1f} {target:7.0f} {counts['accepted']:8d} {counts['rejected']:8d} "
             f"{counts['rhs']:7d} {per_rhs * 1e6:7.2f} {counts['rhs'] * per_rhs / seconds:5.0%} {shares} "
-            f"{mean_step * fastest_mode(m):6.2f} {f_err:9.1e} {e_err:8.1e}  {'yes' if ok else 'NO'}",
+            f"{mean_step * fastest_mode(m):6.2f} {f_err:9.1e} {e_err:8.1e}  {'yes' if ok else 'NO':3} "
+            f"{summarised * 1e3:15.1f}",
             flush=True,
         )
         if rods == 1:
