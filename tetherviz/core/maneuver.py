@@ -20,9 +20,9 @@ from .errors import ParameterError, SimulationBudgetError, SimulationCancelled, 
 from .guidance import JettisonGuidance
 from .heating import tether_heating
 from .params import TIME_LIMIT_FACTOR, Maneuver
-from .recovery import Recovery
+from .recovery import Recovery, SpinAndOrbit, spin_and_orbit
 from .result import History, ManeuverResult
-from .summary import summarise
+from .summary import FlownFrames, summarise
 
 CHUNK_S = 40.0  # simulated seconds between streamed frames (an unstreamed run goes by SLICE_S alone)
 SLICE_S = 0.2  # wall seconds between checks of the budget and of cancellation
@@ -151,8 +151,7 @@ class _Frames:
         self.states = np.empty((len(self.times), len(y)))
         self.states[0] = y
         self.recovery = Recovery(system)
-        self.recovery.add(self.times[:1].copy(), self.states[:1])
-        self.done = self.recovered = 1  # frames the integrator has filled, and those recovered from them
+        self.done, self.recovered = 1, 0  # frames the integrator has filled, and those recovered from them
 
     def recover(self) -> None:
         """Recover the frames filled so far (from the system as it flew them)."""
@@ -165,6 +164,15 @@ class _Frames:
         """The history of the frames filled so far."""
         self.recover()
         return self.recovery.history()
+
+    def spin_and_orbit(self, rows: list[int]) -> SpinAndOrbit:
+        """`SpinAndOrbit` at the frames `rows` of those filled, as `history()` gives them: recovering only those
+        frames, unless some are recovered already (a streamed or a guided flight, whose frames before the jettison
+        were recovered with the area they flew)."""
+        if self.recovered:
+            hist = self.history()
+            return SpinAndOrbit(hist.tension_at_orbiter_N[rows], hist.cm_position_m[rows], hist.cm_velocity_m_s[rows])
+        return spin_and_orbit(self.recovery.system, self.states[rows])
 
     def land(self, system: TetherSystem, run: tuple, t_land: float) -> tuple[int, float, float]:
         """`system.advance` from run = (t, y, h, tolerance, samples, exit radius, exit after, max steps) to exactly
@@ -251,14 +259,19 @@ def simulate(
     frames = _Frames(system, y, TIME_LIMIT_FACTOR * maneuver.start_before_periapsis_s)
     watch = _Watchers(on_frames, cancel, on_progress, started + stream_after_s, budget)
     status, samples, guide = _integrate(system, y, frames, tolerance or maneuver.tolerance, watch)
-    hist = frames.history()
-    tether = tether_heating(system, hist.time_s, hist.states) if maneuver.heating == "on" else None
-    if tether is not None:  # the heat does not act on the motion: its balance runs over the flight's frames
-        hist = dataclasses.replace(hist, tether_temperature_K=tether.temperature_K)
+    times, states = frames.times[: frames.done], frames.states[: frames.done]
+    tether = tether_heating(system, times, states) if maneuver.heating == "on" else None
     guided = guide.summary_fields() if guide is not None else None
-    summary, orbit = summarise(system, hist, samples, status, time.perf_counter() - started, tether, guided)
+    flown = FlownFrames(times, frames.spin_and_orbit)
+    summary, orbit = summarise(system, flown, samples, status, time.perf_counter() - started, tether, guided)
     extras = {"initial_stretch_m": stretch, "integrator": samples.counters()}
-    return ManeuverResult(maneuver=maneuver, history=hist, summary=summary, final_orbit=orbit, extras=extras)
+
+    def history() -> History:  # recovered when first read: a flight only summarised never recovers its frames
+        hist = frames.history()
+        # the heat does not act on the motion: its balance ran over the flight's frames
+        return hist if tether is None else dataclasses.replace(hist, tether_temperature_K=tether.temperature_K)
+
+    return ManeuverResult(maneuver=maneuver, history=history, summary=summary, final_orbit=orbit, extras=extras)
 
 
 @dataclass(frozen=True)
