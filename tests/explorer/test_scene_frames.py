@@ -96,9 +96,9 @@ def test_a_longer_tether_is_drawn_longer(fresh):
     assert _drawn_length(fresh) == pytest.approx(TETHER_UNITS, rel=1e-3)
 
 
-def test_the_first_screens_labels_are_one_size_and_few_glyphs(monkeypatch):
-    """A software-rendered page rasterizes a few glyphs per drawn frame, once per label size: the first
-    screen's labels (air lines, angle, scale, ground) use one size and few distinct characters."""
+def _first_screen_calls(monkeypatch, method: str, reference: bool = False) -> list:
+    """What the scene's `method` (add_label, add_line_segments) made for the first screen of mars-matched at
+    closest approach, in the follow view and then the orbit view (with a pinned `reference`, drawn beside it)."""
     import viser
     from explorer_page import free_port
 
@@ -107,23 +107,42 @@ def test_the_first_screens_labels_are_one_size_and_few_glyphs(monkeypatch):
     from tetherviz.explorer._scene import SceneView
 
     server = viser.ViserServer(host="127.0.0.1", port=free_port(), verbose=False)
+    made: list = []
     try:
-        labels = []
-        add_label = type(server.scene).add_label
+        add = getattr(type(server.scene), method)
         monkeypatch.setattr(
-            type(server.scene),
-            "add_label",
-            lambda scene, *a, **k: labels.append(add_label(scene, *a, **k)) or labels[-1],
+            type(server.scene), method, lambda scene, *a, **k: made.append((add(scene, *a, **k), k)) or made[-1][0]
         )
         result = fly(load_preset("mars-matched"))
         view = SceneView(server.scene)
+        if reference:
+            view.set_reference(result.maneuver, result.history)
         view.set_result(result.maneuver, result.history)
-        view.show(result.history, int(np.argmin(result.history.altitude_cm_m)))
+        closest = int(np.argmin(result.history.altitude_cm_m))
+        view.show(result.history, closest)
+        if method != "add_label":  # the orbit view's labels are not the first screen's
+            view.view = "orbit"
+            view.show(result.history, closest)
     finally:
         server.stop()
+    return made
+
+
+def test_the_first_screens_labels_are_one_size_and_few_glyphs(monkeypatch):
+    """A software-rendered page rasterizes a few glyphs per drawn frame, once per label size: the first
+    screen's labels (air lines, angle, scale, ground) use one size and few distinct characters."""
+    labels = [handle for handle, _ in _first_screen_calls(monkeypatch, "add_label")]
     assert len(labels) > 5 and len({label.font_screen_scale for label in labels}) == 1
     # the browser draws the labels once every glyph is drawn, about one a frame on a software-rendered page
     assert len(set("".join(label.text for label in labels)) - {" "}) <= 26
+
+
+def test_every_line_is_drawn_in_screen_pixels(monkeypatch):
+    """A line in scene units costs the browser two more shaders (and a second, blended pass each frame) than lines
+    in screen pixels, compiled in software while the first screen waits: every line, end masses too, is in pixels."""
+    lines = _first_screen_calls(monkeypatch, "add_line_segments", reference=True)
+    assert {"/masses", "/reference/masses", "/tether"} <= {handle.name for handle, _ in lines}
+    assert {kwargs.get("thickness_units") for _, kwargs in lines} == {"screen"}
 
 
 def test_the_scenes_alpha_reads_as_the_alpha0_box_and_the_plots_do(fresh):

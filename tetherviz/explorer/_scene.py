@@ -78,7 +78,11 @@ LABEL_X = -6.5  # scene x of the shells' altitude labels: the left edge of the s
 LABELLED_HALF_HEIGHT = 20.0  # scene units from the CM: an air line this near the view has its label made
 MAX_DEPARTURE = 0.25  # of the tether length: the largest drawn bend, so that no exaggeration folds the tether
 MASS_RADIUS = {"follow": 0.25, "orbit": 0.05}  # end masses, scene units: in the orbit view below the atmosphere band
-MASS_STUB = 1e-3  # scene units: an end mass is a segment this long, drawn as wide as the ball (round caps: a disc)
+MASS_STUB = 0.06  # scene units: an end mass is a segment this long (round caps: a disc; shorter ones show a seam)
+# Pixels per scene unit at the opening camera on a 720-px-high page (viser's 75 degree field of view). End masses
+# are drawn this many pixels wide per scene unit: a line in scene units costs the browser two more shaders than
+# the screen-unit lines every other line is, compiled in software while the first screen waits.
+PIXELS_PER_UNIT = 720.0 / (2.0 * CAMERA["position"][2] * math.tan(math.radians(75.0) / 2.0))
 DASH_GAP_COLOUR = BACKGROUND_COLOUR  # every other stretch in compression, for dashes
 VERTICAL_HALF_LENGTH = 7.0  # scene units of the dashed local vertical either side of the CM
 ALPHA_ARC_RADIUS = 2.0
@@ -499,7 +503,7 @@ class SceneView:
         centres[:, 2] = z
         segments = np.stack([centres, centres + [MASS_STUB, 0.0, 0.0]], axis=1)
         colours = np.repeat(np.asarray(colours, np.uint8)[:, None, :], 2, axis=1)
-        self._set_segments(name, segments, colours, thickness=2.0 * radius, thickness_units="world")
+        self._set_segments(name, segments, colours, thickness=2.0 * radius * PIXELS_PER_UNIT, thickness_units="screen")
 
     # Per maneuver ------------------------------------------------------------------
     def set_result(self, maneuver, history, provisional: bool = False) -> None:
