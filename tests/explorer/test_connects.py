@@ -96,6 +96,23 @@ def test_a_tabs_first_maneuver_comes_in_one_message_window(preset):
     assert "/tether" in names and any(str(name).startswith("/air_labels/") for name in names), sorted(map(str, names))
 
 
+def test_a_new_tab_is_sent_its_labels_glyphs_before_its_session(explorer):
+    """The frames after a tab's first maneuver are a software-rendered page's slowest, and viser's client draws a
+    group of labels only once it has rasterized all their glyphs: a tab is sent them as soon as it connects, in a
+    hidden label, while its page still sets up and before its session is built."""
+    from tetherviz.explorer._scene import LABEL_GLYPHS
+
+    sessions = len(explorer.sessions)
+    tab = RawTab(explorer.url)  # connected (its first camera); its viewer has not reported again
+    try:
+        sent = tab.received(WAIT_S, until=lambda m: m.get("type") == "LabelMessage")
+        assert len(explorer.sessions) == sessions  # no session yet
+    finally:
+        tab.close()
+    labels = [m for m in sent if m.get("type") == "LabelMessage"]
+    assert [(m["name"], m["props"]["text"]) for m in labels] == [("/glyph_primer", LABEL_GLYPHS)]
+
+
 def _first_windows(explorer) -> list[list[dict]]:
     """The message windows a new tab receives, up to the one that says its first run is complete."""
     tab = RawTab(explorer.url)

@@ -128,13 +128,17 @@ def _first_screen_calls(monkeypatch, method: str, reference: bool = False) -> li
     return made
 
 
-def test_the_first_screens_labels_are_one_size_and_few_glyphs(monkeypatch):
-    """A software-rendered page rasterizes a few glyphs per drawn frame, once per label size: the first
-    screen's labels (air lines, angle, scale, ground) use one size and few distinct characters."""
+def test_the_first_screens_labels_are_one_size_and_their_glyphs_primed(monkeypatch):
+    """viser's client draws a group of labels (one size, one depth test) once it has rasterized all their glyphs, a
+    few per drawn frame: the first screen's labels are one size, every one but the ground label (a group of its own,
+    depth-tested) made of the glyphs a new tab is sent first, and those are few."""
+    from tetherviz.explorer._scene import LABEL_GLYPHS
+
     labels = [handle for handle, _ in _first_screen_calls(monkeypatch, "add_label")]
     assert len(labels) > 5 and len({label.font_screen_scale for label in labels}) == 1
-    # the browser draws the labels once every glyph is drawn, about one a frame on a software-rendered page
-    assert len(set("".join(label.text for label in labels)) - {" "}) <= 26
+    assert [label.name for label in labels if label.depth_test] == ["/guides/surface"]
+    assert set("".join(label.text for label in labels if not label.depth_test)) <= set(LABEL_GLYPHS)
+    assert len(set(LABEL_GLYPHS) - {" "}) <= 16
 
 
 def test_every_line_is_drawn_in_screen_pixels(monkeypatch):

@@ -43,7 +43,7 @@ from ._lesson import LessonScreen
 from ._playback import Clock, Playback
 from ._pool import RunPool
 from ._runs import Runs
-from ._scene import CAMERA
+from ._scene import CAMERA, prime_label_glyphs
 from ._study import StudyPanel, StudyService
 from ._view import View, aim_camera
 from ._viser_gate import MessageGate, added_at_top, button_hints_html
@@ -158,6 +158,8 @@ class Explorer:
             if client.client_id in self.watchers and self.lesson is None:  # a lesson's watchers read its steps
                 client.gui.main_panel.minimize()  # this tab only; were it opened again, its changes are undone
             return
+        prime_label_glyphs(client.scene)  # at once: drawn while the page sets up (were it lost, only drawn later)
+        client.flush()
         # Scene nodes sent before the page's viewer has mounted are lost (labels first of all): the
         # session is built once the page reports its camera from the mounted viewer (or after a while).
         asked: list[bool] = []

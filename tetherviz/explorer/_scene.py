@@ -73,6 +73,10 @@ TOP_SHELL = 12  # shells drawn up to r_ref + 12 H, where the density is 6e-6 of 
 # One size for every label: the browser rasterizes each glyph once per size, a few per drawn frame,
 # so on a slow (software-rendered) page every extra size or glyph delays the first labels.
 LABEL_SCALE = 1.2
+# Every character of the air lines', alpha's and the scale bar's labels, primed in a new tab. The browser draws a
+# group of labels (of one size and depth test) once it has rasterized all their glyphs, a few per drawn frame: the
+# ground label's words are in a group of their own (depth-tested), so that their letters hold back no other label.
+LABEL_GLYPHS = "α = -0123456789° km"
 TETHER_MARKER = "◀ tether (too small to see here)"
 LABEL_X = -6.5  # scene x of the shells' altitude labels: the left edge of the scene, clear of the tether
 LABELLED_HALF_HEIGHT = 20.0  # scene units from the CM: an air line this near the view has its label made
@@ -105,6 +109,12 @@ ARROW_STYLE = {"thickness": 3.0, "thickness_units": "screen"}  # flat lines: dra
 CASING_STYLE = {"thickness": 7.0, "thickness_units": "screen"}  # a dark band 2 px wide either side of an arrow
 CASING_CAPACITY = 15  # segments: three arrows' at each end mass, drag's at the probe (3 strokes each)
 GUIDE_STYLE = {"thickness": 1.5, "thickness_units": "screen"}
+
+
+def prime_label_glyphs(scene) -> None:
+    """A hidden label of the glyphs most labels use, for a tab before its session is built: the frames that
+    follow the first maneuver are a software-rendered page's slowest, these glyphs are drawn while it sets up."""
+    scene.add_label("/glyph_primer", LABEL_GLYPHS, font_screen_scale=LABEL_SCALE, visible=False)
 
 
 def vertex_colours(rgb) -> np.ndarray:
@@ -472,7 +482,9 @@ class SceneView:
         self._scale_label = scene.add_label(
             "/guides/scale_label", "", font_screen_scale=LABEL_SCALE, anchor="bottom-left"
         )
-        self._surface_label = scene.add_label("/guides/surface", "", font_screen_scale=LABEL_SCALE, anchor="top-center")
+        self._surface_label = scene.add_label(
+            "/guides/surface", "", font_screen_scale=LABEL_SCALE, anchor="top-center", depth_test=True
+        )  # a label group of its own: see LABEL_GLYPHS
         self._tether_marker = None  # the orbit view's, made when first shown: its glyphs cost the first screen time
         self.reference = None  # (maneuver, history) of a pinned maneuver, drawn pale at the same time
         self._reference_cap = math.inf  # `bending_cap` of the reference's history: it is drawn within its own
@@ -712,7 +724,6 @@ class SceneView:
         if follow:
             self._scale_label.text = f"{bar_km:g} km"
             self._scale_label.position = (x0, y0 + 0.25, Z_ARROW)
-            # few letters beyond the air lines' digits and "km": the browser draws no label before every glyph
             self._surface_label.text = f"▼ {history.altitude_cm_m[frame] / 1e3:,.0f} km down to the ground"
             self._surface_label.position = (0.0, -VERTICAL_HALF_LENGTH - 0.3, Z_ARROW)
             self._alpha_label.text = alpha_text(float(shown_angle_deg(history.tether_angle_deg[frame])))
