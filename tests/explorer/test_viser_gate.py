@@ -199,3 +199,23 @@ def test_only_the_offered_presets_load_and_the_teachers_file_is_one(tmp_path, mo
         driver.close()
     finally:
         explorer.stop()
+
+
+def test_a_started_explorer_has_loaded_what_a_tabs_session_uses():
+    """viser reads a button's icon from an archive of thousands the first time it is shown, and loads its image
+    encoder on the first image (some 0.3 s in all, which the first tab's session waited for): loaded at start."""
+    import sys
+
+    from viser import _icons
+
+    from tetherviz.explorer import Explorer
+    from tetherviz.explorer._controls import ICONS
+
+    _icons.svg_from_icon.cache_clear()
+    explorer = Explorer(port=free_port())
+    try:
+        assert explorer.wait_until_idle(120)
+        assert _icons.svg_from_icon.cache_info().currsize == len(ICONS)
+        assert "imageio.v3" in sys.modules or "cv2" in sys.modules  # the encoder viser found
+    finally:
+        explorer.stop()

@@ -33,6 +33,7 @@ from ..design import fly, with_model
 from . import DEFAULT_PRESET, RUN_BUDGET_S
 from ._controls import (
     DESCRIPTION_SHOWN_CHARS,
+    ICONS,
     TEACHING_PAIRS,
     Controls,
     asked_bending,
@@ -46,7 +47,7 @@ from ._runs import Runs
 from ._scene import CAMERA, prime_label_glyphs
 from ._study import StudyPanel, StudyService
 from ._view import View, aim_camera
-from ._viser_gate import MessageGate, added_at_top, button_hints_html
+from ._viser_gate import MessageGate, added_at_top, button_hints_html, preload
 
 if TYPE_CHECKING:  # the study layer loads its engines on import: only `serve --lesson` pays for it
     from ..study.lessons import Lesson
@@ -201,8 +202,9 @@ class Explorer:
 
     # Results shared by sessions ------------------------------------------------------
     def _fly_preset_once(self) -> None:
-        """Fly what the tabs open before any tab asks (the default preset, or every step of the lesson): the first
-        tab, and the thirtieth, find it done."""
+        """Load what a tab's session uses and fly what the tabs open before any tab asks (the default preset, or
+        every step of the lesson): the first tab, and the thirtieth, find it done."""
+        preload(ICONS)
         names = dict.fromkeys(step.preset for step in self.lesson.steps) if self.lesson is not None else [self.preset]
         for name in names:
             with contextlib.suppress(Exception):  # a tab that opens shows the error of its own run

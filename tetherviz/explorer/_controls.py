@@ -28,6 +28,7 @@ BENDING_LABEL = "Bending x"  # a preset's description asks for a factor by this 
 WATCH = "Watch:"  # where a teaching preset's description says what to watch
 DESCRIPTION_SHOWN_CHARS = 200  # about four lines of the panel: the rest is one click away, the sliders stay in view
 PAUSE_ICON, PLAY_ICON, RESET_ICON = "player-pause", "player-play", "refresh"
+ICONS = (PAUSE_ICON, PLAY_ICON, RESET_ICON)  # every icon the explorer's buttons show
 
 
 # The teaching pairs, opened as a comparison: (reference, drawn pale; on screen, in colour).

@@ -13,9 +13,12 @@ from __future__ import annotations
 
 import contextlib
 import math
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 
+import numpy as np
 from viser import _gui_handles as handles
+from viser import _icons as icons
+from viser import _image_encoding as image_encoding
 from viser import _messages as messages
 
 EMBEDDED_SCENE = "<script>window.__VISER_EMBED_DATA__="  # how viser's offline page (as_html) is handed its scene
@@ -155,6 +158,14 @@ def split_offline_page(page: str) -> tuple[str, str]:
     start = page.index(EMBEDDED_SCENE)
     end = page.index("</script>", start) + len("</script>")
     return page[:start] + page[end:], page[start:end]
+
+
+def preload(icon_names: Iterable[str]) -> None:
+    """Load what viser loads on first use, which the first tab's session would wait for (some 0.3 s): each icon,
+    read from an archive of thousands, and its image encoder (the Study panel's figure is an image)."""
+    for name in icon_names:
+        icons.svg_from_icon(name)
+    image_encoding.cv2_imencode_with_fallback("png", np.zeros((2, 2, 3), np.uint8), None, "rgb")
 
 
 def default_width(panel) -> None:
