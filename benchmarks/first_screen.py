@@ -1,9 +1,10 @@
 """A fresh page's first screen: opening the explorer -> a complete maneuver -> its labels drawn.
 
-    python benchmarks/first_screen.py [--trials 5] [--warm-up 1] [--preset mars-matched]
+    python benchmarks/first_screen.py [--trials 5] [--warm-up 1] [--preset mars-matched] [--first-tab]
 
 The explorer runs in its own process (as `tetherviz serve`, one session per tab) and has flown its
-preset before the first page opens, as a server already running has. Each trial opens a new page
+preset before the first page opens, as a server already running has (with `--first-tab`, each trial's
+page is the first tab of an explorer started for it). Each trial opens a new page
 in headless Debian Chromium and records, from the start of loading:
 
 - script: the page's script runs (viser's client has made its websocket worker; page clock);
@@ -12,7 +13,9 @@ in headless Debian Chromium and records, from the start of loading:
 - sent: the server sent the tab its complete maneuver;
 - complete: the page shows "Run N: complete" (the moment the page changed, from the page's clock);
 - labels: the scene's canvas shows the air lines' and guides' labels (at least MIN_LABELS of them,
-  found as label boxes in the canvas's pixels, polled every POLL_MS; the moment of the screenshot).
+  found as label boxes in the canvas's pixels, polled every POLL_MS; the moment of the screenshot);
+- all labels: the last time more label boxes appeared, polled until none has for SETTLED_S (the ground
+  label's words are a label group of their own, drawn once their letters are).
 
 A browser's first page also starts its GPU process: the `--warm-up` pages before the trials are not counted.
 All in software WebGL (swiftshader) on the machine that also runs the server: on a loaded machine
@@ -32,6 +35,7 @@ from playwright.sync_api import sync_playwright
 
 MIN_LABELS = 3
 POLL_MS = 100
+SETTLED_S = 1.5
 TIMEOUT_S = 60.0
 VIEWPORT = {"width": 1280, "height": 720}
 # Timestamps on the page's clock (ms since it began loading): viser's client runs its websocket in a worker.
@@ -108,9 +112,16 @@ def trial(browser, server: ExplorerProcess) -> dict[str, float]:
     start = page.evaluate("performance.timeOrigin") / 1e3  # the page's clock starts as it begins to load
     # the page's own mark, polled cheaply: a text selector's polling walks the whole page, and slows it
     page.wait_for_function("window.__marks.complete !== undefined", polling=POLL_MS, timeout=1e3 * TIMEOUT_S)
+    shot = labels = last_more = None
+    most = 0
     while True:
         shot = time.time()
-        if label_count(page) >= MIN_LABELS or shot - start > TIMEOUT_S:
+        count = label_count(page)
+        if count > most:
+            most, last_more = count, shot
+        if labels is None and count >= MIN_LABELS:
+            labels = shot
+        if (labels is not None and shot - last_more > SETTLED_S) or shot - start > TIMEOUT_S:
             break
         page.wait_for_timeout(POLL_MS)
     page_marks = page.evaluate("window.__marks")
@@ -122,7 +133,8 @@ def trial(browser, server: ExplorerProcess) -> dict[str, float]:
         "session": server_marks["session"] - start,
         "sent": server_marks["sent"] - start,
         "complete": page_marks["complete"] / 1e3,
-        "labels": shot - start,
+        "labels": (labels if labels is not None else shot) - start,
+        "all labels": (last_more if last_more is not None else shot) - start,
     }
 
 
@@ -131,6 +143,9 @@ def main(argv=None) -> int:
     parser.add_argument("--trials", type=int, default=5)
     parser.add_argument("--warm-up", type=int, default=1, help="pages opened first and not counted")
     parser.add_argument("--preset", default="mars-matched")
+    parser.add_argument(
+        "--first-tab", action="store_true", help="each page the first tab of an explorer started for it"
+    )
     args = parser.parse_args(argv)
     executable = chromium()
     server = ExplorerProcess(answer, prepare, preset=args.preset)
@@ -141,6 +156,9 @@ def main(argv=None) -> int:
             for _ in range(args.warm_up):
                 trial(browser, server)
             for i in range(args.trials):
+                if args.first_tab:
+                    server.stop()
+                    server = ExplorerProcess(answer, prepare, preset=args.preset)
                 rows.append(trial(browser, server))
                 print(f"  trial {i + 1}: " + ", ".join(f"{k} {v:.1f} s" for k, v in rows[-1].items()), file=sys.stderr)
             browser.close()
