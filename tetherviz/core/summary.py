@@ -127,13 +127,16 @@ def _outcome(status: int, captured: bool, f_max: float, t_min: float, breaking_l
 
 def _message(status: int, t: np.ndarray, frame_times: np.ndarray) -> str:
     """Why the run ended where it did, when that is not the exit from the atmosphere."""
-    messages = {
-        layout.IMPACT: f"surface impact at t = {t[-1]:.1f} s: the run stopped there",
-        layout.TIME_LIMIT: "the centre of mass had not left the atmosphere by the time limit; final orbit read there",
-        layout.OVERSTRETCHED: f"the spring stretched past the tether's length at t = {frame_times[-1]:.1f} s "
-        "(no material survives such a strain): the run stopped there",
-    }
-    return messages.get(status, "")
+    if status == layout.IMPACT:
+        return f"surface impact at t = {t[-1]:.1f} s: the run stopped there"
+    if status == layout.TIME_LIMIT:
+        return "the centre of mass had not left the atmosphere by the time limit; final orbit read there"
+    if status == layout.OVERSTRETCHED:
+        return (
+            f"the spring stretched past the tether's length at t = {frame_times[-1]:.1f} s "
+            "(no material survives such a strain): the run stopped there"
+        )
+    return ""  # formatted only when said: a study's every case reaches here
 
 
 def _largest(samples: StepSamples, column: int, where: np.ndarray) -> float:
