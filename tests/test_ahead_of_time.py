@@ -98,13 +98,13 @@ def test_both_kinds_of_kernels_give_the_same_numbers_and_only_the_jit_imports_nu
     assert here == ahead["summaries"]  # and this process (ahead of time too) agrees
 
 
-def test_a_command_starts_without_numba_or_scipy():
+def test_a_command_starts_without_numba_scipy_or_dask():
     script = (
         "import sys\nfrom tetherviz.cli import main\ncode = main(['simulate', 'mars-matched', '--json'])\n"
-        "print('numba' in sys.modules, 'scipy' in sys.modules, code, file=sys.stderr)"
+        "print([m for m in ('numba', 'scipy', 'distributed', 'matplotlib') if m in sys.modules], code, file=sys.stderr)"
     )
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
-    assert done.stderr.strip().splitlines()[-1] == "False False 0"  # numba costs 0.7 s to start, scipy 0.2 s
+    assert done.stderr.strip().splitlines()[-1] == "[] 0"  # numba costs 0.7 s to start, dask 0.5 s, scipy 0.2 s
     assert json.loads(done.stdout)["e_final"] == simulate(load_preset("mars-matched")).summary.e_final
 
 

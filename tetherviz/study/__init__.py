@@ -26,7 +26,6 @@ if TYPE_CHECKING:
         plot_sweep,
     )
     from ._robust import (
-        DEFAULT_MAX_CANDIDATES,
         ILLUSTRATIVE,
         RobustProgress,
         RobustResult,
@@ -97,6 +96,10 @@ __all__ = [
     "write_curve",
 ]
 
+# robust: geometries flown at most per search, about 60 Monte Carlo studies of the common cases; here, not in
+# `_robust`, so that the command line's help reads it without loading dask
+DEFAULT_MAX_CANDIDATES = 40
+
 # matplotlib and dask take a second to import: load each part on first use, not with every command
 _LAZY = {
     "Axis": "_spec",
@@ -113,7 +116,6 @@ _LAZY = {
     "OUTPUT_LABELS": "_sensitivity",
     "OutcomeShare": "_montecarlo",
     "ILLUSTRATIVE": "_robust",
-    "DEFAULT_MAX_CANDIDATES": "_robust",
     "check_fraction": "_robust",
     "check_request": "_robust",
     "default_cases": "_robust",

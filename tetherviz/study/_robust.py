@@ -35,13 +35,13 @@ from ..core.params import Maneuver
 from ..core.result import BREAK_TOLERANCE, in_compression
 from ..core.summary import ISP_S, propellant_comparison
 from ..design import TrimError, trim_alpha0
+from . import DEFAULT_MAX_CANDIDATES
 from ._engine import CASE_ERRORS, StudyProgress, open_engine
 from ._montecarlo import wilson_interval
 from ._spec import DEFAULT_DISPERSIONS, Dispersion, StudySpec, load_dispersions
 from ._table import StudyTable
 
 GEOMETRY = ("tether_length_m", "spin_rate_rad_s", "periapsis_radius_m", "target_eccentricity")
-DEFAULT_MAX_CANDIDATES = 40  # geometries flown at most: about 60 Monte Carlo studies of the common cases
 MIN_DEFAULT_CASES = 1000
 START_ECCENTRICITY_MARGIN = 0.1  # the first e_t: this far below the eccentricity whose apoapsis is the limit
 ECCENTRICITY_STEP = 0.05  # first steps of the pattern search: e_t, R_p in scale heights, l and spin as fractions
