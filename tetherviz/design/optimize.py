@@ -70,6 +70,8 @@ TRUST_RADIUS = 0.1  # half-width of SLSQP's first box in the scaled design: 10 %
 MIN_TRUST_RADIUS = 1e-3
 MAX_TRUST_RADIUS = 0.8
 BOX_ITERATIONS = 12
+SLSQP_ITERATION_LIMIT = 9  # scipy's SLSQP exit status when it used its `maxiter`
+STALLED_MASS_RTOL = 10 * MASS_RTOL  # an answer this close in mass to its box's centre, out of iterations, has stalled
 FEASIBILITY_TOLERANCE = 1e-6  # summed constraint shortfall below which a point counts as feasible for the box
 STALL_EVALUATIONS = 20  # a start with no feasible point nor 1 % less violation in this many points is given up
 LATER_START_EVALUATIONS = 40
@@ -518,6 +520,14 @@ class _Branch:
         )
         return solution, on_edge
 
+    @staticmethod
+    def _stalled(solution, answer: Evaluation, centre: Evaluation) -> bool:
+        """SLSQP ran out of iterations where its answer's mass is its centre's to STALLED_MASS_RTOL: the flights'
+        rounding (1e-10) keeps it from certifying `ftol`, not a slope it still follows; taken as its answer."""
+        return solution.status == SLSQP_ITERATION_LIMIT and (
+            abs(answer.mass_kg - centre.mass_kg) <= STALLED_MASS_RTOL * centre.mass_kg
+        )
+
     def merit(self, ev: Evaluation) -> tuple:
         """Less violation first, then less mass: how a box's answer is judged against its centre."""
         violation = self.violation(ev)
@@ -539,7 +549,7 @@ class _Branch:
         while True:
             solution, on_edge = self._slsqp(np.array(centre.point), radius)
             answer = self.evaluate(solution.x)
-            if solution.success and answer.ok and not on_edge:
+            if (solution.success or self._stalled(solution, answer, centre)) and answer.ok and not on_edge:
                 self.constraint_jacobian(solution.x)  # the answer's slope and alpha gradient, for its sizing
                 sized = self.problem.sized(answer)
                 self._keep(sized)
