@@ -50,7 +50,7 @@ def test_the_suite_runs_the_kernels_it_was_asked_for():
 
 # Compiles a flight's kernels afresh (numba shows the code of no kernel it loaded from its cache) and prints, for
 # every kernel compiled with the KERNEL options, the calls to numba's reference counters in its code.
-COUNT_REFERENCES = """
+COUNT_REFERENCES = r"""
 import json, re
 from tetherviz import load_preset, simulate, with_rods
 from tetherviz.core import _kernels
@@ -58,8 +58,8 @@ simulate(with_rods(load_preset("mars-matched"), 3).replace(spring="unstretched",
 uncounted = {n for n in dir(_kernels) if getattr(getattr(_kernels, n), "targetoptions", {}).get("_nrt") is False}
 counted = {}
 for entry in (_kernels.integrate, _kernels.recover_frames):  # their code holds every kernel they call
-    for function in "".join(entry.inspect_llvm().values()).split("\\ndefine ")[1:]:
-        mangled = re.search(r"@\\W?\\w+_kernels(\\d+)(\\w+)", function.split("\\n", 1)[0])
+    for function in "".join(entry.inspect_llvm().values()).split("\ndefine ")[1:]:
+        mangled = re.search(r"@\W?\w+_kernels(\d+)(\w+)", function.split("\n", 1)[0])
         name = mangled.group(2)[: int(mangled.group(1))] if mangled else ""
         if name in uncounted:
             counted[name] = counted.get(name, 0) + function.count("@NRT_incref(") + function.count("@NRT_decref(")
