@@ -197,3 +197,27 @@ def test_complete_only_with_every_case_and_no_engine_error(serial, spec, tmp_pat
     assert table.stopped == "engine lost: 15 rows of the cluster's errors dropped, 25 kept"
     odds = summarise(table)  # shares of the flown cases only
     assert odds.outcomes["error"].count == 0 and sum(s.count for s in odds.outcomes.values()) == 25
+
+
+def test_ctrl_c_while_the_workers_start_is_an_interrupt_not_dasks_assertion(monkeypatch):
+    """dask's LocalCluster, interrupted while its workers start, closes them and asserts on a half-started one:
+    the engine says it was interrupted."""
+    import distributed
+
+    from tetherviz.study import _engine
+
+    def failed_start(**options):
+        raise AssertionError("Status.init")
+
+    def interrupted_start(**options):
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt:
+            raise AssertionError("Status.init")  # noqa: B904 (dask's own clean-up raises it so)
+
+    monkeypatch.setattr(distributed, "LocalCluster", interrupted_start)
+    with pytest.raises(KeyboardInterrupt):
+        _engine._local_cluster(1, False)
+    monkeypatch.setattr(distributed, "LocalCluster", failed_start)
+    with pytest.raises(AssertionError):  # an assertion of dask's with no Ctrl-C behind it stays one
+        _engine._local_cluster(1, False)

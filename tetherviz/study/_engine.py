@@ -359,6 +359,10 @@ def _local_cluster(workers: int, dashboard: bool):
             scheduler_kwargs={"dashboard": dashboard},
             silence_logs=logging.CRITICAL,
         )
+    except AssertionError as exc:  # Ctrl-C while the workers start: dask's clean-up asserts on a half-started one
+        if isinstance(exc.__context__, KeyboardInterrupt):
+            raise KeyboardInterrupt from None
+        raise
     except RuntimeError as exc:  # most often a script without the __main__ guard: every worker runs it again
         raise EngineError(
             f"workers: the embedded cluster's worker processes (workers={workers}) did not start ({exc}); a script that runs "
