@@ -24,12 +24,13 @@ from __future__ import annotations
 
 import argparse
 import cProfile
+import os
 import pstats
 import statistics
 import sys
 import time
 
-from tetherviz import load_preset, simulate
+from tetherviz import TetherVizError, load_preset, simulate
 from tetherviz.core.params import apply_overrides
 from tetherviz.study import StudySpec, load_dispersions, monte_carlo, open_engine, robust, run_study
 from tetherviz.study._engine import fly_cases
@@ -173,4 +174,10 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except TetherVizError as exc:  # a bad argument: one line naming the field, not a traceback
+        sys.exit(f"robust.py: {exc}")
+    except KeyboardInterrupt:
+        print("robust.py: interrupted (it writes nothing)", file=sys.stderr, flush=True)
+        os._exit(1)  # not sys.exit: dask's exit hook would close a half-started cluster again, and assert

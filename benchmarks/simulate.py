@@ -34,7 +34,7 @@ from contextlib import contextmanager
 import numpy as np
 from numba import njit
 
-from tetherviz import load_preset, simulate, with_rods
+from tetherviz import TetherVizError, load_preset, simulate, with_rods
 from tetherviz.core import _compiled, _kernels, maneuver, recovery
 from tetherviz.core import reference as rigid_reference
 from tetherviz.core.dynamics import TetherSystem, build_system, initial_state
@@ -267,4 +267,9 @@ def main():
 
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except TetherVizError as exc:  # a bad argument: one line naming the field, not a traceback
+        sys.exit(f"simulate.py: {exc}")
+    except KeyboardInterrupt:
+        sys.exit("simulate.py: interrupted (it writes nothing)")
